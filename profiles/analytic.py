@@ -1,0 +1,260 @@
+"""The paper's analytic lead profiles between two stop signs: step, ramp and cubic ("smooth").
+
+All three are rest-to-rest motions over a distance D [m] under a speed limit vmax [m/s]
+(Tamilarasan & Guvenc 2017, section "Desired velocity profile", Fig. 3 and Table 2).
+
+Defaults, and why (Table 2 of the paper)
+----------------------------------------
+The paper gives travel times over D = 720 m at vmax = 15.4 m/s of 46.1582 s (step), 55.7001 s (ramp)
+and 60.2573 s (smooth), and says the ramp accelerates at 3 m/s^2. These do not agree with each
+other:
+
+* every profile under 15.4 m/s needs at least D / vmax = 46.753 s, so the step's 46.1582 s cannot
+  be reached; our step takes exactly D / vmax = 46.753 s (1.29 % above the table);
+* a symmetric ramp at a [m/s^2] takes T = D/vmax + vmax/a (it loses vmax/(2a) accelerating and
+  the same braking). At 3 m/s^2 that is 51.886 s, not 55.7001 s. Solving the formula for the
+  table's time gives a = vmax / (55.7001 - 46.753) = 1.721 m/s^2;
+* a cubic rise v(t) = vmax (3 s^2 - 2 s^3), s = t / T_r, covers vmax T_r / 2 like a ramp of the
+  same duration and peaks at 1.5 vmax / T_r, so T = D/vmax + 1.5 vmax / a_peak. With the same
+  peak acceleration as the ramp this predicts 60.17 s: within 0.14 % of the table's smooth time.
+
+So one number, a peak acceleration and deceleration of ``PAPER_PEAK_ACCEL`` = 1.72 m/s^2, shared
+by ramp and cubic, reproduces both of the table's realisable times (55.706 s, 60.183 s); the
+second agreement is a check, not a fit. The text's 3 m/s^2 ramp stays one keyword away:
+``ramp(accel=3.0)``.
+
+Short distances
+---------------
+When D is too short to reach vmax, each profile keeps its acceleration shape and peaks below
+vmax (ramp: a triangle; cubic: rise straight into fall); the peak reached is the profile's
+`peak_speed` and is recorded in ``meta["peak_speed_reached_mps"]`` with ``meta["reaches_vmax"]``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import polynomial as P
+from scipy.interpolate import PPoly
+
+from .errors import InfeasibleProfileError, ProfileError
+from .profile import VelocityProfile
+
+#: Distance between the paper's two stop signs [m].
+PAPER_DISTANCE = 720.0
+#: The paper's speed limit, 35 mph [m/s].
+PAPER_VMAX = 15.4
+#: Peak acceleration and deceleration of the default ramp and cubic [m/s^2] (derived above).
+PAPER_PEAK_ACCEL = 1.72
+#: Acceleration the paper's text names for its ramp [m/s^2] (gives 51.89 s, not Table 2's time).
+PAPER_TEXT_RAMP_ACCEL = 3.0
+#: Travel times of Table 2 [s].
+TABLE2_TIMES = {"step": 46.1582, "ramp": 55.7001, "smooth": 60.2573}
+
+DEFAULT_DT = 1e-3
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """One phase of a motion: duration [s] and acceleration polynomial in local time (ascending)."""
+
+    duration: float
+    accel: tuple[float, ...]
+    start_speed: float | None = None  # set to force a speed jump at the segment start
+
+
+def _positive(name: str, value: float, unit: str) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ProfileError(f"{name}: must be a number > 0 {unit}, got {value!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise ProfileError(f"{name}: must be a finite number > 0 {unit}, got {value:g}")
+    return value
+
+
+def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta: dict) -> VelocityProfile:
+    """Sample a piecewise-polynomial motion exactly on a uniform grid of step dt [s].
+
+    Quantities whose analytic value is unbounded (speed jumps for smoothness 0, acceleration
+    jumps for smoothness <= 1) are replaced on the grid by the forward difference of the quantity
+    above them, i.e. by one-sample impulses (see `profiles.profile`).
+    """
+    dt = _positive("dt", dt, "s")
+    travel = sum(s.duration for s in segments)
+    n = int(math.ceil(travel / dt - 1e-9)) + 1
+    t = np.arange(n) * dt
+    # Hold at rest after the stop: a final segment long enough to cover the grid.
+    segments = [*segments, _Segment(duration=max(t[-1] - travel, 0.0) + dt, accel=(0.0,), start_speed=0.0)]
+    breaks = np.concatenate(([0.0], np.cumsum([s.duration for s in segments])))
+    coeffs = []
+    x0 = v0 = 0.0
+    for seg in segments:
+        if seg.start_speed is not None:
+            v0 = seg.start_speed
+        xpoly = P.polyadd([x0, v0], P.polyint(P.polyint(seg.accel)))  # x(tau), ascending powers
+        coeffs.append(np.pad(xpoly, (0, 6 - len(xpoly))))
+        x0 = float(P.polyval(seg.duration, xpoly))
+        v0 = float(P.polyval(seg.duration, P.polyder(xpoly)))
+    c = np.array(coeffs).T[::-1]  # PPoly wants descending powers, shape (order, segments)
+    pp = PPoly(c, breaks, extrapolate=True)
+    x, v, a, j = (pp.derivative(k)(t) if k else pp(t) for k in range(4))
+    v[0] = 0.0  # at rest at the start stop, before any jump at t = 0+
+    v[np.abs(v) < 1e-12] = 0.0
+    if smoothness < 1:
+        a = np.append(np.diff(v) / dt, 0.0)
+    if smoothness < 2:
+        j = np.append(np.diff(a) / dt, 0.0)
+    meta = {**meta, "travel_time_exact_s": travel, "peak_speed_reached_mps": float(v.max())}
+    return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=smoothness, meta=meta)
+
+
+def step(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: float = DEFAULT_DT) -> VelocityProfile:
+    """The step profile: speed limit reached instantly, held, dropped instantly at the stop.
+
+    The theoretical fastest motion under a speed limit and no other limit (the paper's
+    reference, "not a practical scenario"). Travel time D / vmax exactly.
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stop signs, > 0.
+    vmax : float [m/s]
+        Speed limit, > 0.
+    dt : float [s]
+        Grid step.
+
+    Returns
+    -------
+    VelocityProfile
+        With smoothness 0: peak acceleration and jerk are reported as ``inf``; the arrays hold
+        one-sample impulses of height vmax/dt.
+    """
+    distance = _positive("distance", distance, "m")
+    vmax = _positive("vmax", vmax, "m/s")
+    return _build([_Segment(distance / vmax, (0.0,), start_speed=vmax)], "step", 0, dt,
+                  {"kind": "step", "distance_m": distance, "vmax_mps": vmax, "reaches_vmax": True})
+
+
+def ramp(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, accel: float = PAPER_PEAK_ACCEL,
+         decel: float | None = None, dt: float = DEFAULT_DT) -> VelocityProfile:
+    """The ramp profile: constant acceleration, cruise at vmax, constant deceleration.
+
+    Travel time T = D/vmax + vmax/(2 accel) + vmax/(2 decel) when vmax is reached, i.e. when
+    D >= vmax^2/(2 accel) + vmax^2/(2 decel). Otherwise a triangle whose peak speed
+    v_p = sqrt(2 D accel decel / (accel + decel)) stays below vmax.
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stop signs, > 0.
+    vmax : float [m/s]
+        Speed limit, > 0.
+    accel : float [m/s^2]
+        Acceleration of the rise, > 0. Default 1.72 reproduces Table 2's 55.70 s (module notes);
+        the paper's text names 3.0 (51.89 s).
+    decel : float [m/s^2], optional
+        Deceleration of the fall (positive number), default equal to `accel`.
+    dt : float [s]
+        Grid step.
+    """
+    distance = _positive("distance", distance, "m")
+    vmax = _positive("vmax", vmax, "m/s")
+    accel = _positive("accel", accel, "m/s^2")
+    decel = accel if decel is None else _positive("decel", decel, "m/s^2")
+    reach = vmax**2 / (2 * accel) + vmax**2 / (2 * decel)
+    vp = vmax if distance >= reach else math.sqrt(2 * distance * accel * decel / (accel + decel))
+    cruise = (distance - vp**2 / (2 * accel) - vp**2 / (2 * decel)) / vp
+    segs = [_Segment(vp / accel, (accel,)), _Segment(max(cruise, 0.0), (0.0,)), _Segment(vp / decel, (-decel,))]
+    segs = [s for s in segs if s.duration > 0]
+    return _build(segs, "ramp", 1, dt, {"kind": "ramp", "distance_m": distance, "vmax_mps": vmax,
+                                        "accel_mps2": accel, "decel_mps2": decel, "reaches_vmax": distance >= reach})
+
+
+def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_accel: float | None = None,
+          peak_decel: float | None = None, rise_time: float | None = None, fall_time: float | None = None,
+          dt: float = DEFAULT_DT) -> VelocityProfile:
+    """The paper's "smooth" profile: cubic-polynomial rise to vmax, cruise, cubic fall to rest.
+
+    The rise is v(t) = v_p (3 s^2 - 2 s^3), s = t / T_r, which starts and ends with zero
+    acceleration and peaks at 1.5 v_p / T_r mid-rise; the fall mirrors it over T_f. Each phase
+    covers v_p T / 2, so T = D/v_p + (T_r + T_f)/2. Jerk is bounded (6 v_p / T_r^2 at the phase
+    ends, where it jumps): smoothness 2.
+
+    Give each phase either its duration or its peak acceleration; if neither phase is given,
+    both use ``PAPER_PEAK_ACCEL`` (reproduces Table 2's 60.26 s to 0.12 %), and an unspecified
+    fall mirrors the rise.
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stop signs, > 0.
+    vmax : float [m/s]
+        Speed limit, > 0.
+    peak_accel, peak_decel : float [m/s^2], optional
+        Peak acceleration of the rise / deceleration of the fall (positive numbers).
+    rise_time, fall_time : float [s], optional
+        Durations of the rise / fall.
+    dt : float [s]
+        Grid step.
+
+    Notes
+    -----
+    If D is too short to reach vmax, a phase given by its peak acceleration keeps that peak and a
+    phase given by its duration keeps that duration, and the peak speed v_p < vmax is the one
+    that makes the distance come out right.
+    """
+    distance = _positive("distance", distance, "m")
+    vmax = _positive("vmax", vmax, "m/s")
+    if peak_accel is not None and rise_time is not None:
+        raise ProfileError("cubic: give either peak_accel or rise_time for the rise, not both")
+    if peak_decel is not None and fall_time is not None:
+        raise ProfileError("cubic: give either peak_decel or fall_time for the fall, not both")
+    if peak_accel is None and rise_time is None:
+        peak_accel = PAPER_PEAK_ACCEL
+    if peak_decel is None and fall_time is None:
+        peak_decel, fall_time = peak_accel, rise_time
+    # Each phase: time = k_v * v_p + k_0 (k_v = 1.5/a_peak for a peak-specified phase, else 0).
+    phases = []
+    for label, peak, dur in (("peak_accel", peak_accel, rise_time), ("peak_decel", peak_decel, fall_time)):
+        if peak is not None:
+            phases.append((1.5 / _positive(label, peak, "m/s^2"), 0.0))
+        else:
+            phases.append((0.0, _positive(label.replace("peak_accel", "rise_time").replace("peak_decel", "fall_time"), dur, "s")))
+    kv = sum(p[0] for p in phases)
+    k0 = sum(p[1] for p in phases)
+    # Distance of rise + fall = v_p (T_r + T_f) / 2 = (kv v_p^2 + k0 v_p) / 2.
+    reach = 0.5 * (kv * vmax**2 + k0 * vmax)
+    if distance >= reach:
+        vp = vmax
+    elif kv == 0:
+        vp = 2 * distance / k0
+    else:
+        vp = (-k0 + math.sqrt(k0**2 + 8 * kv * distance)) / (2 * kv)
+    t_rise, t_fall = (p[0] * vp + p[1] for p in phases)
+    cruise = (distance - 0.5 * vp * (t_rise + t_fall)) / vp
+
+    def rise(T: float, sign: float) -> _Segment:
+        # a(tau) = sign * 6 v_p / T^2 * tau * (1 - tau / T)
+        return _Segment(T, (0.0, sign * 6 * vp / T**2, -sign * 6 * vp / T**3))
+
+    segs = [rise(t_rise, 1.0), _Segment(max(cruise, 0.0), (0.0,)), rise(t_fall, -1.0)]
+    segs = [s for s in segs if s.duration > 1e-12]
+    return _build(segs, "smooth", 2, dt, {
+        "kind": "smooth", "distance_m": distance, "vmax_mps": vmax, "rise_time_s": t_rise, "fall_time_s": t_fall,
+        "peak_accel_mps2": 1.5 * vp / t_rise, "peak_decel_mps2": 1.5 * vp / t_fall, "reaches_vmax": distance >= reach})
+
+
+#: Analytic profiles by name, as the command line and scenario files spell them.
+ANALYTIC = {"step": step, "ramp": ramp, "smooth": cubic, "cubic": cubic}
+
+
+def minimum_time_bound(distance: float, vmax: float) -> float:
+    """D / vmax [s]: no motion under the speed limit covers the distance faster."""
+    return _positive("distance", distance, "m") / _positive("vmax", vmax, "m/s")
+
+
+__all__ = ["step", "ramp", "cubic", "ANALYTIC", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX",
+           "PAPER_PEAK_ACCEL", "PAPER_TEXT_RAMP_ACCEL", "InfeasibleProfileError", "minimum_time_bound"]

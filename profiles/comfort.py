@@ -1,0 +1,214 @@
+"""Comfort measures of an acceleration trace: jerk and vibration dose value (VDV).
+
+Used by the optimiser (`profiles.optimal`) to report its profiles and by `evaluation` to score each
+convoy vehicle. All functions take an acceleration trace a [m/s^2] sampled uniformly at step
+dt [s].
+
+Jerk
+----
+Jerk is the forward difference of acceleration divided by dt [m/s^3]. The paper's jerk figures
+(e.g. 4e-3 "m/s^3" for a ramp convoy, 1.685e-3 for the new gains) are of the size of per-sample
+differences of acceleration at 1 ms, i.e. jerk times dt; `peak_jerk_per_sample` returns that
+convention, in [m/s^2 per sample], and says so in its name.
+
+Vibration dose value, eq. (4) of the paper
+-------------------------------------------
+VDV = (integral of a_w(t)^4 dt)^(1/4) [m/s^1.75], where a_w is the filtered acceleration. Three
+filters are offered:
+
+``"band"`` (default, the paper's)
+    Band limiting to 1-32 Hz after Horste, realised as in ISO 2631-1 Annex A: a two-pole
+    Butterworth high-pass at f1 = 1 Hz times a two-pole Butterworth low-pass at f2 = 32 Hz.
+``"wd"``
+    ISO 2631-1 frequency weighting Wd (horizontal, seated: x and y axes): band limiting
+    0.4-100 Hz and the acceleration-velocity transition f3 = f4 = 2 Hz, Q4 = 0.63.
+``"wk"``
+    ISO 2631-1 weighting Wk (vertical): band limiting 0.4-100 Hz, transition f3 = f4 = 12.5 Hz,
+    Q4 = 0.63, and upward step f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91.
+``None``
+    No filter (the raw trace).
+
+The analog filters of ISO 2631-1 are discretised by the bilinear transform. Sample rate: the
+bilinear map compresses frequency by tan(pi f / fs) / (pi f / fs), so the sampled filter follows
+the analog one to within 1 % only well below Nyquist; `min_sample_rate` asks for fs >= 10 f2
+(320 Hz for ``"band"``, 1 kHz for ``"wd"``/``"wk"``). Measured against the analog response at
+the ISO one-third-octave frequencies: at fs = 10 f2 the gain error below f2 / 2 is 0.1 % for
+``"band"`` and 0.9 % for ``"wd"``/``"wk"`` (1.4 % at 8 f2, 6 % at 4 f2); the toolkit's 1 ms grid
+meets the requirement for all three. `vdv` refuses a
+coarser trace rather than return a silently wrong number.
+
+References
+----------
+ISO 2631-1:1997, Mechanical vibration and shock - Evaluation of human exposure to whole-body
+vibration, Annex A (frequency weightings). ISO 8041-1:2017, Annex B (tables of weighting factors).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+from .errors import ProfileError
+
+
+@dataclass(frozen=True)
+class Weighting:
+    """Parameters of an ISO 2631-1 Annex A weighting [Hz]; ``None`` drops that stage."""
+
+    name: str
+    f1: float  # high-pass band limit [Hz]
+    f2: float  # low-pass band limit [Hz]
+    f3: float | None = None  # acceleration-velocity transition zero [Hz]
+    f4: float | None = None  # acceleration-velocity transition pole pair [Hz]
+    q4: float | None = None
+    f5: float | None = None  # upward step zero pair [Hz]
+    q5: float | None = None
+    f6: float | None = None  # upward step pole pair [Hz]
+    q6: float | None = None
+
+
+WEIGHTINGS = {
+    "band": Weighting("band", 1.0, 32.0),
+    "wd": Weighting("wd", 0.4, 100.0, 2.0, 2.0, 0.63),
+    "wk": Weighting("wk", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91),
+}
+
+
+def _weighting(name: str | None) -> Weighting | None:
+    if name is None or name == "none":
+        return None
+    try:
+        return WEIGHTINGS[name]
+    except KeyError:
+        raise ProfileError(f"weighting: must be one of {', '.join(WEIGHTINGS)} or none, got {name!r}") from None
+
+
+def analog_weighting(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Numerator and denominator of the analog weighting H(s) (descending powers of s [rad/s]).
+
+    ISO 2631-1 Annex A: H = H_h H_l H_t H_s with
+    H_h = s^2 / (s^2 + sqrt2 w1 s + w1^2),  H_l = w2^2 / (s^2 + sqrt2 w2 s + w2^2),
+    H_t = (1 + s/w3) / (1 + s/(Q4 w4) + s^2/w4^2),
+    H_s = (1 + s/(Q5 w5) + s^2/w5^2) / (1 + s/(Q6 w6) + s^2/w6^2) * (w5/w6)^2.
+    """
+    w = _weighting(name)
+    if w is None:
+        return np.array([1.0]), np.array([1.0])
+    tau = 2 * math.pi
+    w1, w2 = tau * w.f1, tau * w.f2
+    num = np.polymul([1.0, 0.0, 0.0], [w2**2])
+    den = np.polymul([1.0, math.sqrt(2) * w1, w1**2], [1.0, math.sqrt(2) * w2, w2**2])
+    if w.f3 is not None:
+        w3, w4 = tau * w.f3, tau * w.f4
+        num = np.polymul(num, [1.0 / w3, 1.0])
+        den = np.polymul(den, [1.0 / w4**2, 1.0 / (w.q4 * w4), 1.0])
+    if w.f5 is not None:
+        w5, w6 = tau * w.f5, tau * w.f6
+        num = np.polymul(num, np.array([1.0 / w5**2, 1.0 / (w.q5 * w5), 1.0]) * (w5 / w6) ** 2)
+        den = np.polymul(den, [1.0 / w6**2, 1.0 / (w.q6 * w6), 1.0])
+    return num, den
+
+
+def analog_gain(name: str, f: Any) -> np.ndarray:
+    """|H(j 2 pi f)| of the analog weighting at frequencies f [Hz] (dimensionless)."""
+    num, den = analog_weighting(name)
+    _, h = signal.freqs(num, den, worN=2 * np.pi * np.atleast_1d(np.asarray(f, dtype=float)))
+    return np.abs(h)
+
+
+def min_sample_rate(name: str | None) -> float:
+    """Smallest sample rate [Hz] at which `vdv` applies the weighting (10 x its upper band limit f2)."""
+    w = _weighting(name)
+    return 0.0 if w is None else 10.0 * w.f2
+
+
+def digital_weighting(name: str, fs: float) -> np.ndarray:
+    """Second-order sections of the weighting discretised at sample rate fs [Hz] (bilinear)."""
+    if not (math.isfinite(fs) and fs > 0):
+        raise ProfileError(f"sample rate: must be > 0 Hz, got {fs!r}")
+    num, den = analog_weighting(name)
+    z, p, k = signal.tf2zpk(num, den)
+    zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
+    return signal.zpk2sos(zd, pd, kd)
+
+
+def digital_gain(name: str, f: Any, fs: float) -> np.ndarray:
+    """|H(e^{j 2 pi f / fs})| of the discretised weighting at f [Hz] (dimensionless)."""
+    _, h = signal.sosfreqz(digital_weighting(name, fs), worN=np.atleast_1d(np.asarray(f, dtype=float)), fs=fs)
+    return np.abs(h)
+
+
+def _check_trace(a: Any, dt: float) -> np.ndarray:
+    arr = np.asarray(a, dtype=float)
+    if arr.ndim != 1 or arr.size < 2:
+        raise ProfileError("acceleration trace: needs a 1-D array of at least 2 samples")
+    if not np.all(np.isfinite(arr)):
+        raise ProfileError("acceleration trace: contains NaN or infinite values")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ProfileError(f"dt: must be a finite number > 0 s, got {dt!r}")
+    return arr
+
+
+def weighted(a: Any, dt: float, weighting: str | None = "band") -> np.ndarray:
+    """The trace filtered by `weighting`, starting from rest (zero initial state) [m/s^2]."""
+    arr = _check_trace(a, dt)
+    if _weighting(weighting) is None:
+        return arr.copy()
+    fs = 1.0 / dt
+    need = min_sample_rate(weighting)
+    if fs < need * (1 - 1e-9):
+        raise ProfileError(f"dt: {dt:g} s is too coarse for the {weighting!r} weighting; "
+                           f"it needs a sample rate >= {need:g} Hz (dt <= {1 / need:g} s); resample first")
+    return signal.sosfilt(digital_weighting(weighting, fs), arr)
+
+
+def vdv(a: Any, dt: float, weighting: str | None = "band") -> float:
+    """Vibration dose value, eq. (4) of the paper [m/s^1.75].
+
+    Parameters
+    ----------
+    a : array [m/s^2]
+        Acceleration, uniformly sampled.
+    dt : float [s]
+        Sample step.
+    weighting : {"band", "wd", "wk", None}
+        Filter applied first (module notes). Default: the paper's 1-32 Hz band limiting.
+    """
+    aw = weighted(a, dt, weighting)
+    return float((np.sum(aw**4) * dt) ** 0.25)
+
+
+def jerk(a: Any, dt: float) -> np.ndarray:
+    """Forward-difference jerk (a[k+1] - a[k]) / dt [m/s^3], one sample shorter than a."""
+    arr = _check_trace(a, dt)
+    return np.diff(arr) / dt
+
+
+def peak_jerk(a: Any, dt: float) -> float:
+    """Largest |jerk| [m/s^3]."""
+    return float(np.abs(jerk(a, dt)).max())
+
+
+def peak_jerk_per_sample(a: Any) -> float:
+    """Largest |a[k+1] - a[k]| [m/s^2 per sample]: the paper's jerk convention (at its 1 ms step)."""
+    arr = _check_trace(a, 1.0)
+    return float(np.abs(np.diff(arr)).max())
+
+
+def rms_jerk(a: Any, dt: float) -> float:
+    """Root-mean-square jerk over the trace [m/s^3]."""
+    return float(np.sqrt(np.mean(jerk(a, dt) ** 2)))
+
+
+def jerk_sq_integral(a: Any, dt: float) -> float:
+    """Integral of squared jerk over the trace [m^2/s^5] (rectangle rule on forward differences)."""
+    return float(np.sum(jerk(a, dt) ** 2) * dt)
+
+
+__all__ = ["WEIGHTINGS", "analog_weighting", "analog_gain", "digital_weighting", "digital_gain",
+           "min_sample_rate", "weighted", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
+           "rms_jerk", "jerk_sq_integral"]

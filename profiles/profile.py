@@ -1,0 +1,358 @@
+"""`VelocityProfile`: one longitudinal motion sampled on one time grid.
+
+A profile holds position x [m], speed v [m/s], acceleration a [m/s^2] and jerk j [m/s^3] on the
+same strictly increasing time grid t [s] starting at 0. The four arrays are kept consistent: a
+profile is either built from exact formulas (the analytic profiles, the optimiser) or from sampled
+speed, in which case x is the trapezoidal integral of v and a, j are its numerical derivatives.
+
+Impulses
+--------
+The paper's step profile jumps in speed and its ramp profile jumps in acceleration. On a grid a
+jump of size Δ in a quantity is represented, in its derivative, by a one-sample impulse of height
+Δ/dt at the sample whose interval [t_k, t_k + dt) contains the jump, so that forward differences
+stay consistent. Such peaks grow without bound as dt -> 0, so the profile carries `smoothness`
+(x is C^smoothness): measures derived from a quantity that is not bounded are reported as
+``inf`` rather than as a grid-dependent number (see `peak_accel`, `peak_jerk`).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ProfileError
+
+#: Speed [m/s] below which the vehicle counts as standing still.
+REST_SPEED = 1e-9
+
+_COLUMNS = ("time_s", "position_m", "speed_mps", "accel_mps2", "jerk_mps3")
+
+
+def _readonly(a: Any) -> np.ndarray:
+    arr = np.array(a, dtype=float, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class VelocityProfile:
+    """A longitudinal motion on one time grid.
+
+    Parameters
+    ----------
+    t : array [s]
+        Strictly increasing sample times starting at 0.
+    x, v, a, j : array
+        Position [m], speed [m/s], acceleration [m/s^2] and jerk [m/s^3] at each sample.
+    name : str
+        Label used in tables and plots.
+    smoothness : int or None
+        Largest k such that x(t) is k times continuously differentiable: 0 for a speed jump
+        (step profile), 1 for an acceleration jump (ramp), 2 for a jerk jump (cubic), 3 or more
+        for smoother motion. ``None`` for sampled data, whose measures are taken from the
+        samples as they are.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+    name: str = ""
+    smoothness: int | None = None
+    meta: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        arrays = {k: _readonly(getattr(self, k)) for k in ("t", "x", "v", "a", "j")}
+        n = arrays["t"].shape
+        for key, arr in arrays.items():
+            if arr.ndim != 1 or arr.shape != n:
+                raise ProfileError(f"profile {key}: expected a 1-D array of {n[0]} samples, got shape {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ProfileError(f"profile {key}: contains NaN or infinite values")
+            object.__setattr__(self, key, arr)
+        t = arrays["t"]
+        if t.size < 2:
+            raise ProfileError("profile t: needs at least 2 samples")
+        if t[0] != 0.0:
+            raise ProfileError(f"profile t: must start at 0 s, starts at {t[0]:g} s")
+        if np.any(np.diff(t) <= 0):
+            raise ProfileError("profile t: times must be strictly increasing")
+        object.__setattr__(self, "meta", dict(self.meta))
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_samples(cls, t: Any, v: Any, name: str = "", x0: float = 0.0) -> "VelocityProfile":
+        """Build a profile from sampled speed.
+
+        Parameters
+        ----------
+        t : array [s]
+            Strictly increasing times; shifted so that the first is 0.
+        v : array [m/s]
+            Speed at each time, >= 0.
+        name : str
+            Label.
+        x0 : float [m]
+            Position at the first sample.
+
+        Notes
+        -----
+        x is the cumulative trapezoidal integral of v; a and j are second-order accurate
+        numerical derivatives (`numpy.gradient`). Smooth the data first if it is coarse: see
+        `profiles.cycles` for how 1 Hz drive cycles are brought onto a fine grid.
+        """
+        t = np.asarray(t, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if t.ndim != 1 or v.shape != t.shape:
+            raise ProfileError(f"from_samples: t and v must be 1-D arrays of equal length, got {t.shape} and {v.shape}")
+        if t.size < 3:
+            raise ProfileError("from_samples: needs at least 3 samples")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+            raise ProfileError("from_samples: t and v must be finite (no NaN)")
+        if np.any(np.diff(t) <= 0):
+            raise ProfileError("from_samples: t must be strictly increasing")
+        if np.any(v < 0):
+            raise ProfileError(f"from_samples: speed must be >= 0 m/s, minimum is {v.min():g} m/s")
+        t = t - t[0]
+        x = x0 + np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))))
+        a = np.gradient(v, t, edge_order=2)
+        j = np.gradient(a, t, edge_order=2)
+        return cls(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=None)
+
+    # ------------------------------------------------------------------ grid
+    @property
+    def n_samples(self) -> int:
+        """Number of samples."""
+        return int(self.t.size)
+
+    @property
+    def duration(self) -> float:
+        """Time of the last sample [s]."""
+        return float(self.t[-1])
+
+    @property
+    def is_uniform(self) -> bool:
+        """True when the grid has one step size (to 1e-9 relative)."""
+        steps = np.diff(self.t)
+        return bool(np.all(np.abs(steps - steps[0]) <= 1e-9 * max(steps[0], 1e-300) + 1e-12))
+
+    @property
+    def dt(self) -> float:
+        """Step of a uniform grid [s]; `ProfileError` if the grid is not uniform."""
+        if not self.is_uniform:
+            raise ProfileError(f"profile {self.name or ''}: grid is not uniform; call resample(dt) first".replace("  ", " "))
+        return float(self.duration / (self.n_samples - 1))
+
+    # ------------------------------------------------------------------ summary
+    @property
+    def distance(self) -> float:
+        """Distance covered from the first to the last sample [m]."""
+        return float(self.x[-1] - self.x[0])
+
+    @property
+    def travel_time(self) -> float | None:
+        """Time at which the vehicle comes to rest at the end stop [s].
+
+        The first sample after the last moving sample (v > `REST_SPEED`), so the value is exact to
+        one grid step. ``None`` when the profile does not end at rest (a drive-cycle window).
+        """
+        if self.v[-1] > REST_SPEED:
+            return None
+        moving = np.flatnonzero(self.v > REST_SPEED)
+        if moving.size == 0:
+            return 0.0
+        return float(self.t[min(moving[-1] + 1, self.n_samples - 1)])
+
+    @property
+    def peak_speed(self) -> float:
+        """Largest speed [m/s]."""
+        return float(self.v.max())
+
+    @property
+    def peak_accel(self) -> float:
+        """Largest acceleration [m/s^2]; ``inf`` when the speed jumps (smoothness 0)."""
+        if self.smoothness is not None and self.smoothness < 1:
+            return math.inf
+        return float(max(self.a.max(), 0.0))
+
+    @property
+    def peak_decel(self) -> float:
+        """Largest deceleration, as a positive number [m/s^2]; ``inf`` when the speed jumps."""
+        if self.smoothness is not None and self.smoothness < 1:
+            return math.inf
+        return float(max(-self.a.min(), 0.0))
+
+    @property
+    def peak_jerk(self) -> float:
+        """Largest |jerk| [m/s^3]; ``inf`` when the acceleration jumps (smoothness <= 1)."""
+        if self.smoothness is not None and self.smoothness < 2:
+            return math.inf
+        return float(np.abs(self.j).max())
+
+    @property
+    def jerk_sq_integral(self) -> float:
+        """Integral of squared jerk over the profile [m^2/s^5]; ``inf`` when jerk is unbounded."""
+        if self.smoothness is not None and self.smoothness < 2:
+            return math.inf
+        return float(np.trapezoid(self.j**2, self.t))
+
+    # ------------------------------------------------------------------ queries
+    def at_time(self, t: Any) -> dict[str, np.ndarray | float]:
+        """State at time(s) t [s], linearly interpolated between samples.
+
+        Returns a dict with keys ``x`` [m], ``v`` [m/s], ``a`` [m/s^2], ``j`` [m/s^3]; scalars for
+        a scalar t. Outside the grid the motion holds its last state (at rest after the stop).
+        """
+        tq = np.asarray(t, dtype=float)
+        if not np.all(np.isfinite(tq)):
+            raise ProfileError("at_time: t must be finite")
+        out = {}
+        for key in ("x", "v", "a", "j"):
+            val = np.interp(tq, self.t, getattr(self, key))
+            out[key] = float(val) if tq.ndim == 0 else val
+        return out
+
+    def resample(self, dt: float) -> "VelocityProfile":
+        """The same motion on a uniform grid of step dt [s].
+
+        Each array is linearly interpolated; the last sample is at the first grid time at or
+        after `duration`. A finer grid cannot restore detail the samples do not hold: to bring
+        1 Hz data onto 1 ms use `profiles.cycles`, which interpolates speed smoothly.
+        """
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+            raise ProfileError(f"resample: dt must be a finite number > 0 s, got {dt!r}")
+        n = int(math.ceil(self.duration / dt - 1e-9)) + 1
+        tn = np.arange(n) * dt
+        s = self.at_time(tn)
+        return VelocityProfile(t=tn, x=s["x"], v=s["v"], a=s["a"], j=s["j"], name=self.name,
+                               smoothness=self.smoothness, meta=self.meta)
+
+    def window(self, t_start: float, t_end: float) -> "VelocityProfile":
+        """The samples with t_start <= t <= t_end [s], with time shifted to start at 0."""
+        keep = (self.t >= t_start - 1e-12) & (self.t <= t_end + 1e-12)
+        if keep.sum() < 2:
+            raise ProfileError(f"window: [{t_start:g}, {t_end:g}] s holds fewer than 2 samples of {self.name or 'the profile'}")
+        t = self.t[keep]
+        return VelocityProfile(t=t - t[0], x=self.x[keep], v=self.v[keep], a=self.a[keep],
+                               j=self.j[keep], name=self.name, smoothness=self.smoothness,
+                               meta={**self.meta, "window_s": [float(t_start), float(t_end)]})
+
+    def summary(self) -> dict[str, Any]:
+        """The profile's headline numbers, keyed with their units (JSON-ready).
+
+        Unbounded measures are ``inf`` (see `peak_jerk`); ``vdv`` is ``None`` when the grid is
+        not uniform or too coarse for the band-limiting filter (`profiles.comfort.min_sample_rate`).
+        """
+        from . import comfort  # local: comfort depends on nothing here, avoid import cycles
+
+        fs = 1.0 / self.dt if self.is_uniform else None
+        vdv = comfort.vdv(self.a, 1.0 / fs) if fs is not None and fs >= comfort.min_sample_rate("band") else None
+        return {
+            "name": self.name,
+            "travel_time_s": self.travel_time,
+            "duration_s": self.duration,
+            "distance_m": self.distance,
+            "peak_speed_mps": self.peak_speed,
+            "peak_accel_mps2": self.peak_accel,
+            "peak_decel_mps2": self.peak_decel,
+            "peak_jerk_mps3": self.peak_jerk,
+            "rms_jerk_mps3": math.sqrt(self.jerk_sq_integral / self.duration),
+            "jerk_sq_integral": self.jerk_sq_integral,
+            "vdv": vdv,
+        }
+
+    # ------------------------------------------------------------------ files
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write time, position, speed, acceleration and jerk as CSV, atomically.
+
+        The header names each column with its unit; floats are written with `repr` precision so
+        that `from_csv` restores the arrays bit for bit.
+        """
+        rows = np.column_stack([self.t, self.x, self.v, self.a, self.j])
+        lines = [",".join(_COLUMNS)]
+        lines += [",".join(repr(float(v)) for v in row) for row in rows]
+        header = f"# name={self.name};smoothness={'' if self.smoothness is None else self.smoothness}\n"
+        atomic_write_text(path, header + "\n".join(lines) + "\n")
+
+    @classmethod
+    def from_csv(cls, path: str | os.PathLike) -> "VelocityProfile":
+        """Read a file written by `to_csv`."""
+        path = Path(path)
+        name, smooth = "", None
+        try:
+            with open(path, newline="") as fh:
+                first = fh.readline()
+                if first.startswith("#"):
+                    meta = dict(p.split("=", 1) for p in first[1:].strip().split(";") if "=" in p)
+                    name = meta.get("name", "")
+                    smooth = int(meta["smoothness"]) if meta.get("smoothness") else None
+                else:
+                    fh.seek(0)
+                reader = csv.reader(fh)
+                header = next(reader)
+                if tuple(h.strip() for h in header) != _COLUMNS:
+                    raise ProfileError(f"{path}: header must be {','.join(_COLUMNS)}")
+                data = np.array([[float(c) for c in row] for row in reader if row], dtype=float)
+        except OSError as exc:
+            raise ProfileError(f"{path}: cannot read ({exc.strerror})") from None
+        except (ValueError, StopIteration) as exc:
+            if isinstance(exc, ProfileError):
+                raise
+            raise ProfileError(f"{path}: not a profile CSV ({exc})") from None
+        return cls(t=data[:, 0], x=data[:, 1], v=data[:, 2], a=data[:, 3], j=data[:, 4],
+                   name=name, smoothness=smooth)
+
+    def to_json(self, path: str | os.PathLike | None = None) -> str:
+        """JSON text of the profile (arrays as lists, full precision); written atomically if path."""
+        doc = {"name": self.name, "smoothness": self.smoothness,
+               "units": dict(zip(("t", "x", "v", "a", "j"), ("s", "m", "m/s", "m/s^2", "m/s^3"))),
+               **{k: getattr(self, k).tolist() for k in ("t", "x", "v", "a", "j")}}
+        text = json.dumps(doc)
+        if path is not None:
+            atomic_write_text(path, text + "\n")
+        return text
+
+    @classmethod
+    def from_json(cls, source: str | os.PathLike) -> "VelocityProfile":
+        """Read JSON text, or a file, written by `to_json`."""
+        text = str(source)
+        if not text.lstrip().startswith("{"):
+            try:
+                text = Path(source).read_text()
+            except OSError as exc:
+                raise ProfileError(f"{source}: cannot read ({exc.strerror})") from None
+        try:
+            doc = json.loads(text)
+            return cls(**{k: np.asarray(doc[k], dtype=float) for k in ("t", "x", "v", "a", "j")},
+                       name=doc.get("name", ""), smoothness=doc.get("smoothness"))
+        except (KeyError, TypeError, json.JSONDecodeError) as exc:
+            raise ProfileError(f"{source if len(str(source)) < 200 else 'JSON'}: not a profile JSON ({exc})") from None
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write text to path via a temporary file in the same folder and a rename.
+
+    A reader never sees a half-written file, and an interrupted write leaves no file behind.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
