@@ -1,0 +1,1 @@
+"""The paper's scenario files, packaged as `platoon.paper_scenarios` (data only)."""
