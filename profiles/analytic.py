@@ -107,7 +107,7 @@ def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta
         a = np.append(np.diff(v) / dt, 0.0)
     if smoothness < 2:
         j = np.append(np.diff(a) / dt, 0.0)
-    meta = {**meta, "travel_time_exact_s": travel, "peak_speed_reached_mps": float(v.max())}
+    meta = {"peak_speed_reached_mps": float(v.max()), **meta, "travel_time_exact_s": travel}
     return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=smoothness, meta=meta)
 
 
@@ -170,7 +170,8 @@ def ramp(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, accel: f
     segs = [_Segment(vp / accel, (accel,)), _Segment(max(cruise, 0.0), (0.0,)), _Segment(vp / decel, (-decel,))]
     segs = [s for s in segs if s.duration > 0]
     return _build(segs, "ramp", 1, dt, {"kind": "ramp", "distance_m": distance, "vmax_mps": vmax,
-                                        "accel_mps2": accel, "decel_mps2": decel, "reaches_vmax": distance >= reach})
+                                        "accel_mps2": accel, "decel_mps2": decel, "reaches_vmax": distance >= reach,
+                                        "peak_speed_reached_mps": vp})
 
 
 def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_accel: float | None = None,
@@ -244,7 +245,8 @@ def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_ac
     segs = [s for s in segs if s.duration > 1e-12]
     return _build(segs, "smooth", 2, dt, {
         "kind": "smooth", "distance_m": distance, "vmax_mps": vmax, "rise_time_s": t_rise, "fall_time_s": t_fall,
-        "peak_accel_mps2": 1.5 * vp / t_rise, "peak_decel_mps2": 1.5 * vp / t_fall, "reaches_vmax": distance >= reach})
+        "peak_accel_mps2": 1.5 * vp / t_rise, "peak_decel_mps2": 1.5 * vp / t_fall, "reaches_vmax": distance >= reach,
+        "peak_speed_reached_mps": vp})
 
 
 #: Analytic profiles by name, as the command line and scenario files spell them.

@@ -1,0 +1,244 @@
+"""`profiles` command line: list, show, export and tabulate lead velocity profiles.
+
+Thin layer over the library: argument parsing and printing only. Every user error is one line
+on stderr naming the flag or file and the allowed range, with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from . import analytic, cycles
+from .errors import ProfileError
+from .profile import VelocityProfile
+
+PROG = "profiles"
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def positive(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def json_ready(values: dict[str, Any]) -> dict[str, Any]:
+    """Replace infinite floats by null and list their keys under ``unbounded`` (strict JSON)."""
+    out: dict[str, Any] = {}
+    unbounded = []
+    for key, val in values.items():
+        if isinstance(val, float) and math.isinf(val):
+            out[key] = None
+            unbounded.append(key)
+        else:
+            out[key] = val
+    out["unbounded"] = unbounded
+    return out
+
+
+def _add_profile_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("name", nargs="?", help="step, ramp, smooth (alias cubic), or a drive cycle (see `profiles list`)")
+    p.add_argument("--csv", metavar="FILE", help="a speed trace CSV instead of NAME (header time_s,speed_mps|kmh|mph)")
+    p.add_argument("--distance", type=positive, default=analytic.PAPER_DISTANCE, help="distance between stop signs [m] (default 720)")
+    p.add_argument("--vmax", type=positive, default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
+    p.add_argument("--accel", type=positive, help="ramp: acceleration [m/s^2] (default 1.72; the paper's text: 3)")
+    p.add_argument("--decel", type=positive, help="ramp: deceleration [m/s^2] (default = --accel)")
+    p.add_argument("--peak-accel", type=positive, help="smooth: peak acceleration of the rise [m/s^2] (default 1.72)")
+    p.add_argument("--peak-decel", type=positive, help="smooth: peak deceleration of the fall [m/s^2]")
+    p.add_argument("--rise-time", type=positive, help="smooth: duration of the rise [s]")
+    p.add_argument("--fall-time", type=positive, help="smooth: duration of the fall [s]")
+    p.add_argument("--dt", type=positive, default=analytic.DEFAULT_DT, help="grid step [s] (default 0.001)")
+    p.add_argument("--speed-unit", choices=sorted(cycles.SPEED_UNITS), help="CSV speed unit if its header does not say")
+    p.add_argument("--method", choices=cycles.METHODS, default="smoothed",
+                   help="how 1 Hz cycle data reach the grid (default smoothed; see profiles.cycles)")
+
+
+def build_profile(args: argparse.Namespace) -> VelocityProfile:
+    """The profile the command line asks for (raises ProfileError naming the flag)."""
+    if (args.name is None) == (args.csv is None):
+        raise ProfileError("NAME or --csv: give exactly one (a profile name, a cycle name, or --csv FILE)")
+    given = {flag: getattr(args, flag.replace("-", "_")) for flag in
+             ("accel", "decel", "peak-accel", "peak-decel", "rise-time", "fall-time")}
+    name = None if args.name is None else args.name.lower()
+    allowed = {"ramp": ("accel", "decel"), "smooth": ("peak-accel", "peak-decel", "rise-time", "fall-time")}
+    kind = "smooth" if name == "cubic" else name
+    for flag, val in given.items():
+        if val is not None and flag not in allowed.get(kind or "", ()):
+            owner = "ramp" if flag in allowed["ramp"] else "smooth"
+            raise ProfileError(f"--{flag}: applies to the {owner} profile only, not to {name or args.csv}")
+    if args.csv is not None:
+        return cycles.load(Path(args.csv), args.dt, speed_unit=args.speed_unit, method=args.method)
+    if kind == "step":
+        return analytic.step(args.distance, args.vmax, dt=args.dt)
+    if kind == "ramp":
+        kw = {k: v for k, v in (("accel", args.accel), ("decel", args.decel)) if v is not None}
+        return analytic.ramp(args.distance, args.vmax, dt=args.dt, **kw)
+    if kind == "smooth":
+        return analytic.cubic(args.distance, args.vmax, peak_accel=args.peak_accel, peak_decel=args.peak_decel,
+                              rise_time=args.rise_time, fall_time=args.fall_time, dt=args.dt)
+    if name in cycles.names():
+        return cycles.load(name, args.dt, method=args.method)
+    raise ProfileError(f"NAME: unknown profile {args.name!r}; choose step, ramp, smooth, cubic, "
+                       f"{', '.join(cycles.names())}, or give --csv FILE")
+
+
+def _fmt(value: Any, spec: str) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, float) and math.isinf(value):
+        return "inf"
+    return format(value, spec)
+
+
+def _show_lines(prof: VelocityProfile) -> list[str]:
+    s = prof.summary()
+    rows = [
+        ("travel time", _fmt(s["travel_time_s"], ".3f") if s["travel_time_s"] is not None else "does not stop", "s"),
+        ("duration", _fmt(s["duration_s"], ".3f"), "s"),
+        ("distance", _fmt(s["distance_m"], ".3f"), "m"),
+        ("peak speed", _fmt(s["peak_speed_mps"], ".3f"), "m/s"),
+        ("peak acceleration", _fmt(s["peak_accel_mps2"], ".4f"), "m/s^2"),
+        ("peak deceleration", _fmt(s["peak_decel_mps2"], ".4f"), "m/s^2"),
+        ("peak jerk", _fmt(s["peak_jerk_mps3"], ".4f"), "m/s^3"),
+        ("RMS jerk", _fmt(s["rms_jerk_mps3"], ".4f"), "m/s^3"),
+        ("integral of jerk^2", _fmt(s["jerk_sq_integral"], ".4f"), "m^2/s^5"),
+        ("VDV (1-32 Hz band)", _fmt(s["vdv"], ".4f"), "m/s^1.75"),
+    ]
+    lines = [f"{prof.name} profile"]
+    lines += [f"  {label:<20} {value:>12} {unit}" for label, value, unit in rows]
+    vmax = prof.meta.get("vmax_mps")
+    if vmax is not None and not prof.meta.get("reaches_vmax", True):
+        lines.append(f"  note: the distance is too short to reach vmax = {vmax:g} m/s; "
+                     f"the peak reached is {prof.meta.get('peak_speed_reached_mps', prof.peak_speed):.3f} m/s")
+    if prof.smoothness is not None and prof.smoothness < 2:
+        what = "speed" if prof.smoothness == 0 else "acceleration"
+        lines.append(f"  note: the {what} jumps, so measures of its derivative are unbounded (inf)")
+    return lines
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    print("analytic profiles (rest to rest over --distance under --vmax):")
+    print("  step     speed limit reached instantly: the theoretical fastest (paper's reference)")
+    print("  ramp     constant acceleration, cruise, constant deceleration (--accel, --decel)")
+    print("  smooth   cubic-polynomial rise and fall, alias cubic (--peak-accel or --rise-time, ...)")
+    print("drive cycles (1 Hz schedules, see profiles/data/cycles/README.md):")
+    for name in cycles.names():
+        prof = cycles.load(name, dt=0.1)
+        print(f"  {name:<8} {prof.duration:7.0f} s  {prof.distance / 1609.344:6.2f} mi  "
+              f"peak {prof.peak_speed / 0.44704:5.1f} mph")
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    prof = build_profile(args)
+    if args.plot:
+        from .plotting import profile_figure, save_figure
+
+        save_figure(profile_figure([prof], title=f"{prof.name} profile"), args.plot)
+    if args.json:
+        print(json.dumps(json_ready(prof.summary()), indent=2))
+    else:
+        print("\n".join(_show_lines(prof)))
+        if args.plot:
+            print(f"  plot written to {args.plot}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    if out.suffix.lower() not in (".csv", ".json"):
+        raise ProfileError(f"--out: must end in .csv or .json, got {args.out!r}")
+    prof = build_profile(args)
+    if out.suffix.lower() == ".csv":
+        prof.to_csv(out)
+    else:
+        prof.to_json(out)
+    print(f"wrote {out} ({prof.n_samples} samples, {prof.name})")
+    return 0
+
+
+def table2_rows(distance: float = analytic.PAPER_DISTANCE, vmax: float = analytic.PAPER_VMAX) -> list[dict[str, Any]]:
+    """Table 2 of the paper beside this toolkit's default profiles (travel times [s])."""
+    rows = []
+    for key, make in (("step", analytic.step), ("ramp", analytic.ramp), ("smooth", analytic.cubic)):
+        prof = make(distance, vmax)
+        ours = prof.meta["travel_time_exact_s"]
+        paper = analytic.TABLE2_TIMES[key]
+        rows.append({"profile": key, "paper_s": paper, "ours_s": ours, "relative_error": ours / paper - 1,
+                     "paper_int_s": int(paper), "ours_int_s": int(ours),
+                     "peak_accel_mps2": prof.peak_accel, "peak_jerk_mps3": prof.peak_jerk})
+    return rows
+
+
+def cmd_table2(args: argparse.Namespace) -> int:
+    rows = table2_rows()
+    if args.json:
+        print(json.dumps([json_ready(r) for r in rows], indent=2))
+        return 0
+    print("Table 2: time to cover 720 m under 15.4 m/s (paper beside this toolkit's defaults)")
+    print(f"  {'profile':<8} {'paper [s]':>10} {'ours [s]':>10} {'diff [%]':>9} {'peak a [m/s^2]':>15} {'peak jerk [m/s^3]':>18}")
+    for r in rows:
+        print(f"  {r['profile']:<8} {r['paper_s']:>10.4f} {r['ours_s']:>10.4f} {100 * r['relative_error']:>9.2f} "
+              f"{_fmt(r['peak_accel_mps2'], '.3f'):>15} {_fmt(r['peak_jerk_mps3'], '.3f'):>18}")
+    print("  defaults: ramp and smooth share a peak acceleration of 1.72 m/s^2, derived from the paper's ramp time;")
+    print("  no profile under 15.4 m/s covers 720 m in less than 720/15.4 = 46.753 s (see profiles.analytic)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(prog=PROG, description="Lead-vehicle velocity profiles between two stop signs "
+                                                  "(Tamilarasan & Guvenc, SAE 2017-01-0111).")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+    p = sub.add_parser("list", help="the analytic profiles and drive cycles available")
+    p.set_defaults(func=cmd_list)
+    p = sub.add_parser("show", help="headline numbers of one profile")
+    _add_profile_options(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE.png", help="also write a 4-panel figure")
+    p.set_defaults(func=cmd_show)
+    p = sub.add_parser("export", help="write one profile's samples as CSV or JSON")
+    _add_profile_options(p)
+    p.add_argument("--out", required=True, metavar="FILE.csv|FILE.json", help="output file")
+    p.set_defaults(func=cmd_export)
+    p = sub.add_parser("table2", help="the paper's Table 2 beside ours")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_table2)
+    try:
+        from . import optimise_cli
+    except ImportError:  # the optimiser needs casadi; the rest of the CLI does not
+        optimise_cli = None
+    if optimise_cli is not None:
+        optimise_cli.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `profiles` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ProfileError as exc:
+        sys.stderr.write(f"{PROG} {args.command}: error: {exc}\n")
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,73 @@
+"""Comfort measures: ISO 8041-1 Annex B weighting factors, VDV closed forms, jerk."""
+
+import math
+
+import numpy as np
+import pytest
+
+from profiles import ProfileError, comfort
+
+# ISO 8041-1:2017 Annex B, tabulated weighting factors (4 significant figures).
+ANNEX_B = [("wd", 1.0, 1.011), ("wd", 1.995, 0.8913), ("wd", 15.85, 0.1266),
+           ("wk", 1.0, 0.4825), ("wk", 6.31, 1.054)]
+
+
+@pytest.mark.parametrize("name, f, factor", ANNEX_B)
+def test_analog_weighting_matches_annex_b(name, f, factor):
+    assert comfort.analog_gain(name, f)[0] == pytest.approx(factor, rel=6e-4)
+
+
+@pytest.mark.parametrize("name, f, factor", ANNEX_B)
+def test_digital_weighting_at_1khz_matches_annex_b(name, f, factor):
+    assert comfort.digital_gain(name, f, 1000.0)[0] == pytest.approx(factor, rel=2e-3)
+
+
+def test_band_filter_is_butterworth_1_to_32_hz():
+    f = np.array([0.5, 1.0, 4.0, 8.0, 32.0])
+    expected = 1 / np.sqrt(1 + (1.0 / f) ** 4) / np.sqrt(1 + (f / 32.0) ** 4)
+    assert np.allclose(comfort.analog_gain("band", f), expected, rtol=1e-12)
+    assert np.allclose(comfort.digital_gain("band", f, 1000.0), expected, rtol=5e-3)
+
+
+def test_vdv_of_a_sine_closed_form_unweighted():
+    # a = A sin(2 pi f t) over whole periods: integral of a^4 = 3 A^4 T / 8.
+    dt, T, A, f = 1e-3, 10.0, 0.8, 2.0
+    t = np.arange(0, T, dt)
+    a = A * np.sin(2 * np.pi * f * t)
+    assert comfort.vdv(a, dt, weighting=None) == pytest.approx(A * (3 * T / 8) ** 0.25, rel=1e-6)
+
+
+def test_vdv_of_a_sine_band_limited():
+    # Mid-band sine: after the start transient the filtered amplitude is A |H(f)|.
+    dt, T, A, f = 1e-3, 40.0, 1.2, 8.0
+    t = np.arange(0, T, dt)
+    gain = 1 / math.sqrt(1 + (1 / f) ** 4) / math.sqrt(1 + (f / 32) ** 4)
+    got = comfort.vdv(A * np.sin(2 * np.pi * f * t), dt)
+    assert got == pytest.approx(A * gain * (3 * T / 8) ** 0.25, rel=5e-3)
+
+
+def test_vdv_refuses_too_coarse_a_trace():
+    assert comfort.min_sample_rate("band") == 320.0
+    assert comfort.min_sample_rate("wd") == 1000.0
+    with pytest.raises(ProfileError, match="too coarse"):
+        comfort.vdv(np.zeros(100), 0.01)
+    with pytest.raises(ProfileError, match="weighting"):
+        comfort.vdv(np.zeros(100), 1e-3, weighting="wx")
+
+
+def test_vdv_rejects_nan_and_empty():
+    with pytest.raises(ProfileError, match="NaN"):
+        comfort.vdv([0.0, float("nan"), 0.0], 1e-3)
+    with pytest.raises(ProfileError, match="at least 2"):
+        comfort.vdv([], 1e-3)
+
+
+def test_jerk_measures_of_a_linear_acceleration():
+    dt = 1e-3
+    t = np.arange(0, 2 + dt / 2, dt)
+    a = 0.5 * t  # jerk 0.5 m/s^3 throughout
+    assert comfort.peak_jerk(a, dt) == pytest.approx(0.5)
+    assert comfort.rms_jerk(a, dt) == pytest.approx(0.5)
+    assert comfort.jerk_sq_integral(a, dt) == pytest.approx(0.25 * 2.0)
+    # The paper's per-sample convention: jerk x dt at 1 ms.
+    assert comfort.peak_jerk_per_sample(a) == pytest.approx(0.5e-3)
