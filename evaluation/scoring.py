@@ -1,0 +1,186 @@
+"""0-10 driveability scores (10 best) from limits kept in a data file with their sources.
+
+The paper's spider plots (its Figs 8, 10, 15, 17) show "the normalized value of the driveability
+metrics which mean that 10 is the best value and 0 is the worst one. The limits for
+normalization are chosen from the literature" - without listing them. Ours are in
+``evaluation/data/limits.yaml``, one entry per measure with a ``best`` value (scores 10), a
+``worst`` value (scores 0) and a ``source``. Interpolation is linear between them and clipped:
+
+    score = 10 * clip((worst - value) / (worst - best), 0, 1)
+
+which serves lower-is-better measures (best < worst) and higher-is-better ones (best > worst)
+alike. An infinite value (a vehicle that never responds) scores 0 or 10 by the same formula.
+
+A user file has the same schema and is validated strictly: an unknown key, a missing field, a
+non-numeric limit, best == worst or an empty source raise `LimitsError` naming the file and the
+key. Measures it leaves out keep their default limits.
+
+The overall driveability score of one vehicle is the mean of its scores on the paper's six
+measures (`evaluation.driveability.PAPER_MEASURES`), i.e. of the spider plot's axes.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .driveability import PAPER_MEASURES
+from .errors import LimitsError
+
+#: Measures that can be scored, with their units and a label for plots.
+MEASURES: dict[str, tuple[str, str]] = {
+    "response_time_s": ("s", "response time"),
+    "initial_bump_mps3": ("m/s^3", "initial bump"),
+    "kick_mps2": ("m/s^2", "kick"),
+    "stumble_mps2": ("m/s^2", "stumble"),
+    "peak_jerk_mps3": ("m/s^3", "peak jerk"),
+    "vdv_mps175": ("m/s^1.75", "VDV"),
+    "rms_weighted_accel_mps2": ("m/s^2", "weighted r.m.s. accel."),
+    "peak_abs_accel_mps2": ("m/s^2", "peak |a|"),
+    "time_outside_comfort_s": ("s", "time |a| > 2.5 m/s^2"),
+}
+_TOP_KEYS = ("description", "interpolation", "limits")
+_LIMIT_KEYS = ("best", "worst", "source", "note")
+_INTERPOLATIONS = ("linear-clipped",)
+DEFAULT_LIMITS_NAME = "evaluation/data/limits.yaml"
+
+
+@dataclass(frozen=True)
+class Limit:
+    """Limits of one measure: `best` [unit] scores 10, `worst` [unit] scores 0; `source` says why."""
+
+    measure: str
+    best: float
+    worst: float
+    source: str
+
+    def score(self, value: float) -> float:
+        """Linear, clipped score of `value` [unit of the measure] in [0, 10]; NaN stays NaN."""
+        if isinstance(value, float) and math.isnan(value):
+            return math.nan
+        frac = (self.worst - value) / (self.worst - self.best)
+        return 10.0 * min(max(frac, 0.0), 1.0)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """A complete set of limits (one `Limit` per scorable measure) and the file(s) it came from."""
+
+    limits: tuple[Limit, ...]
+    origin: str = DEFAULT_LIMITS_NAME
+
+    def __getitem__(self, measure: str) -> Limit:
+        for lim in self.limits:
+            if lim.measure == measure:
+                return lim
+        raise KeyError(measure)
+
+    def __contains__(self, measure: object) -> bool:
+        return any(lim.measure == measure for lim in self.limits)
+
+    def score(self, measures: Mapping[str, float]) -> dict[str, float]:
+        """Scores [0-10] of every scorable measure present in `measures`, keyed ``score_<measure>``."""
+        return {f"score_{lim.measure}": lim.score(float(measures[lim.measure]))
+                for lim in self.limits if lim.measure in measures}
+
+    def overall(self, measures: Mapping[str, float]) -> float:
+        """Mean score [0-10] of the paper's six measures (the spider plot's axes)."""
+        return float(sum(self[m].score(float(measures[m])) for m in PAPER_MEASURES) / len(PAPER_MEASURES))
+
+
+def _suggest(key: str, allowed: tuple[str, ...] | list[str]) -> str:
+    close = difflib.get_close_matches(key, allowed, n=1)
+    hint = f"did you mean {close[0]}?" if close else f"allowed: {', '.join(allowed)}"
+    return f"unknown key ({hint})"
+
+
+def parse_limits(doc: Any, origin: str, base: Limits | None = None) -> Limits:
+    """Validate a parsed limits document and merge it over `base` (default: none, all required).
+
+    Raises `LimitsError` with ``"<origin>: <key path>: <problem>"`` for the first problem found.
+    """
+    def fail(key: str, msg: str) -> None:
+        raise LimitsError(f"{origin}: {key}: {msg}")
+
+    if not isinstance(doc, dict):
+        raise LimitsError(f"{origin}: must be a mapping with a 'limits' key")
+    for key in doc:
+        if key not in _TOP_KEYS:
+            fail(str(key), _suggest(str(key), _TOP_KEYS))
+    if "description" in doc and not isinstance(doc["description"], str):
+        fail("description", "must be a string")
+    if doc.get("interpolation", _INTERPOLATIONS[0]) not in _INTERPOLATIONS:
+        fail("interpolation", f"must be one of {', '.join(_INTERPOLATIONS)}, got {doc['interpolation']!r}")
+    entries = doc.get("limits")
+    if not isinstance(entries, dict) or not entries:
+        fail("limits", "must be a non-empty mapping of measure -> {best, worst, source}")
+    found: dict[str, Limit] = {}
+    for measure, entry in entries.items():
+        path = f"limits.{measure}"
+        if measure not in MEASURES:
+            fail(path, _suggest(str(measure), list(MEASURES)))
+        if not isinstance(entry, dict):
+            fail(path, "must be a mapping with best, worst and source")
+        for key in entry:
+            if key not in _LIMIT_KEYS:
+                fail(f"{path}.{key}", _suggest(str(key), _LIMIT_KEYS))
+        values = {}
+        for key in ("best", "worst"):
+            if key not in entry:
+                fail(f"{path}.{key}", f"missing (a number in {MEASURES[measure][0]})")
+            val = entry[key]
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+                fail(f"{path}.{key}", f"must be a finite number in {MEASURES[measure][0]}, got {val!r}")
+            values[key] = float(val)
+        if values["best"] == values["worst"]:
+            fail(path, f"best and worst must differ, both are {values['best']:g}")
+        source = entry.get("source")
+        if not isinstance(source, str) or not source.strip():
+            fail(f"{path}.source", "missing or empty (say where the limit comes from)")
+        found[measure] = Limit(measure, values["best"], values["worst"], " ".join(source.split()))
+    if base is None:
+        missing = [m for m in MEASURES if m not in found]
+        if missing:
+            fail("limits", f"missing measures: {', '.join(missing)}")
+        return Limits(tuple(found[m] for m in MEASURES), origin)
+    merged = tuple(found.get(lim.measure, lim) for lim in base.limits)
+    return Limits(merged, f"{origin} (over {base.origin})")
+
+
+def _read_yaml(text: str, origin: str) -> Any:
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise LimitsError(f"{origin}: not valid YAML{where}") from None
+
+
+def default_limits() -> Limits:
+    """The packaged limits (``evaluation/data/limits.yaml``)."""
+    text = resources.files("evaluation").joinpath("data/limits.yaml").read_text()
+    return parse_limits(_read_yaml(text, DEFAULT_LIMITS_NAME), DEFAULT_LIMITS_NAME)
+
+
+def load_limits(path: str | Path | None = None) -> Limits:
+    """Limits from a user file merged over the defaults, or the defaults when `path` is None.
+
+    Raises `LimitsError` (a `ValueError`) naming the file and the key for any problem.
+    """
+    base = default_limits()
+    if path is None:
+        return base
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise LimitsError(f"{path}: cannot read limits file ({exc.strerror})") from None
+    return parse_limits(_read_yaml(text, str(path)), str(path), base)
+
+
+__all__ = ["MEASURES", "Limit", "Limits", "parse_limits", "default_limits", "load_limits"]
