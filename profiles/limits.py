@@ -1,0 +1,76 @@
+"""Kinematic limits of a lead-vehicle motion: speed, acceleration, deceleration and jerk.
+
+`ProfileLimits` is the frozen struct the optimiser (`profiles.optimal`) takes, named after Ruckig's
+``InputParameter`` fields (``max_velocity``, ``max_acceleration``, ``min_acceleration``,
+``max_jerk``) with the toolkit's vocabulary: deceleration is a positive number, and a missing jerk
+limit is ``None`` (unbounded jerk: the time-optimal motion is then the bang-bang-acceleration
+ramp, whose jerk is infinite).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .errors import ProfileError
+
+#: The comfortable acceleration range the paper quotes ("between +-2.5 m/s^2", section "Simulation
+#: Results of new controller") [m/s^2]; the command line's default acceleration and deceleration.
+COMFORT_ACCEL = 2.5
+
+
+def _limit(name: str, value: float, unit: str) -> float:
+    try:
+        val = float(value)
+    except (TypeError, ValueError):
+        raise ProfileError(f"{name}: must be a finite number > 0 {unit}, got {value!r}") from None
+    if not math.isfinite(val) or val <= 0:
+        raise ProfileError(f"{name}: must be a finite number > 0 {unit}, got {val:g}")
+    return val
+
+
+@dataclass(frozen=True)
+class ProfileLimits:
+    """Limits of a rest-to-rest motion.
+
+    Parameters
+    ----------
+    max_speed : float [m/s]
+        Speed limit, > 0. Speed is also kept >= 0 (no reversing).
+    max_accel : float [m/s^2]
+        Largest acceleration, > 0.
+    max_decel : float [m/s^2]
+        Largest deceleration, as a positive number, > 0.
+    max_jerk : float [m/s^3] or None
+        Largest |jerk|, > 0; ``None`` for no jerk limit.
+
+    Raises
+    ------
+    ProfileError
+        When a value is not a finite number > 0; the message names the field and its unit.
+    """
+
+    max_speed: float
+    max_accel: float
+    max_decel: float
+    max_jerk: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "max_speed", _limit("max_speed", self.max_speed, "m/s"))
+        object.__setattr__(self, "max_accel", _limit("max_accel", self.max_accel, "m/s^2"))
+        object.__setattr__(self, "max_decel", _limit("max_decel", self.max_decel, "m/s^2"))
+        if self.max_jerk is not None:
+            object.__setattr__(self, "max_jerk", _limit("max_jerk", self.max_jerk, "m/s^3"))
+
+    @classmethod
+    def comfortable(cls, max_speed: float, max_jerk: float | None = None) -> "ProfileLimits":
+        """Limits with the paper's comfortable +-2.5 m/s^2 (`COMFORT_ACCEL`) and the given speed [m/s]."""
+        return cls(max_speed, COMFORT_ACCEL, COMFORT_ACCEL, max_jerk)
+
+    def as_dict(self) -> dict[str, float | None]:
+        """The limits keyed with their units (JSON-ready)."""
+        return {"max_speed_mps": self.max_speed, "max_accel_mps2": self.max_accel,
+                "max_decel_mps2": self.max_decel, "max_jerk_mps3": self.max_jerk}
+
+
+__all__ = ["ProfileLimits", "COMFORT_ACCEL"]

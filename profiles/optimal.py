@@ -1,0 +1,470 @@
+"""Optimal rest-to-rest lead profiles and their travel-time / comfort Pareto fronts (CasADi + IPOPT).
+
+Answers "how much travel time does comfort cost between these two stop signs?": `optimise`
+returns a front of optimal profiles, each a full `VelocityProfile`, from the minimum feasible
+travel time to a slack bound; `solve_profile` returns one profile; `minimum_time` the minimum
+travel time. The problem and its transcriptions are in `profiles.ocp`.
+
+Method
+------
+1. Minimum time. With a jerk limit: IPOPT on a uniform 40-interval mesh, then again with the
+   interval lengths released (`profiles.ocp.TimeTranscription`), which recovers the exact
+   continuous minimum (the nodes move onto the jerk switching times). Without a jerk limit the
+   time-optimal motion is the bang-bang-acceleration ramp, whose jerk is infinite: no finite-jerk
+   transcription attains it, so its closed form is used, T = D/v + v/(2 a) + v/(2 d) (a triangle
+   below the speed limit on short trips).
+2. Comfort at a travel time T (`profiles.ocp.ComfortTranscription`): the time-optimal mesh,
+   subdivided into N intervals and stretched by T / T_min, so the slowed time-optimal motion is
+   feasible on it (the problem is feasible for every T >= T_min) and serves as the first starting
+   point.
+3. Front, by the epsilon-constraint method: minimise the comfort objective subject to
+   T <= T_k on an even grid of T_k from T_min to ``slack`` x T_min. The constraint is imposed as
+   T = T_k: every comfort objective is non-increasing in the allowed time (a motion allowed T_k
+   can wait at the start stop and so is allowed any longer time), so the bound is active and
+   fixing it loses nothing while keeping the jerk problem a convex QP. Each solve starts from the
+   previous solution, slowed to the next T_k (exactly a motion on the next mesh), with its
+   multipliers (IPOPT warm start). Points dominated in (travel time, reported objective) are
+   dropped. Without a jerk limit the objective is unbounded at T_min itself, so the grid starts
+   one step above it.
+
+Reported numbers come from the profile resampled exactly (not interpolated) at 1 ms from the
+piecewise-constant jerk: peak |a|, peak |j| and integral of j^2 (`VelocityProfile`), and the VDV
+of `profiles.comfort.vdv` (1-32 Hz band limiting, eq. (4) of the paper) -- also for the ``"vdv"``
+objective, which optimises a surrogate.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import comfort
+from .errors import InfeasibleProfileError, ProfileError
+from .limits import ProfileLimits
+from .ocp import (ACCEPTED_STATUSES, COMFORT_OBJECTIVES, OBJECTIVES, OCP, MeshSolution, OptimisationError,
+                  build_ocp, comfort_transcription, time_transcription)
+from .profile import VelocityProfile
+
+#: Intervals of the comfort transcription (default).
+DEFAULT_INTERVALS = 200
+#: Intervals of the minimum-time transcription (>= 7 phases; more only slows it down).
+TIME_INTERVALS = 40
+#: Default upper end of a front, as a multiple of the minimum travel time.
+DEFAULT_SLACK = 1.5
+#: Grid of the resampled profiles [s].
+DEFAULT_DT = 1e-3
+
+#: Which reported measure each objective is judged by (FrontPoint attribute).
+OBJECTIVE_MEASURE = {"time": "travel_time_s", "jerk": "jerk_sq_integral", "peak-jerk": "peak_jerk_mps3",
+                     "vdv": "vdv"}
+
+
+@dataclass(frozen=True, eq=False)
+class FrontPoint:
+    """One optimal profile of a front and its headline numbers.
+
+    Attributes
+    ----------
+    profile : VelocityProfile
+        The motion on a 1 ms grid.
+    travel_time_s : float [s]
+        Travel time of the optimal motion (exact; the 1 ms profile rounds it up to the grid).
+    peak_accel_mps2 : float [m/s^2]
+        Largest |acceleration| (acceleration or deceleration).
+    peak_jerk_mps3 : float [m/s^3]
+        Largest |jerk| (``inf`` for the jerk-unlimited time-optimal ramp).
+    jerk_sq_integral : float [m^2/s^5]
+        Integral of j^2 dt.
+    vdv : float [m/s^1.75]
+        `profiles.comfort.vdv` of the 1 ms acceleration (1-32 Hz band limiting).
+    status : str
+        IPOPT's return status ("analytic" for the closed-form ramp).
+    iterations : int
+        IPOPT iterations.
+    solve_time_s : float [s]
+        Wall time of the solve(s) behind this point.
+    """
+
+    profile: VelocityProfile
+    travel_time_s: float
+    peak_accel_mps2: float
+    peak_jerk_mps3: float
+    jerk_sq_integral: float
+    vdv: float
+    status: str
+    iterations: int
+    solve_time_s: float
+    label: str = ""
+
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        """The numbers keyed with units; ``inf`` becomes ``None`` (JSON has no infinity)."""
+        d = {"label": self.label, "travel_time_s": self.travel_time_s, "peak_accel_mps2": self.peak_accel_mps2,
+             "peak_jerk_mps3": self.peak_jerk_mps3, "jerk_sq_integral": self.jerk_sq_integral, "vdv": self.vdv,
+             "status": self.status, "iterations": self.iterations}
+        if timing:
+            d["solve_time_s"] = self.solve_time_s
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class Front:
+    """A travel-time / comfort Pareto front, points in increasing travel time.
+
+    Attributes
+    ----------
+    points : tuple of FrontPoint
+        The non-dominated optimal profiles.
+    objective : str
+        The comfort objective minimised (or ``"time"``: one point).
+    distance_m : float [m]
+    limits : ProfileLimits
+    minimum_time_s : float [s]
+        Minimum feasible travel time under the limits.
+    dominated : int
+        Number of solved points dropped as dominated.
+    """
+
+    points: tuple[FrontPoint, ...]
+    objective: str
+    distance_m: float
+    limits: ProfileLimits
+    minimum_time_s: float
+    dominated: int = 0
+    meta: dict = field(default_factory=dict)
+
+    def measure(self) -> np.ndarray:
+        """The reported objective of each point (see `OBJECTIVE_MEASURE`)."""
+        return np.array([getattr(p, OBJECTIVE_MEASURE[self.objective]) for p in self.points])
+
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        """JSON-ready summary (no profile arrays)."""
+        return {"objective": self.objective, "distance_m": self.distance_m, "limits": self.limits.as_dict(),
+                "minimum_time_s": self.minimum_time_s, "dominated_dropped": self.dominated, **self.meta,
+                "front": [p.to_dict(timing) for p in self.points]}
+
+
+# ---------------------------------------------------------------------------------------------- resampling
+def _node_times(h: np.ndarray) -> np.ndarray:
+    return np.concatenate(([0.0], np.cumsum(h)))
+
+
+def _evaluate(sol: MeshSolution, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Exact x, v, a, j of a mesh solution at times t [s] (held at rest after the stop)."""
+    nodes = _node_times(sol.h)
+    k = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, sol.h.size - 1)
+    tau = t - nodes[k]
+    u = sol.u[k]
+    x = sol.x[k] + sol.v[k] * tau + sol.a[k] * tau**2 / 2 + u * tau**3 / 6
+    v = sol.v[k] + sol.a[k] * tau + u * tau**2 / 2
+    a = sol.a[k] + u * tau
+    after = t >= nodes[-1]
+    x[after], v[after], a[after], u[after] = sol.x[-1], 0.0, 0.0, 0.0
+    return x, v, a, u
+
+
+def _resample(sol: MeshSolution, name: str, meta: dict, dt: float = DEFAULT_DT) -> VelocityProfile:
+    """The mesh solution on a uniform grid of step dt [s], computed from the piecewise-constant jerk."""
+    T = sol.travel_time
+    n = int(math.ceil(T / dt - 1e-9)) + 1
+    t = np.arange(n) * dt
+    x, v, a, j = _evaluate(sol, t)
+    return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=2, meta=meta)
+
+
+def _on_mesh(sol: MeshSolution, h: np.ndarray) -> MeshSolution:
+    """The motion of `sol` written on another mesh h [s] whose nodes include all of sol's nodes."""
+    nodes = _node_times(h)
+    x, v, a, _ = _evaluate(sol, nodes)
+    x[-1], v[-1], a[-1] = sol.x[-1], sol.v[-1], sol.a[-1]
+    _, _, _, u = _evaluate(sol, nodes[:-1] + h / 2)
+    return MeshSolution(h.copy(), x, v, a, u, sol.status, sol.iterations, sol.solve_time_s, sol.objective_value)
+
+
+# ---------------------------------------------------------------------------------------------- minimum time
+@dataclass(frozen=True, eq=False)
+class _TimeOptimal:
+    travel_time: float
+    breakpoints: np.ndarray  # phase boundaries [s], 0 ... T
+    solution: MeshSolution | None  # None for the closed-form ramp
+    status: str
+    iterations: int
+    solve_time_s: float
+
+
+def _ramp_time(distance: float, lim: ProfileLimits) -> tuple[float, np.ndarray]:
+    """Closed-form minimum time without a jerk limit and its phase boundaries [s]."""
+    vmax, acc, dec = lim.max_speed, lim.max_accel, lim.max_decel
+    if distance >= vmax**2 / (2 * acc) + vmax**2 / (2 * dec):
+        vp = vmax
+    else:
+        vp = math.sqrt(2 * distance * acc * dec / (acc + dec))
+    t1 = vp / acc
+    cruise = (distance - vp**2 / (2 * acc) - vp**2 / (2 * dec)) / vp
+    T = t1 + max(cruise, 0.0) + vp / dec
+    bps = [0.0, t1] + ([t1 + cruise] if cruise > 1e-12 * T else []) + [T]
+    return T, np.array(bps)
+
+
+def _initial_guess(ocp: OCP, n: int) -> MeshSolution:
+    """A motion on a uniform mesh of n intervals: the paper's cubic profile within the accel limits."""
+    from .analytic import cubic
+
+    lim = ocp.limits
+    p = cubic(ocp.distance, lim.max_speed, peak_accel=lim.max_accel, peak_decel=lim.max_decel, dt=1e-2)
+    T = p.meta["travel_time_exact_s"]
+    if lim.max_jerk is not None:  # slow down until the cubic's jerk is within the limit too
+        T *= max(1.0, (float(np.abs(p.j).max()) / lim.max_jerk) ** (1 / 3))
+    h = np.full(n, T / n)
+    r = p.meta["travel_time_exact_s"] / T
+    s = p.at_time(_node_times(h) * r)
+    u = np.diff(s["a"] * r**2) / h
+    return MeshSolution(h, s["x"], s["v"] * r, s["a"] * r**2, u, "", 0, 0.0, 0.0)
+
+
+@functools.lru_cache(maxsize=64)
+def _time_optimal(distance: float, limits: ProfileLimits) -> _TimeOptimal:
+    if limits.max_jerk is None:
+        T, bps = _ramp_time(distance, limits)
+        return _TimeOptimal(T, bps, None, "analytic", 0, 0.0)
+    ocp = build_ocp(distance, limits, "time")
+    tt = time_transcription(TIME_INTERVALS)
+    uniform = tt.solve(ocp, _initial_guess(ocp, TIME_INTERVALS), free_mesh=False)
+    if not uniform.success:
+        raise OptimisationError(f"minimum time: IPOPT failed on the uniform mesh: {uniform.status}", uniform.status)
+    free = tt.solve(ocp, uniform, free_mesh=True)
+    if not free.success:
+        raise OptimisationError(f"minimum time: IPOPT failed on the free mesh: {free.status}", free.status)
+    T = free.travel_time
+    nodes = _node_times(free.h)
+    # Phase boundaries: the free mesh's nodes, less those of (numerically) empty intervals.
+    keep = np.concatenate(([True], free.h > 1e-7 * T))
+    bps = nodes[keep]
+    bps[-1] = T
+    return _TimeOptimal(T, bps, free, free.status, uniform.iterations + free.iterations,
+                        uniform.solve_time_s + free.solve_time_s)
+
+
+def minimum_time(distance: float, limits: ProfileLimits) -> float:
+    """Minimum travel time of a rest-to-rest motion over `distance` under `limits` [s].
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stops, > 0.
+    limits : ProfileLimits
+        Speed [m/s], acceleration and deceleration [m/s^2], optional jerk [m/s^3] limits.
+
+    Notes
+    -----
+    Exact (to IPOPT's tolerance, ~1e-9 relative) with a jerk limit: see the module notes and
+    `profiles.ocp.TimeTranscription`. Without one: the closed form of the ramp.
+    """
+    ocp = build_ocp(distance, limits, "time")
+    return _time_optimal(ocp.distance, ocp.limits).travel_time
+
+
+def _mesh(bps: np.ndarray, n: int) -> np.ndarray:
+    """Fractions (sum 1) of an n-interval mesh that subdivides the pieces between breakpoints."""
+    lengths = np.diff(bps)
+    if lengths.size > n:
+        raise ProfileError(f"n_intervals: need at least {lengths.size} intervals for this motion, got {n}")
+    total = lengths.sum()
+    counts = np.maximum(1, np.floor(n * lengths / total).astype(int))
+    while counts.sum() > n:
+        counts[np.argmin(np.where(counts > 1, lengths / counts, np.inf))] -= 1
+    while counts.sum() < n:
+        counts[np.argmax(lengths / counts)] += 1
+    return np.repeat(lengths / counts, counts) / total
+
+
+def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[FrontPoint, _TimeOptimal]:
+    opt = _time_optimal(distance, limits)
+    meta = {"kind": "optimal", "objective": "time", "status": opt.status, "iterations": opt.iterations,
+            "solve_time_s": opt.solve_time_s, "travel_time_exact_s": opt.travel_time, "limits": limits.as_dict(),
+            "distance_m": distance}
+    name = f"optimal-time-{opt.travel_time:.3f}s"
+    if opt.solution is None:
+        from .analytic import ramp
+
+        p = ramp(distance, limits.max_speed, accel=limits.max_accel, decel=limits.max_decel, dt=dt)
+        prof = VelocityProfile(t=p.t, x=p.x, v=p.v, a=p.a, j=p.j, name=name, smoothness=1, meta={**p.meta, **meta})
+    else:
+        prof = _resample(opt.solution, name, meta, dt)
+    return _point(prof, opt.travel_time, opt.status, opt.iterations, opt.solve_time_s, "min-time"), opt
+
+
+def _point(prof: VelocityProfile, T: float, status: str, iterations: int, wall: float, label: str) -> FrontPoint:
+    return FrontPoint(profile=prof, travel_time_s=T, peak_accel_mps2=max(prof.peak_accel, prof.peak_decel),
+                      peak_jerk_mps3=prof.peak_jerk, jerk_sq_integral=prof.jerk_sq_integral,
+                      vdv=comfort.vdv(prof.a, prof.dt), status=status, iterations=iterations,
+                      solve_time_s=wall, label=label)
+
+
+def _check_points(points: int) -> int:
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
+        raise ProfileError(f"points: must be an integer >= 1, got {points!r}")
+    return int(points)
+
+
+def _comfort_solve(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
+                   warm: bool) -> MeshSolution:
+    """One comfort solve at travel time T [s] on the stretched time-optimal mesh."""
+    h = _mesh(opt.breakpoints, n) * T
+    if prev is not None:
+        guess = prev.stretched(T)
+        guess = MeshSolution(h, guess.x, guess.v, guess.a, guess.u, "", 0, 0.0, 0.0, guess.extra)
+    elif opt.solution is not None:
+        guess = _on_mesh(opt.solution.stretched(T), h)
+    else:
+        g = _initial_guess(ocp, n)
+        guess = _on_mesh(g.stretched(T), h)
+    tr = comfort_transcription(ocp.objective, n)
+    w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and prev is not None) else None
+    sol = tr.solve(ocp, h, guess, warm=w)
+    if not sol.success:
+        raise OptimisationError(f"optimise: IPOPT failed at travel time {T:.4f} s: {sol.status}", sol.status)
+    return sol
+
+
+def _comfort_profile(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta: dict | None = None) -> VelocityProfile:
+    T = sol.travel_time
+    meta = {"kind": "optimal", "objective": ocp.objective, "status": sol.status, "iterations": sol.iterations,
+            "solve_time_s": sol.solve_time_s, "travel_time_exact_s": T, "objective_value": sol.objective_value,
+            "n_intervals": n, "limits": ocp.limits.as_dict(), "distance_m": ocp.distance, **(extra_meta or {})}
+    return _resample(sol, f"optimal-{ocp.objective}-{T:.3f}s", meta, dt)
+
+
+def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk", travel_time: float | None = None,
+                  *, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_DT) -> VelocityProfile:
+    """One optimal rest-to-rest profile.
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stops, > 0.
+    limits : ProfileLimits
+        Speed [m/s], acceleration and deceleration [m/s^2], optional jerk [m/s^3] limits.
+    objective : {"jerk", "peak-jerk", "vdv", "time"}
+        What to minimise at the given travel time (``"time"``: the minimum-time profile).
+    travel_time : float [s], optional
+        Travel time of the profile; ``None`` for the minimum travel time (where the time-optimal
+        motion is the only feasible one, whatever the objective). With ``"time"`` it is only
+        checked for feasibility: the profile arrives at the minimum time.
+    n_intervals : int
+        Intervals of the comfort transcription.
+    dt : float [s]
+        Step of the returned profile's grid.
+
+    Returns
+    -------
+    VelocityProfile
+        On a uniform grid, computed exactly from the piecewise-constant jerk (smoothness 2; the
+        jerk-unlimited minimum-time ramp has smoothness 1). ``meta`` carries ``status``,
+        ``iterations``, ``solve_time_s`` [s], ``travel_time_exact_s`` [s] and the limits.
+
+    Raises
+    ------
+    InfeasibleProfileError
+        If `travel_time` is below the minimum travel time (the message gives it).
+    OptimisationError
+        If IPOPT fails (``.status`` holds its return status).
+    """
+    ocp = build_ocp(distance, limits, objective)
+    opt = _time_optimal(ocp.distance, ocp.limits)
+    if travel_time is not None:
+        try:
+            T = float(travel_time)
+        except (TypeError, ValueError):
+            raise ProfileError(f"travel_time: must be a number > 0 s, got {travel_time!r}") from None
+        if not math.isfinite(T) or T <= 0:
+            raise ProfileError(f"travel_time: must be a finite number > 0 s, got {T:g}")
+        if T < opt.travel_time * (1 - 1e-9):
+            raise InfeasibleProfileError(
+                f"infeasible: the minimum travel time under these limits is {opt.travel_time:.4f} s "
+                f"(asked for {T:.4f} s)")
+    if objective == "time" or travel_time is None or T <= opt.travel_time * (1 + 1e-7):
+        return _time_point(ocp.distance, ocp.limits, dt)[0].profile
+    sol = _comfort_solve(ocp, opt, T, n_intervals, None, warm=False)
+    return _comfort_profile(ocp, sol, n_intervals, dt)
+
+
+def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", points: int = 20, *,
+             slack: float = DEFAULT_SLACK, n_intervals: int = DEFAULT_INTERVALS, warm_start: bool = True,
+             dt: float = DEFAULT_DT) -> Front:
+    """The Pareto front of travel time against a comfort objective (epsilon-constraint method).
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stops, > 0.
+    limits : ProfileLimits
+        Speed [m/s], acceleration and deceleration [m/s^2], optional jerk [m/s^3] limits.
+    objective : {"jerk", "peak-jerk", "vdv", "time"}
+        Comfort objective: integral of j^2 dt, peak |j|, or VDV (optimised through a surrogate,
+        reported exactly); ``"time"`` gives a front of one point, the minimum-time profile.
+    points : int
+        Number of travel times T_k, evenly spread from the minimum time to ``slack`` x it.
+    slack : float
+        Upper end of the front as a multiple of the minimum travel time, > 1.
+    n_intervals : int
+        Intervals of the comfort transcription.
+    warm_start : bool
+        Start each solve from the previous one (default); ``False`` solves each point cold.
+    dt : float [s]
+        Step of the returned profiles' grid.
+
+    Returns
+    -------
+    Front
+        The non-dominated points in increasing travel time.
+
+    Raises
+    ------
+    OptimisationError
+        If IPOPT fails on any point (no partial front is returned).
+    """
+    ocp = build_ocp(distance, limits, objective)
+    points = _check_points(points)
+    try:
+        slack = float(slack)
+    except (TypeError, ValueError):
+        raise ProfileError(f"slack: must be a number > 1, got {slack!r}") from None
+    if not math.isfinite(slack) or slack <= 1:
+        raise ProfileError(f"slack: must be a finite number > 1, got {slack:g}")
+    first, opt = _time_point(ocp.distance, ocp.limits, dt)
+    T0 = opt.travel_time
+    meta = {"slack": slack, "n_intervals": n_intervals, "warm_start": warm_start}
+    if objective == "time":
+        return Front((first,), objective, ocp.distance, ocp.limits, T0, 0, meta)
+    jerk_limited = ocp.limits.max_jerk is not None
+    if jerk_limited:
+        times = np.linspace(T0, slack * T0, points) if points > 1 else np.array([T0])
+    else:
+        times = T0 + (slack - 1) * T0 * np.arange(1, points + 1) / points
+    solved: list[FrontPoint] = []
+    prev: MeshSolution | None = None
+    for k, T in enumerate(times):
+        label = f"opt-{k + 1:02d}"
+        if jerk_limited and k == 0:
+            solved.append(FrontPoint(**{**first.__dict__, "label": label}))
+            continue
+        sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start)
+        prof = _comfort_profile(ocp, sol, n_intervals, dt)
+        solved.append(_point(prof, sol.travel_time, sol.status, sol.iterations, sol.solve_time_s, label))
+        prev = sol
+    keep, best = [], math.inf
+    for p in solved:  # increasing time: a point is dominated iff an earlier one is no worse
+        m = getattr(p, OBJECTIVE_MEASURE[objective])
+        if m < best:
+            keep.append(p)
+            best = m
+    return Front(tuple(keep), objective, ocp.distance, ocp.limits, T0, len(solved) - len(keep), meta)
+
+
+__all__ = ["optimise", "solve_profile", "minimum_time", "Front", "FrontPoint", "ProfileLimits", "OptimisationError",
+           "OBJECTIVES", "COMFORT_OBJECTIVES", "ACCEPTED_STATUSES", "DEFAULT_INTERVALS", "DEFAULT_SLACK",
+           "OBJECTIVE_MEASURE"]
