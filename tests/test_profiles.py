@@ -175,3 +175,18 @@ def test_csv_and_json_round_trip_bit_for_bit(tmp_path):
     prof.to_csv(tmp_path / "p.csv")
     assert (tmp_path / "p.csv").read_bytes() == first
     assert [p.name for p in tmp_path.iterdir()] and not list(tmp_path.glob(".*tmp"))
+
+
+def test_seeded_random_profiles_keep_their_invariants():
+    rng = np.random.default_rng(20170111)
+    for _ in range(150):
+        dist = float(rng.uniform(5.0, 2000.0))
+        vmax = float(rng.uniform(2.0, 40.0))
+        acc, dec = (float(x) for x in rng.uniform(0.3, 4.0, size=2))
+        for prof in (profiles.ramp(dist, vmax, accel=acc, decel=dec, dt=0.01),
+                     profiles.cubic(dist, vmax, peak_accel=acc, peak_decel=dec, dt=0.01)):
+            assert prof.distance == pytest.approx(dist, rel=1e-9)
+            assert prof.v.min() >= 0.0 and prof.peak_speed <= vmax * (1 + 1e-12)
+            assert prof.peak_accel <= acc * (1 + 1e-9) and prof.peak_decel <= dec * (1 + 1e-9)
+            assert abs(prof.travel_time - prof.meta["travel_time_exact_s"]) <= prof.dt + 1e-9
+            assert prof.travel_time >= dist / vmax
