@@ -1,0 +1,21 @@
+"""CACC convoy simulation after Tamilarasan & Guvenc (SAE 2017-01-0111).
+
+`Vehicle`, `Controller` and `Platoon` describe the convoy (paper eqs. 1-3, Table 1; see
+`platoon.model`); `simulate` runs it against a desired lead profile with an exact ZOH
+discretisation (`platoon.simulate`); `load_scenario` reads the YAML scenarios of ``scenarios/``,
+one per paper figure (`platoon.scenario`). Depends on `profiles`, never on `evaluation`.
+"""
+
+from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, NEW_GAINS, ORIGINAL_GAINS, Controller,
+                    Platoon, PlatoonError, Vehicle, string_transfer)
+from .simulate import ConvoyResponse, VehicleTrace, simulate
+
+__all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",
+           "string_transfer", "FEEDFORWARDS", "LEADS", "ORIGINAL_GAINS", "NEW_GAINS", "GAIN_SETS",
+           "DEFAULT_FEEDFORWARD"]
+
+try:  # the scenario layer is optional at import time only while it is being written
+    from .scenario import Scenario, ScenarioError, load_scenario  # noqa: F401
+    __all__ += ["Scenario", "ScenarioError", "load_scenario"]
+except ImportError:  # pragma: no cover
+    pass

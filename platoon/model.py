@@ -1,0 +1,314 @@
+"""The convoy model of Tamilarasan & Guvenc (2017): vehicles, CACC controllers and platoons.
+
+Model (paper eqs. 1-3, Table 1; structure of Naus et al. 2010 [6] and Ploeg et al. 2011)
+------------------------------------------------------------------------------------------
+Vehicle i = 1..N follows vehicle i-1; vehicle 0 is the lead.
+
+* Vehicle, eq. (1): the low-level closed loop maps the desired acceleration u_i to position
+  x_i through ``G_i(s) = exp(-phi_i s) / (s^2 (tau_i s + 1))``: a pure delay phi [s] (actuator
+  and communication, lumped) and a first-order lag tau [s] from u to acceleration a.
+* Spacing policy, eq. (3): the desired distance from the predecessor's front bumper to one's own
+  is ``x_r,i = L_{i-1} + r_i + h_i v_i``. We take L as the **predecessor's** length (x is the
+  front-bumper position), so the bumper-to-bumper gap ``d_i = x_{i-1} - x_i - L_{i-1}`` is
+  desired to be ``r_i + h_i v_i`` and the spacing error is
+  ``e_i = x_{i-1} - x_i - x_r,i = d_i - r_i - h_i v_i``.
+* Controller, eq. (2) plus the CACC feedforward of Fig. 2:
+  ``u_i = K_i(s) e_i + F_i(s) a_{i-1}`` with ``K_i(s) = kP + kD s`` and F one of
+
+  ``none``      F = 0                         (plain ACC: no communicated acceleration)
+  ``filtered``  F = 1 / (h s + 1)             (Ploeg et al. 2011)
+  ``ideal``     F = (tau s + 1) / (h s + 1)   (Naus et al. 2010: the inverse of H(s) G(s) s^2
+                                                without its delay, H = 1 + h s)
+
+  Hence, with H(s) = 1 + h s, ``X_i = Gamma(s) X_{i-1}`` and
+  ``Gamma(s) = G (K + s^2 F) / (1 + H K G)`` (`string_transfer`): the same Gamma
+  `platoon.stability` uses for string stability.
+
+Which feedforward the paper used (the default)
+-----------------------------------------------
+The paper does not name F. ``DEFAULT_FEEDFORWARD`` is the option that reproduces its claims; the
+evidence (peak acceleration and jerk of each option against the paper's numbers for Figs 5-21)
+is computed and asserted in ``tests/test_platoon_paper.py`` and summarised in
+`platoon.simulate`'s module notes.
+
+The lead
+--------
+``lead="virtual"`` (default): vehicle 0 is a virtual vehicle that drives the desired profile
+exactly, with vehicle 1's length; vehicle 1 follows it with its own controller, spacing policy and
+feedforward like every other follower. ``lead="cruise"``: vehicle 1 has no predecessor and tracks
+the desired speed v_d with a PD speed ("cruise") controller plus the desired acceleration as
+feedforward, ``u_1 = a_d + k_c,P (v_d - v_1) + k_c,D (a_d - a_1)`` (the abstract's "PD type
+cruise controller"), with gains ``Platoon.cruise_kp`` [1/s] and ``Platoon.cruise_kd`` [-].
+
+Glossary (units)
+----------------
+length L [m], standstill_gap r [m], lag tau [s], delay phi [s], headway h [s], kp [1/s^2],
+kd [1/s], max_accel / max_decel [m/s^2] (positive numbers).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+FEEDFORWARDS = ("none", "filtered", "ideal")
+LEADS = ("virtual", "cruise")
+
+#: The paper's "original" gains, taken from the literature: kP = 4 [1/s^2], kD = 2 [1/s].
+ORIGINAL_GAINS = {"kp": 4.0, "kd": 2.0}
+#: The paper's "new" gains from the parameter-space D-stability design (Fig. 12):
+#: kP = 0.1609 [1/s^2], kD = 0.6575 [1/s].
+NEW_GAINS = {"kp": 0.1609, "kd": 0.6575}
+GAIN_SETS = {"original": ORIGINAL_GAINS, "new": NEW_GAINS}
+
+#: Feedforward that reproduces the paper's results (evidence: tests/test_platoon_paper.py).
+DEFAULT_FEEDFORWARD = "filtered"
+
+
+class PlatoonError(ValueError):
+    """A vehicle, controller or platoon parameter is out of range.
+
+    ``problems`` holds (field, message) pairs, one per problem; ``str()`` is one line per problem.
+    """
+
+    def __init__(self, problems: list[tuple[str, str]]):
+        self.problems = list(problems)
+        super().__init__("\n".join(f"{f}: {m}" if f else m for f, m in self.problems))
+
+
+def _num_problem(name: str, value: Any, unit: str, *, low: float = 0.0, strict: bool = True,
+                 optional: bool = False) -> tuple[str, str] | None:
+    """A (field, message) pair if value is not a finite real number above the limit."""
+    if value is None and optional:
+        return None
+    limit = f"{'>' if strict else '>='} {low:g} {unit}".rstrip()
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return name, f"must be a number {limit}, got {value!r}"
+    if not math.isfinite(value) or (value <= low if strict else value < low):
+        return name, f"must be {limit}, got {float(value):g}"
+    return None
+
+
+def _collect(*items: tuple[str, str] | None) -> list[tuple[str, str]]:
+    return [p for p in items if p is not None]
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """One vehicle's low-level dynamics and size (paper eq. 1 and Table 1).
+
+    Parameters
+    ----------
+    length : float [m]
+        Vehicle length L (Table 1: 10 m), >= 0. Used by the follower's spacing policy, eq. (3).
+    standstill_gap : float [m]
+        Desired bumper-to-bumper gap r to the predecessor at rest (Table 1: 10 m), > 0.
+    lag : float [s]
+        Time constant tau of the lag from desired to actual acceleration (Table 1: 0.5 s), > 0.
+    delay : float [s]
+        Lumped actuator and communication delay phi (Table 1: 0.1 s), >= 0.
+    max_accel, max_decel : float [m/s^2], optional
+        Actuator limits on the desired acceleration (positive numbers); ``None`` (default, as in
+        the paper) for no limit.
+    """
+
+    length: float = 10.0
+    standstill_gap: float = 10.0
+    lag: float = 0.5
+    delay: float = 0.1
+    max_accel: float | None = None
+    max_decel: float | None = None
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def problems(self) -> list[tuple[str, str]]:
+        """(field, message) pairs naming every out-of-range parameter; empty when valid."""
+        return _collect(
+            _num_problem("length", self.length, "m", strict=False),
+            _num_problem("standstill_gap", self.standstill_gap, "m"),
+            _num_problem("lag", self.lag, "s"),
+            _num_problem("delay", self.delay, "s", strict=False),
+            _num_problem("max_accel", self.max_accel, "m/s^2", optional=True),
+            _num_problem("max_decel", self.max_decel, "m/s^2", optional=True),
+        )
+
+    def validate(self) -> None:
+        """Raise `PlatoonError` listing every problem."""
+        probs = self.problems()
+        if probs:
+            raise PlatoonError(probs)
+
+    @property
+    def saturated(self) -> bool:
+        """True when an actuator limit is set."""
+        return self.max_accel is not None or self.max_decel is not None
+
+
+@dataclass(frozen=True)
+class Controller:
+    """A CACC controller: PD feedback on the spacing error plus acceleration feedforward.
+
+    Parameters
+    ----------
+    kp : float [1/s^2]
+        Proportional gain kP of K(s) = kP + kD s, eq. (2), > 0.
+    kd : float [1/s]
+        Derivative gain kD, >= 0.
+    headway : float [s]
+        Desired time headway h of the spacing policy, eq. (3), >= 0 (> 0 for ``ideal``).
+    feedforward : {"none", "filtered", "ideal"}
+        F(s) applied to the predecessor's acceleration (module notes).
+    """
+
+    kp: float
+    kd: float
+    headway: float
+    feedforward: str = DEFAULT_FEEDFORWARD
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    @classmethod
+    def original(cls, headway: float = 0.6, feedforward: str = DEFAULT_FEEDFORWARD) -> "Controller":
+        """The paper's original gains kP = 4, kD = 2 (from the literature)."""
+        return cls(headway=headway, feedforward=feedforward, **ORIGINAL_GAINS)
+
+    @classmethod
+    def new(cls, headway: float = 0.6, feedforward: str = DEFAULT_FEEDFORWARD) -> "Controller":
+        """The paper's D-stability gains kP = 0.1609, kD = 0.6575 (Fig. 12)."""
+        return cls(headway=headway, feedforward=feedforward, **NEW_GAINS)
+
+    def problems(self) -> list[tuple[str, str]]:
+        """(field, message) pairs naming every out-of-range parameter; empty when valid."""
+        probs = _collect(
+            _num_problem("kp", self.kp, "1/s^2"),
+            _num_problem("kd", self.kd, "1/s", strict=False),
+            _num_problem("headway", self.headway, "s", strict=False),
+        )
+        if self.feedforward not in FEEDFORWARDS:
+            probs.append(("feedforward", f"must be one of {', '.join(FEEDFORWARDS)}, got {self.feedforward!r}"))
+        elif self.feedforward == "ideal" and not any(p[0] == "headway" for p in probs) and self.headway <= 0:
+            probs.append(("headway", "must be > 0 s with feedforward ideal (F = (tau s + 1)/(h s + 1)), got 0"))
+        return probs
+
+    def validate(self) -> None:
+        """Raise `PlatoonError` listing every problem."""
+        probs = self.problems()
+        if probs:
+            raise PlatoonError(probs)
+
+
+@dataclass(frozen=True)
+class Platoon:
+    """N vehicles, each with its own controller, behind a lead (module notes).
+
+    Parameters
+    ----------
+    vehicles : tuple of Vehicle
+        Vehicles 1..N in convoy order (vehicle 1 directly behind the lead), N >= 1.
+    controllers : tuple of Controller
+        One per vehicle. With ``lead="cruise"`` vehicle 1's controller is not used.
+    lead : {"virtual", "cruise"}
+        How vehicle 1 follows the desired profile (module notes).
+    cruise_kp : float [1/s]
+        Speed gain of the cruise controller (``lead="cruise"`` only), > 0. Default 1 /s: with
+        Table 1's vehicle the speed loop 0.5 s^2 + s + 1 has damping 0.71.
+    cruise_kd : float [-]
+        Acceleration-error gain of the cruise controller, >= 0.
+    """
+
+    vehicles: tuple[Vehicle, ...]
+    controllers: tuple[Controller, ...]
+    lead: str = "virtual"
+    cruise_kp: float = 1.0
+    cruise_kd: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "vehicles", tuple(self.vehicles))
+        object.__setattr__(self, "controllers", tuple(self.controllers))
+        self.validate()
+
+    @classmethod
+    def uniform(cls, n: int = 5, vehicle: Vehicle | None = None, controller: Controller | None = None,
+                lead: str = "virtual", **kwargs: Any) -> "Platoon":
+        """A homogeneous platoon of n vehicles (default: Table 1 vehicles, new gains, h = 0.6 s)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise PlatoonError([("vehicles", f"must be an integer >= 1, got {n!r}")])
+        vehicle = Vehicle() if vehicle is None else vehicle
+        controller = Controller.new() if controller is None else controller
+        return cls(vehicles=(vehicle,) * int(n), controllers=(controller,) * int(n), lead=lead, **kwargs)
+
+    @property
+    def n(self) -> int:
+        """Number of vehicles N (the lead not counted)."""
+        return len(self.vehicles)
+
+    def problems(self) -> list[tuple[str, str]]:
+        """(field, message) pairs; fields are prefixed ``vehicle 3: lag`` etc."""
+        probs: list[tuple[str, str]] = []
+        if len(self.vehicles) < 1:
+            probs.append(("vehicles", "must hold at least 1 vehicle, got 0"))
+        if len(self.controllers) != len(self.vehicles):
+            probs.append(("controllers", f"must hold one controller per vehicle ({len(self.vehicles)}), "
+                                         f"got {len(self.controllers)}"))
+        for i, veh in enumerate(self.vehicles, start=1):
+            if not isinstance(veh, Vehicle):
+                probs.append((f"vehicle {i}", f"must be a Vehicle, got {type(veh).__name__}"))
+        for i, ctl in enumerate(self.controllers, start=1):
+            if not isinstance(ctl, Controller):
+                probs.append((f"controller {i}", f"must be a Controller, got {type(ctl).__name__}"))
+        if self.lead not in LEADS:
+            probs.append(("lead", f"must be one of {', '.join(LEADS)}, got {self.lead!r}"))
+        probs += _collect(_num_problem("cruise_kp", self.cruise_kp, "1/s"),
+                          _num_problem("cruise_kd", self.cruise_kd, "", strict=False))
+        return probs
+
+    def validate(self) -> None:
+        """Raise `PlatoonError` listing every problem."""
+        probs = self.problems()
+        if probs:
+            raise PlatoonError(probs)
+
+    def with_controller(self, **changes: Any) -> "Platoon":
+        """The same platoon with every controller changed, e.g. ``with_controller(headway=0.3)``."""
+        return replace(self, controllers=tuple(replace(c, **changes) for c in self.controllers))
+
+    def with_vehicle(self, **changes: Any) -> "Platoon":
+        """The same platoon with every vehicle changed, e.g. ``with_vehicle(max_accel=3.0)``."""
+        return replace(self, vehicles=tuple(replace(v, **changes) for v in self.vehicles))
+
+
+def feedforward_response(s: Any, vehicle: Vehicle, controller: Controller) -> np.ndarray:
+    """F(s) of the controller's feedforward option at complex frequencies s [rad/s] (module notes)."""
+    s = np.asarray(s, dtype=complex)
+    h, tau = controller.headway, vehicle.lag
+    if controller.feedforward == "none":
+        return np.zeros_like(s)
+    if controller.feedforward == "filtered":
+        return 1.0 / (h * s + 1.0)
+    return (tau * s + 1.0) / (h * s + 1.0)
+
+
+def string_transfer(s: Any, vehicle: Vehicle, controller: Controller) -> np.ndarray:
+    """Gamma(s) = X_i / X_{i-1} = G (K + s^2 F) / (1 + H K G), with the exact delay.
+
+    Parameters
+    ----------
+    s : complex array [rad/s]
+        Frequencies, e.g. ``1j * w``.
+    vehicle, controller : Vehicle, Controller
+        Vehicle i and its controller.
+    """
+    s = np.asarray(s, dtype=complex)
+    g = np.exp(-vehicle.delay * s) / (s**2 * (vehicle.lag * s + 1.0))
+    k = controller.kp + controller.kd * s
+    hs = 1.0 + controller.headway * s
+    return g * (k + s**2 * feedforward_response(s, vehicle, controller)) / (1.0 + hs * k * g)
+
+
+__all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "FEEDFORWARDS", "LEADS", "ORIGINAL_GAINS",
+           "NEW_GAINS", "GAIN_SETS", "DEFAULT_FEEDFORWARD", "feedforward_response", "string_transfer"]

@@ -1,0 +1,544 @@
+"""Convoy simulation: exact zero-order-hold discretisation, one vehicle at a time.
+
+Discretisation
+--------------
+The controller of each vehicle is sampled at dt: at t_k = k dt it reads its own state (x_i, v_i,
+a_i) and its predecessor's (x_{i-1}, v_{i-1}, a_{i-1}, the latter communicated), computes
+
+    u_i[k] = kP e_i[k] + kD de_i/dt[k] + f_i[k],
+    e_i = x_{i-1} - x_i - (L_{i-1} + r_i + h v_i),   de_i/dt = v_{i-1} - v_i - h a_i   (eq. 3)
+
+(the derivative of eq. (2) taken from the measured speeds and accelerations, so no numerical
+differentiation), and holds it for one step. The feedforward filter f = F(s) a_{i-1} and the
+vehicle G(s) of eq. (1) are continuous-time and discretised exactly for that held input (ZOH);
+the delay phi is an exact shift of m = phi / dt samples (phi not a multiple of dt is an error).
+At 1 ms this sampled-data model is the paper's continuous model to within the hold; it is exactly
+the discrete system the independent cross-check in ``tests/test_platoon_crosscheck.py`` builds
+with `scipy.signal.cont2discrete` and simulates with `scipy.signal.dlsim`.
+
+Why one vehicle at a time, and how
+----------------------------------
+The convoy is a one-way cascade: vehicle i sees only vehicle i-1. So each vehicle is simulated
+over the whole horizon before the next, driven by its predecessor's samples; nothing steps the
+convoy sample by sample in Python.
+
+Within a vehicle the loop is closed through the delay: the command u[k] reaches the plant at
+k + m. Hence over a block of exactly m samples the plant's inputs are the previous block's
+commands, already known, and one exact linear map (`_block_maps`, built once per vehicle type
+from the ZOH matrices) gives the block's own-state feedback and the state after it:
+``[s_next; u_b] = M [s_b; u_{b-1}; r_b]``. One NumPy matrix-vector product per block of m
+samples (n / m products, C speed, O(m) work per sample); position, speed and acceleration then
+follow from the held, delayed commands over the whole horizon by the exact ZOH state update (an
+order-1 `scipy.signal.lfilter` and two cumulative sums).
+
+Why not one `lfilter` over the closed-loop transfer function: at dt = 1 ms the loop's
+denominator D(z) + z^-m S(z) has coefficients within O(kP dt^3) of (1 - 1/z)^3, and the
+direct-form recursion amplifies rounding by about 1/(kP dt^3): we measured errors of 6e-5 m/s^2
+and 3e-3 m/s in the final speed on the paper's ramp, against 6e-11 m/s^2 for the block map (which
+is state-space algebra, well conditioned at any dt).
+
+Actuator limits (saturation)
+----------------------------
+A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i. The block scheme
+handles this exactly at no extra cost: u_b is clipped as it is formed, before it becomes the
+next block's plant input. Only a vehicle with zero delay (m = 0) is stepped sample by sample in
+Python (slow path, not used by the paper's model).
+
+The lead and the horizon
+------------------------
+Vehicles start at rest at standstill spacing: x_1(0) = x_d(0) - (L_0 + r_1), L_0 = L_1 for the
+virtual lead. The default duration is the profile's plus a settling tail of
+``20 s + 4 s x N`` (long enough for the slowest gain set of the paper, the new gains, to bring
+the last vehicle to rest: ``arrival_time_s`` is then set for every vehicle). After the
+profile's last sample the lead holds its final speed (at rest for the stop-to-stop profiles).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import zipfile
+from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.signal import lfilter
+
+from profiles import VelocityProfile
+from profiles.profile import atomic_write_text
+
+from .model import Platoon, PlatoonError
+
+#: Speed [m/s] below which a vehicle counts as standing still for ``arrival_time_s``.
+REST_SPEED = 1e-2
+#: Settling tail of the default duration: TAIL_BASE + TAIL_PER_VEHICLE * N [s].
+TAIL_BASE = 20.0
+TAIL_PER_VEHICLE = 4.0
+
+_SIGNALS = (("x", "m"), ("v", "mps"), ("a", "mps2"), ("j", "mps3"), ("u", "mps2"), ("gap", "m"),
+            ("spacing_error", "m"))
+
+
+# ---------------------------------------------------------------------------------------------
+# exact ZOH coefficients
+def _lag_integrals(c: float) -> tuple[float, float, float]:
+    """E1 = 1 - e^-c, E2 = c - E1, E3 = c^2/2 - E2, without cancellation for small c."""
+    e1 = -math.expm1(-c)
+    if c >= 1.0:
+        e2 = c - e1
+        return e1, e2, c * c / 2 - e2
+    e2 = e3 = 0.0
+    term = c  # c^k / k!
+    for k in range(2, 30):
+        term *= c / k
+        e2 += term if k % 2 == 0 else -term
+        if k >= 3:
+            e3 += term if k % 2 == 1 else -term
+    return e1, e2, e3
+
+
+@dataclass(frozen=True)
+class _Zoh:
+    """Exact ZOH update of (xi, v, a) under a held input ud over one step dt.
+
+    a+ = p a + (1 - p) ud;  v+ = v + cva a + cvu ud;  xi+ = xi + dt v + cxa a + cxu ud.
+    """
+
+    dt: float
+    p: float
+    cva: float
+    cvu: float
+    cxa: float
+    cxu: float
+
+    @classmethod
+    def of(cls, lag: float, dt: float) -> "_Zoh":
+        e1, e2, e3 = _lag_integrals(dt / lag)
+        return cls(dt=dt, p=math.exp(-dt / lag), cva=lag * e1, cvu=lag * e2, cxa=lag**2 * e2, cxu=lag**2 * e3)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """State matrix Phi (3x3) and input vector Gamma (3,) of the state (xi, v, a)."""
+        phi = np.array([[1.0, self.dt, self.cxa], [0.0, 1.0, self.cva], [0.0, 0.0, self.p]])
+        return phi, np.array([self.cxu, self.cvu, 1.0 - self.p])
+
+    def outputs(self, ud: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """xi, v (n samples) and a (n + 1 samples) from rest under the held inputs ud[0..n-1]."""
+        a = np.empty(n + 1)
+        a[0] = 0.0
+        a[1:] = lfilter([1.0 - self.p], [1.0, -self.p], ud[:n])
+        dv = self.cva * a[:n] + self.cvu * ud[:n]
+        v = np.empty(n)
+        v[0] = 0.0
+        np.cumsum(dv[:-1], out=v[1:])
+        dx = self.dt * v + self.cxa * a[:n] + self.cxu * ud[:n]
+        xi = np.empty(n)
+        xi[0] = 0.0
+        np.cumsum(dx[:-1], out=xi[1:])
+        return xi, v, a
+
+
+def delay_samples(delay: float, dt: float, index: int | None = None) -> int:
+    """The delay as a whole number of samples; `PlatoonError` if phi / dt is not an integer."""
+    m = delay / dt
+    k = int(round(m))
+    if abs(m - k) > 1e-6 * max(1.0, m):
+        who = f"vehicle {index}: " if index is not None else ""
+        raise PlatoonError([(f"{who}delay", f"{delay:g} s is not a whole number of steps dt = {dt:g} s "
+                                            f"({m:.6g} steps); choose dt dividing the delay")])
+    return k
+
+
+# ---------------------------------------------------------------------------------------------
+# one vehicle
+@lru_cache(maxsize=64)
+def _block_maps(zoh: _Zoh, feedback: tuple[float, float, float], B: int) -> np.ndarray:
+    """M with [s_next; u_b] = M [s_b; u_{b-1}; r_b] over one block of B = m steps (module notes).
+
+    s_b = (xi, v, a) at the start of block b; u_{b-1} the previous block's commands, which are the
+    held plant inputs during block b (the delay is exactly B steps); r_b the predecessor's part of
+    the command over block b. u_b = r_b - S_b with S_b the own-state feedback c . s at the
+    block's B samples, and s_next the state after the block. The map is exact ZOH algebra.
+    """
+    c = np.asarray(feedback, dtype=float)
+    phi, gam = zoh.matrices()
+    powers = [np.eye(3)]
+    for _ in range(B):
+        powers.append(phi @ powers[-1])
+    O = np.array([c @ powers[j] for j in range(B)])
+    imp = np.array([c @ powers[j] @ gam for j in range(B)])  # S response to an input j+1 steps before
+    T = np.zeros((B, B))
+    for j in range(1, B):
+        T[j, :j] = imp[:j][::-1]
+    gam_b = np.column_stack([powers[B - 1 - k] @ gam for k in range(B)])
+    M = np.block([[powers[B], gam_b, np.zeros((3, B))], [-O, -T, np.eye(B)]])
+    M.setflags(write=False)
+    return M
+
+
+def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
+             limits: tuple[float, float] | None) -> np.ndarray:
+    """The command u = clip(r - c . s) of one vehicle over the whole horizon (module notes)."""
+    n = r.size
+    if m == 0:  # no delay: the command acts at once, so step by step (slow path)
+        c = np.asarray(feedback, dtype=float)
+        phi, gam = zoh.matrices()
+        lo, hi = limits if limits is not None else (-np.inf, np.inf)
+        u = np.empty(n)
+        s = np.zeros(3)
+        for k in range(n):
+            u[k] = min(max(r[k] - c @ s, lo), hi)
+            s = phi @ s + gam * u[k]
+        return u
+    B = m
+    M = _block_maps(zoh, feedback, B)
+    nb = -(-n // B)
+    w = 3 + B
+    # Row b: state at the start of block b, commands of block b-1, r over block b. One matrix
+    # product per block writes the next row's state and commands in place.
+    Z = np.zeros((nb + 1, w + B))
+    rp = np.zeros(nb * B)
+    rp[:n] = r
+    Z[:nb, w:] = rp.reshape(nb, B)
+    if limits is None:
+        for b in range(nb):
+            np.dot(M, Z[b], out=Z[b + 1, :w])
+    else:
+        lo, hi = limits
+        for b in range(nb):
+            row = Z[b + 1]
+            np.dot(M, Z[b], out=row[:w])
+            np.clip(row[3:w], lo, hi, out=row[3:w])
+    return Z[1:, 3:w].reshape(-1)[:n]
+
+
+@dataclass(frozen=True)
+class _Motion:
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray  # n + 1 samples
+    u: np.ndarray
+
+
+def _vehicle(r: np.ndarray, x0: float, lag: float, delay: float, dt: float, feedback: tuple[float, float, float],
+             limits: tuple[float, float] | None, index: int) -> _Motion:
+    n = r.size
+    zoh = _Zoh.of(lag, dt)
+    m = delay_samples(delay, dt, index)
+    u = _command(r, zoh, feedback, m, limits)
+    ud = np.zeros(n)
+    if m < n:
+        ud[m:] = u[: n - m]
+    xi, v, a = zoh.outputs(ud, n)
+    return _Motion(x=x0 + xi, v=v, a=a, u=u)
+
+
+def _feedforward(a_prev: np.ndarray, lag: float, headway: float, kind: str, dt: float) -> np.ndarray:
+    """f = F(s) a_{i-1} under ZOH of the sampled a_{i-1} (filter starts at rest)."""
+    if kind == "none":
+        return np.zeros_like(a_prev)
+    if headway == 0.0:  # filtered with h = 0 is F = 1 ("ideal" requires h > 0)
+        return a_prev.copy()
+    q = math.exp(-dt / headway)
+    w = lfilter([0.0, 1.0 - q], [1.0, -q], a_prev)
+    if kind == "filtered":
+        return w
+    k = lag / headway  # (tau s + 1)/(h s + 1) = tau/h + (1 - tau/h)/(h s + 1)
+    return k * a_prev + (1.0 - k) * w
+
+
+# ---------------------------------------------------------------------------------------------
+# result
+@dataclass(frozen=True)
+class VehicleTrace:
+    """One vehicle's trajectories: t [s], x [m], v [m/s], a [m/s^2], j [m/s^3], u [m/s^2], gap [m],
+    spacing_error [m] (gap and spacing error NaN for a cruise lead, which has no predecessor)."""
+
+    index: int
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+    u: np.ndarray
+    gap: np.ndarray
+    spacing_error: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class ConvoyResponse:
+    """Trajectories and per-vehicle summaries of a simulated convoy.
+
+    Arrays are shaped (vehicles, samples), row i-1 holding vehicle i. ``x`` is the front-bumper
+    position [m], ``v`` speed [m/s], ``a`` acceleration [m/s^2], ``u`` desired acceleration
+    (controller output, after any clipping) [m/s^2], ``j`` jerk [m/s^3] as the forward difference
+    (a[k+1] - a[k]) / dt (the mean jerk over each step, exact for the ZOH motion), ``gap`` the
+    bumper-to-bumper gap x_{i-1} - x_i - L_{i-1} [m], ``spacing_error`` gap - r - h v [m]. With
+    ``store=False`` the trajectory arrays are ``None`` and only ``min_gap``, ``collided`` and
+    `summary` are kept. ``lead`` is the desired profile on the simulation grid.
+    """
+
+    t: np.ndarray
+    lead: VelocityProfile
+    platoon: Platoon
+    dt: float
+    min_gap: np.ndarray
+    collided: np.ndarray
+    summaries: tuple[dict, ...]
+    x: np.ndarray | None = None
+    v: np.ndarray | None = None
+    a: np.ndarray | None = None
+    u: np.ndarray | None = None
+    a_next: np.ndarray | None = field(default=None, repr=False)  # a one step past the horizon
+
+    @property
+    def n_vehicles(self) -> int:
+        """Number of vehicles N (lead not counted)."""
+        return self.platoon.n
+
+    @property
+    def stored(self) -> bool:
+        """True when trajectories are kept."""
+        return self.x is not None
+
+    def _need(self) -> None:
+        if not self.stored:
+            raise ValueError("trajectories were not stored (simulate(..., store=False)); only summary() is available")
+
+    @cached_property
+    def j(self) -> np.ndarray:
+        """Jerk (a[k+1] - a[k]) / dt [m/s^3], shape (vehicles, samples)."""
+        self._need()
+        return np.diff(np.concatenate((self.a, self.a_next[:, None]), axis=1), axis=1) / self.dt
+
+    @cached_property
+    def gap(self) -> np.ndarray:
+        """Bumper-to-bumper gap to the predecessor [m]; NaN for a cruise lead (no predecessor)."""
+        self._need()
+        return _gaps(self.x, self.lead.x, self.platoon)
+
+    @cached_property
+    def spacing_error(self) -> np.ndarray:
+        """Spacing error e_i = gap - r - h v of eq. (3) [m]."""
+        self._need()
+        r = np.array([veh.standstill_gap for veh in self.platoon.vehicles])[:, None]
+        h = np.array([c.headway for c in self.platoon.controllers])[:, None]
+        return self.gap - r - h * self.v
+
+    def vehicle(self, i: int) -> VehicleTrace:
+        """Trajectories of vehicle i, 1 <= i <= N (paper numbering; the lead is ``lead``)."""
+        self._need()
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 1 <= i <= self.n_vehicles:
+            raise IndexError(f"vehicle: index must be an integer in 1..{self.n_vehicles}, got {i!r}")
+        k = int(i) - 1
+        return VehicleTrace(index=int(i), t=self.t, x=self.x[k], v=self.v[k], a=self.a[k], j=self.j[k],
+                            u=self.u[k], gap=self.gap[k], spacing_error=self.spacing_error[k])
+
+    def summary(self) -> list[dict]:
+        """Per-vehicle measures (JSON-ready, units in the keys): see `vehicle_summary`."""
+        return [dict(s) for s in self.summaries]
+
+    @property
+    def string_amplification(self) -> float:
+        """Peak |a| of the last vehicle over that of vehicle 1 [-] (> 1: amplified along the convoy)."""
+        first = self.summaries[0]["peak_abs_accel_mps2"]
+        last = self.summaries[-1]["peak_abs_accel_mps2"]
+        return float(last / first) if first > 0 else math.nan
+
+    # ------------------------------------------------------------------ files
+    def columns(self) -> dict[str, np.ndarray]:
+        """Flat named columns with units: time_s, lead_*, then x1_m, v1_mps, ... per vehicle."""
+        self._need()
+        cols = {"time_s": self.t, "lead_x_m": self.lead.x, "lead_v_mps": self.lead.v, "lead_a_mps2": self.lead.a}
+        for i in range(self.n_vehicles):
+            for name, unit in _SIGNALS:
+                cols[f"{name}{i + 1}_{unit}"] = getattr(self, name)[i]
+        return cols
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write all trajectories as one CSV (columns from `columns`), atomically, 10 significant digits."""
+        cols = self.columns()
+        data = np.column_stack(list(cols.values()))
+        lines = [",".join(cols)]
+        lines += [",".join(f"{v:.10g}" for v in row) for row in data]
+        atomic_write_text(path, "\n".join(lines) + "\n")
+
+    def to_npz(self, path: str | os.PathLike) -> None:
+        """Write all trajectories as an uncompressed NPZ (same names as `columns`), atomically and
+        reproducibly (fixed zip timestamps), full precision."""
+        cols = self.columns()
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.tmp")
+        try:
+            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as zf:
+                for name, arr in cols.items():
+                    info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                    with zf.open(info, "w", force_zip64=True) as fh:
+                        np.lib.format.write_array(fh, np.ascontiguousarray(arr, dtype=float), allow_pickle=False)
+            os.replace(tmp, path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+
+
+def _gaps(x: np.ndarray, lead_x: np.ndarray, platoon: Platoon) -> np.ndarray:
+    lengths = np.array([veh.length for veh in platoon.vehicles])
+    prev = np.vstack((lead_x[None, :], x[:-1]))
+    prev_len = np.concatenate(([lengths[0]], lengths[:-1]))[:, None]
+    gap = prev - x - prev_len
+    if platoon.lead == "cruise":
+        gap[0] = np.nan
+    return gap
+
+
+def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float,
+                    gap: np.ndarray | None, dt: float, lead_stops: bool) -> dict:
+    """Summary measures of one vehicle (keys carry units).
+
+    ``peak_accel_mps2`` / ``peak_decel_mps2`` largest acceleration / deceleration (positive);
+    ``peak_abs_accel_mps2``; ``peak_jerk_mps3`` largest |a[k+1] - a[k]| / dt (as
+    `profiles.comfort.peak_jerk`); ``peak_jerk_per_ms`` the same in the paper's convention, the
+    acceleration change per millisecond [m/s^2 per ms] (= per sample at dt = 1 ms);
+    ``rms_jerk_mps3``; ``peak_speed_mps``; ``min_gap_m`` smallest bumper-to-bumper gap (None for a
+    cruise lead); ``collided`` gap <= 0 at some sample; ``arrival_time_s`` the time after which
+    the vehicle stays below 1 cm/s to the end (None if the lead does not stop or the vehicle is
+    still moving at the end of the horizon).
+    """
+    da = np.diff(np.append(a, a_next))
+    pj = float(np.abs(da).max()) / dt
+    moving = np.flatnonzero(np.abs(v) > REST_SPEED)
+    if not lead_stops or (moving.size and moving[-1] == v.size - 1):
+        arrival = None
+    else:
+        arrival = round(float(t[moving[-1] + 1]), 9) if moving.size else 0.0
+    min_gap = None if gap is None else float(gap.min())
+    return {
+        "vehicle": int(index),
+        "peak_accel_mps2": float(max(a.max(), 0.0)),
+        "peak_decel_mps2": float(max(-a.min(), 0.0)),
+        "peak_abs_accel_mps2": float(np.abs(a).max()),
+        "peak_jerk_mps3": pj,
+        "peak_jerk_per_ms": pj * 1e-3,
+        "rms_jerk_mps3": float(np.sqrt(np.mean(da**2))) / dt,
+        "peak_speed_mps": float(v.max()),
+        "min_gap_m": min_gap,
+        "collided": bool(min_gap is not None and min_gap <= 0.0),
+        "arrival_time_s": arrival,
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+def default_duration(profile: VelocityProfile, platoon: Platoon) -> float:
+    """Profile duration plus the settling tail TAIL_BASE + TAIL_PER_VEHICLE * N [s] (module notes);
+    no tail for a profile that does not end at rest (a drive-cycle window)."""
+    if profile.travel_time is None:
+        return profile.duration
+    return profile.duration + TAIL_BASE + TAIL_PER_VEHICLE * platoon.n
+
+
+def lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> VelocityProfile:
+    """The desired profile on the grid k dt, 0 <= k dt <= duration, holding its final speed after its end."""
+    if not (profile.is_uniform and abs(profile.dt - dt) <= 1e-12 * dt):
+        profile = profile.resample(dt)
+    n = int(round(duration / dt)) + 1
+    t = np.arange(n) * dt
+    k = min(n, profile.n_samples)
+    x, v, a, j = (np.empty(n) for _ in range(4))
+    x[:k], v[:k], a[:k], j[:k] = profile.x[:k], profile.v[:k], profile.a[:k], profile.j[:k]
+    if n > k:
+        v[k:] = profile.v[-1]
+        x[k:] = profile.x[-1] + profile.v[-1] * (t[k:] - profile.t[-1])
+        a[k:] = 0.0
+        j[k:] = 0.0
+    return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=profile.name, smoothness=profile.smoothness,
+                           meta=profile.meta)
+
+
+def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, duration: float | None = None,
+             store: bool = True) -> ConvoyResponse:
+    """Simulate the convoy following the desired lead profile (module notes).
+
+    Parameters
+    ----------
+    profile : VelocityProfile
+        Desired motion of the lead (resampled to dt if its grid differs).
+    platoon : Platoon
+        Vehicles, controllers and lead mode.
+    dt : float [s]
+        Step, > 0; every vehicle's delay must be a whole number of steps.
+    duration : float [s], optional
+        Simulated horizon, >= the profile's duration; default `default_duration`.
+    store : bool
+        Keep trajectories (default). False keeps only per-vehicle summaries, min gaps and collision
+        flags: memory O(samples) instead of O(vehicles x samples), for sweeps.
+
+    Returns
+    -------
+    ConvoyResponse
+
+    Raises
+    ------
+    PlatoonError
+        Invalid dt or duration, or a delay that is not a whole number of steps; one line per problem.
+    """
+    probs = []
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) or dt <= 0:
+        raise PlatoonError([("dt", f"must be a finite number > 0 s, got {dt!r}")])
+    platoon.validate()
+    for i, veh in enumerate(platoon.vehicles, start=1):
+        try:
+            delay_samples(veh.delay, dt, i)
+        except PlatoonError as exc:
+            probs += exc.problems
+    if duration is None:
+        duration = default_duration(profile, platoon)
+    elif isinstance(duration, bool) or not isinstance(duration, (int, float)) or not math.isfinite(duration):
+        probs.append(("duration", f"must be a finite number of seconds, got {duration!r}"))
+    elif duration < profile.duration - 1e-9:
+        probs.append(("duration", f"must be >= the profile's duration {profile.duration:g} s, got {duration:g} s"))
+    if probs:
+        raise PlatoonError(probs)
+    lead = lead_on_grid(profile, dt, float(duration))
+    t = lead.t
+    n = t.size
+    lead_stops = profile.travel_time is not None
+    N = platoon.n
+    if store:
+        X, V, A, U = (np.empty((N, n)) for _ in range(4))
+        a_next = np.empty(N)
+    min_gap = np.full(N, np.inf)
+    summaries = []
+    prev_x, prev_v, prev_a = lead.x, lead.v, lead.a
+    prev_len = platoon.vehicles[0].length
+    for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
+        limits = None
+        if veh.saturated:
+            limits = (-veh.max_decel if veh.max_decel is not None else -np.inf,
+                      veh.max_accel if veh.max_accel is not None else np.inf)
+        if i == 0 and platoon.lead == "cruise":
+            r = platoon.cruise_kp * prev_v + (1.0 + platoon.cruise_kd) * prev_a
+            feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
+            x0 = float(prev_x[0])
+        else:
+            f = _feedforward(prev_a, veh.lag, ctl.headway, ctl.feedforward, dt)
+            r = ctl.kp * (prev_x - prev_x[0]) + ctl.kd * prev_v + f
+            feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
+            x0 = float(prev_x[0]) - prev_len - veh.standstill_gap
+        mo = _vehicle(r, x0, veh.lag, veh.delay, dt, feedback, limits, i + 1)
+        a = mo.a[:n]
+        gap = None if (i == 0 and platoon.lead == "cruise") else prev_x - mo.x - prev_len
+        summaries.append(vehicle_summary(i + 1, t, mo.v, a, mo.a[n], gap, dt, lead_stops))
+        if gap is not None:
+            min_gap[i] = summaries[-1]["min_gap_m"]
+        if store:
+            X[i], V[i], A[i], U[i], a_next[i] = mo.x, mo.v, a, mo.u, mo.a[n]
+        prev_x, prev_v, prev_a, prev_len = mo.x, mo.v, a, veh.length
+    kw = dict(x=X, v=V, a=A, u=U, a_next=a_next) if store else {}
+    return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,
+                          collided=min_gap <= 0.0, summaries=tuple(summaries), **kw)
+
+
+__all__ = ["simulate", "ConvoyResponse", "VehicleTrace", "vehicle_summary", "default_duration", "lead_on_grid",
+           "delay_samples", "REST_SPEED", "TAIL_BASE", "TAIL_PER_VEHICLE"]
