@@ -1,0 +1,482 @@
+"""Closed-loop characteristic polynomials, exact quasi-polynomial roots and string stability.
+
+The model is the paper's (Tamilarasan & Guvenc 2017 [1]) with the CACC structure of Naus et al. [2]:
+
+* vehicle, eq. (1) of [1]:     G(s) = exp(-phi s) / (s^2 (tau s + 1)),  Table 1: tau = 0.5 s, phi = 0.1 s
+* PD controller, eq. (2):      K(s) = kP + kD s
+* spacing policy, eq. (3):     H(s) = 1 + h s   (constant time headway h)
+* feedforward of the predecessor's acceleration:
+  ``'none'`` F = 0 (plain ACC), ``'filtered'`` F = 1/(h s + 1) (Ploeg et al. 2011),
+  ``'ideal'`` F = (tau s + 1)/(h s + 1) (Naus et al. 2010 [2]).
+
+Vehicle i follows vehicle i - 1 through X_i = Gamma(s) X_{i-1} with
+
+    Gamma(s) = G (K + s^2 F) / (1 + H K G).
+
+Two closed loops are offered for the D-stability design (``loop``):
+
+``'kg'``   1 + K G = 0: the PD loop around the vehicle alone (constant spacing, h = 0).
+``'hkg'``  1 + H K G = 0: the follower's actual loop with the headway in the spacing error.
+
+Which loop the paper designed on
+--------------------------------
+Fig. 13 of [1] says the chosen gains kP = 0.1609, kD = 0.6575 give a complex pair "very close to
+the damping ratio constraint boundary", one real pole close to the settling-time boundary
+(Re s = -0.5) and one close to the bandwidth boundary (|s| = 20). With the first-order Pade
+approximant of the delay, ``loop='kg'`` gives the poles -0.5974 +/- 0.3541j (damping 0.8604,
+against the boundary 0.866), -0.6625 and -20.143: exactly that picture, and the far pole is the
+Pade pole near -2/phi = -20, which is why the bandwidth bound 20 = 2/phi is active. With
+``loop='hkg'`` and the paper's h = 0.6 s the pair is at -0.327 +/- 0.227j (damping 0.82,
+Re s > -0.5: outside the settling-time boundary, not "close to the damping boundary"), and the
+real poles are at -2.22 and -18.3 (neither near its boundary). So the paper's Fig. 13 fits
+1 + K G; ``tests/test_stability.py::test_paper_fig13_fits_kg_loop`` asserts this evidence.
+
+References
+----------
+[1] S. Tamilarasan, L. Guvenc, "Impact of Different Desired Velocity Profiles and Controller
+    Gains on Convoy Driveability of CACC Operated Platoons", SAE 2017-01-0111.
+[2] G. Naus et al., "String-Stable CACC Design and Experimental Validation: A Frequency-Domain
+    Approach", IEEE Trans. Veh. Technol. 59(9), 2010.
+[3] G. A. Baker, P. Graves-Morris, "Pade Approximants", 2nd ed., Cambridge 1996 (delay Pade
+    coefficients).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+PAPER_LAG = 0.5  # tau [s], Table 1 of [1]
+PAPER_DELAY = 0.1  # phi [s], Table 1 of [1]
+PAPER_HEADWAY = 0.6  # h [s], the paper's chosen headway
+ORIGINAL_GAINS = (4.0, 2.0)  # (kP [1/s^2], kD [1/s]), "original" controller of [1]
+NEW_GAINS = (0.1609, 0.6575)  # (kP [1/s^2], kD [1/s]), D-stability design of [1]
+
+FEEDFORWARDS = ("none", "filtered", "ideal")
+LOOPS = ("kg", "hkg")
+
+#: tolerance on sup|Gamma| - 1 below which a convoy counts as string stable [-]; sup|Gamma| tends
+#: to 1 as w -> 0 for every option, so rounding alone puts it a few ulp either side of 1.
+STRING_TOL = 1e-10
+
+
+class StabilityError(ValueError):
+    """Invalid model or analysis parameter (the message names it and the allowed range)."""
+
+
+def _check_nonneg(name: str, value: float, unit: str) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value < 0.0:
+        raise StabilityError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
+    return value
+
+
+def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise StabilityError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
+    return value
+
+
+def pade_coefficients(delay: float, order: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Diagonal Pade approximant of exp(-delay s), numerator and denominator.
+
+    exp(-phi s) ~ P(s)/Q(s) with Q(s) = sum_k c_k (phi s)^k, P(s) = Q(-s) and
+    c_k = (2N - k)! N! / ((2N)! k! (N - k)!) ([3], ch. 1).
+
+    Parameters
+    ----------
+    delay : float
+        Dead time phi [s], >= 0.
+    order : int
+        Approximant order N >= 1 [-].
+
+    Returns
+    -------
+    num, den : ndarray
+        Polynomial coefficients, highest power first (``numpy.polyval`` order), both of length
+        N + 1; for ``delay == 0`` they reduce to the constant 1 (leading zeros are kept).
+    """
+    delay = _check_nonneg("delay", delay, "[s]")
+    if int(order) != order or order < 1:
+        raise StabilityError(f"pade order must be an integer >= 1, got {order!r}")
+    n = int(order)
+    c = [math.factorial(2 * n - k) * math.factorial(n)
+         / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k)) for k in range(n + 1)]
+    den = np.array([c[k] * delay ** k for k in range(n + 1)])[::-1]
+    num = np.array([c[k] * (-delay) ** k for k in range(n + 1)])[::-1]
+    return num, den
+
+
+@dataclass(frozen=True)
+class CharacteristicPolynomial:
+    """p(s; kP, kD) = base(s) + kP kp_coeff(s) + kD kd_coeff(s), affine in the PD gains.
+
+    Coefficient arrays are highest power first and of equal length (degree + 1); the
+    parameter-space method of ``platoon.design`` relies on this affine structure.
+
+    Attributes
+    ----------
+    base, kp_coeff, kd_coeff : ndarray
+        Coefficients of the gain-free part, of kP and of kD.
+    lag, delay, headway : float
+        tau [s], phi [s], h [s] used to build it (headway only enters ``loop='hkg'``).
+    loop : str
+        ``'kg'`` (1 + K G = 0) or ``'hkg'`` (1 + H K G = 0).
+    pade_order : int
+        Order N of the delay approximant.
+    """
+
+    base: np.ndarray
+    kp_coeff: np.ndarray
+    kd_coeff: np.ndarray
+    lag: float
+    delay: float
+    headway: float
+    loop: str
+    pade_order: int
+
+    @property
+    def degree(self) -> int:
+        """Nominal degree of p in s [-] (the leading coefficient may still vanish for some gains)."""
+        return len(self.base) - 1
+
+    def coefficients(self, kp, kd) -> np.ndarray:
+        """Coefficients of p for gains kP [1/s^2], kD [1/s]; broadcast: shape (..., degree + 1)."""
+        kp = np.asarray(kp, dtype=float)[..., None]
+        kd = np.asarray(kd, dtype=float)[..., None]
+        return self.base + kp * self.kp_coeff + kd * self.kd_coeff
+
+    def roots(self, kp: float, kd: float) -> np.ndarray:
+        """Closed-loop poles [1/s] for one gain pair, sorted by decreasing real part."""
+        r = np.roots(self.coefficients(kp, kd))
+        return r[np.lexsort((-r.imag, -r.real))]
+
+    def roots_batch(self, kp, kd) -> np.ndarray:
+        """Poles [1/s] for many gain pairs at once (companion-matrix eigenvalues), shape (M, degree).
+
+        Gain pairs whose leading coefficient vanishes get NaN rows (a root at infinity).
+        """
+        c = np.atleast_2d(self.coefficients(kp, kd))
+        c = c.reshape(-1, c.shape[-1])
+        lead = c[:, 0]
+        n = c.shape[1] - 1
+        out = np.full((c.shape[0], n), np.nan + 0j)
+        ok = np.abs(lead) > 1e-14 * np.abs(c).max(axis=1)
+        if n == 0 or not ok.any():
+            return out
+        cm = c[ok] / lead[ok, None]
+        comp = np.zeros((cm.shape[0], n, n))
+        comp[:, 0, :] = -cm[:, 1:]
+        if n > 1:
+            comp[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+        out[ok] = np.linalg.eigvals(comp)
+        return out
+
+
+def characteristic_polynomial(lag: float = PAPER_LAG, delay: float = PAPER_DELAY, *, loop: str = "kg",
+                              headway: float = 0.0, pade_order: int = 1) -> CharacteristicPolynomial:
+    """Characteristic polynomial of 1 + K G (``'kg'``) or 1 + H K G (``'hkg'``) with a Pade delay.
+
+    With exp(-phi s) ~ P/Q (``pade_coefficients``), clearing denominators gives
+
+        p(s) = s^2 (tau s + 1) Q(s) + Hc(s) (kP + kD s) P(s),   Hc = 1 ('kg') or 1 + h s ('hkg').
+
+    For N = 1, ``'kg'``: p = (tau phi/2) s^4 + (tau + phi/2) s^3 + (1 - kD phi/2) s^2
+    + (kD - kP phi/2) s + kP, degree 4 (two real poles and a complex pair for the paper's gains).
+    The headway does not raise the degree (Hc K P has degree N + 2 < N + 3) but adds
+    -h kD phi/2 to the s^3 and h kD - h kP phi/2 to the s^2 coefficient, so it moves the sum of
+    the poles and with it the far Pade pole.
+
+    Parameters
+    ----------
+    lag : float
+        Low-level lag tau [s], >= 0 (eq. 1).
+    delay : float
+        Lumped actuator and communication delay phi [s], >= 0 (eq. 1).
+    loop : str
+        ``'kg'`` or ``'hkg'``.
+    headway : float
+        Time headway h [s], >= 0 (eq. 3); used by ``'hkg'`` only.
+    pade_order : int
+        Order N >= 1 of the Pade approximant of exp(-phi s).
+    """
+    lag = _check_nonneg("lag", lag, "[s]")
+    delay = _check_nonneg("delay", delay, "[s]")
+    headway = _check_nonneg("headway", headway, "[s]")
+    _check_choice("loop", loop, LOOPS)
+    num, den = pade_coefficients(delay, pade_order)
+    base = np.polymul([lag, 1.0, 0.0, 0.0], den)
+    hc = np.array([headway, 1.0]) if loop == "hkg" else np.array([1.0])
+    kp_c = np.polymul(hc, num)
+    kd_c = np.polymul(np.polymul(hc, [1.0, 0.0]), num)
+    n = max(len(base), len(kp_c), len(kd_c))
+    pad = lambda c: np.concatenate([np.zeros(n - len(c)), c])  # noqa: E731
+    base, kp_c, kd_c = pad(base), pad(kp_c), pad(kd_c)
+    # Trim leading powers that vanish for every gain pair (phi = 0 or tau = 0), so the degree is real.
+    while len(base) > 1 and base[0] == 0.0 and kp_c[0] == 0.0 and kd_c[0] == 0.0:
+        base, kp_c, kd_c = base[1:], kp_c[1:], kd_c[1:]
+    return CharacteristicPolynomial(base, kp_c, kd_c, lag, delay, headway, loop, int(pade_order))
+
+
+# --------------------------------------------------------------------------------------------------
+# exact quasi-polynomial
+# --------------------------------------------------------------------------------------------------
+
+def _quasi(s, kp, kd, lag, delay, hc_h):
+    """f(s) = s^2 (tau s + 1) exp(phi s) + Hc(s) K(s) and f'(s): same zeros as 1 + Hc K G."""
+    with np.errstate(all="ignore"):  # Newton iterates may wander far right; they are discarded
+        e = np.exp(delay * s)
+        a = s * s * (lag * s + 1.0)
+        da = 3.0 * lag * s * s + 2.0 * s
+        k = kp + kd * s
+        hc = 1.0 + hc_h * s
+        f = a * e + hc * k
+        df = (da + delay * a) * e + hc_h * k + hc * kd
+    return f, df
+
+
+def _winding(kp, kd, lag, delay, hc_h, re_min, re_max, im_max) -> int:
+    """Zeros of f inside the rectangle by the argument principle (dense, self-checking sampling)."""
+    n = 4000
+    for _ in range(6):
+        t = np.linspace(0.0, 1.0, n, endpoint=False)
+        w, h = re_max - re_min, 2.0 * im_max
+        edges = [re_min + w * t - 1j * im_max, re_max + 1j * (-im_max + h * t),
+                 re_max - w * t + 1j * im_max, re_min + 1j * (im_max - h * t)]
+        s = np.concatenate(edges + [np.array([re_min - 1j * im_max])])
+        f, _ = _quasi(s, kp, kd, lag, delay, hc_h)
+        dphi = np.diff(np.unwrap(np.angle(f)))
+        if np.all(np.abs(dphi) < 0.5) and np.all(np.abs(f) > 0):
+            return int(round(dphi.sum() / (2.0 * np.pi)))
+        n *= 2
+    raise StabilityError("argument-principle count did not resolve; a root lies on the search rectangle")
+
+
+def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAPER_DELAY, *,
+                loop: str = "kg", headway: float = 0.0, re_min: float = -30.0,
+                im_max: float = 150.0) -> np.ndarray:
+    """All roots of the exact quasi-polynomial 1 + Hc K G = 0 in a rectangle, verified.
+
+    The closed loop with the true delay has infinitely many poles (a retarded quasi-polynomial:
+    the chains run off to Re s -> -inf); this finds those with re_min <= Re s and
+    |Im s| <= im_max. Newton's method on f(s) = s^2 (tau s + 1) e^(phi s) + Hc K, started from the
+    roots of Pade approximants of orders 1-8 and from a seed grid, gives the candidates; the
+    argument principle on the rectangle must count the same number, else the seed grid is
+    refined (and a ``StabilityError`` raised if it never agrees).
+
+    Parameters
+    ----------
+    kp, kd : float
+        PD gains kP [1/s^2], kD [1/s].
+    lag, delay, headway : float
+        tau [s], phi [s], h [s] (h used by ``loop='hkg'``).
+    loop : str
+        ``'kg'`` or ``'hkg'``.
+    re_min, im_max : float
+        Rectangle Re s >= re_min [1/s], |Im s| <= im_max [rad/s].
+
+    Returns
+    -------
+    ndarray
+        Complex roots [1/s] sorted by decreasing real part.
+    """
+    _check_choice("loop", loop, LOOPS)
+    hc_h = float(headway) if loop == "hkg" else 0.0
+    kp, kd, lag, delay = float(kp), float(kd), float(lag), float(delay)
+    # Any root with Re s >= 0 has |s^2 (tau s + 1)| <= |Hc K| (|e^(-phi s)| <= 1): Cauchy-type bound.
+    lead = lag if lag > 0 else 1.0
+    coeffs = np.abs(np.polymul([hc_h, 1.0], [kd, kp]))
+    re_max = 1.0 + 1.0 + float(coeffs.max()) / lead
+    seeds = []
+    for n in range(1, 9):
+        p = characteristic_polynomial(lag, delay, loop=loop, headway=hc_h, pade_order=n)
+        seeds.append(np.roots(p.coefficients(kp, kd)))
+    seeds = np.concatenate(seeds)
+    grid_n = 12
+    for _ in range(4):
+        xs = np.linspace(re_min, re_max, grid_n)
+        ys = np.linspace(0.0, im_max, 2 * grid_n)
+        z0 = np.concatenate([seeds, (xs[:, None] + 1j * ys[None, :]).ravel()])
+        z = z0.copy()
+        for _it in range(60):
+            f, df = _quasi(z, kp, kd, lag, delay, hc_h)
+            with np.errstate(all="ignore"):
+                step = np.where(df != 0, f / df, 0.0)
+            z = z - step
+            z = np.where(np.isfinite(z), z, np.nan)
+        f, df = _quasi(z, kp, kd, lag, delay, hc_h)
+        with np.errstate(all="ignore"):
+            scale = (np.abs(z * z * (lag * z + 1.0) * np.exp(delay * z))
+                     + np.abs((1 + hc_h * z) * (kp + kd * z)) + 1.0)
+        good = np.isfinite(z) & (np.abs(f) < 1e-9 * scale)
+        good &= (z.real >= re_min) & (z.real <= re_max) & (np.abs(z.imag) <= im_max)
+        cand = z[good]
+        cand = np.concatenate([cand, cand.conj()])
+        roots: list[complex] = []
+        for c in cand[np.argsort(-cand.real)]:
+            if not any(abs(c - r) < 1e-7 * (1.0 + abs(r)) for r in roots):
+                roots.append(complex(c.real, 0.0) if abs(c.imag) < 1e-9 * (1 + abs(c)) else c)
+        # Merge conjugate duplicates introduced by the real-axis snap.
+        r = np.array(roots)
+        count = _winding(kp, kd, lag, delay, hc_h, re_min, re_max, im_max)
+        if len(r) == count:
+            return r[np.lexsort((-r.imag, -r.real))]
+        grid_n *= 2
+    raise StabilityError(f"found {len(r)} roots but the argument principle counts {count}")
+
+
+# --------------------------------------------------------------------------------------------------
+# string stability
+# --------------------------------------------------------------------------------------------------
+
+def string_transfer(omega, kp: float, kd: float, headway: float, feedforward: str = "ideal",
+                    lag: float = PAPER_LAG, delay: float = PAPER_DELAY) -> np.ndarray:
+    """Gamma(j w) = G (K + s^2 F) / (1 + H K G) with the exact delay, at s = j w.
+
+    Evaluated as e^(-phi s) (K + s^2 F) / (s^2 (tau s + 1) + H K e^(-phi s)), which is finite at
+    w -> 0 where Gamma -> 1 for every feedforward option.
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies w [rad/s].
+    kp, kd : float
+        kP [1/s^2], kD [1/s].
+    headway : float
+        h [s].
+    feedforward : str
+        ``'none'``, ``'filtered'`` or ``'ideal'``.
+    lag, delay : float
+        tau [s], phi [s].
+    """
+    _check_choice("feedforward", feedforward, FEEDFORWARDS)
+    s = 1j * np.asarray(omega, dtype=float)
+    e = np.exp(-delay * s)
+    k = kp + kd * s
+    hs = 1.0 + headway * s
+    if feedforward == "none":
+        f = 0.0
+    elif feedforward == "filtered":
+        f = 1.0 / hs
+    else:
+        f = (lag * s + 1.0) / hs
+    return e * (k + s * s * f) / (s * s * (lag * s + 1.0) + hs * k * e)
+
+
+@dataclass(frozen=True)
+class StringStability:
+    """sup_w |Gamma(j w)| of one follower and whether the convoy is string stable.
+
+    Attributes
+    ----------
+    peak_gain : float
+        sup over w > 0 of |Gamma(j w)| [-] (>= 1: |Gamma| -> 1 as w -> 0).
+    peak_freq_rad_s : float
+        Where it is reached [rad/s]; 0.0 when the supremum is the w -> 0 limit.
+    internally_stable : bool
+        The follower loop 1 + H K G = 0 (exact delay) has all its poles in Re s < 0.
+    string_stable : bool
+        internally_stable and peak_gain <= 1 + STRING_TOL.
+    """
+
+    peak_gain: float
+    peak_freq_rad_s: float
+    internally_stable: bool
+    string_stable: bool
+
+
+_OMEGA = np.logspace(-4, 3, 2801)
+
+
+def _peak(kp, kd, headway, feedforward, lag, delay) -> tuple[float, float]:
+    from scipy.optimize import minimize_scalar
+
+    g = np.abs(string_transfer(_OMEGA, kp, kd, headway, feedforward, lag, delay))
+    i = int(np.argmax(g))
+    if g[i] <= 1.0:
+        return 1.0, 0.0
+    lo, hi = np.log(_OMEGA[max(i - 1, 0)]), np.log(_OMEGA[min(i + 1, len(_OMEGA) - 1)])
+    res = minimize_scalar(lambda lw: -abs(string_transfer(np.exp(lw), kp, kd, headway, feedforward, lag, delay)),
+                          bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
+    if -res.fun >= g[i]:
+        return float(-res.fun), float(np.exp(res.x))
+    return float(g[i]), float(_OMEGA[i])
+
+
+def follower_stable(kp: float, kd: float, headway: float, lag: float = PAPER_LAG,
+                    delay: float = PAPER_DELAY) -> bool:
+    """True when every pole of the follower loop 1 + H K G = 0 (exact delay) has Re s < 0."""
+    r = exact_roots(kp, kd, lag, delay, loop="hkg", headway=headway, re_min=-5.0, im_max=60.0)
+    return bool(len(r) == 0 or r.real.max() < 0.0)
+
+
+def string_stability(kp: float, kd: float, headway: float, feedforward: str = "ideal",
+                     lag: float = PAPER_LAG, delay: float = PAPER_DELAY) -> StringStability:
+    """Peak of |Gamma(j w)| (exact delay) and the string-stability verdict.
+
+    The supremum is taken on a log grid 1e-4..1e3 rad/s (2801 points) refined by a bounded
+    scalar search around the best grid point; string stability is sup|Gamma| <= 1 (Naus et al.
+    2010, sec. III) together with internal stability of the follower loop.
+
+    Parameters
+    ----------
+    kp, kd : float
+        kP [1/s^2], kD [1/s], >= 0.
+    headway : float
+        h [s], >= 0.
+    feedforward : str
+        ``'none'``, ``'filtered'`` or ``'ideal'``.
+    lag, delay : float
+        tau [s], phi [s].
+    """
+    for name, v, unit in (("kp", kp, "[1/s^2]"), ("kd", kd, "[1/s]"), ("headway", headway, "[s]"),
+                          ("lag", lag, "[s]"), ("delay", delay, "[s]")):
+        _check_nonneg(name, v, unit)
+    _check_choice("feedforward", feedforward, FEEDFORWARDS)
+    peak, w = _peak(kp, kd, headway, feedforward, lag, delay)
+    stable = follower_stable(kp, kd, headway, lag, delay)
+    return StringStability(peak, w, stable, bool(stable and peak <= 1.0 + STRING_TOL))
+
+
+def min_string_stable_headway(kp: float, kd: float, feedforward: str = "ideal", lag: float = PAPER_LAG,
+                              delay: float = PAPER_DELAY, *, h_max: float = 20.0,
+                              tol: float = 1e-4) -> float:
+    """Smallest headway h [s] for which the convoy is string stable (``math.inf`` if none <= h_max).
+
+    Bisection on h between the largest headway found string unstable and the smallest found
+    stable (starting at 0 and doubling from 0.05 s). Assumption: the string-stable headways form
+    one interval [h_min, inf) -- a longer headway adds phase lead (1 + h s) to the loop and, for
+    'filtered' and 'ideal', low-pass filters the feedforward, so sup|Gamma| falls with h. This
+    is the known behaviour of this CACC structure (Ploeg et al. 2011, Naus et al. 2010) and
+    ``tests/test_stability.py`` checks it on a headway scan for the paper's gains; it is not
+    proven for every gain pair.
+
+    Parameters
+    ----------
+    kp, kd : float
+        kP [1/s^2], kD [1/s].
+    feedforward : str
+        ``'none'``, ``'filtered'`` or ``'ideal'``.
+    lag, delay : float
+        tau [s], phi [s].
+    h_max : float
+        Largest headway searched [s].
+    tol : float
+        Bisection tolerance on h [s].
+    """
+    ok = lambda h: string_stability(kp, kd, h, feedforward, lag, delay).string_stable  # noqa: E731
+    if ok(0.0):
+        return 0.0
+    lo, hi = 0.0, 0.05
+    while not ok(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > h_max:
+            return math.inf
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return float(hi)
