@@ -446,11 +446,13 @@ def min_string_stable_headway(kp: float, kd: float, feedforward: str = "ideal", 
 
     Bisection on h between the largest headway found string unstable and the smallest found
     stable (starting at 0 and doubling from 0.05 s). Assumption: the string-stable headways form
-    one interval [h_min, inf) -- a longer headway adds phase lead (1 + h s) to the loop and, for
-    'filtered' and 'ideal', low-pass filters the feedforward, so sup|Gamma| falls with h. This
-    is the known behaviour of this CACC structure (Ploeg et al. 2011, Naus et al. 2010) and
-    ``tests/test_stability.py`` checks it on a headway scan for the paper's gains; it is not
-    proven for every gain pair.
+    one interval [h_min, h_max] and the doubling lands in it. Above h_min a longer headway adds
+    phase lead (1 + h s) and, for 'filtered' and 'ideal', low-pass filters the feedforward, so
+    sup|Gamma| falls with h (Ploeg et al. 2011, Naus et al. 2010). The interval is bounded above
+    because H K G has the high-frequency gain h kD / (tau s) and, with the delay, the follower
+    loop itself goes unstable for large h kD (the original gains kP = 4, kD = 2 at h ~ 3.7 s).
+    ``tests/test_stability.py`` checks the single-interval shape on a headway scan for the
+    paper's gains; it is not proven for every gain pair.
 
     Parameters
     ----------
