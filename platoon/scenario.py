@@ -419,6 +419,8 @@ def _platoon(ck: _Checker, cfg: dict) -> Platoon | None:
         per = {}
     for idx, sub in per.items():
         ppath = (*path, "per_vehicle", idx)
+        if isinstance(idx, str) and idx.strip().isdigit():  # from --set, keys are text
+            idx = int(idx)
         if isinstance(idx, bool) or not isinstance(idx, int) or (n is not None and not 1 <= idx <= n):
             ck.add(ppath, f"vehicle number must be an integer in 1..{n if n is not None else 'N'}")
             continue
@@ -429,6 +431,7 @@ def _platoon(ck: _Checker, cfg: dict) -> Platoon | None:
     raw_vehicle = node.get("vehicle") if isinstance(node.get("vehicle"), dict) else {}
     ck.delays = [((*path, "vehicle"), raw_vehicle.get("delay", Vehicle().delay))]
     for i, sub in (per.items() if isinstance(per, dict) else ()):
+        i = int(i) if isinstance(i, str) and i.strip().isdigit() else i
         if isinstance(sub, dict) and isinstance(sub.get("vehicle"), dict) and "delay" in sub["vehicle"]:
             ck.delays.append(((*path, "per_vehicle", i, "vehicle"), sub["vehicle"]["delay"]))
     if n is None or veh is None or ctl is None or lead is None or None in ckw.values():
@@ -607,6 +610,8 @@ def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[
     path = resolve(path_or_name)
     problems: list[str] = []
     cfg, prov = _read(path, (), problems)
+    if problems:  # unreadable files: checking the keys would only add noise
+        raise ScenarioError(problems)
     _apply_overrides(cfg, prov, list(overrides), problems)
     src = _display(path)
     ck = _Checker(prov, src)
