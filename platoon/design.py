@@ -414,19 +414,23 @@ def _in_box(pts, box, rel=1e-9):
 
 
 def _loops_contain(loops, kp, kd) -> np.ndarray:
-    """Even-odd point-in-region test against all boundary loops."""
-    x = np.asarray(kp, dtype=float)
-    y = np.asarray(kd, dtype=float)
-    inside = np.zeros(np.broadcast(x, y).shape, dtype=bool)
-    for L in loops:
-        x0, y0 = L[:-1, 0], L[:-1, 1]
-        x1, y1 = L[1:, 0], L[1:, 1]
-        for k in range(len(x0)):
-            cond = (y0[k] > y) != (y1[k] > y)
-            with np.errstate(all="ignore"):
-                xc = x0[k] + (y - y0[k]) * (x1[k] - x0[k]) / (y1[k] - y0[k])
-            inside ^= cond & (x < xc)
-    return inside
+    """Even-odd point-in-region test against all boundary loops (vectorised over edges)."""
+    x, y = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(kd, dtype=float))
+    shape = x.shape
+    x, y = x.ravel(), y.ravel()
+    inside = np.zeros(x.shape, dtype=bool)
+    if not loops:
+        return inside.reshape(shape)
+    segs = np.concatenate([np.stack([L[:-1], L[1:]], axis=1) for L in loops])
+    x0, y0, x1, y1 = segs[:, 0, 0], segs[:, 0, 1], segs[:, 1, 0], segs[:, 1, 1]
+    dy = np.where(y1 != y0, y1 - y0, 1.0)
+    step = max(1, 2_000_000 // len(segs))
+    for i0 in range(0, len(x), step):
+        xs, ys = x[i0:i0 + step, None], y[i0:i0 + step, None]
+        cond = (y0 > ys) != (y1 > ys)
+        xc = x0 + (ys - y0) * (x1 - x0) / dy
+        inside[i0:i0 + step] = (np.count_nonzero(cond & (xs < xc), axis=1) % 2) == 1
+    return inside.reshape(shape)
 
 
 @dataclass(frozen=True)

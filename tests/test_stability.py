@@ -306,3 +306,44 @@ def test_convoy_peaks_grow_when_string_unstable(gains, h, ff):
     # which bounds it (a ratio above sup|Gamma| would contradict ||a_i|| <= ... only in L2;
     # peaks are a weaker norm, so only the growth is asserted strictly).
     assert ratios[-5:].min() > 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# cross-checks against the convoy simulator (platoon.model / platoon.simulate, written separately)
+# ---------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("ff", FEEDFORWARDS)
+def test_gamma_matches_platoon_model(ff):
+    model = pytest.importorskip("platoon.model")
+    veh = model.Vehicle()
+    ctl = model.Controller(kp=0.1609, kd=0.6575, headway=0.6, feedforward=ff)
+    w = np.logspace(-2, 2, 30)
+    np.testing.assert_allclose(string_transfer(w, 0.1609, 0.6575, 0.6, ff, TAU, PHI),
+                               model.string_transfer(1j * w, veh, ctl), rtol=1e-10)
+
+
+@pytest.mark.parametrize("gains,h,ff", [
+    (ORIGINAL_GAINS, 0.3, "none"), (NEW_GAINS, 0.6, "filtered"),  # string unstable
+    (NEW_GAINS, 0.6, "ideal"), (NEW_GAINS, 1.5, "filtered"),      # string stable
+])
+def test_string_stability_predicts_platoon_simulate(gains, h, ff):
+    """20 vehicles on the paper's ramp through `platoon.simulate`: peaks grow down the convoy
+    where sup|Gamma| > 1 and not (beyond the ||gamma||_1 allowance, see above) where it is 1."""
+    plat = pytest.importorskip("platoon")
+    if not hasattr(plat, "simulate"):
+        pytest.skip("platoon.simulate not available")
+    import profiles
+
+    ss = string_stability(*gains, h, ff, TAU, PHI)
+    conv = plat.Platoon.uniform(20, controller=plat.Controller(kp=gains[0], kd=gains[1], headway=h, feedforward=ff))
+    resp = plat.simulate(profiles.ramp(dt=1e-3), conv, dt=1e-3)
+    peaks = np.abs(resp.a).max(axis=1)
+    ratios = peaks[1:] / peaks[:-1]
+    if ss.string_stable:
+        # Gap, documented: with sup|Gamma| = 1 only at w -> 0 (ideal feedforward, h = 0.6 s) the
+        # simulator's ramp peaks still creep up 0.86 % at the first follower, 4 % in all by
+        # vehicle 16, then fall; the bound that holds is ||gamma||_1 (1.033), asserted here.
+        assert ratios.max() <= _l1_norm(*gains, h, ff) + 2e-3
+        assert ratios[-3:].max() <= 1 + 1e-3 and peaks[-1] <= 1.05 * peaks[0]
+    else:
+        assert ratios[-5:].min() > 1.0 and peaks[-1] > 1.2 * peaks[0]
