@@ -1,0 +1,130 @@
+"""`platoon simulate` command line: outputs, JSON, reproducibility and bad input (issue items 5, 9)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from platoon.cli import main
+
+SMALL = """
+    description: small test convoy
+    profile: {kind: ramp, distance: 60, vmax: 10, accel: 3}
+    platoon:
+      vehicles: 3
+      controller: {gains: original, headway: 0.6}
+    simulation: {dt: 0.001, duration: 15}
+    """
+
+
+@pytest.fixture
+def small(tmp_path):
+    path = tmp_path / "small.yaml"
+    path.write_text(textwrap.dedent(SMALL))
+    return path
+
+
+def test_simulate_writes_outputs_and_json(small, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["simulate", str(small), "--out", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert sorted(p.name for p in out.iterdir()) == ["convoy.png", "summary.json", "summary.md", "trajectories.npz"]
+    assert json.loads((out / "summary.json").read_text()) == doc
+    assert doc["scenario"] == "small" and doc["n_vehicles"] == 3 and doc["dt_s"] == 0.001
+    assert len(doc["vehicles"]) == 3
+    for row in doc["vehicles"]:
+        for key in ("peak_accel_mps2", "peak_decel_mps2", "peak_jerk_mps3", "peak_jerk_per_ms", "min_gap_m"):
+            assert isinstance(row[key], float)
+    last, first = doc["vehicles"][-1], doc["vehicles"][0]
+    amp = max(last["peak_accel_mps2"], last["peak_decel_mps2"]) / max(first["peak_accel_mps2"], first["peak_decel_mps2"])
+    assert doc["string_amplification_peak_accel"] == pytest.approx(amp)
+    with np.load(out / "trajectories.npz") as data:
+        assert data["time_s"][-1] == pytest.approx(15.0)
+        assert data["a3_mps2"].max() == pytest.approx(doc["vehicles"][2]["peak_accel_mps2"])
+    assert (out / "convoy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_same_input_same_bytes_and_table_output(small, tmp_path, capsys):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["simulate", str(small), "--out", str(a)]) == 0
+    text = capsys.readouterr().out
+    assert "| vehicle | peak accel [m/s^2] |" in text and "string amplification" in text
+    assert main(["simulate", str(small), "--out", str(b)]) == 0
+    for name in ("trajectories.npz", "summary.json", "convoy.png"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    # rerun into an existing folder replaces it
+    assert main(["simulate", str(small), "--out", str(a), "--format", "csv", "--no-plot"]) == 0
+    assert sorted(p.name for p in a.iterdir()) == ["summary.json", "summary.md", "trajectories.csv"]
+
+
+def test_set_overrides_and_packaged_names(small, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["simulate", str(small), "--out", str(out), "--json", "--no-plot",
+                 "--set", "platoon.vehicles=2", "--set", "platoon.controller.headway=0.8"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["n_vehicles"] == 2 and doc["controller"]["headway_s"] == 0.8
+    assert main(["simulate", "--list"]) == 0
+    assert capsys.readouterr().out.split() == ["fig05", "fig06", "fig07", "fig09", "fig14", "fig16", "fig18",
+                                               "fig19", "fig20", "fig21"]
+
+
+BAD = {
+    "unknown key": ("platoon: {vehicles: 2, controler: {kp: 1}}", ["platoon.controler: unknown key (did you mean controller?)"]),
+    "wrong type": ("platoon: {vehicles: two}", ["platoon.vehicles: must be an integer >= 1, got 'two'"]),
+    "negative lag": ("platoon: {vehicle: {lag: -0.5}}", ["platoon.vehicle.lag: must be > 0 s, got -0.5"]),
+    "negative delay": ("platoon: {vehicle: {delay: -0.1}}", ["platoon.vehicle.delay: must be >= 0 s, got -0.1"]),
+    "negative headway": ("platoon: {controller: {headway: -0.6}}", ["platoon.controller.headway: must be >= 0 s, got -0.6"]),
+    "negative gain": ("platoon: {controller: {kp: -4, kd: -2}}", ["platoon.controller.kp: must be > 0 1/s^2, got -4",
+                                                                  "platoon.controller.kd: must be >= 0 1/s, got -2"]),
+    "zero vehicles": ("platoon: {vehicles: 0}", ["platoon.vehicles: must be an integer >= 1, got 0"]),
+    "dt vs delay": ("simulation: {dt: 0.003}", ["simulation.dt: 0.003 s does not divide the delay 0.1 s"]),
+    "short duration": ("simulation: {duration: 5}", ["simulation.duration: must be >= the profile's duration"]),
+    "missing cycle": ("profile: {kind: cycle, name: nedc}", ["profile.name: unknown cycle 'nedc'"]),
+    "missing csv": ("profile: {kind: csv, file: gone.csv}", ["profile.file: no such file"]),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_input_one_line_per_problem_exit_2_no_output(case, tmp_path, capsys):
+    patch, expected = BAD[case]
+    base = "profile: {kind: ramp, distance: 60, vmax: 10, accel: 3}\n"
+    path = tmp_path / "bad.yaml"
+    path.write_text(base + patch + "\n" if not patch.startswith("profile") else patch + "\n")
+    out = tmp_path / "out"
+    assert main(["simulate", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == len(expected)
+    for line, want in zip(err, expected):
+        assert line.startswith(str(path) + ": ") or line.startswith("bad.yaml: ") or "bad.yaml: " in line
+        assert want in line
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["bad.yaml"]
+
+
+def test_many_problems_at_once_and_usage_errors(tmp_path, capsys):
+    path = tmp_path / "x.yaml"
+    path.write_text("profile: {kind: ramp, accell: 3}\nplatoon: {vehicles: 0, vehicle: {lag: -1}}\n")
+    assert main(["simulate", str(path), "--set", "simulation.dt=-1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert sorted(err) == sorted([f"{path}: profile.accell: unknown key (did you mean accel?)",
+                                  f"{path}: platoon.vehicles: must be an integer >= 1, got 0",
+                                  f"{path}: platoon.vehicle.lag: must be > 0 s, got -1",
+                                  "--set: simulation.dt: must be > 0 s, got -1"])
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", str(path), "--format", "xls"])
+    assert exc.value.code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert main(["simulate", "nosuchfig"]) == 2
+    assert "nosuchfig: no such scenario file" in capsys.readouterr().err
+
+
+def test_python_dash_m_entry_point(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "platoon", "simulate", "fig14", "--set", "platoon.vehicles=-1"],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip() == "--set: platoon.vehicles: must be an integer >= 1, got -1"
+    assert not (tmp_path / "out").exists()
