@@ -83,6 +83,8 @@ _HP_ZETA = math.sqrt(2) / 2
 
 _IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
 _INF = math.inf
+#: Most solves of one comfort problem with the objective rescaled (see `ComfortTranscription.solve`).
+_RESCALE_ROUNDS = 4
 
 
 class OptimisationError(RuntimeError):
@@ -332,6 +334,7 @@ class ComfortTranscription:
         self._measure = ca.Function("measure", [nlp["x"], nlp["p"]], [f])
         self._sizes = [n + 1, n + 1, n + 1, n] + ([1] if objective == "peak-jerk" else []) \
             + ([n + 1, n + 1] if objective == "vdv" else [])
+        self._s_index = 4 * n + 3  # the epigraph variable of "peak-jerk"
 
     def _params(self, h: np.ndarray, scale: float, escale: float = 1.0) -> np.ndarray:
         parts = [h, [scale]]
@@ -375,43 +378,53 @@ class ComfortTranscription:
         if self.objective == "vdv":
             lbg += [np.zeros(2 * n)]
             ubg += [np.zeros(2 * n)]
+        bounds = {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
         x0 = self._primal(guess)
-        # Scale the objective to ~1 at the starting point, so IPOPT's tolerances mean the same
-        # for a 10 s and a 100 s trip.
-        raw = float(self._measure(x0, self._params(h, 1.0, 1.0)))
-        if self.objective == "peak-jerk":
-            e = float(np.sum(guess.u**2 * h))
-            scale, escale = 1.0 / max(x0[-1], 1e-12), 1.0 / max(e, 1e-12)
-        else:
-            scale, escale = 1.0 / max(raw, 1e-12), 1.0
-        p = self._params(h, scale, escale)
-        args = {"x0": x0, "p": p, "lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
-        solver = self._solvers[warm is not None]
-        if warm is not None:
-            args.update(lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
-        t0 = time.perf_counter()
-        res = solver(**args)
-        status, iters, wall = _stats(solver, t0)
-        w = np.asarray(res["x"]).ravel()
-        parts = np.split(w, np.cumsum(self._sizes)[:-1])
+        lam = None if warm is None else (warm["lam_x"], warm["lam_g"])
+        iters, wall = 0, 0.0
+        # The objective is scaled to ~1 at the starting point, so that IPOPT's tolerances mean the
+        # same for a 10 s and a 100 s trip. A start far from the optimum (the objective falls by
+        # decades: the VDV surrogate scales as T^-7) would leave the scaled optimum tiny and stop
+        # IPOPT early, so the solve is repeated from its result, rescaled, until the objective
+        # stops falling by more than a factor 2 (a log objective would do this in one solve but
+        # makes the Hessian dense).
+        for _ in range(_RESCALE_ROUNDS):
+            raw = float(self._measure(x0, self._params(h, 1.0, 1.0)))
+            if self.objective == "peak-jerk":
+                e = float(np.sum(x0[3 * (n + 1):3 * (n + 1) + n] ** 2 * h))
+                scale, escale = 1.0 / max(x0[self._s_index], 1e-12), 1.0 / max(e, 1e-12)
+            else:
+                scale, escale = 1.0 / max(raw, 1e-300), 1.0
+            args = {"x0": x0, "p": self._params(h, scale, escale), **bounds}
+            solver = self._solvers[lam is not None]
+            if lam is not None:
+                args.update(lam_x0=lam[0], lam_g0=lam[1])
+            t0 = time.perf_counter()
+            res = solver(**args)
+            status, it, dt = _stats(solver, t0)
+            iters, wall = iters + it, wall + dt
+            x0 = np.asarray(res["x"]).ravel()
+            lam = (np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
+            if status not in ACCEPTED_STATUSES or float(res["f"]) > 0.5:
+                break
+        parts = np.split(x0, np.cumsum(self._sizes)[:-1])
         x, v, a, u = parts[:4]
-        extra = {"lam_x": np.asarray(res["lam_x"]).ravel(), "lam_g": np.asarray(res["lam_g"]).ravel(),
-                 "scale": scale}
+        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale}
         if self.objective == "vdv":
             extra["z"] = (parts[4], parts[5])
         return MeshSolution(h.copy(), x, v, a, u, status, iters, wall, float(res["f"]) / scale, extra)
 
 
 @functools.lru_cache(maxsize=8)
-def time_transcription(n_intervals: int = 40) -> TimeTranscription:
-    """The compiled minimum-time transcription on N intervals (built once per N)."""
-    return TimeTranscription(n_intervals)
+def time_transcription(n_intervals: int = 40, max_iter: int = 3000) -> TimeTranscription:
+    """The compiled minimum-time transcription on N intervals (built once per N and iteration cap)."""
+    return TimeTranscription(n_intervals, max_iter)
 
 
 @functools.lru_cache(maxsize=16)
-def comfort_transcription(objective: str, n_intervals: int = 200) -> ComfortTranscription:
-    """The compiled comfort transcription for an objective on N intervals (built once per pair)."""
-    return ComfortTranscription(objective, n_intervals)
+def comfort_transcription(objective: str, n_intervals: int = 200, max_iter: int = 3000) -> ComfortTranscription:
+    """The compiled comfort transcription for an objective on N intervals (built once per triple)."""
+    return ComfortTranscription(objective, n_intervals, max_iter)
 
 
 __all__ = ["OCP", "build_ocp", "OBJECTIVES", "COMFORT_OBJECTIVES", "MeshSolution", "TimeTranscription",

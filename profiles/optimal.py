@@ -57,6 +57,8 @@ TIME_INTERVALS = 40
 DEFAULT_SLACK = 1.5
 #: Grid of the resampled profiles [s].
 DEFAULT_DT = 1e-3
+#: IPOPT's iteration cap for each comfort solve.
+DEFAULT_MAX_ITER = 3000
 
 #: Which reported measure each objective is judged by (FrontPoint attribute).
 OBJECTIVE_MEASURE = {"time": "travel_time_s", "jerk": "jerk_sq_integral", "peak-jerk": "peak_jerk_mps3",
@@ -99,6 +101,14 @@ class FrontPoint:
     iterations: int
     solve_time_s: float
     label: str = ""
+
+    @classmethod
+    def from_profile(cls, profile: VelocityProfile, label: str = "") -> "FrontPoint":
+        """The point of a profile returned by `solve_profile` (solver report read from its meta)."""
+        m = profile.meta
+        T = m.get("travel_time_exact_s", profile.travel_time)
+        return _point(profile, float(T), str(m.get("status", "")), int(m.get("iterations", 0)),
+                      float(m.get("solve_time_s", 0.0)), label)
 
     def to_dict(self, timing: bool = True) -> dict[str, Any]:
         """The numbers keyed with units; ``inf`` becomes ``None`` (JSON has no infinity)."""
@@ -304,6 +314,12 @@ def _point(prof: VelocityProfile, T: float, status: str, iterations: int, wall: 
                       solve_time_s=wall, label=label)
 
 
+def _check_intervals(n: int) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 10:
+        raise ProfileError(f"n_intervals: must be an integer >= 10, got {n!r}")
+    return int(n)
+
+
 def _check_points(points: int) -> int:
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
         raise ProfileError(f"points: must be an integer >= 1, got {points!r}")
@@ -311,7 +327,7 @@ def _check_points(points: int) -> int:
 
 
 def _comfort_solve(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
-                   warm: bool) -> MeshSolution:
+                   warm: bool, max_iter: int = DEFAULT_MAX_ITER) -> MeshSolution:
     """One comfort solve at travel time T [s] on the stretched time-optimal mesh."""
     h = _mesh(opt.breakpoints, n) * T
     if prev is not None:
@@ -322,7 +338,7 @@ def _comfort_solve(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolu
     else:
         g = _initial_guess(ocp, n)
         guess = _on_mesh(g.stretched(T), h)
-    tr = comfort_transcription(ocp.objective, n)
+    tr = comfort_transcription(ocp.objective, n, max_iter)
     w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and prev is not None) else None
     sol = tr.solve(ocp, h, guess, warm=w)
     if not sol.success:
@@ -339,7 +355,8 @@ def _comfort_profile(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta:
 
 
 def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk", travel_time: float | None = None,
-                  *, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_DT) -> VelocityProfile:
+                  *, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_DT,
+                  max_iter: int = DEFAULT_MAX_ITER) -> VelocityProfile:
     """One optimal rest-to-rest profile.
 
     Parameters
@@ -358,6 +375,8 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
         Intervals of the comfort transcription.
     dt : float [s]
         Step of the returned profile's grid.
+    max_iter : int
+        IPOPT's iteration cap for the comfort solve.
 
     Returns
     -------
@@ -388,13 +407,13 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
                 f"(asked for {T:.4f} s)")
     if objective == "time" or travel_time is None or T <= opt.travel_time * (1 + 1e-7):
         return _time_point(ocp.distance, ocp.limits, dt)[0].profile
-    sol = _comfort_solve(ocp, opt, T, n_intervals, None, warm=False)
+    sol = _comfort_solve(ocp, opt, T, _check_intervals(n_intervals), None, warm=False, max_iter=max_iter)
     return _comfort_profile(ocp, sol, n_intervals, dt)
 
 
 def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", points: int = 20, *,
              slack: float = DEFAULT_SLACK, n_intervals: int = DEFAULT_INTERVALS, warm_start: bool = True,
-             dt: float = DEFAULT_DT) -> Front:
+             dt: float = DEFAULT_DT, max_iter: int = DEFAULT_MAX_ITER) -> Front:
     """The Pareto front of travel time against a comfort objective (epsilon-constraint method).
 
     Parameters
@@ -416,6 +435,8 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
         Start each solve from the previous one (default); ``False`` solves each point cold.
     dt : float [s]
         Step of the returned profiles' grid.
+    max_iter : int
+        IPOPT's iteration cap for each comfort solve.
 
     Returns
     -------
@@ -429,6 +450,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     """
     ocp = build_ocp(distance, limits, objective)
     points = _check_points(points)
+    n_intervals = _check_intervals(n_intervals)
     try:
         slack = float(slack)
     except (TypeError, ValueError):
@@ -452,7 +474,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
         if jerk_limited and k == 0:
             solved.append(FrontPoint(**{**first.__dict__, "label": label}))
             continue
-        sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start)
+        sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start, max_iter)
         prof = _comfort_profile(ocp, sol, n_intervals, dt)
         solved.append(_point(prof, sol.travel_time, sol.status, sol.iterations, sol.solve_time_s, label))
         prev = sol

@@ -1,0 +1,239 @@
+"""Tests of profiles.optimal: optimal rest-to-rest profiles and their Pareto fronts.
+
+Oracles we did not write:
+* ruckig (Berscheid & Kroeger 2021), the time-optimal jerk-limited state-to-state motion, for
+  the minimum travel time and the time-optimal profile itself;
+* closed forms: the unconstrained minimum of integral j^2 dt over a rest-to-rest motion of
+  duration T is the quintic x = D (10 s^3 - 15 s^4 + 6 s^5), s = t/T, with 720 D^2 / T^5; the
+  least peak |jerk| over time T is the four-phase bang-bang motion (+J, -J, -J, +J, each T/4)
+  with J = 32 D / T^3; without a jerk limit the minimum time is the ramp's D/v + v/(2a) + v/(2d);
+* the paper's smooth (cubic) profile, whose integral j^2 the optimum must beat by >= 15 %.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+from profiles import analytic, comfort
+from profiles.errors import InfeasibleProfileError, ProfileError
+from profiles.limits import ProfileLimits
+from profiles.ocp import OptimisationError
+from profiles.optimal import FrontPoint, minimum_time, optimise, solve_profile
+
+
+def ruckig_trajectory(distance: float, lim: ProfileLimits) -> Trajectory:
+    inp = InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [distance], [0.0], [0.0]
+    inp.max_velocity = [lim.max_speed]
+    inp.max_acceleration = [lim.max_accel]
+    inp.min_acceleration = [-lim.max_decel]
+    inp.max_jerk = [lim.max_jerk if lim.max_jerk is not None else 1e7]
+    traj = Trajectory(1)
+    assert Ruckig(1).calculate(inp, traj) in (Result.Working, Result.Finished)
+    return traj
+
+
+# (distance [m], limits): cruising at vmax with amax reached; asymmetric decel; short trips where
+# vmax is never reached (amax reached or not); a high-jerk short trip; a low-jerk long one.
+CASES = [
+    (720.0, ProfileLimits(15.4, 2.5, 2.5, 2.0)),
+    (720.0, ProfileLimits(15.4, 2.5, 2.0, 1.0)),
+    (20.0, ProfileLimits(15.4, 2.5, 2.5, 2.0)),
+    (2.0, ProfileLimits(15.4, 2.5, 2.5, 2.0)),
+    (100.0, ProfileLimits(30.0, 1.0, 3.0, 0.5)),
+    (5.0, ProfileLimits(15.4, 1.0, 1.5, 5.0)),
+    (300.0, ProfileLimits(20.0, 1.5, 1.5, 0.3)),
+]
+
+
+def _limit_violation(prof, lim: ProfileLimits, distance: float) -> float:
+    """Largest violation of any limit or end condition by a 1 ms profile."""
+    viol = [
+        -prof.v.min(), prof.v.max() - lim.max_speed,
+        prof.a.max() - lim.max_accel, -prof.a.min() - lim.max_decel,
+        abs(prof.x[-1] - distance), abs(prof.v[-1]), abs(prof.a[-1]), abs(prof.x[0]), abs(prof.v[0]), abs(prof.a[0]),
+    ]
+    if lim.max_jerk is not None:
+        viol.append(np.abs(prof.j).max() - lim.max_jerk)
+    return float(max(viol))
+
+
+def test_minimum_time_matches_ruckig_within_0p1_percent():
+    errors = []
+    for distance, lim in CASES:
+        ours = minimum_time(distance, lim)
+        theirs = ruckig_trajectory(distance, lim).duration
+        errors.append(abs(ours / theirs - 1))
+    # The free-mesh transcription is exact (profiles.ocp): we get ~1e-9, far inside the 0.1 % asked.
+    assert max(errors) < 1e-3
+    assert max(errors) < 1e-7, f"worst relative error {max(errors):.2e}"
+
+
+def test_short_trips_do_not_reach_vmax():
+    for distance, lim in CASES[2:4]:
+        prof = solve_profile(distance, lim, "time")
+        assert prof.peak_speed < 0.9 * lim.max_speed
+        assert prof.travel_time == pytest.approx(ruckig_trajectory(distance, lim).duration, abs=1e-3)
+
+
+def test_time_optimal_profile_follows_ruckig():
+    distance, lim = CASES[1]
+    prof = solve_profile(distance, lim, "time")
+    traj = ruckig_trajectory(distance, lim)
+    t = np.linspace(0, traj.duration, 2001)
+    ref = np.array([[traj.at_time(float(tk))[i][0] for i in range(3)] for tk in t])
+    s = prof.at_time(t)
+    assert np.abs(s["x"] - ref[:, 0]).max() < 1e-2  # 1 ms grid interpolation of x, v, a
+    assert np.abs(s["v"] - ref[:, 1]).max() < 5e-3
+    assert np.abs(s["a"] - ref[:, 2]).max() < 2e-3
+    assert prof.meta["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert prof.meta["iterations"] > 0
+
+
+def test_minimum_time_without_jerk_limit_is_the_ramp_and_matches_ruckig():
+    for distance, lim in [(720.0, ProfileLimits(15.4, 2.5, 2.5)), (10.0, ProfileLimits(15.4, 1.0, 2.0))]:
+        ours = minimum_time(distance, lim)
+        theirs = ruckig_trajectory(distance, lim).duration  # with a 1e7 m/s^3 jerk limit
+        assert ours == pytest.approx(theirs, rel=1e-5)
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    assert minimum_time(720.0, lim) == pytest.approx(720 / 15.4 + 15.4 / 2.5, rel=1e-12)
+    assert solve_profile(720.0, lim, "time").smoothness == 1  # the acceleration jumps: jerk unbounded
+
+
+def test_jerk_optimum_beats_smooth_profile_by_15_percent():
+    smooth = analytic.cubic(720, 15.4)
+    s = smooth.summary()
+    assert s["jerk_sq_integral"] == pytest.approx(2.3497, abs=1e-4)
+    # The smooth profile's own peak acceleration (1.72 m/s^2) as the limit: the comparison is fair.
+    lim = ProfileLimits(15.4, analytic.PAPER_PEAK_ACCEL, analytic.PAPER_PEAK_ACCEL)
+    opt = solve_profile(720, lim, "jerk", smooth.travel_time)
+    saving = 1 - opt.jerk_sq_integral / s["jerk_sq_integral"]
+    assert saving >= 0.15
+    assert saving == pytest.approx(0.1802, abs=2e-3)  # measured: 18.0 % (1.9261 against 2.3497 m^2/s^5)
+    assert max(opt.peak_accel, opt.peak_decel) <= max(s["peak_accel_mps2"], s["peak_decel_mps2"]) + 1e-9
+    assert opt.travel_time == pytest.approx(smooth.travel_time, abs=1e-3)
+    assert _limit_violation(opt, lim, 720) < 1e-6
+
+
+def test_jerk_optimum_matches_the_quintic_when_no_limit_is_active():
+    distance, T = 100.0, 30.0  # quintic: peak v 6.25 m/s, peak a 0.64 m/s^2, all inside the limits
+    lim = ProfileLimits(15.0, 2.0, 2.0, 5.0)
+    prof = solve_profile(distance, lim, "jerk", T)
+    exact = 720 * distance**2 / T**5
+    assert prof.jerk_sq_integral >= exact * (1 - 1e-4)  # piecewise-constant jerk cannot beat it
+    assert prof.jerk_sq_integral == pytest.approx(exact, rel=1e-3)
+    s = np.linspace(0, 1, 301)
+    np.testing.assert_allclose(prof.at_time(s * T)["v"], distance / T * (30 * s**2 - 60 * s**3 + 30 * s**4), atol=5e-3)
+
+
+def test_peak_jerk_optimum_matches_bang_bang_bound():
+    distance, T = 100.0, 30.0
+    lim = ProfileLimits(15.0, 2.0, 2.0)
+    prof = solve_profile(distance, lim, "peak-jerk", T)
+    exact = 32 * distance / T**3
+    assert prof.peak_jerk >= exact * (1 - 1e-6)
+    assert prof.peak_jerk == pytest.approx(exact, rel=0.03)
+
+
+@pytest.fixture(scope="module")
+def jerk_front():
+    return optimise(720, ProfileLimits(15.4, 2.5, 2.5, 2.0), "jerk", points=20)
+
+
+def test_front_is_monotone_and_spans_min_time_to_slack(jerk_front):
+    f = jerk_front
+    times = np.array([p.travel_time_s for p in f.points])
+    m = f.measure()
+    assert len(f.points) == 20 and f.dominated == 0
+    assert times[0] == pytest.approx(minimum_time(720, f.limits), rel=1e-12)
+    assert times[-1] == pytest.approx(1.5 * times[0], rel=1e-9)
+    np.testing.assert_allclose(np.diff(times), np.diff(times)[0], rtol=1e-9)  # evenly spread
+    assert np.all(np.diff(m) < 0)  # more time, less integral j^2
+    assert all(p.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") for p in f.points)
+
+
+def test_every_front_profile_meets_its_limits_at_1ms(jerk_front):
+    for p in jerk_front.points:
+        prof = p.profile
+        assert prof.dt == pytest.approx(1e-3, rel=1e-9)
+        assert prof.smoothness == 2
+        assert _limit_violation(prof, jerk_front.limits, 720) < 1e-6
+        assert prof.travel_time == pytest.approx(p.travel_time_s, abs=1.5e-3)
+        assert p.vdv == pytest.approx(comfort.vdv(prof.a, prof.dt), rel=1e-12)
+        # the samples are one motion: x is the integral of v to the accuracy of the rule
+        assert abs(np.trapezoid(prof.v, prof.t) - prof.x[-1]) < 1e-6
+
+
+def test_front_without_jerk_limit_and_other_objectives():
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    for objective in ("jerk", "peak-jerk"):
+        f = optimise(720, lim, objective, points=6, n_intervals=120)
+        times = [p.travel_time_s for p in f.points]
+        assert times[0] > f.minimum_time_s  # unbounded objective at T_min itself: grid starts above it
+        assert np.all(np.diff(f.measure()) < 0)
+        for p in f.points:
+            assert _limit_violation(p.profile, lim, 720) < 1e-6
+    assert len(optimise(720, lim, "time").points) == 1
+
+
+def test_vdv_objective_lowers_the_reported_vdv():
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    by_vdv = solve_profile(720, lim, "vdv", 62.0, n_intervals=120)
+    by_jerk = solve_profile(720, lim, "jerk", 62.0, n_intervals=120)
+    v_vdv = comfort.vdv(by_vdv.a, by_vdv.dt)
+    v_jerk = comfort.vdv(by_jerk.a, by_jerk.dt)
+    assert v_vdv < 0.5 * v_jerk  # the surrogate steers the real, band-limited VDV
+    assert by_jerk.jerk_sq_integral < by_vdv.jerk_sq_integral  # and each wins its own measure
+    assert _limit_violation(by_vdv, lim, 720) < 1e-6
+
+
+def test_warm_started_front_equals_cold_front():
+    lim = ProfileLimits(15.4, 2.5, 2.5, 2.0)
+    warm = optimise(300, lim, "jerk", points=5, n_intervals=100)
+    cold = optimise(300, lim, "jerk", points=5, n_intervals=100, warm_start=False)
+    np.testing.assert_allclose(warm.measure(), cold.measure(), rtol=1e-6)
+
+
+def test_travel_time_below_minimum_is_infeasible():
+    lim = ProfileLimits(15.4, 2.5, 2.5, 2.0)
+    tmin = minimum_time(720, lim)
+    with pytest.raises(InfeasibleProfileError, match=r"^infeasible: the minimum travel time under these limits is 54\.1632 s"):
+        solve_profile(720, lim, "jerk", 50.0)
+    assert isinstance(InfeasibleProfileError("x"), ValueError)
+    at_min = solve_profile(720, lim, "jerk", tmin)  # exactly the minimum: the time-optimal motion
+    assert at_min.meta["objective"] == "time"
+
+
+def test_solver_failure_is_typed_and_carries_ipopt_status():
+    with pytest.raises(OptimisationError) as info:
+        optimise(720, ProfileLimits(15.4, 2.5, 2.5, 2.0), "jerk", points=3, n_intervals=50, max_iter=2)
+    assert info.value.status == "Maximum_Iterations_Exceeded"
+    assert "Maximum_Iterations_Exceeded" in str(info.value)
+    assert isinstance(info.value, RuntimeError)
+
+
+def test_bad_arguments_name_the_parameter():
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    for kwargs, name in [({"objective": "comfort"}, "objective"), ({"points": 0}, "points"),
+                         ({"slack": 1.0}, "slack"), ({"n_intervals": 3}, "n_intervals")]:
+        with pytest.raises(ProfileError, match=name):
+            optimise(720, lim, **kwargs)
+    with pytest.raises(ProfileError, match="distance"):
+        minimum_time(-1.0, lim)
+    with pytest.raises(ProfileError, match="travel_time"):
+        solve_profile(720, lim, "jerk", math.nan)
+
+
+def test_front_point_from_profile_and_json_ready_dict():
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    prof = solve_profile(720, lim, "jerk", 60.0, n_intervals=80)
+    p = FrontPoint.from_profile(prof, "x")
+    assert p.travel_time_s == pytest.approx(60.0, rel=1e-12)
+    assert p.iterations == prof.meta["iterations"] > 0
+    d = FrontPoint.from_profile(solve_profile(720, lim, "time")).to_dict()
+    assert d["peak_jerk_mps3"] is None and d["jerk_sq_integral"] is None  # inf -> null for the ramp
