@@ -26,7 +26,7 @@ Within a vehicle the loop is closed through the delay: the command u[k] reaches 
 k + m. Hence over a block of exactly m samples the plant's inputs are the previous block's
 commands, already known, and one exact linear map (`_block_maps`, built once per vehicle type
 from the ZOH matrices) gives the block's own-state feedback and the state after it:
-``[s_next; u_b] = M [s_b; u_{b-1}; r_b]``. One NumPy matrix-vector product per block of m
+``[s_next; u_b] = [0; r_b] - M [s_b; u_{b-1}]``. One NumPy matrix-vector product per block of m
 samples (n / m products, C speed, O(m) work per sample); position, speed and acceleration then
 follow from the held, delayed commands over the whole horizon by the exact ZOH state update (an
 order-1 `scipy.signal.lfilter` and two cumulative sums).
@@ -154,7 +154,7 @@ def delay_samples(delay: float, dt: float, index: int | None = None) -> int:
 # one vehicle
 @lru_cache(maxsize=64)
 def _block_maps(zoh: _Zoh, feedback: tuple[float, float, float], B: int) -> np.ndarray:
-    """M with [s_next; u_b] = M [s_b; u_{b-1}; r_b] over one block of B = m steps (module notes).
+    """M with [s_next; u_b] = [0; r_b] - M [s_b; u_{b-1}] over one block of B = m steps (module notes).
 
     s_b = (xi, v, a) at the start of block b; u_{b-1} the previous block's commands, which are the
     held plant inputs during block b (the delay is exactly B steps); r_b the predecessor's part of
@@ -172,7 +172,7 @@ def _block_maps(zoh: _Zoh, feedback: tuple[float, float, float], B: int) -> np.n
     for j in range(1, B):
         T[j, :j] = imp[:j][::-1]
     gam_b = np.column_stack([powers[B - 1 - k] @ gam for k in range(B)])
-    M = np.block([[powers[B], gam_b, np.zeros((3, B))], [-O, -T, np.eye(B)]])
+    M = np.block([[-powers[B], -gam_b], [O, T]])  # negated state rows: next row = (0, r_b) - M row
     M.setflags(write=False)
     return M
 
@@ -195,21 +195,26 @@ def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: 
     M = _block_maps(zoh, feedback, B)
     nb = -(-n // B)
     w = 3 + B
-    # Row b: state at the start of block b, commands of block b-1, r over block b. One matrix
-    # product per block writes the next row's state and commands in place.
-    Z = np.zeros((nb + 1, w + B))
+    # Row b of Z: the state at the start of block b and the commands of block b-1 (the plant's
+    # held inputs during block b); row b of R: zeros for the state, then r over block b. One
+    # matrix-vector product and one subtraction per block of m samples.
+    Z = np.zeros((nb + 1, w))
+    R = np.zeros((nb, w))
     rp = np.zeros(nb * B)
     rp[:n] = r
-    Z[:nb, w:] = rp.reshape(nb, B)
+    R[:, 3:] = rp.reshape(nb, B)
+    tmp = np.empty(w)
     if limits is None:
         for b in range(nb):
-            np.dot(M, Z[b], out=Z[b + 1, :w])
+            np.dot(M, Z[b], out=tmp)
+            np.subtract(R[b], tmp, out=Z[b + 1])
     else:
         lo, hi = limits
         for b in range(nb):
+            np.dot(M, Z[b], out=tmp)
             row = Z[b + 1]
-            np.dot(M, Z[b], out=row[:w])
-            np.clip(row[3:w], lo, hi, out=row[3:w])
+            np.subtract(R[b], tmp, out=row)
+            np.clip(row[3:], lo, hi, out=row[3:])
     return Z[1:, 3:w].reshape(-1)[:n]
 
 

@@ -1,0 +1,177 @@
+"""Benchmark of `platoon.simulate` against two baselines, in the same run (issue item 8).
+
+    python benchmarks/bench_simulate.py [--quick]
+
+1. The paper's 5-vehicle 720 m ramp (3 m/s^2, original gains, h = 0.6 s) at 1 ms over 75 s
+   (75 001 steps) and US06 (600 s, 600 001 steps): our simulator against
+   * a straightforward per-step Python loop over time and vehicles (the same exact ZOH update), and
+   * python-control's ``forced_response`` on the same interconnected discrete state space
+     (the oracle of ``tests/test_platoon_crosscheck.py``),
+   with the largest acceleration difference to each (they simulate the same discrete system).
+2. Scaling: time per vehicle-step at 5, 100 and 1000 vehicles (ramp, 1 ms, summaries only).
+3. Memory: peak of a 1000-vehicle US06 run at 10 ms with and without stored trajectories, each
+   in a fresh subprocess (tracemalloc peak of NumPy/Python allocations and the process's max RSS).
+
+Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (their
+per-step cost is constant, so the ratio is reported per step) and skips the 1000-vehicle runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import profiles  # noqa: E402
+from platoon import Controller, Platoon, simulate  # noqa: E402
+from platoon.simulate import _Zoh, lead_on_grid  # noqa: E402
+
+
+def median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def python_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
+    """Straightforward baseline: for each step, for each vehicle, the exact ZOH update in Python floats."""
+    n, N = lead.t.size, plat.n
+    veh, ctl = plat.vehicles[0], plat.controllers[0]
+    z = _Zoh.of(veh.lag, dt)
+    m = int(round(veh.delay / dt))
+    q = math.exp(-dt / ctl.headway)
+    kp, kd, h = ctl.kp, ctl.kd, ctl.headway
+    xi = [0.0] * N
+    v = [0.0] * N
+    a = [0.0] * N
+    w = [0.0] * N
+    hist = [[0.0] * (m + 1) for _ in range(N)]  # ring buffer of commands
+    out = np.empty((N, n))
+    x0 = lead.x - lead.x[0]
+    for k in range(n):
+        px, pv, pa = x0[k], lead.v[k], lead.a[k]
+        slot = k % (m + 1)
+        for i in range(N):
+            out[i, k] = a[i]
+            u = kp * (px - xi[i] - h * v[i]) + kd * (pv - v[i] - h * a[i]) + w[i]
+            hist[i][slot] = u
+            ud = hist[i][(k - m) % (m + 1)] if k >= m else 0.0
+            w[i] = q * w[i] + (1 - q) * pa
+            nxi = xi[i] + dt * v[i] + z.cxa * a[i] + z.cxu * ud
+            nv = v[i] + z.cva * a[i] + z.cvu * ud
+            na = z.p * a[i] + (1 - z.p) * ud
+            px, pv, pa = xi[i], v[i], a[i]
+            xi[i], v[i], a[i] = nxi, nv, na
+    return out
+
+
+def control_forced_response(lead, plat: Platoon, dt: float) -> np.ndarray:
+    import control
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from test_platoon_crosscheck import convoy_state_space
+
+    A, B, C, D = convoy_state_space(plat, dt)
+    sysd = control.ss(A, B, C, D, dt)
+    res = control.forced_response(sysd, T=lead.t, U=np.vstack((lead.x - lead.x[0], lead.v, lead.a)))
+    return np.asarray(res.outputs)
+
+
+def section_baselines(quick: bool) -> None:
+    dt = 1e-3
+    plat = Platoon.uniform(5, controller=Controller.original(0.6))
+    ramp = profiles.ramp(accel=3.0)
+    us06 = profiles.cycles.load("us06", dt)
+    print("== 1. five vehicles at 1 ms: ours against the baselines (same run)")
+    for label, prof, duration in (("ramp 720 m, 75 s", ramp, 75.0), ("US06, 600 s", us06, us06.duration)):
+        ours_s = median_time(lambda: simulate(prof, plat, dt=dt, duration=duration, store=True), 5)
+        res = simulate(prof, plat, dt=dt, duration=duration)
+        steps = res.t.size
+        print(f"{label}: {steps} steps, ours median {ours_s * 1e3:.1f} ms "
+              f"({ours_s / (steps * plat.n) * 1e9:.1f} ns per vehicle-step)")
+        horizon = 10.0 if quick or label.startswith("US06") else duration
+        lead = lead_on_grid(prof, dt, horizon)
+        k = lead.t.size
+        t0 = time.perf_counter()
+        loop = python_loop(lead, plat, dt)
+        loop_s = (time.perf_counter() - t0) * steps / k
+        err = np.abs(loop - res.a[:, :k]).max()
+        print(f"  per-step Python loop: {loop_s * 1e3:.0f} ms"
+              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {loop_s / ours_s:.0f}x; "
+              f"max |a difference| {err:.1e} m/s^2")
+        try:
+            t0 = time.perf_counter()
+            fr = control_forced_response(lead, plat, dt)
+            fr_s = (time.perf_counter() - t0) * steps / k
+            err = np.abs(fr - res.a[:, :k]).max()
+            print(f"  python-control forced_response: {fr_s * 1e3:.0f} ms"
+                  f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {fr_s / ours_s:.0f}x; "
+                  f"max |a difference| {err:.1e} m/s^2")
+        except ImportError:
+            print("  python-control not installed: baseline skipped")
+
+
+def section_scaling(quick: bool) -> None:
+    print("== 2. scaling (ramp, 1 ms, 75 s, summaries only)")
+    ramp = profiles.ramp(accel=3.0)
+    for n in (5, 100) if quick else (5, 100, 1000):
+        plat = Platoon.uniform(n, controller=Controller.original(0.6))
+        repeat = 3 if n < 1000 else 1
+        s = median_time(lambda: simulate(ramp, plat, duration=75.0, store=False), repeat)
+        print(f"  {n:5d} vehicles: {s * 1e3:9.1f} ms, {s / (n * 75001) * 1e9:6.1f} ns per vehicle-step")
+
+
+_MEM_CHILD = """
+import json, resource, sys, time, tracemalloc
+import profiles
+from platoon import Controller, Platoon, simulate
+us06 = profiles.cycles.load("us06", 0.01)
+plat = Platoon.uniform(1000, controller=Controller.new(0.6))
+tracemalloc.start()
+t0 = time.perf_counter()
+res = simulate(us06, plat, dt=0.01, duration=us06.duration, store={store})
+wall = time.perf_counter() - t0
+peak = tracemalloc.get_traced_memory()[1]
+print(json.dumps({{"wall_s": wall, "tracemalloc_peak_mb": peak / 2**20,
+                  "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "samples": int(res.t.size)}}))
+"""
+
+
+def section_memory() -> None:
+    print("== 3. memory: 1000 vehicles, US06 at 10 ms (fresh subprocess each)")
+    for store in (False, True):
+        proc = subprocess.run([sys.executable, "-c", _MEM_CHILD.format(store=store)], capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parents[1])
+        if proc.returncode:
+            print(proc.stderr)
+            continue
+        r = json.loads(proc.stdout)
+        print(f"  store={store!s:5}: {r['samples']} samples, {r['wall_s']:.1f} s, tracemalloc peak "
+              f"{r['tracemalloc_peak_mb']:.0f} MB, max RSS {r['max_rss_mb']:.0f} MB")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short baselines, no 1000-vehicle runs")
+    args = ap.parse_args()
+    section_baselines(args.quick)
+    section_scaling(args.quick)
+    if not args.quick:
+        section_memory()
+
+
+if __name__ == "__main__":
+    main()
