@@ -137,7 +137,7 @@ def test_peak_jerk_optimum_matches_bang_bang_bound():
     prof = solve_profile(distance, lim, "peak-jerk", T)
     exact = 32 * distance / T**3
     assert prof.peak_jerk >= exact * (1 - 1e-6)
-    assert prof.peak_jerk == pytest.approx(exact, rel=0.03)
+    assert prof.peak_jerk == pytest.approx(exact, rel=1e-4)  # measured: 2e-9
 
 
 @pytest.fixture(scope="module")
