@@ -8,14 +8,9 @@ one per paper figure (`platoon.scenario`). Depends on `profiles`, never on `eval
 
 from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, NEW_GAINS, ORIGINAL_GAINS, Controller,
                     Platoon, PlatoonError, Vehicle, string_transfer)
+from .scenario import Scenario, ScenarioError, load_scenario
 from .simulate import ConvoyResponse, VehicleTrace, simulate
 
 __all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",
-           "string_transfer", "FEEDFORWARDS", "LEADS", "ORIGINAL_GAINS", "NEW_GAINS", "GAIN_SETS",
-           "DEFAULT_FEEDFORWARD"]
-
-try:  # the scenario layer is optional at import time only while it is being written
-    from .scenario import Scenario, ScenarioError, load_scenario  # noqa: F401
-    __all__ += ["Scenario", "ScenarioError", "load_scenario"]
-except ImportError:  # pragma: no cover
-    pass
+           "Scenario", "ScenarioError", "load_scenario", "string_transfer", "FEEDFORWARDS", "LEADS",
+           "ORIGINAL_GAINS", "NEW_GAINS", "GAIN_SETS", "DEFAULT_FEEDFORWARD"]

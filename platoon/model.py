@@ -26,10 +26,22 @@ Vehicle i = 1..N follows vehicle i-1; vehicle 0 is the lead.
 
 Which feedforward the paper used (the default)
 -----------------------------------------------
-The paper does not name F. ``DEFAULT_FEEDFORWARD`` is the option that reproduces its claims; the
-evidence (peak acceleration and jerk of each option against the paper's numbers for Figs 5-21)
-is computed and asserted in ``tests/test_platoon_paper.py`` and summarised in
-`platoon.simulate`'s module notes.
+The paper does not name F; ``DEFAULT_FEEDFORWARD = "filtered"`` is the only option that
+reproduces its Figs 5 and 7 together (ramp at 3 m/s^2, original gains, 1 ms; asserted in
+``tests/test_platoon_paper.py::test_only_filtered_feedforward_reproduces_figs_5_and_7``):
+
+============  ==================================  ======================================
+option        Fig. 5 (h 0.3): some follower       Fig. 7 (h 0.6): peaks "slightly higher
+              above 15 m/s^2                      than 3 m/s^2"
+============  ==================================  ======================================
+``none``      yes (40.2 m/s^2)                    no: 3.36 .. 4.10 m/s^2 (+37 %)
+``filtered``  yes (44.0 m/s^2)                    yes: 3.30 .. 3.64 m/s^2
+``ideal``     no: 4.2 m/s^2 (string stable)       no: 2.90 .. 3.00 m/s^2 (never above)
+============  ==================================  ======================================
+
+``none`` is plain ACC, not the paper's CACC, and lets the new-gain convoy of Fig. 14 collide
+(min gap -12.7 m); ``ideal`` cancels the vehicle lag so well that the h = 0.3 s convoy the paper
+rejects for its oscillations is string stable.
 
 The lead
 --------
