@@ -1,0 +1,170 @@
+"""Command line of the `evaluation` package: ``compare``, ``pareto`` and ``report`` (the main job).
+
+Thin: argument parsing and printing over `evaluation.compare`, `evaluation.pareto` and
+`evaluation.report`. Bad input (a missing scenario, an unknown key in a limits file, a bad
+number) prints one line per problem on stderr and exits with status 2, writing nothing; a solver
+failure exits with status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from profiles import atomic_write_text
+
+from . import compare as cmp
+from . import figures
+from .outputs import atomic_dir
+from .scoring import load_limits
+
+PROG = "evaluation"
+
+
+def _positive(flag: str, integer: bool = False):
+    def parse(text: str):
+        try:
+            val = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag}: must be {'an integer' if integer else 'a number'} > 0, got {text!r}")
+        if not math.isfinite(val) or val <= 0:
+            raise argparse.ArgumentTypeError(f"{flag}: must be a finite number > 0, got {text!r}")
+        return val
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2 (argparse's default prints usage too)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Driveability of CACC convoys: compare scenarios, the travel-time / "
+                "driveability Pareto front, and the paper-reproduction report.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    c = sub.add_parser("compare", help="driveability table of one or more scenarios (one row per scenario and vehicle)")
+    c.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml", help="scenario files or packaged names (fig05 ...)")
+    c.add_argument("--limits", metavar="FILE", help="scoring limits file (default: the packaged one)")
+    c.add_argument("--json", action="store_true", help="print JSON instead of a Markdown table")
+    c.add_argument("--out", metavar="DIR", help="write compare.csv, compare.md and figures into DIR")
+    c.set_defaults(func=_compare)
+
+    q = sub.add_parser("pareto", help="optimised lead profiles plus step/ramp/smooth through a convoy")
+    q.add_argument("--distance", type=_positive("--distance"), default=720.0, help="distance between the stops [m]")
+    q.add_argument("--vmax", type=_positive("--vmax"), default=15.4, help="speed limit [m/s]")
+    q.add_argument("--points", type=_positive("--points", integer=True), default=12, help="points of the front")
+    q.add_argument("--scenario", metavar="BASE.yaml", default=None,
+                   help="scenario whose convoy and dt are used (default fig16: 5 vehicles, h 0.6 s, new gains)")
+    q.add_argument("--amax", type=_positive("--amax"), default=2.5, help="front's acceleration limit [m/s^2]")
+    q.add_argument("--dmax", type=_positive("--dmax"), default=2.5, help="front's deceleration limit [m/s^2]")
+    q.add_argument("--jmax", type=_positive("--jmax"), default=None,
+                   help="front's jerk limit [m/s^3] (default 0.4; see evaluation.pareto)")
+    q.add_argument("--no-jmax", action="store_true", help="no jerk limit on the front")
+    q.add_argument("--objective", choices=("jerk", "peak-jerk", "vdv"), default="jerk", help="front's comfort objective")
+    q.add_argument("--limits", metavar="FILE", help="scoring limits file")
+    q.add_argument("--json", action="store_true", help="print JSON with a 'points' list")
+    q.add_argument("--out", metavar="DIR", help="write pareto.csv, pareto.md and pareto.png into DIR")
+    q.set_defaults(func=_pareto)
+
+    r = sub.add_parser("report", help="run the paper's study and write DIR/index.md and DIR/index.html")
+    r.add_argument("--out", metavar="DIR", default="report", help="report folder (default ./report)")
+    r.add_argument("--limits", metavar="FILE", help="scoring limits file")
+    r.add_argument("--points", type=_positive("--points", integer=True), default=12, help="points of each front")
+    r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    r.set_defaults(func=_report)
+    return p
+
+
+def _say(msg: str) -> None:
+    print(f"{PROG}: {msg}", file=sys.stderr, flush=True)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    limits = load_limits(args.limits)
+    results = cmp.compare(args.scenarios, limits, progress=_say if args.out else None)
+    rows = cmp.all_rows(results)
+    if args.out:
+        with atomic_dir(args.out) as tmp:
+            atomic_write_text(Path(tmp) / "compare.csv", cmp.csv_text(rows))
+            atomic_write_text(Path(tmp) / "compare.md", cmp.to_markdown(rows, cmp.MARKDOWN_COLUMNS))
+            for k, res in enumerate(results):
+                stem = f"{k + 1:02d}_{Path(str(res.name)).stem}"
+                figures.time_series(res.response, str(res.name), Path(tmp) / f"{stem}_series.png")
+                figures.spider(list(res.rows), f"{res.name}: driveability scores", Path(tmp) / f"{stem}_spider.png")
+    if args.json:
+        doc = {"limits": limits.origin,
+               "scenarios": [{"name": res.name, "summary": res.summary, "vehicles": list(res.rows)} for res in results]}
+        print(json.dumps(cmp.jsonable(doc), indent=1))
+    else:
+        print(cmp.to_markdown(rows, cmp.MARKDOWN_COLUMNS), end="")
+    return 0
+
+
+def _pareto(args: argparse.Namespace) -> int:
+    from .pareto import DEFAULT_JMAX, dominating_smooth, pareto_study
+
+    if args.no_jmax and args.jmax is not None:
+        print(f"{PROG} pareto: error: --jmax and --no-jmax exclude each other", file=sys.stderr)
+        return 2
+    jmax = None if args.no_jmax else (args.jmax if args.jmax is not None else DEFAULT_JMAX)
+    limits = load_limits(args.limits)
+    pts = pareto_study(args.distance, args.vmax, points=args.points, base=args.scenario, max_accel=args.amax,
+                       max_decel=args.dmax, max_jerk=jmax, objective=args.objective, limits=limits,
+                       progress=None if args.json else _say)
+    recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
+    dom = [p.label for p in dominating_smooth(pts)]
+    cols = ["label", "travel_time_s", "last_arrival_s", "worst_score", "worst_peak_jerk_mps3",
+            "worst_peak_jerk_per_sample_mps2", "worst_vdv", "dominated"]
+    table = cmp.to_markdown(recs, cols)
+    if args.out:
+        with atomic_dir(args.out) as tmp:
+            atomic_write_text(Path(tmp) / "pareto.csv", cmp.csv_text(recs))
+            atomic_write_text(Path(tmp) / "pareto.md", table)
+            figures.pareto(recs, Path(tmp) / "pareto.png")
+    if args.json:
+        print(json.dumps(cmp.jsonable({"distance_m": args.distance, "vmax_mps": args.vmax, "objective": args.objective,
+                                       "max_accel_mps2": args.amax, "max_decel_mps2": args.dmax, "max_jerk_mps3": jmax,
+                                       "base": args.scenario or "fig16", "points": recs,
+                                       "dominating_smooth": dom}), indent=1))
+    else:
+        print(table, end="")
+        print(f"optimised profiles dominating the smooth profile: {', '.join(dom) if dom else 'none'}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .report import build_report
+
+    limits = load_limits(args.limits)
+    res = build_report(args.out, limits, pareto_points=args.points, progress=None if args.quiet else _say)
+    print(f"{res.out}/index.html: {res.n_hold} claims hold, {res.n_fail} do not, {res.n_na} n/a")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``evaluation`` console script; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; nothing written", file=sys.stderr)
+        return 130
+    except (ValueError, OSError) as exc:  # every user error of the toolkit subclasses ValueError
+        msg = str(exc).strip() or type(exc).__name__
+        for line in msg.splitlines():
+            print(f"{PROG} {args.command}: error: {line}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:  # e.g. profiles.ocp.OptimisationError (IPOPT failed)
+        status = getattr(exc, "status", "")
+        print(f"{PROG} {args.command}: solver failure{f' ({status})' if status else ''}: {exc}".splitlines()[0],
+              file=sys.stderr)
+        return 1
+
+
+__all__ = ["main", "build_parser"]

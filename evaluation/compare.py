@@ -1,0 +1,229 @@
+"""Driveability tables: one row per vehicle of a simulated convoy, one block per scenario.
+
+`evaluate` turns a `platoon.ConvoyResponse` into rows (dicts keyed with units, JSON-ready):
+the measures of `evaluation.driveability` for every follower, its convoy measures (min gap,
+min time gap, arrival time) and its 0-10 scores (`evaluation.scoring`). `compare` loads and
+simulates scenario files and concatenates their rows. `to_csv` / `to_markdown` / `to_json_rows`
+write the table.
+
+Vehicle numbering follows the paper: vehicles 1..N are the convoy (the response's rows 0..N-1);
+vehicle 0 is the desired profile driven exactly (the "virtual lead", not scored).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from profiles import atomic_write_text
+
+from . import driveability as d
+from .errors import EvaluationError
+from .scoring import Limits, default_limits
+
+#: Speed [m/s] below which a vehicle counts as standing (for its arrival time).
+REST_SPEED = 1e-3
+
+#: Columns of the compact Markdown table, in order.
+MARKDOWN_COLUMNS = ("scenario", "vehicle", "response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2",
+                    "peak_jerk_mps3", "peak_jerk_per_sample_mps2", "vdv_mps175", "peak_abs_accel_mps2",
+                    "min_gap_m", "driveability_score")
+
+
+def _arrival_time(t: np.ndarray, v: np.ndarray) -> float | None:
+    """Time [s] after which the vehicle stays at rest; None if it is still moving at the end."""
+    if v[-1] > REST_SPEED:
+        return None
+    moving = np.flatnonzero(v > REST_SPEED)
+    return float(t[min(moving[-1] + 1, t.size - 1)]) if moving.size else 0.0
+
+
+def request_time(response: Any) -> float:
+    """When the lead starts to move [s]: the sample before its speed or acceleration first leaves zero.
+
+    0 for the stop-to-stop profiles; for a drive cycle that starts with idling (US06: about 9 s)
+    the end of the idle, so response times measure the convoy, not the cycle's idle period.
+    """
+    t = np.asarray(response.t, dtype=float)
+    lead = getattr(response, "lead", None)
+    if lead is None or np.shape(lead.v) != t.shape:
+        return float(t[0])
+    moving = np.flatnonzero((np.asarray(lead.v) > 1e-9) | (np.abs(np.asarray(lead.a)) > 1e-9))
+    return float(t[max(int(moving[0]) - 1, 0)]) if moving.size else float(t[0])
+
+
+def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
+             t_request: float | None = None) -> list[dict[str, Any]]:
+    """One row per convoy vehicle of a simulated response.
+
+    Parameters
+    ----------
+    response : platoon.ConvoyResponse
+        Arrays ``t`` [s] and (vehicles, samples) ``a`` [m/s^2], ``v`` [m/s], ``gap`` [m].
+    limits : Limits, optional
+        Scoring limits; default the packaged ones.
+    scenario : str
+        Label put in each row's ``scenario`` column.
+    t_request : float [s], optional
+        Time of the request (origin of response time and bump); default `request_time`.
+
+    Returns
+    -------
+    list of dict
+        Keys: ``scenario``, ``vehicle`` (1-based), every key of `driveability.measure_trace`,
+        ``min_gap_m``, ``min_time_gap_s``, ``arrival_time_s``, ``score_<measure>`` [0-10] and
+        ``driveability_score`` [0-10] (mean of the six paper measures' scores).
+    """
+    limits = limits or default_limits()
+    t = np.asarray(response.t, dtype=float)
+    if t_request is None:
+        t_request = request_time(response)
+    acc = np.asarray(response.a, dtype=float)
+    vel = np.asarray(response.v, dtype=float)
+    gap = np.asarray(response.gap, dtype=float)
+    if acc.ndim != 2 or acc.shape[0] == 0:
+        raise EvaluationError(f"{scenario or 'response'}: no vehicles to evaluate")
+    rows = []
+    for i in range(acc.shape[0]):
+        m = d.measure_trace(t, acc[i], t_request=t_request)
+        row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
+                               "min_gap_m": d.min_gap(gap[i]),
+                               "min_time_gap_s": d.min_time_gap(gap[i], vel[i]),
+                               "arrival_time_s": _arrival_time(t, vel[i])}
+        row.update(limits.score(m))
+        row["driveability_score"] = limits.overall(m)
+        rows.append(row)
+    return rows
+
+
+def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Convoy-level numbers: string amplification, min gap, collision, worst vehicle (JSON-ready)."""
+    acc = np.asarray(response.a, dtype=float)
+    worst = min(rows, key=lambda r: r["driveability_score"])
+    return {
+        "vehicles": int(acc.shape[0]),
+        "string_amplification": d.string_amplification(acc),
+        "min_gap_m": min(r["min_gap_m"] for r in rows),
+        "min_time_gap_s": min(r["min_time_gap_s"] for r in rows),
+        "collided": bool(np.any(getattr(response, "collided", min(r["min_gap_m"] for r in rows) <= 0))),
+        "worst_vehicle": worst["vehicle"],
+        "worst_score": worst["driveability_score"],
+        "worst_peak_jerk_mps3": max(r["peak_jerk_mps3"] for r in rows),
+        "worst_peak_jerk_per_sample_mps2": max(r["peak_jerk_per_sample_mps2"] for r in rows),
+        "worst_vdv_mps175": max(r["vdv_mps175"] for r in rows),
+        "peak_abs_accel_mps2": max(r["peak_abs_accel_mps2"] for r in rows),
+        "last_arrival_s": rows[-1]["arrival_time_s"],
+    }
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """One evaluated scenario: its name, the loaded scenario, the response, rows and summary."""
+
+    name: str
+    scenario: Any
+    response: Any
+    rows: tuple[dict[str, Any], ...]
+    summary: dict[str, Any]
+
+
+def run_scenario(source: Any, limits: Limits | None = None) -> ScenarioResult:
+    """Load (a path, a packaged name or a loaded scenario), simulate and evaluate one scenario."""
+    import platoon  # local: keeps `evaluation.driveability` usable without the simulator
+
+    sc = platoon.load_scenario(source) if isinstance(source, (str, bytes)) or hasattr(source, "__fspath__") else source
+    resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration)
+    name = getattr(sc, "name", "") or str(source)
+    rows = evaluate(resp, limits, scenario=name)
+    return ScenarioResult(name, sc, resp, tuple(rows), convoy_summary(resp, rows))
+
+
+def compare(scenarios: Iterable[Any], limits: Limits | None = None,
+            progress: Callable[[str], None] | None = None) -> list[ScenarioResult]:
+    """Evaluate several scenarios in turn (see `run_scenario`); `progress` gets one line per scenario."""
+    out = []
+    items = list(scenarios)
+    for k, src in enumerate(items, 1):
+        if progress:
+            progress(f"[{k}/{len(items)}] simulating {src}")
+        out.append(run_scenario(src, limits))
+    return out
+
+
+def all_rows(results: Iterable[ScenarioResult]) -> list[dict[str, Any]]:
+    """Rows of every result, in order."""
+    return [row for res in results for row in res.rows]
+
+
+# ---------------------------------------------------------------------------------------- writers
+def jsonable(value: Any) -> Any:
+    """Value with non-finite floats as None and numpy scalars as Python numbers (for strict JSON)."""
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def format_value(value: Any, digits: int = 4) -> str:
+    """Human-readable cell: `digits` significant figures, 'inf', '-' for None."""
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        if value == int(value) and abs(value) < 1e6:
+            return str(int(value)) if abs(value) >= 1 or value == 0 else f"{value:.{digits}g}"
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def to_markdown(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None = None, digits: int = 4) -> str:
+    """A GitHub-flavoured Markdown table of `rows` (header = the unit-suffixed keys)."""
+    if not rows:
+        return ""
+    cols = [c for c in (columns or rows[0].keys()) if any(c in r for r in rows)]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
+    for r in rows:
+        lines.append("| " + " | ".join(format_value(r.get(c), digits) for c in cols) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def csv_text(rows: Sequence[dict[str, Any]]) -> str:
+    """CSV of `rows`, every key a column, full precision (repr of floats; empty for None)."""
+    if not rows:
+        return ""
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for r in rows:
+        w.writerow(["" if r.get(c) is None else (repr(float(r[c])) if isinstance(r[c], (float, np.floating)) else r[c])
+                    for c in cols])
+    return buf.getvalue()
+
+
+def to_csv(rows: Sequence[dict[str, Any]], path: Any) -> None:
+    """Write `csv_text(rows)` to path atomically."""
+    atomic_write_text(path, csv_text(rows))
+
+
+__all__ = ["request_time", "evaluate", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows", "jsonable",
+           "format_value", "to_markdown", "csv_text", "to_csv", "MARKDOWN_COLUMNS"]

@@ -1,0 +1,168 @@
+"""Figures of the evaluation: spider plots, convoy time series, the Pareto front, US06 windows.
+
+Every figure has a title, axis labels with units and a legend, and is written with
+`profiles.plotting.save_figure` (Agg backend, PNG without software/date metadata, temporary file
+then rename), so the same input gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from platoon.plots import envelope  # min/max per bucket: keeps the peaks a figure is read for
+from profiles.plotting import plt, save_figure  # plt with the Agg backend selected
+
+from .driveability import PAPER_MEASURES
+from .scoring import MEASURES
+
+_PANELS = (("x", "position [m]"), ("v", "speed [m/s]"), ("a", "acceleration [m/s$^2$]"), ("j", "jerk [m/s$^3$]"))
+
+
+def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLike) -> None:
+    """Spider (radar) plot of the six paper scores [0-10], one polygon per vehicle (paper Figs 8, 10, 15, 17).
+
+    Parameters
+    ----------
+    rows : rows of `evaluation.compare.evaluate` (with ``score_<measure>`` keys)
+    title : str
+    path : output PNG
+    """
+    labels = [MEASURES[m][1] for m in PAPER_MEASURES]
+    n = len(labels)
+    ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    fig = plt.figure(figsize=(6.4, 6.0))
+    ax = fig.add_subplot(projection="polar")
+    ax.set_theta_offset(math.pi / 2)
+    ax.set_theta_direction(-1)
+    cmap = plt.get_cmap("viridis")
+    for k, r in enumerate(rows):
+        vals = np.array([r[f"score_{m}"] for m in PAPER_MEASURES], dtype=float)
+        colour = cmap(k / max(len(rows) - 1, 1))
+        ax.plot(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, linewidth=1.6,
+                label=f"vehicle {r['vehicle']} (mean {r['driveability_score']:.1f})")
+        ax.fill(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, alpha=0.06)
+    ax.set_xticks(ang)
+    ax.set_xticklabels(labels)
+    ax.set_ylim(0, 10)
+    ax.set_yticks([2, 4, 6, 8, 10])
+    ax.set_title(f"{title}\nscore 0 (worst) - 10 (best)", fontsize=10)
+    ax.legend(loc="upper right", bbox_to_anchor=(1.35, 1.12), fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def _lead_series(lead: Any, key: str) -> np.ndarray | None:
+    if lead is None or not hasattr(lead, key):
+        return None
+    smooth = getattr(lead, "smoothness", None)
+    if smooth is not None and ((key == "a" and smooth < 1) or (key == "j" and smooth < 2)):
+        return None  # impulses whose height depends on the grid, not a property of the motion
+    return np.asarray(getattr(lead, key), dtype=float)
+
+
+def time_series(response: Any, title: str, path: str | os.PathLike, *, t_max: float | None = None) -> None:
+    """Four panels - position, speed, acceleration, jerk of every vehicle - against time (paper Fig. 14).
+
+    The desired profile (the virtual lead, vehicle 0) is drawn dashed where its quantity is bounded.
+    """
+    t = np.asarray(response.t, dtype=float)
+    keep = slice(None) if t_max is None else t <= t_max + 1e-12
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9.5), sharex=True)
+    lead = getattr(response, "lead", None)
+    cmap = plt.get_cmap("viridis")
+    nveh = np.asarray(response.a).shape[0]
+    for ax, (key, label) in zip(axes, _PANELS):
+        ls = _lead_series(lead, key)
+        if ls is not None and np.asarray(lead.t).shape == t.shape:
+            ax.plot(*envelope(t[keep], ls[keep]), "k--", linewidth=1.0, label="desired (vehicle 0)")
+        data = np.asarray(getattr(response, key), dtype=float)
+        for i in range(nveh):
+            ax.plot(*envelope(t[keep], data[i][keep]), color=cmap(i / max(nveh - 1, 1)), linewidth=1.0,
+                    label=f"vehicle {i + 1}")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="lower right", fontsize=8, ncol=2)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(title)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: str = "") -> None:
+    """Travel time against the convoy's worst peak jerk and worst VDV, optimised front and hand-made profiles.
+
+    Parameters
+    ----------
+    points : dicts with ``label``, ``kind`` ('optimal' or the analytic name), ``travel_time_s``,
+        ``worst_peak_jerk_mps3``, ``worst_vdv``, ``worst_score``, ``dominated``.
+    """
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
+    keys = (("worst_peak_jerk_mps3", "worst-vehicle peak jerk [m/s$^3$]"),
+            ("worst_vdv", "worst-vehicle VDV [m/s$^{1.75}$]"),
+            ("worst_score", "worst-vehicle driveability score [0-10]"))
+    opt = sorted((p for p in points if p["kind"] == "optimal"), key=lambda p: p["travel_time_s"])
+    markers = {"step": ("s", "tab:red"), "ramp": ("^", "tab:orange"), "smooth": ("D", "tab:green")}
+    for ax, (key, label) in zip(axes, keys):
+        if opt:
+            ax.plot([p["travel_time_s"] for p in opt], [p[key] for p in opt], "-o", color="tab:blue",
+                    markersize=4, linewidth=1.2, label="optimised lead profiles")
+        for p in points:
+            if p["kind"] in markers:
+                m, c = markers[p["kind"]]
+                y = p[key]
+                if y is None or not math.isfinite(y):
+                    continue
+                ax.plot(p["travel_time_s"], y, m, color=c, markersize=9, label=p["label"])
+        nd = [p for p in points if not p["dominated"] and p[key] is not None and math.isfinite(p[key])]
+        ax.plot([p["travel_time_s"] for p in nd], [p[key] for p in nd], "o", mfc="none", mec="k",
+                markersize=11, label="non-dominated")
+        ax.set_xlabel("lead travel time [s]")
+        ax.set_ylabel(label)
+        if key != "worst_score":
+            ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title or "Travel time against convoy driveability")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def us06_windows(responses: Mapping[str, Any], path: str | os.PathLike, title: str, *,
+                 t_max: float | None = None) -> None:
+    """Acceleration and jerk of every vehicle, one column per labelled response (e.g. original vs new gains).
+
+    Parameters
+    ----------
+    responses : mapping label -> ConvoyResponse (shown left to right)
+    t_max : float [s], optional
+        Show only t <= t_max (e.g. the first 60 s of US06, paper Figs 20-21).
+    """
+    labels = list(responses)
+    fig, axes = plt.subplots(2, len(labels), figsize=(6 * len(labels), 6.5), sharex=True, squeeze=False)
+    cmap = plt.get_cmap("viridis")
+    for col, lab in enumerate(labels):
+        resp = responses[lab]
+        t = np.asarray(resp.t, dtype=float)
+        keep = slice(None) if t_max is None else t <= t_max + 1e-12
+        for row, (key, ylabel) in enumerate((("a", "acceleration [m/s$^2$]"), ("j", "jerk [m/s$^3$]"))):
+            data = np.asarray(getattr(resp, key), dtype=float)
+            ax = axes[row][col]
+            for i in range(data.shape[0]):
+                ax.plot(*envelope(t[keep], data[i][keep]), color=cmap(i / max(data.shape[0] - 1, 1)), linewidth=0.8,
+                        label=f"vehicle {i + 1}")
+            ax.set_ylabel(ylabel)
+            ax.grid(True, alpha=0.3)
+            if row == 0:
+                ax.set_title(lab)
+        axes[1][col].set_xlabel("time [s]")
+    axes[0][0].legend(fontsize=8, ncol=2)
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+__all__ = ["spider", "time_series", "pareto", "us06_windows"]

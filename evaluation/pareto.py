@@ -1,0 +1,213 @@
+"""Which lead profile gives the best convoy driveability for a given travel time?
+
+The paper compares two hand-made lead profiles (ramp and cubic "smooth") and concludes that the
+smoother one is better for the convoy "although it will result in a larger travel time". This
+module asks the question the paper leaves open: drive every profile of an optimised front
+(`profiles.optimal.optimise`: minimum comfort objective for each travel time) plus the paper's
+step, ramp and smooth through the same convoy, and tabulate
+
+* the lead's travel time [s] and the last vehicle's arrival [s],
+* the convoy's driveability: the worst vehicle's score [0-10], the worst peak jerk [m/s^3] (and
+  in the paper's per-sample convention) and the worst VDV [m/s^1.75],
+
+and mark the non-dominated set. Dominance is on three objectives to be minimised - lead travel
+time, worst-vehicle peak jerk, worst-vehicle VDV: p dominates q when p is no worse in all three
+and better in at least one. This is the issue's criterion ("no longer travel time, lower
+worst-vehicle peak jerk and VDV").
+
+The base convoy is the paper's: 5 vehicles, h = 0.6 s, the "new" gains (scenario fig16), unless
+a base scenario file is given, in which case its platoon and dt are used and its profile ignored.
+
+Besides the front's own travel times, one optimised profile is solved at exactly the smooth
+profile's travel time, so that the comparison with the smooth profile is at equal time.
+
+Choice of the front (why objective "jerk" with max_jerk = 0.4 m/s^3)
+--------------------------------------------------------------------
+The lead-optimal profiles do not carry over unchanged to the convoy. Measured at the smooth
+profile's travel time (60.18 s), behind the original gains (string stable at h = 0.6 s):
+
+* the integral-of-jerk^2 optimum without a jerk limit has a higher peak jerk than the cubic
+  (lead 0.63 vs 0.51 m/s^3; convoy worst 0.64 vs 0.54 m/s^3): the cubic's rise is itself the
+  jerk^2-optimal rise, and the optimum spends the time differently (lower cruise speed);
+* the peak-jerk optimum (bang-bang jerk) has the lowest peak jerk (convoy 0.48) but jerk jumps
+  of 2 J, whose 1-32 Hz content raises the VDV above the cubic's (0.024 vs 0.020 m/s^1.75);
+* the jerk^2 optimum under max_jerk = 0.4 m/s^3 beats the cubic on both (convoy worst peak jerk
+  0.485 vs 0.539 m/s^3, VDV 0.0139 vs 0.0199 m/s^1.75) at the same travel time.
+
+Behind the new gains (the default base) no optimised profile we tried (jerk, peak-jerk, jerk
+with max_jerk 0.35-0.5 m/s^3, accel limits 1.72-2.5 m/s^2) has a lower worst-vehicle peak jerk
+than the smooth profile (0.589 m/s^3), though several have a lower VDV: the new gains amplify
+sustained (low-frequency) jerk by about 12 % per vehicle (0.40 -> 0.45 -> 0.50 -> 0.54 -> 0.58
+-> 0.63 m/s^3 for the 0.4 m/s^3 limited profile), and a lead profile with a lower but longer
+jerk plateau loses more to this amplification than it gains. The cubic's jerk is a short
+sawtooth and is amplified only 1.15 times over five vehicles. Minimising the lead's comfort is
+therefore not the same as minimising the convoy's; ``tests/test_evaluation_pareto.py``
+documents both results.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+from .compare import convoy_summary, evaluate
+from .errors import EvaluationError
+from .scoring import Limits
+
+#: The scenario whose convoy is the default base (paper: 5 vehicles, h = 0.6 s, new gains).
+DEFAULT_BASE = "fig16"
+#: Default limits of the optimised front: the paper's comfortable +-2.5 m/s^2 band, and a jerk
+#: limit below the smooth profile's own peak jerk (0.512 m/s^3), see the module notes.
+DEFAULT_AMAX = 2.5
+DEFAULT_DMAX = 2.5
+DEFAULT_JMAX = 0.4
+
+
+@dataclass(frozen=True)
+class ParetoPoint:
+    """One lead profile driven through the convoy (see the module notes for the fields)."""
+
+    label: str
+    kind: str                    # "optimal", "step", "ramp" or "smooth"
+    profile: Any                 # VelocityProfile of the lead
+    rows: tuple[dict[str, Any], ...]
+    summary: dict[str, Any]
+    dominated: bool = False
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready record (keys with units)."""
+        s = self.summary
+        return {"label": self.label, "kind": self.kind, "travel_time_s": self.profile.travel_time,
+                "last_arrival_s": s["last_arrival_s"], "lead_peak_accel_mps2": self.profile.peak_accel,
+                "worst_score": s["worst_score"], "worst_vehicle": s["worst_vehicle"],
+                "worst_peak_jerk_mps3": s["worst_peak_jerk_mps3"],
+                "worst_peak_jerk_per_sample_mps2": s["worst_peak_jerk_per_sample_mps2"],
+                "worst_vdv": s["worst_vdv_mps175"], "peak_abs_accel_mps2": s["peak_abs_accel_mps2"],
+                "string_amplification": s["string_amplification"], "min_gap_m": s["min_gap_m"],
+                "dominated": self.dominated}
+
+
+def _objectives(p: dict[str, Any]) -> tuple[float, float, float]:
+    return (p["travel_time_s"], p["worst_peak_jerk_mps3"], p["worst_vdv"])
+
+
+def dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
+    """True when p is no worse than q in travel time, worst peak jerk and worst VDV, and better in one."""
+    a, b = _objectives(p), _objectives(q)
+    return all(x <= y for x, y in zip(a, b)) and any(x < y for x, y in zip(a, b))
+
+
+#: Travel times are known to one grid step; equal within this [s] counts as "no longer".
+TIME_TOLERANCE = 1.5e-3
+
+
+def strictly_dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
+    """The issue's test: no longer travel time (to `TIME_TOLERANCE`) and strictly lower worst peak jerk and VDV."""
+    return (p["travel_time_s"] <= q["travel_time_s"] + TIME_TOLERANCE and p["worst_peak_jerk_mps3"] < q["worst_peak_jerk_mps3"]
+            and p["worst_vdv"] < q["worst_vdv"])
+
+
+def mark_dominated(points: Sequence[dict[str, Any]]) -> list[bool]:
+    """For each point, whether some other point dominates it (O(n^2); fronts are small)."""
+    return [any(dominates(q, p) for j, q in enumerate(points) if j != i) for i, p in enumerate(points)]
+
+
+def _base(base: Any) -> tuple[Any, float]:
+    import platoon
+
+    sc = platoon.load_scenario(base if base is not None else DEFAULT_BASE)
+    return sc.platoon, sc.dt
+
+
+def _drive(label: str, kind: str, prof: Any, convoy: Any, dt: float, limits: Limits | None) -> ParetoPoint:
+    import platoon
+
+    if abs(prof.dt - dt) > 1e-12:
+        prof = prof.resample(dt)
+    resp = platoon.simulate(prof, convoy, dt=dt)
+    rows = evaluate(resp, limits, scenario=label)
+    return ParetoPoint(label, kind, prof, tuple(rows), convoy_summary(resp, rows))
+
+
+@functools.lru_cache(maxsize=4)
+def _front(distance: float, lim: Any, objective: str, points: int) -> tuple[Any, ...]:
+    """The optimised front's profiles in increasing travel time (cached: the report reuses it per base)."""
+    from profiles import optimal
+
+    front = optimal.optimise(distance, lim, objective=objective, points=points)
+    return tuple(sorted((fp.profile for fp in front.points), key=lambda p: p.travel_time))
+
+
+@functools.lru_cache(maxsize=4)
+def _at_time(distance: float, lim: Any, objective: str, travel_time: float) -> Any:
+    from profiles import optimal
+
+    return optimal.solve_profile(distance, lim, objective, travel_time=travel_time)
+
+
+def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 12, base: Any = None,
+                 max_accel: float = DEFAULT_AMAX, max_decel: float = DEFAULT_DMAX,
+                 max_jerk: float | None = DEFAULT_JMAX,
+                 objective: str = "jerk", limits: Limits | None = None,
+                 progress: Callable[[str], None] | None = None) -> list[ParetoPoint]:
+    """Optimised front plus step, ramp and smooth, each driven through the base convoy.
+
+    Parameters
+    ----------
+    distance : float [m]
+    vmax : float [m/s]
+    points : int
+        Points requested from the optimiser's front.
+    base : path or packaged scenario name, optional
+        Scenario whose platoon and dt are used (default ``fig16``).
+    max_accel, max_decel : float [m/s^2]
+        Limits of the optimised front (default the paper's comfortable 2.5 m/s^2).
+    max_jerk : float [m/s^3] or None
+        Jerk limit of the front (default 0.4, module notes); None for none.
+    objective : {"jerk", "peak-jerk", "vdv"}
+        Comfort objective of the front.
+    limits : Limits, optional
+        Scoring limits.
+
+    Returns
+    -------
+    list of ParetoPoint, the optimised ones in order of travel time, then step, ramp, smooth;
+    each with ``dominated`` set.
+    """
+    import profiles
+    from profiles.limits import ProfileLimits
+
+    if not (isinstance(points, int) and points >= 2):
+        raise EvaluationError(f"--points: must be an integer >= 2, got {points!r}")
+    convoy, dt = _base(base)
+    say = progress or (lambda _msg: None)
+    say(f"optimising a {points}-point '{objective}' front over {distance:g} m at vmax {vmax:g} m/s")
+    lim = ProfileLimits(vmax, max_accel, max_decel, max_jerk)
+    fprofiles = _front(float(distance), lim, objective, points)
+    out: list[ParetoPoint] = []
+    for k, prof in enumerate(fprofiles, 1):
+        say(f"[{k}/{len(fprofiles)}] convoy behind optimal profile T = {prof.travel_time:.2f} s")
+        out.append(_drive(f"optimal {objective} T={prof.travel_time:.2f} s", "optimal", prof, convoy, dt, limits))
+    hand = {kind: profiles.ANALYTIC[kind](distance, vmax) for kind in ("step", "ramp", "smooth")}
+    t_smooth = hand["smooth"].travel_time
+    if objective != "time" and fprofiles and fprofiles[0].travel_time <= t_smooth:
+        say(f"optimal profile at the smooth profile's travel time {t_smooth:.2f} s")
+        prof = _at_time(float(distance), lim, objective, t_smooth)
+        out.append(_drive(f"optimal {objective} at smooth's T={t_smooth:.2f} s", "optimal", prof, convoy, dt, limits))
+    for kind, prof in hand.items():
+        say(f"convoy behind the {kind} profile")
+        out.append(_drive(kind, kind, prof, convoy, dt, limits))
+    recs = [p.as_dict() for p in out]
+    flags = mark_dominated(recs)
+    return [ParetoPoint(p.label, p.kind, p.profile, p.rows, p.summary, f) for p, f in zip(out, flags)]
+
+
+def dominating_smooth(points: Sequence[ParetoPoint]) -> list[ParetoPoint]:
+    """The optimised points that strictly dominate the smooth profile (issue criterion)."""
+    smooth = next(p for p in points if p.kind == "smooth").as_dict()
+    return [p for p in points if p.kind == "optimal" and strictly_dominates(p.as_dict(), smooth)]
+
+
+__all__ = ["ParetoPoint", "dominates", "strictly_dominates", "mark_dominated", "pareto_study", "dominating_smooth",
+           "DEFAULT_BASE"]

@@ -1,0 +1,280 @@
+"""The paper-reproduction report: one call runs the paper's study and writes Markdown + HTML.
+
+`build_report(out)` simulates every packaged paper scenario (fig05 ... fig21), scores every
+vehicle, checks every claim of the paper (`evaluation.claims`), draws the figures (time series,
+spider plots, US06 windows, the D-stability region and pole map when `platoon.design` exists,
+the Pareto front of travel time against convoy driveability) and writes
+
+    out/index.md, out/index.html   the report (self-contained: the PNGs sit beside it)
+    out/claims.json                every claim with our number, the paper's and the verdict
+    out/driveability.csv           one row per scenario and vehicle, every measure and score
+    out/pareto.csv                 the Pareto points
+    out/*.png                      the figures
+
+into a temporary folder beside `out`, renamed into place at the end (`evaluation.outputs`).
+Nothing in the files depends on the clock or the machine, so the same inputs give the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import profiles
+from profiles import atomic_write_text
+
+from . import claims as cl
+from . import figures
+from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text, jsonable
+from .document import Document
+from .driveability import PAPER_MEASURES
+from .outputs import atomic_dir
+from .pareto import DEFAULT_JMAX, ParetoPoint, dominating_smooth, pareto_study
+from .scoring import MEASURES, Limits, default_limits
+
+#: The paper's scenario set, in figure order.
+PAPER_SCENARIOS = ("fig05", "fig06", "fig07", "fig09", "fig14", "fig16", "fig18", "fig19", "fig20", "fig21")
+#: Scenarios whose spider plot the paper shows (Figs 8, 10, 15, 17 belong to fig07, fig09, fig14, fig16).
+SPIDER_OF = {"fig07": "Fig. 8", "fig09": "Fig. 10", "fig14": "Fig. 15", "fig16": "Fig. 17"}
+#: Bases of the Pareto section: the default (new gains) and the original gains.
+PARETO_BASES = (("fig16", "new gains (kP 0.1609, kD 0.6575), h = 0.6 s"),
+                ("fig09", "original gains (kP 4, kD 2), h = 0.6 s"))
+
+
+@dataclass(frozen=True)
+class ReportResult:
+    """What a report run produced: the folder, the claims and the number that hold."""
+
+    out: Path
+    claims: tuple[cl.Claim, ...]
+    n_hold: int
+    n_fail: int
+    n_na: int
+
+
+def _stderr(msg: str) -> None:
+    print(f"evaluation report: {msg}", file=sys.stderr, flush=True)
+
+
+def table2() -> list[dict[str, Any]]:
+    """Table 2 of the paper beside our travel times over 720 m at 15.4 m/s [s]."""
+    ours = {"step": profiles.step(), "ramp": profiles.ramp(), "smooth": profiles.cubic()}
+    rows = []
+    for name, paper in profiles.TABLE2_TIMES.items():
+        t = ours[name].travel_time
+        rows.append({"profile": name, "paper_time_s": paper, "ours_time_s": t, "difference_pct": 100 * (t / paper - 1)})
+    return rows
+
+
+# ---------------------------------------------------------------------------------------- sections
+def _design(progress: Callable[[str], None]) -> Any | None:
+    try:
+        from platoon.design import run_design
+    except ImportError:
+        return None
+    progress("D-stability region of the PD gains (platoon.design)")
+    return run_design()
+
+
+def _design_figures(design: Any, tmp: Path) -> list[tuple[str, str]]:
+    from platoon.design import plot_pole_map, plot_region
+    from profiles.plotting import plt, save_figure
+
+    marks = {"paper gains": (design.paper.kp, design.paper.kd)}
+    if design.recommended is not None:
+        marks["recommended"] = (design.recommended.kp, design.recommended.kd)
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    plot_region(design.region, marks, ax=ax)
+    if design.region.empty:
+        ax.text(0.02, 0.02, "D-stable set empty for this specification", transform=ax.transAxes, fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, tmp / "dstability_region.png")
+    poles = {f"paper gains ({design.paper.kp:g}, {design.paper.kd:g})": design.paper.poles}
+    if design.recommended is not None:
+        poles[f"recommended ({design.recommended.kp:.4g}, {design.recommended.kd:.4g})"] = design.recommended.poles
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
+    plot_pole_map(poles, design.region.spec, ax=axes)
+    fig.tight_layout()
+    save_figure(fig, tmp / "dstability_poles.png")
+    return [("dstability_region.png", "Fig. 12 analogue: D-stable set of (kP, kD), boundaries labelled, gains marked"),
+            ("dstability_poles.png", "Fig. 13 analogue: closed-loop poles of the paper's new gains and the D-region")]
+
+
+def _claims_table(doc: Document, items: list[cl.Claim]) -> None:
+    doc.table(["ref", "claim", "paper", "ours", "criterion", "holds", "note"],
+              [[c.ref, c.claim, c.paper, c.ours, c.criterion, cl.verdict(c.holds), c.note] for c in items])
+
+
+def _pareto_table(doc: Document, pts: list[ParetoPoint]) -> None:
+    cols = ["label", "travel_time_s", "last_arrival_s", "worst_score", "worst_peak_jerk_mps3",
+            "worst_peak_jerk_per_sample_mps2", "worst_vdv", "peak_abs_accel_mps2", "dominated"]
+    recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
+    doc.table(cols, [[r[c] for c in cols] for r in recs])
+
+
+def build_report(out: str | Path = "report", limits: Limits | None = None, *, pareto_points: int = 12,
+                 progress: Callable[[str], None] | None = _stderr) -> ReportResult:
+    """Run the paper's study and write the report folder (module notes).
+
+    Parameters
+    ----------
+    out : path
+        Destination folder; replaced as a whole at the end of a successful run.
+    limits : Limits, optional
+        Scoring limits; default the packaged ones.
+    pareto_points : int
+        Points of each optimised front.
+    progress : callable, optional
+        Receives one line per step (default: stderr); None for silence.
+    """
+    say = progress or (lambda _m: None)
+    limits = limits or default_limits()
+    t_start = time.perf_counter()
+    out = Path(out)
+    with atomic_dir(out) as tmp:
+        results: dict[str, ScenarioResult] = {
+            r.name: r for r in compare(PAPER_SCENARIOS, limits, progress=say)}
+        doc = Document("Convoy driveability: a reproduction of Tamilarasan & Guvenc (SAE 2017-01-0111)")
+        t2 = table2()
+        all_claims: list[cl.Claim] = cl.table2_claims(t2) + cl.scenario_claims(results)
+
+        # ---------------------------------------------------------------- figures per scenario
+        say("figures: time series and spider plots")
+        for name, res in results.items():
+            desc = getattr(res.scenario, "description", "") or name
+            figures.time_series(res.response, f"{name}: {desc[:90]}", tmp / f"{name}_series.png")
+            figures.spider(list(res.rows), f"{name}: driveability scores per vehicle", tmp / f"{name}_spider.png")
+        figures.us06_windows({"original gains (fig18)": results["fig18"].response,
+                              "new gains (fig19)": results["fig19"].response},
+                             tmp / "us06_whole.png", "US06, whole cycle: acceleration and jerk of every vehicle")
+        figures.us06_windows({"original gains (fig20)": results["fig20"].response,
+                              "new gains (fig21)": results["fig21"].response},
+                             tmp / "us06_first60.png", "US06, first 60 s (paper Figs 20-21)", t_max=60.0)
+
+        # ---------------------------------------------------------------- D-stability
+        design = _design(say)
+        design_figs: list[tuple[str, str]] = []
+        if design is not None:
+            all_claims += cl.stability_claims(design)
+            design_figs = _design_figures(design, tmp)
+
+        # ---------------------------------------------------------------- Pareto
+        pareto_runs: list[tuple[str, str, list[ParetoPoint]]] = []
+        for base, label in PARETO_BASES:
+            say(f"Pareto front behind {label}")
+            pts = pareto_study(points=pareto_points, base=base, limits=limits, progress=say)
+            pareto_runs.append((base, label, pts))
+            figures.pareto([p.as_dict() for p in pts], tmp / f"pareto_{base}.png",
+                           f"Lead travel time against convoy driveability, convoy of {base}: {label}")
+        for base, _label, pts in pareto_runs:
+            all_claims += cl.pareto_claims(pts, base)
+
+        # ---------------------------------------------------------------- document
+        say("writing the report")
+        n_hold = sum(c.holds is True for c in all_claims)
+        n_fail = sum(c.holds is False for c in all_claims)
+        n_na = sum(c.holds is None for c in all_claims)
+        doc.para("Generated by `evaluation report` of the convoy-driveability toolkit. Every number below is "
+                 "computed by this run from the scenario files under scenarios/ (one per paper figure) and the "
+                 f"scoring limits in {limits.origin}. Convoy model, lead and feedforward: see platoon.model; "
+                 "measure definitions: evaluation.driveability; claim criteria: evaluation.claims.")
+        doc.heading("Summary")
+        doc.bullets([f"{len(all_claims)} claims checked: {n_hold} hold, {n_fail} do not, {n_na} not testable "
+                     "(see the claims table).",
+                     "Jerk is reported in m/s^3 and, for comparison with the paper, in its per-sample convention "
+                     "(m/s^2 per 1 ms sample = m/s^3 x 0.001): the paper's jerk figures (4e-3, 1.685e-3, 0.95e-3, "
+                     "0.5e-3, 2.5e-3, 1.01e-3) are of that size.",
+                     "Scores: 0 (worst) - 10 (best), linear between the limits of the limits file, clipped; a "
+                     "vehicle's driveability score is the mean over the paper's six measures."])
+
+        doc.heading("Table 2: travel time over 720 m at 15.4 m/s")
+        doc.table(["profile", "paper_time_s", "ours_time_s", "difference_pct"],
+                  [[r["profile"], r["paper_time_s"], r["ours_time_s"], r["difference_pct"]] for r in t2])
+        doc.para("Our step takes D/vmax exactly; the paper's 46.1582 s is shorter than any motion under the "
+                 "speed limit allows. Our ramp and smooth profiles share a peak acceleration of "
+                 f"{profiles.PAPER_PEAK_ACCEL} m/s^2, derived from the ramp's time (so the ramp row is not a test); "
+                 "the smooth row then agrees to about 0.1 % (profiles.analytic).")
+
+        doc.heading("The paper's claims")
+        doc.para(f"Approximate numbers hold within +-{cl.APPROX:.0%}; qualitative statements use the stand-in in "
+                 "the criterion column.")
+        _claims_table(doc, all_claims)
+
+        doc.heading("Scenarios")
+        for name, res in results.items():
+            desc = getattr(res.scenario, "description", "") or name
+            doc.heading(f"{name}: {desc}", 3)
+            s = res.summary
+            doc.para(f"string amplification (peak |a| last / first) {s['string_amplification']:.3g}; min gap "
+                     f"{s['min_gap_m']:.3g} m; min time gap {s['min_time_gap_s']:.3g} s; collision: "
+                     f"{'yes' if s['collided'] else 'no'}; worst vehicle {s['worst_vehicle']} (score "
+                     f"{s['worst_score']:.2f}).")
+            doc.image(f"{name}_series.png", f"{name}: position, speed, acceleration and jerk of every vehicle")
+            ref = SPIDER_OF.get(name)
+            doc.image(f"{name}_spider.png", f"{name}: spider plot of the six scores per vehicle"
+                      + (f" (paper {ref})" if ref else ""))
+            doc.table(list(MARKDOWN_COLUMNS[1:]), [[r.get(c) for c in MARKDOWN_COLUMNS[1:]] for r in res.rows])
+
+        doc.heading("US06: original against new gains")
+        doc.image("us06_whole.png", "US06 whole cycle (paper Figs 18-19)")
+        doc.image("us06_first60.png", "US06 first 60 s (paper Figs 20-21)")
+        us_rows = []
+        for name in ("fig18", "fig19", "fig20", "fig21"):
+            s = results[name].summary
+            us_rows.append([name, s["worst_peak_jerk_mps3"], s["worst_peak_jerk_per_sample_mps2"],
+                            s["worst_vdv_mps175"], s["peak_abs_accel_mps2"], s["worst_score"]])
+        doc.table(["scenario", "worst_peak_jerk_mps3", "worst_peak_jerk_per_sample_mps2", "worst_vdv_mps175",
+                   "peak_abs_accel_mps2", "worst_score"], us_rows)
+
+        doc.heading("D-stability design of the gains (paper Figs 11-13)")
+        if design is None:
+            doc.para("Skipped: platoon.design is not available in this installation.")
+        else:
+            d = design.to_dict()
+            doc.para(f"D-region: sigma {design.region.spec.sigma:g} 1/s, zeta {design.region.spec.zeta:g}, "
+                     f"omega_max {design.region.spec.omega_max:g} rad/s; loop {d['model']['loop']}, Pade order "
+                     f"{d['model']['pade_order']}. D-stable set empty: {d['region']['empty']}. Recommended gains "
+                     + (f"kP {design.recommended.kp:.4g}, kD {design.recommended.kd:.4g} ({design.recommended_criterion})."
+                        if design.recommended is not None else "none."))
+            for src, alt in design_figs:
+                doc.image(src, alt)
+
+        doc.heading("Which lead profile is best for the convoy? Travel time against driveability")
+        doc.para("Every profile of an optimised front (profiles.optimal: minimum integral of jerk^2 for each "
+                 f"travel time, |a| <= 2.5 m/s^2, |j| <= {DEFAULT_JMAX} m/s^3), one optimised profile at the "
+                 "smooth profile's travel time, and the paper's step, ramp and smooth profiles, each driven "
+                 "through the same five-vehicle convoy. A point is dominated when another has no longer lead "
+                 "travel time, no higher worst-vehicle peak jerk and no higher worst-vehicle VDV, and is better "
+                 "in one. Why this front: evaluation.pareto.")
+        for base, label, pts in pareto_runs:
+            doc.heading(f"Convoy of {base}: {label}", 3)
+            doc.image(f"pareto_{base}.png", f"Pareto front, convoy of {base}")
+            _pareto_table(doc, pts)
+            dom = dominating_smooth(pts)
+            doc.para(("Optimised profiles that dominate the smooth profile: " + ", ".join(p.label for p in dom) + ".")
+                     if dom else "No optimised profile dominates the smooth profile behind this convoy "
+                     "(see evaluation.pareto for why).")
+
+        doc.heading("Scoring limits")
+        doc.table(["measure", "unit", "best (10)", "worst (0)", "source"],
+                  [[lim.measure, MEASURES[lim.measure][0], lim.best, lim.worst, lim.source] for lim in limits.limits])
+        doc.para("Spider axes: " + ", ".join(MEASURES[m][1] for m in PAPER_MEASURES) + ".")
+
+        atomic_write_text(tmp / "index.md", doc.markdown())
+        atomic_write_text(tmp / "index.html", doc.html())
+        atomic_write_text(tmp / "claims.json", json.dumps(jsonable([c.as_dict() for c in all_claims]), indent=1) + "\n")
+        rows = [row for res in results.values() for row in res.rows]
+        atomic_write_text(tmp / "driveability.csv", csv_text(rows))
+        prow = [{"base": base, **p.as_dict()} for base, _, pts in pareto_runs for p in pts]
+        atomic_write_text(tmp / "pareto.csv", csv_text(prow))
+    say(f"wrote {out}/index.html and {out}/index.md in {time.perf_counter() - t_start:.1f} s "
+        f"({n_hold} claims hold, {n_fail} do not, {n_na} n/a)")
+    return ReportResult(out, tuple(all_claims), n_hold, n_fail, n_na)
+
+
+__all__ = ["PAPER_SCENARIOS", "ReportResult", "table2", "build_report"]
