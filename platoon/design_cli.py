@@ -136,6 +136,17 @@ def _figures(res, folder: str) -> None:
 
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     plot_region(res.region, marks, ax=ax)
+    if res.region.empty and math.isfinite(res.min_bandwidth[0]):
+        # Show where the set opens: the same bounds with omega_max a little above its minimum.
+        from platoon.design import DSpec, d_stable_region
+
+        sp = res.region.spec
+        w_relax = math.ceil(res.min_bandwidth[0] * 1.02 * 10) / 10
+        relaxed = d_stable_region(res.region.polynomial, DSpec(sp.sigma, sp.zeta, w_relax), box=res.region.box)
+        for k, L in enumerate(relaxed.loops):
+            ax.fill(L[:, 0], L[:, 1], facecolor="none", edgecolor="0.4", hatch="...", lw=0.5, zorder=0,
+                    label=f"D-stable set if omega_max = {w_relax:g} rad/s" if k == 0 else None)
+        ax.legend(fontsize=7, loc="best")
     if res.region.empty:
         w = res.min_bandwidth[0]
         ax.text(0.02, 0.02, "D-stable set empty" + (f"; needs omega_max >= {w:.4f} rad/s" if math.isfinite(w) else ""),
@@ -167,7 +178,7 @@ def _figures(res, folder: str) -> None:
     plt.close(fig)
 
     b = res.region.box
-    kp, kd = np.meshgrid(np.linspace(max(b[0], 0.0), b[1], 90), np.linspace(max(b[2], 0.0), b[3], 90), indexing="ij")
+    kp, kd = np.meshgrid(np.linspace(max(b[0], 0.0), b[1], 70), np.linspace(max(b[2], 0.0), b[3], 70), indexing="ij")
     peak = string_peak_grid(kp, kd, res.headway, res.feedforward, res.region.polynomial.lag,
                             res.region.polynomial.delay)
     fig, ax = plt.subplots(figsize=(7.5, 5.5))

@@ -41,7 +41,8 @@ def test_json_contract_paper_defaults(capsys):
 
 
 def test_hkg_loop_recommended_inside(capsys):
-    code, out, _ = _run(["--loop", "hkg", "--headway", "0.6", "--feedforward", "ideal", "--json"], capsys)
+    code, out, _ = _run(["--loop", "hkg", "--headway", "0.6", "--feedforward", "ideal", "--points", "150", "--json"],
+                        capsys)
     assert code == 0
     d = json.loads(out)
     assert d["region"]["empty"] is False and d["recommended"]["inside"] is True
@@ -50,7 +51,8 @@ def test_hkg_loop_recommended_inside(capsys):
 
 
 def test_text_summary(capsys):
-    code, out, _ = _run(["--loop", "hkg", "--kp", "4", "--kd", "2", "--headway", "0.3", "--feedforward", "none"],
+    code, out, _ = _run(["--loop", "hkg", "--kp", "4", "--kd", "2", "--headway", "0.3", "--feedforward", "none",
+                         "--points", "150"],
                         capsys)
     assert code == 0
     assert "D-stable set: kP in" in out and "recommended" in out and "NOT string stable" in out

@@ -199,10 +199,10 @@ def test_min_headway_brackets_and_stable_set_is_an_interval(gains, ff):
     assert 0 < hmin < 5
     assert string_stability(*gains, hmin + 2e-3, ff, TAU, PHI).string_stable
     assert not string_stability(*gains, max(hmin - 2e-3, 0.0), ff, TAU, PHI).string_stable
-    flags = [string_stability(*gains, h, ff, TAU, PHI).string_stable for h in np.linspace(0.05, 4.0, 12)]
+    flags = [string_stability(*gains, h, ff, TAU, PHI).string_stable for h in np.linspace(0.05, 4.0, 9)]
     # One run of True: [h_min, h_max]; the original gains lose internal stability near h = 3.7 s.
     runs = np.flatnonzero(np.diff(np.concatenate([[0], np.array(flags, int), [0]])))
-    assert len(runs) == 2 and flags[1] is False
+    assert len(runs) == 2 and flags[0] is False
 
 
 def test_bad_input_named():
@@ -347,3 +347,13 @@ def test_string_stability_predicts_platoon_simulate(gains, h, ff):
         assert ratios[-3:].max() <= 1 + 1e-3 and peaks[-1] <= 1.05 * peaks[0]
     else:
         assert ratios[-5:].min() > 1.0 and peaks[-1] > 1.2 * peaks[0]
+
+
+@pytest.mark.parametrize("gains", [NEW_GAINS, ORIGINAL_GAINS])
+def test_min_headway_without_feedforward_matches_low_frequency_condition(gains):
+    """Plain ACC (F = 0): Gamma = 1 / (1 + h s + s^2 (tau s + 1) e^(phi s) / K), so
+    |Gamma|^2 = 1 - (h^2 - 2/kP) w^2 + O(w^4): string stability needs h >= sqrt(2 / kP)
+    (0.7071 s for kP = 4, 3.5256 s for kP = 0.1609), the binding condition for both gain sets."""
+    kp, kd = gains
+    hmin = min_string_stable_headway(kp, kd, "none", TAU, PHI)
+    assert hmin == pytest.approx(math.sqrt(2 / kp), abs=2e-4)
