@@ -176,9 +176,13 @@ def _stats(solver: ca.Function, t0: float) -> tuple[str, int, float]:
     return str(st.get("return_status", "unknown")), int(st.get("iter_count", -1)), time.perf_counter() - t0
 
 
-def _ipopt_options(warm: bool, max_iter: int) -> dict:
+def _ipopt_options(warm: bool, max_iter: int, linear: bool = False, quadratic: bool = False) -> dict:
     ipopt = {**_IPOPT_QUIET, "tol": 1e-9, "constr_viol_tol": 1e-9, "max_iter": max_iter,
              "mu_strategy": "adaptive"}
+    if linear:  # constraints linear in the variables: evaluate their Jacobian once
+        ipopt.update({"jac_c_constant": "yes", "jac_d_constant": "yes"})
+    if quadratic:  # and a quadratic objective: the Hessian too
+        ipopt["hessian_constant"] = "yes"
     if warm:
         ipopt.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
                       "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
@@ -330,7 +334,8 @@ class ComfortTranscription:
             f = scale * ca.sum1(H / 6 * (y0**4 + 4 * ym**4 + y1**4))
         nlp = {"x": ca.vertcat(*variables), "p": ca.vertcat(*params), "f": f, "g": ca.vertcat(*g)}
         self._solvers = {wm: ca.nlpsol(f"comfort_{objective.replace('-', '_')}{n}_{wm}", "ipopt", nlp,
-                                       _ipopt_options(wm, max_iter)) for wm in (False, True)}
+                                       _ipopt_options(wm, max_iter, linear=True, quadratic=objective != "vdv"))
+                         for wm in (False, True)}
         self._measure = ca.Function("measure", [nlp["x"], nlp["p"]], [f])
         self._sizes = [n + 1, n + 1, n + 1, n] + ([1] if objective == "peak-jerk" else []) \
             + ([n + 1, n + 1] if objective == "vdv" else [])
