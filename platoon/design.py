@@ -654,6 +654,13 @@ def d_stable_region(poly: CharacteristicPolynomial, spec: DSpec = DSpec(), *, n_
     else:
         box1 = _auto_box(raw, spec)
         region1, _ = _build(poly, spec, n_points, box1, None)
+        for _ in range(3):  # a set cut by the first window: widen it (an unbounded set stays clipped)
+            if not region1.clipped:
+                break
+            c0, c1 = 0.5 * (box1[0] + box1[1]), 0.5 * (box1[2] + box1[3])
+            w0, w1 = 2.0 * (box1[1] - box1[0]), 2.0 * (box1[3] - box1[2])
+            box1 = (c0 - w0, c0 + w0, c1 - w1, c1 + w1)
+            region1, _ = _build(poly, spec, n_points, box1, None)
         if region1.empty:
             return region1
         e = region1.extent
@@ -697,15 +704,19 @@ def recommended_gains(region: DRegion, grid: int = 60) -> tuple[float, float, fl
     d = (segs[:, 1] - segs[:, 0]) / [sx, sy]
     L2 = np.where((d ** 2).sum(axis=1) > 0, (d ** 2).sum(axis=1), 1.0)
 
-    def dist(z):  # z: (M, 2) scaled points -> distance to the nearest boundary segment
+    # Gains are physical only when non-negative: the axes kP = 0 and kD = 0 bound the search too.
+    ax0, ay0 = (0.0 - e[0]) / sx, (0.0 - e[2]) / sy
+
+    def dist(z):  # z: (M, 2) scaled points -> distance to the nearest boundary segment or axis
         w = np.clip(((z[:, None, :] - a[None]) * d[None]).sum(-1) / L2, 0, 1)
         q = a[None] + w[..., None] * d[None]
-        return np.sqrt(((q - z[:, None, :]) ** 2).sum(-1)).min(axis=1)
+        dd = np.sqrt(((q - z[:, None, :]) ** 2).sum(-1)).min(axis=1)
+        return np.minimum(dd, np.minimum(z[:, 0] - ax0, z[:, 1] - ay0))
 
     g = (np.arange(grid) + 0.5) / grid
     zz = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
     real = zz * [sx, sy] + [e[0], e[2]]
-    ins = region.contains(real[:, 0], real[:, 1])
+    ins = region.contains(real[:, 0], real[:, 1]) & (real >= 0).all(axis=1)
     if not ins.any():
         z0 = (a + 0.5 * d).mean(axis=0)
     else:
@@ -714,7 +725,7 @@ def recommended_gains(region: DRegion, grid: int = 60) -> tuple[float, float, fl
 
     def obj(z):
         p = z * [sx, sy] + [e[0], e[2]]
-        if not region.contains(p[0], p[1]):
+        if not region.contains(p[0], p[1]) or p[0] < 0 or p[1] < 0:
             return 1.0
         return -float(dist(z[None])[0])
 
@@ -903,9 +914,10 @@ def least_violating_gains(poly: CharacteristicPolynomial, spec: DSpec, start: tu
 
     x0 = np.array(start, float)
     scale = np.maximum(np.abs(x0), 1e-3)
-    f = lambda z: -_normalized_margin(poly, spec, *(z * scale))  # noqa: E731
+    # Non-negative gains only: |z| keeps the search in the quadrant without a penalty.
+    f = lambda z: -_normalized_margin(poly, spec, *(np.abs(z) * scale))  # noqa: E731
     res = minimize(f, np.ones(2), method="Nelder-Mead", options={"xatol": 1e-9, "fatol": 1e-12, "maxiter": 4000})
-    kp, kd = res.x * scale
+    kp, kd = np.abs(res.x) * scale
     return float(kp), float(kd), float(-res.fun)
 
 
@@ -1096,7 +1108,8 @@ def run_design(spec: DSpec = DSpec(), *, lag: float = PAPER_LAG, delay: float = 
         crit = CRITERION_INSCRIBED
     else:
         wmin = min_feasible_bandwidth(poly, spec, n_points=n_points)
-        rkp, rkd, score = least_violating_gains(poly, spec, (kp, kd))
+        starts = [(kp, kd), NEW_GAINS] + ([wmin[1:]] if math.isfinite(wmin[0]) else [])
+        rkp, rkd, score = max((least_violating_gains(poly, spec, s) for s in starts), key=lambda t: t[2])
         crit = CRITERION_FALLBACK
         # Nothing to zoom on: show (and measure distances in) a window around the gains of interest.
         pts = np.array([NEW_GAINS, (kp, kd), (rkp, rkd)] + ([wmin[1:]] if math.isfinite(wmin[0]) else []))

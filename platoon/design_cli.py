@@ -87,7 +87,9 @@ def _summary(res) -> str:
     if reg.empty:
         w = d["region"]["min_feasible_omega_max_radps"]
         out.append("D-stable set: EMPTY -- no (kP, kD) puts every pole in D"
-                   + (f"; smallest bandwidth bound with a non-empty set: {w:.4f} rad/s" if w is not None else ""))
+                   + (f"; smallest bandwidth bound with a non-empty set: {w:.4f} rad/s"
+                      if w is not None and math.isfinite(w)
+                      else "; no bandwidth bound helps (the settling and damping bounds alone cannot be met)"))
     else:
         e = reg.extent
         act = ", ".join(d["region"]["active_boundaries"])

@@ -253,6 +253,19 @@ def _winding(kp, kd, lag, delay, hc_h, re_min, re_max, im_max) -> int:
     raise StabilityError("argument-principle count did not resolve; a root lies on the search rectangle")
 
 
+def _winding_circle(kp, kd, lag, delay, hc_h, centre, radius) -> int:
+    """Zeros of f inside the circle |s - centre| = radius (argument principle)."""
+    n = 256
+    for _ in range(6):
+        s = centre + radius * np.exp(2j * np.pi * np.arange(n + 1) / n)
+        f, _ = _quasi(s, kp, kd, lag, delay, hc_h)
+        dphi = np.diff(np.unwrap(np.angle(f)))
+        if np.all(np.abs(dphi) < 0.5) and np.all(np.abs(f) > 0):
+            return int(round(dphi.sum() / (2.0 * np.pi)))
+        n *= 4
+    return 1
+
+
 def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAPER_DELAY, *,
                 loop: str = "kg", headway: float = 0.0, re_min: float = -30.0,
                 im_max: float = 150.0) -> np.ndarray:
@@ -317,8 +330,14 @@ def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAP
         for c in cand[np.argsort(-cand.real)]:
             if not any(abs(c - r) < 1e-7 * (1.0 + abs(r)) for r in roots):
                 roots.append(complex(c.real, 0.0) if abs(c.imag) < 1e-9 * (1 + abs(c)) else c)
-        # Merge conjugate duplicates introduced by the real-axis snap.
-        r = np.array(roots)
+        # Multiplicity of each distinct root from the argument principle on a small circle
+        # around it (a double root, e.g. s = 0 for kP = kD = 0, counts twice).
+        mult = []
+        for i, c in enumerate(roots):
+            others = [abs(c - o) for j, o in enumerate(roots) if j != i]
+            rad = min(1e-4 * (1.0 + abs(c)), 0.3 * min(others)) if others else 1e-4 * (1.0 + abs(c))
+            mult.append(max(1, _winding_circle(kp, kd, lag, delay, hc_h, c, rad)))
+        r = np.repeat(np.array(roots, dtype=complex), mult)
         count = _winding(kp, kd, lag, delay, hc_h, re_min, re_max, im_max)
         if len(r) == count:
             return r[np.lexsort((-r.imag, -r.real))]

@@ -108,3 +108,22 @@ def test_out_folder_atomic_and_reproducible(capsys, tmp_path):
 def test_main_entry_point(capsys):
     assert design_cli.main(["--loop", "hkg", "--points", "60", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["model"]["loop"] == "hkg"
+
+
+def test_registered_in_platoon_cli(capsys):
+    cli = pytest.importorskip("platoon.cli")
+    assert cli.main(["design", "--loop", "hkg", "--points", "60", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["recommended"]["inside"] is True
+    assert cli.main(["design", "--zeta", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--zeta" in err[0]
+
+
+def test_kp_kd_zero_is_analysed_not_an_error(capsys):
+    # The double root at s = 0 (kP = kD = 0) is counted with its multiplicity by exact_roots.
+    code, out, err = _run(["--kp", "0", "--kd", "0", "--points", "60", "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["string_stability"]["internally_stable"] is False
+    assert d["recommended"]["kp"] >= 0 and d["recommended"]["kd"] >= 0
