@@ -10,7 +10,7 @@
    with the largest acceleration difference to each (they simulate the same discrete system).
 2. Scaling: time per vehicle-step at 5, 100 and 1000 vehicles (ramp, 1 ms, summaries only).
 3. Memory: peak of a 1000-vehicle US06 run at 10 ms with and without stored trajectories, each
-   in a fresh subprocess (tracemalloc peak of NumPy/Python allocations and the process's max RSS).
+   in a fresh subprocess (the process's max RSS, `resource.getrusage`).
 
 Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (their
 per-step cost is constant, so the ratio is reported per step) and skips the 1000-vehicle runs.
@@ -134,17 +134,16 @@ def section_scaling(quick: bool) -> None:
 
 
 _MEM_CHILD = """
-import json, resource, sys, time, tracemalloc
+import json, resource, time
 import profiles
 from platoon import Controller, Platoon, simulate
 us06 = profiles.cycles.load("us06", 0.01)
 plat = Platoon.uniform(1000, controller=Controller.new(0.6))
-tracemalloc.start()
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 t0 = time.perf_counter()
 res = simulate(us06, plat, dt=0.01, duration=us06.duration, store={store})
 wall = time.perf_counter() - t0
-peak = tracemalloc.get_traced_memory()[1]
-print(json.dumps({{"wall_s": wall, "tracemalloc_peak_mb": peak / 2**20,
+print(json.dumps({{"wall_s": wall, "base_rss_mb": base,
                   "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "samples": int(res.t.size)}}))
 """
@@ -159,8 +158,8 @@ def section_memory() -> None:
             print(proc.stderr)
             continue
         r = json.loads(proc.stdout)
-        print(f"  store={store!s:5}: {r['samples']} samples, {r['wall_s']:.1f} s, tracemalloc peak "
-              f"{r['tracemalloc_peak_mb']:.0f} MB, max RSS {r['max_rss_mb']:.0f} MB")
+        print(f"  store={store!s:5}: {r['samples']} samples, {r['wall_s']:.1f} s, max RSS {r['max_rss_mb']:.0f} MB "
+              f"(of which {r['base_rss_mb']:.0f} MB interpreter, libraries and the cycle before simulating)")
 
 
 def main() -> None:

@@ -23,26 +23,28 @@ over the whole horizon before the next, driven by its predecessor's samples; not
 convoy sample by sample in Python.
 
 Within a vehicle the loop is closed through the delay: the command u[k] reaches the plant at
-k + m. Hence over a block of exactly m samples the plant's inputs are the previous block's
-commands, already known, and one exact linear map (`_block_maps`, built once per vehicle type
-from the ZOH matrices) gives the block's own-state feedback and the state after it:
-``[s_next; u_b] = [0; r_b] - M [s_b; u_{b-1}]``. One NumPy matrix-vector product per block of m
-samples (n / m products, C speed, O(m) work per sample); position, speed and acceleration then
-follow from the held, delayed commands over the whole horizon by the exact ZOH state update (an
-order-1 `scipy.signal.lfilter` and two cumulative sums).
+k + m. So the vehicle is advanced in blocks of B samples by one exact linear map per block
+(`_block_map`, built once per vehicle type by running the ZOH recursion on matrix-valued
+inputs): ``[u_b; s_next] = P [u_tail; s_b; r_b]``, with u_tail the m commands still in the delay
+line, s_b the state (xi, v, a) at the block start and r_b the predecessor's part of the command.
+One NumPy matrix-vector product per block (B ~ 128 samples, a multiple of m; n / B products at C
+speed, O(B + m) work per sample). Position, speed and acceleration then follow from the held,
+delayed commands over the whole horizon by the exact ZOH state update (an order-1
+`scipy.signal.lfilter` and two cumulative sums).
 
-Why not one `lfilter` over the closed-loop transfer function: at dt = 1 ms the loop's
-denominator D(z) + z^-m S(z) has coefficients within O(kP dt^3) of (1 - 1/z)^3, and the
-direct-form recursion amplifies rounding by about 1/(kP dt^3): we measured errors of 6e-5 m/s^2
-and 3e-3 m/s in the final speed on the paper's ramp, against 6e-11 m/s^2 for the block map (which
-is state-space algebra, well conditioned at any dt).
+Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
+plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their
+magnitudes are O(1), and the direct-form recursion amplifies rounding by that ratio
+(sum |a_j| / |sum a_j| = 1e9 at 1 ms with the original gains, 2.5e10 with the new ones). On US06
+we measured command errors of 2.7e-3 m/s^2 at 1 ms and still 1.8e-6 m/s^2 at 10 ms, against
+1e-12 for the block map, which is state-space algebra and well conditioned at any dt.
 
 Actuator limits (saturation)
 ----------------------------
 A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i. The block scheme
-handles this exactly at no extra cost: u_b is clipped as it is formed, before it becomes the
-next block's plant input. Only a vehicle with zero delay (m = 0) is stepped sample by sample in
-Python (slow path, not used by the paper's model).
+handles this exactly with blocks of exactly m samples: a block's commands only reach the plant in
+the next block, so they are clipped as they are formed, before they act. Only a clipped vehicle
+with zero delay (m = 0) is stepped sample by sample in Python (slow path; not the paper's model).
 
 The lead and the horizon
 ------------------------
@@ -152,70 +154,77 @@ def delay_samples(delay: float, dt: float, index: int | None = None) -> int:
 
 # ---------------------------------------------------------------------------------------------
 # one vehicle
-@lru_cache(maxsize=64)
-def _block_maps(zoh: _Zoh, feedback: tuple[float, float, float], B: int) -> np.ndarray:
-    """M with [s_next; u_b] = [0; r_b] - M [s_b; u_{b-1}] over one block of B = m steps (module notes).
+#: Target block length [samples] of the linear scheme (module notes): long enough that the one
+#: NumPy call per block is cheap per sample, short enough that the dense map stays small.
+BLOCK_TARGET = 128
 
-    s_b = (xi, v, a) at the start of block b; u_{b-1} the previous block's commands, which are the
-    held plant inputs during block b (the delay is exactly B steps); r_b the predecessor's part of
-    the command over block b. u_b = r_b - S_b with S_b the own-state feedback c . s at the
-    block's B samples, and s_next the state after the block. The map is exact ZOH algebra.
+
+@lru_cache(maxsize=64)
+def _block_map(zoh: _Zoh, feedback: tuple[float, float, float], m: int, B: int) -> np.ndarray:
+    """P with [u_b; s_next] = P [u_tail; s_b; r_b] over a block of B samples (module notes).
+
+    u_tail: the last m commands before the block (the plant's held inputs at its first m
+    samples), s_b = (xi, v, a) at the block start, r_b the predecessor's part of the command at
+    the block's B samples; u_b the B commands u = r - c . s and s_next the state after the block.
+    Built by running the exact ZOH recursion once on symbolic (matrix-valued) inputs, so B may
+    exceed m (commands of the block then feed back within it) as long as the loop is linear.
     """
     c = np.asarray(feedback, dtype=float)
     phi, gam = zoh.matrices()
-    powers = [np.eye(3)]
-    for _ in range(B):
-        powers.append(phi @ powers[-1])
-    O = np.array([c @ powers[j] for j in range(B)])
-    imp = np.array([c @ powers[j] @ gam for j in range(B)])  # S response to an input j+1 steps before
-    T = np.zeros((B, B))
-    for j in range(1, B):
-        T[j, :j] = imp[:j][::-1]
-    gam_b = np.column_stack([powers[B - 1 - k] @ gam for k in range(B)])
-    M = np.block([[-powers[B], -gam_b], [O, T]])  # negated state rows: next row = (0, r_b) - M row
-    M.setflags(write=False)
-    return M
+    nin = m + 3 + B
+    s = np.zeros((3, nin))
+    s[:, m:m + 3] = np.eye(3)
+    u = np.zeros((B, nin))
+    for k in range(B):
+        u[k] = -(c @ s)
+        u[k, m + 3 + k] += 1.0
+        if k >= m:
+            held = u[k - m]
+        else:
+            held = np.zeros(nin)
+            held[k] = 1.0
+        s = phi @ s + np.outer(gam, held)
+    P = np.vstack((u, s))
+    P.setflags(write=False)
+    return P
 
 
 def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
              limits: tuple[float, float] | None) -> np.ndarray:
     """The command u = clip(r - c . s) of one vehicle over the whole horizon (module notes)."""
     n = r.size
-    if m == 0:  # no delay: the command acts at once, so step by step (slow path)
+    if limits is not None and m == 0:  # clipped with no delay: step by step (slow path)
         c = np.asarray(feedback, dtype=float)
         phi, gam = zoh.matrices()
-        lo, hi = limits if limits is not None else (-np.inf, np.inf)
+        lo, hi = limits
         u = np.empty(n)
         s = np.zeros(3)
         for k in range(n):
             u[k] = min(max(r[k] - c @ s, lo), hi)
             s = phi @ s + gam * u[k]
         return u
-    B = m
-    M = _block_maps(zoh, feedback, B)
+    # Clipping is applied between blocks, so a clipped vehicle's block is exactly its delay.
+    B = m if limits is not None else max(m, BLOCK_TARGET // max(m, 1) * max(m, 1))
+    P = _block_map(zoh, feedback, m, B)
     nb = -(-n // B)
-    w = 3 + B
-    # Row b of Z: the state at the start of block b and the commands of block b-1 (the plant's
-    # held inputs during block b); row b of R: zeros for the state, then r over block b. One
-    # matrix-vector product and one subtraction per block of m samples.
-    Z = np.zeros((nb + 1, w))
-    R = np.zeros((nb, w))
-    rp = np.zeros(nb * B)
+    # Row j of W: the commands of block j-1, the state at the start of block j, then r over
+    # block j. Row j from column B - m on is exactly the input of block j, and the product
+    # writes block j's commands and the next state into row j+1 in place: one NumPy call per block.
+    W = np.zeros((nb + 1, B + 3 + B))
+    rp = np.zeros((nb + 1) * B)
     rp[:n] = r
-    R[:, 3:] = rp.reshape(nb, B)
-    tmp = np.empty(w)
+    W[:, B + 3:] = rp.reshape(nb + 1, B)
+    lo_col = B - m
     if limits is None:
-        for b in range(nb):
-            np.dot(M, Z[b], out=tmp)
-            np.subtract(R[b], tmp, out=Z[b + 1])
+        for j in range(nb):
+            np.dot(P, W[j, lo_col:], out=W[j + 1, :B + 3])
     else:
         lo, hi = limits
-        for b in range(nb):
-            np.dot(M, Z[b], out=tmp)
-            row = Z[b + 1]
-            np.subtract(R[b], tmp, out=row)
-            np.clip(row[3:], lo, hi, out=row[3:])
-    return Z[1:, 3:w].reshape(-1)[:n]
+        for j in range(nb):
+            row = W[j + 1]
+            np.dot(P, W[j, lo_col:], out=row[:B + 3])
+            np.clip(row[:B], lo, hi, out=row[:B])
+    return W[1:, :B].reshape(-1)[:n]
 
 
 @dataclass(frozen=True)
