@@ -40,6 +40,24 @@ scaled by the region's extent along each axis (so kP [1/s^2] and kD [1/s] count 
 gain pair that tolerates the largest relative perturbation of both gains before any pole leaves
 D -- "the largest margin to every boundary" in parameter space.
 
+Findings for the paper's design (asserted in ``tests/test_design.py``)
+-------------------------------------------------------------------
+* ``loop='kg'`` (the loop the paper's Fig. 13 fits, see ``platoon.stability``), first-order Pade,
+  sigma = 0.5, zeta = 0.866, omega_max = 20: the D-stable set is **empty**. The Pade denominator
+  vanishes at s = -2/phi = -20 = -omega_max, so p(-20) = 2 (kP - 20 kD): the fast real pole lies
+  inside |s| <= 20 only when kD <= kP/20, which no gain pair meeting the damping bound satisfies.
+  The set opens at omega_max = 20.126 rad/s (at 20.5: kP in [0.110, 0.159], kD in [0.577, 0.665]).
+* The paper's gains kP = 0.1609, kD = 0.6575: poles -0.5974 +/- 0.3541j, -0.6625, -20.143 --
+  just outside the damping boundary (damping 0.8602 < 0.866, 30.66 deg against 30; 0.0016 from
+  the damping curve in the (kP, kD) plane) and just outside the bandwidth boundary (|s| = 20.143),
+  inside the settling boundary by 0.097 1/s.
+* Higher Pade orders add approximant poles that no gain moves far: order 2 a pair at
+  -30 +/- 17j (|s| = 34.7 > 20), order 3 a pair of damping 0.72 (< 0.866): the set is empty for
+  any gains. With the exact delay the chain roots (|s| > 90 here) lie outside every finite disk,
+  so the bandwidth bound is meaningful only for the first-order model, as the paper used it.
+* ``loop='hkg'`` with h = 0.6 s: kP in [0.266, 8.52], kD in [1.02, 3.97]; neither of the
+  paper's gain sets is inside; the recommended pair is kP = 2.638, kD = 3.105.
+
 References
 ----------
 [1] J. Ackermann et al., "Robust Control: the Parameter Space Approach", Springer 2002.

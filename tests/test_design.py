@@ -217,3 +217,16 @@ def test_grid_check_detects_a_wrong_polygon():
     shifted = dataclasses.replace(region, loops=tuple(L + [0.03 * (e[1] - e[0]), 0.0] for L in region.loops))
     with pytest.raises(AssertionError):
         _grid_check(shifted)
+
+
+def test_hkg_recommended_gains_keep_exact_delay_roots_in_d():
+    """The Pade-1 design checked on the exact quasi-polynomial: every exact root with
+    |s| <= omega_max lies in D (the Pade-1 fast pair -7.9 +/- 1.6j is really -7.13 and -12.48)."""
+    from platoon.stability import exact_roots
+
+    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6)
+    kp, kd, _ = recommended_gains(d_stable_region(poly, PAPER))
+    r = exact_roots(kp, kd, TAU, PHI, loop="hkg", headway=0.6, re_min=-40.0, im_max=100.0)
+    near = r[np.abs(r) <= PAPER.omega_max]
+    assert len(near) == 4 and PAPER.contains(near)
+    assert np.abs(r[np.abs(r) > PAPER.omega_max]).min() > 60
