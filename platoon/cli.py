@@ -2,7 +2,8 @@
 
 Thin layer over the library (argument parsing, printing, writing files)::
 
-    platoon simulate SCENARIO [--out DIR] [--json] [--set key=value ...] [--format npz|csv] [--no-plot]
+    platoon simulate SCENARIO [--out DIR] [--json] [--set key=value ...] [--format npz|csv] [--every K]
+                     [--no-plot]
     platoon design ...            (see `platoon.design_cli`)
 
 SCENARIO is a YAML file or a packaged scenario name (``fig14``; ``platoon simulate --list``).
@@ -48,6 +49,17 @@ class _OneLineParser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value}")
+    return value
 
 
 def _finite(value: Any) -> Any:
@@ -113,16 +125,16 @@ def summary_markdown(doc: dict[str, Any]) -> str:
 
 
 def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc: dict, fmt: str,
-                   plot: bool) -> None:
+                   plot: bool, every: int = 1) -> None:
     """Write everything into a temporary folder beside `out`, then rename it into place."""
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
     old = None
     try:
         if fmt == "csv":
-            response.to_csv(tmp / "trajectories.csv")
+            response.to_csv(tmp / "trajectories.csv", every)
         else:
-            response.to_npz(tmp / "trajectories.npz")
+            response.to_npz(tmp / "trajectories.npz", every)
         atomic_write_text(tmp / "summary.json", json.dumps(doc, indent=2) + "\n")
         atomic_write_text(tmp / "summary.md", summary_markdown(doc))
         if plot:
@@ -161,7 +173,7 @@ def _simulate(args: argparse.Namespace) -> int:
         return 2
     doc = summary_document(scenario, response)
     try:
-        _write_outputs(out, scenario, response, doc, args.format, not args.no_plot)
+        _write_outputs(out, scenario, response, doc, args.format, not args.no_plot, args.every)
     except OSError as exc:
         sys.stderr.write(f"--out {out}: cannot write ({exc.strerror or exc})\n")
         return 2
@@ -186,6 +198,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", metavar="KEY=VALUE", action="append",
                    help="override a scenario key, e.g. --set platoon.controller.headway=0.3 (repeatable)")
     p.add_argument("--format", choices=FORMATS, default="npz", help="trajectory file format (default npz)")
+    p.add_argument("--every", type=_positive_int, default=1, metavar="K",
+                   help="write every K-th sample of the trajectories (default 1: all; summaries use all)")
     p.add_argument("--no-plot", action="store_true", help="do not draw convoy.png")
     p.add_argument("--list", action="store_true", help="list the packaged scenarios and exit")
     p.set_defaults(func=_simulate)

@@ -361,27 +361,35 @@ class ConvoyResponse:
         return float(last / first) if first > 0 else math.nan
 
     # ------------------------------------------------------------------ files
-    def columns(self) -> dict[str, np.ndarray]:
-        """Flat named columns with units: time_s, lead_*, then x1_m, v1_mps, ... per vehicle."""
+    def columns(self, every: int = 1) -> dict[str, np.ndarray]:
+        """Flat named columns with units: time_s, lead_*, then x1_m, v1_mps, ... per vehicle.
+
+        every : int
+            Keep every `every`-th sample (1: all).
+        """
         self._need()
-        cols = {"time_s": self.t, "lead_x_m": self.lead.x, "lead_v_mps": self.lead.v, "lead_a_mps2": self.lead.a}
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise ValueError(f"every: must be an integer >= 1, got {every!r}")
+        k = slice(None, None, int(every))
+        cols = {"time_s": self.t[k], "lead_x_m": self.lead.x[k], "lead_v_mps": self.lead.v[k],
+                "lead_a_mps2": self.lead.a[k]}
         for i in range(self.n_vehicles):
             for name, unit in _SIGNALS:
-                cols[f"{name}{i + 1}_{unit}"] = getattr(self, name)[i]
+                cols[f"{name}{i + 1}_{unit}"] = getattr(self, name)[i][k]
         return cols
 
-    def to_csv(self, path: str | os.PathLike) -> None:
-        """Write all trajectories as one CSV (columns from `columns`), atomically, 10 significant digits."""
-        cols = self.columns()
+    def to_csv(self, path: str | os.PathLike, every: int = 1) -> None:
+        """Write the trajectories as one CSV (columns from `columns`), atomically, 10 significant digits."""
+        cols = self.columns(every)
         data = np.column_stack(list(cols.values()))
         lines = [",".join(cols)]
         lines += [",".join(f"{v:.10g}" for v in row) for row in data]
         atomic_write_text(path, "\n".join(lines) + "\n")
 
-    def to_npz(self, path: str | os.PathLike) -> None:
-        """Write all trajectories as an uncompressed NPZ (same names as `columns`), atomically and
+    def to_npz(self, path: str | os.PathLike, every: int = 1) -> None:
+        """Write the trajectories as an uncompressed NPZ (same names as `columns`), atomically and
         reproducibly (fixed zip timestamps), full precision."""
-        cols = self.columns()
+        cols = self.columns(every)
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.tmp")

@@ -58,8 +58,10 @@ def test_same_input_same_bytes_and_table_output(small, tmp_path, capsys):
     for name in ("trajectories.npz", "summary.json", "convoy.png"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     # rerun into an existing folder replaces it
-    assert main(["simulate", str(small), "--out", str(a), "--format", "csv", "--no-plot"]) == 0
+    assert main(["simulate", str(small), "--out", str(a), "--format", "csv", "--no-plot", "--every", "10"]) == 0
     assert sorted(p.name for p in a.iterdir()) == ["summary.json", "summary.md", "trajectories.csv"]
+    rows = (a / "trajectories.csv").read_text().splitlines()
+    assert len(rows) == 1 + 1501 and rows[2].startswith("0.01,")
 
 
 def test_set_overrides_and_packaged_names(small, tmp_path, capsys):
@@ -114,10 +116,11 @@ def test_many_problems_at_once_and_usage_errors(tmp_path, capsys):
                                   f"{path}: platoon.vehicles: must be an integer >= 1, got 0",
                                   f"{path}: platoon.vehicle.lag: must be > 0 s, got -1",
                                   "--set: simulation.dt: must be > 0 s, got -1"])
-    with pytest.raises(SystemExit) as exc:
-        main(["simulate", str(path), "--format", "xls"])
-    assert exc.value.code == 2
-    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    for bad in (["--format", "xls"], ["--every", "0"]):
+        with pytest.raises(SystemExit) as exc:
+            main(["simulate", str(path), *bad])
+        assert exc.value.code == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert main(["simulate", "nosuchfig"]) == 2
     assert "nosuchfig: no such scenario file" in capsys.readouterr().err
 
