@@ -214,17 +214,14 @@ def complex_boundary(poly: CharacteristicPolynomial, s) -> np.ndarray:
     x, r2 = s.real, np.abs(s) ** 2
     a, b, c = _ascending(poly)
     n = len(a)
-    t_prev, t = np.ones_like(x), x.copy()
-    u_prev, u = np.zeros_like(x), np.ones_like(x)
-    sums = np.zeros((6, len(x)))  # At, Au, Bt, Bu, Ct, Cu
-    for k in range(n):
-        tk, uk = (t_prev, u_prev) if k == 0 else (t, u) if k == 1 else (None, None)
-        if k >= 2:
-            t_prev, t = t, 2 * x * t - r2 * t_prev
-            u_prev, u = u, 2 * x * u - r2 * u_prev
-            tk, uk = t, u
-        sums += np.array([a[k] * tk, a[k] * uk, b[k] * tk, b[k] * uk, c[k] * tk, c[k] * uk])
-    at, au, bt, bu, ct, cu = sums
+    # t_k = Re s^k and u_k = Im s^k / Im s, k = 0..n-1, by the two-term recurrence.
+    t = [np.ones_like(x), x]
+    u = [np.zeros_like(x), np.ones_like(x)]
+    for _ in range(2, n):
+        t.append(2 * x * t[-1] - r2 * t[-2])
+        u.append(2 * x * u[-1] - r2 * u[-2])
+    T, U = np.array(t[:n]), np.array(u[:n])
+    at, au, bt, bu, ct, cu = a @ T, a @ U, b @ T, b @ U, c @ T, c @ U
     det = bt * cu - bu * ct
     scale = np.abs(bt * cu) + np.abs(bu * ct)
     with np.errstate(all="ignore"):
