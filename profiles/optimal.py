@@ -53,6 +53,10 @@ from .profile import VelocityProfile
 DEFAULT_INTERVALS = 200
 #: Intervals of the minimum-time transcription (>= 7 phases; more only slows it down).
 TIME_INTERVALS = 40
+#: Slow-downs of the starting guess tried in turn by the minimum-time solve.
+_START_SLOWDOWNS = (1.2, 1.6, 2.4)
+#: Most re-mesh-and-solve rounds of the minimum-time solve.
+_REMESH_ROUNDS = 3
 #: Default upper end of a front, as a multiple of the minimum travel time.
 DEFAULT_SLACK = 1.5
 #: Grid of the resampled profiles [s].
@@ -242,20 +246,59 @@ def _time_optimal(distance: float, limits: ProfileLimits) -> _TimeOptimal:
         return _TimeOptimal(T, bps, None, "analytic", 0, 0.0)
     ocp = build_ocp(distance, limits, "time")
     tt = time_transcription(TIME_INTERVALS)
-    uniform = tt.solve(ocp, _initial_guess(ocp, TIME_INTERVALS), free_mesh=False)
-    if not uniform.success:
+    guess = _initial_guess(ocp, TIME_INTERVALS)
+    iters, wall = 0, 0.0
+    # The cubic guess touches the acceleration limits; slowed down it lies strictly inside them,
+    # which IPOPT's restoration phase needs on some short, asymmetric trips (seen: 12 m with
+    # 1.79 / 0.47 m/s^2). Slower starts are tried only if a faster one fails.
+    for slow in _START_SLOWDOWNS:
+        uniform = tt.solve(ocp, guess.stretched(slow * guess.travel_time), free_mesh=False)
+        iters, wall = iters + uniform.iterations, wall + uniform.solve_time_s
+        if uniform.success:
+            break
+    else:
         raise OptimisationError(f"minimum time: IPOPT failed on the uniform mesh: {uniform.status}", uniform.status)
-    free = tt.solve(ocp, uniform, free_mesh=True)
-    if not free.success:
+    for start in (uniform, uniform.stretched(1.05 * uniform.travel_time)):
+        free = tt.solve(ocp, start, free_mesh=True)
+        iters, wall = iters + free.iterations, wall + free.solve_time_s
+        if free.success:
+            break
+    else:
         raise OptimisationError(f"minimum time: IPOPT failed on the free mesh: {free.status}", free.status)
+    # The free-mesh problem is not convex: when a phase shorter than the uniform step meets too
+    # few intervals, IPOPT can stop with two phases merged into one interval of intermediate jerk
+    # (seen: 561 m at 4.9 m/s, 3.7e-4 above ruckig). Re-meshing -- the same motion with the
+    # intervals shared equally among its runs of constant jerk -- and solving again removes it;
+    # repeated until the time stops falling.
+    for _ in range(_REMESH_ROUNDS):
+        again = tt.solve(ocp, _remesh(free, TIME_INTERVALS), free_mesh=True)
+        iters, wall = iters + again.iterations, wall + again.solve_time_s
+        if not again.success or again.travel_time >= free.travel_time * (1 - 1e-9):
+            break
+        free = again
     T = free.travel_time
     nodes = _node_times(free.h)
     # Phase boundaries: the free mesh's nodes, less those of (numerically) empty intervals.
     keep = np.concatenate(([True], free.h > 1e-7 * T))
     bps = nodes[keep]
     bps[-1] = T
-    return _TimeOptimal(T, bps, free, free.status, uniform.iterations + free.iterations,
-                        uniform.solve_time_s + free.solve_time_s)
+    return _TimeOptimal(T, bps, free, free.status, iters, wall)
+
+
+def _remesh(sol: MeshSolution, n: int) -> MeshSolution:
+    """The motion of `sol` on n intervals shared equally among its runs of constant jerk."""
+    T = sol.travel_time
+    live = sol.h > 1e-9 * T
+    h, u = sol.h[live], sol.u[live]
+    scale = max(float(np.abs(u).max()), 1e-12)
+    starts = np.concatenate(([True], np.abs(np.diff(u)) > 1e-6 * scale))
+    edges = np.concatenate((np.flatnonzero(starts), [h.size]))
+    lengths = np.array([h[i:j].sum() for i, j in zip(edges[:-1], edges[1:])])
+    if lengths.size > n:
+        return sol
+    counts = np.full(lengths.size, n // lengths.size)
+    counts[np.argsort(-lengths)[: n - counts.sum()]] += 1
+    return _on_mesh(sol, np.repeat(lengths / counts, counts))
 
 
 def minimum_time(distance: float, limits: ProfileLimits) -> float:
