@@ -126,18 +126,23 @@ class _Zoh:
         return phi, np.array([self.cxu, self.cvu, 1.0 - self.p])
 
     def outputs(self, ud: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """xi, v (n samples) and a (n + 1 samples) from rest under the held inputs ud[0..n-1]."""
-        a = np.empty(n + 1)
-        a[0] = 0.0
-        a[1:] = lfilter([1.0 - self.p], [1.0, -self.p], ud[:n])
-        dv = self.cva * a[:n] + self.cvu * ud[:n]
+        """xi, v (n samples) and a (n + 1 samples) from rest under the held inputs ud[0..n-1]
+        (ud holds n + 1 samples; its last one is not used)."""
+        a = lfilter([0.0, 1.0 - self.p], [1.0, -self.p], ud[: n + 1])  # a[0] = 0: from rest
+        buf = np.multiply(a[:n], self.cva)
+        tmp = np.multiply(ud[:n], self.cvu)
+        buf += tmp
         v = np.empty(n)
         v[0] = 0.0
-        np.cumsum(dv[:-1], out=v[1:])
-        dx = self.dt * v + self.cxa * a[:n] + self.cxu * ud[:n]
+        np.cumsum(buf[:-1], out=v[1:])
+        np.multiply(v, self.dt, out=buf)
+        np.multiply(a[:n], self.cxa, out=tmp)
+        buf += tmp
+        np.multiply(ud[:n], self.cxu, out=tmp)
+        buf += tmp
         xi = np.empty(n)
         xi[0] = 0.0
-        np.cumsum(dx[:-1], out=xi[1:])
+        np.cumsum(buf[:-1], out=xi[1:])
         return xi, v, a
 
 
@@ -241,9 +246,9 @@ def _vehicle(r: np.ndarray, x0: float, lag: float, delay: float, dt: float, feed
     zoh = _Zoh.of(lag, dt)
     m = delay_samples(delay, dt, index)
     u = _command(r, zoh, feedback, m, limits)
-    ud = np.zeros(n)
+    ud = np.zeros(n + 1)
     if m < n:
-        ud[m:] = u[: n - m]
+        ud[m:n] = u[: n - m]
     xi, v, a = zoh.outputs(ud, n)
     return _Motion(x=x0 + xi, v=v, a=a, u=u)
 
@@ -428,8 +433,10 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
     the vehicle stays below 1 cm/s to the end (None if the lead does not stop or the vehicle is
     still moving at the end of the horizon).
     """
-    da = np.diff(np.append(a, a_next))
-    pj = float(np.abs(da).max()) / dt
+    da = np.diff(a)
+    last = float(a_next - a[-1])
+    pj = max(float(da.max()), -float(da.min()), abs(last)) / dt
+    amax, amin = float(a.max()), float(a.min())
     moving = np.flatnonzero(np.abs(v) > REST_SPEED)
     if not lead_stops or (moving.size and moving[-1] == v.size - 1):
         arrival = None
@@ -438,12 +445,12 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
     min_gap = None if gap is None else float(gap.min())
     return {
         "vehicle": int(index),
-        "peak_accel_mps2": float(max(a.max(), 0.0)),
-        "peak_decel_mps2": float(max(-a.min(), 0.0)),
-        "peak_abs_accel_mps2": float(np.abs(a).max()),
+        "peak_accel_mps2": max(amax, 0.0),
+        "peak_decel_mps2": max(-amin, 0.0),
+        "peak_abs_accel_mps2": max(amax, -amin),
         "peak_jerk_mps3": pj,
         "peak_jerk_per_ms": pj * 1e-3,
-        "rms_jerk_mps3": float(np.sqrt(np.mean(da**2))) / dt,
+        "rms_jerk_mps3": math.sqrt((float(np.dot(da, da)) + last * last) / a.size) / dt,
         "peak_speed_mps": float(v.max()),
         "min_gap_m": min_gap,
         "collided": bool(min_gap is not None and min_gap <= 0.0),
