@@ -10,7 +10,7 @@
    with the largest acceleration difference to each (they simulate the same discrete system).
 2. Scaling: time per vehicle-step at 5, 100 and 1000 vehicles (ramp, 1 ms, summaries only).
 3. Memory: peak of a 1000-vehicle US06 run at 10 ms with and without stored trajectories, each
-   in a fresh subprocess (the process's max RSS, `resource.getrusage`).
+   in a fresh subprocess (the process's peak resident memory, VmHWM).
 
 Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (their
 per-step cost is constant, so the ratio is reported per step) and skips the 1000-vehicle runs.
@@ -135,16 +135,30 @@ def section_scaling(quick: bool) -> None:
 
 _MEM_CHILD = """
 import json, resource, time
+
+
+def peak_rss_mb():
+    # VmHWM is this process's own peak; ru_maxrss can carry the parent's peak across fork + exec
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 import profiles
 from platoon import Controller, Platoon, simulate
 us06 = profiles.cycles.load("us06", 0.01)
 plat = Platoon.uniform(1000, controller=Controller.new(0.6))
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+base = peak_rss_mb()
 t0 = time.perf_counter()
 res = simulate(us06, plat, dt=0.01, duration=us06.duration, store={store})
 wall = time.perf_counter() - t0
 print(json.dumps({{"wall_s": wall, "base_rss_mb": base,
-                  "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "max_rss_mb": peak_rss_mb(),
                   "samples": int(res.t.size)}}))
 """
 
@@ -165,10 +179,13 @@ def section_memory() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short baselines, no 1000-vehicle runs")
+    ap.add_argument("--only", choices=("baselines", "scaling", "memory"), help="run one section")
     args = ap.parse_args()
-    section_baselines(args.quick)
-    section_scaling(args.quick)
-    if not args.quick:
+    if args.only in (None, "baselines"):
+        section_baselines(args.quick)
+    if args.only in (None, "scaling"):
+        section_scaling(args.quick)
+    if args.only == "memory" or (args.only is None and not args.quick):
         section_memory()
 
 
