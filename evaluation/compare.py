@@ -132,11 +132,19 @@ class ScenarioResult:
     summary: dict[str, Any]
 
 
-def run_scenario(source: Any, limits: Limits | None = None) -> ScenarioResult:
-    """Load (a path, a packaged name or a loaded scenario), simulate and evaluate one scenario."""
+def _load(source: Any) -> Any:
     import platoon  # local: keeps `evaluation.driveability` usable without the simulator
 
-    sc = platoon.load_scenario(source) if isinstance(source, (str, bytes)) or hasattr(source, "__fspath__") else source
+    if isinstance(source, (str, bytes)) or hasattr(source, "__fspath__"):
+        return platoon.load_scenario(source)
+    return source
+
+
+def run_scenario(source: Any, limits: Limits | None = None) -> ScenarioResult:
+    """Load (a path, a packaged name or a loaded scenario), simulate and evaluate one scenario."""
+    import platoon
+
+    sc = _load(source)
     resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration)
     name = getattr(sc, "name", "") or str(source)
     rows = evaluate(resp, limits, scenario=name)
@@ -145,13 +153,17 @@ def run_scenario(source: Any, limits: Limits | None = None) -> ScenarioResult:
 
 def compare(scenarios: Iterable[Any], limits: Limits | None = None,
             progress: Callable[[str], None] | None = None) -> list[ScenarioResult]:
-    """Evaluate several scenarios in turn (see `run_scenario`); `progress` gets one line per scenario."""
+    """Evaluate several scenarios in turn (see `run_scenario`); `progress` gets one line per scenario.
+
+    Every scenario is loaded (and so validated) before the first is simulated, so a bad file
+    fails at once.
+    """
+    loaded = [_load(src) for src in scenarios]
     out = []
-    items = list(scenarios)
-    for k, src in enumerate(items, 1):
+    for k, sc in enumerate(loaded, 1):
         if progress:
-            progress(f"[{k}/{len(items)}] simulating {src}")
-        out.append(run_scenario(src, limits))
+            progress(f"[{k}/{len(loaded)}] simulating {getattr(sc, 'name', sc)}")
+        out.append(run_scenario(sc, limits))
     return out
 
 

@@ -2,7 +2,9 @@
 
 Every figure has a title, axis labels with units and a legend, and is written with
 `profiles.plotting.save_figure` (Agg backend, PNG without software/date metadata, temporary file
-then rename), so the same input gives the same bytes.
+then rename), so the same input gives the same bytes. Layouts are fixed (`subplots_adjust`)
+rather than computed by ``tight_layout``, which draws every figure twice; long traces are
+reduced to a min/max envelope of `MAX_POINTS` points per line, which keeps every peak.
 """
 
 from __future__ import annotations
@@ -19,6 +21,9 @@ from profiles.plotting import plt, save_figure  # plt with the Agg backend selec
 from .driveability import PAPER_MEASURES
 from .scoring import MEASURES
 
+#: Points per drawn line (min/max envelope): a figure is ~1000 pixels wide.
+MAX_POINTS = 3000
+
 _PANELS = (("x", "position [m]"), ("v", "speed [m/s]"), ("a", "acceleration [m/s$^2$]"), ("j", "jerk [m/s$^3$]"))
 
 
@@ -34,7 +39,7 @@ def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLik
     labels = [MEASURES[m][1] for m in PAPER_MEASURES]
     n = len(labels)
     ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
-    fig = plt.figure(figsize=(6.4, 6.0))
+    fig = plt.figure(figsize=(7.6, 6.0))
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_offset(math.pi / 2)
     ax.set_theta_direction(-1)
@@ -49,9 +54,10 @@ def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLik
     ax.set_xticklabels(labels)
     ax.set_ylim(0, 10)
     ax.set_yticks([2, 4, 6, 8, 10])
-    ax.set_title(f"{title}\nscore 0 (worst) - 10 (best)", fontsize=10)
-    ax.legend(loc="upper right", bbox_to_anchor=(1.35, 1.12), fontsize=8)
-    fig.tight_layout()
+    ax.set_title(f"{title}\nscore 0 (worst) - 10 (best)", fontsize=10, pad=30)
+    ax.legend(loc="upper right", bbox_to_anchor=(1.42, 1.14), fontsize=8)
+    ax.tick_params(axis="x", pad=8)
+    fig.subplots_adjust(left=0.1, right=0.74, top=0.82, bottom=0.08)
     save_figure(fig, path)
 
 
@@ -78,17 +84,17 @@ def time_series(response: Any, title: str, path: str | os.PathLike, *, t_max: fl
     for ax, (key, label) in zip(axes, _PANELS):
         ls = _lead_series(lead, key)
         if ls is not None and np.asarray(lead.t).shape == t.shape:
-            ax.plot(*envelope(t[keep], ls[keep]), "k--", linewidth=1.0, label="desired (vehicle 0)")
+            ax.plot(*envelope(t[keep], ls[keep], MAX_POINTS), "k--", linewidth=1.0, label="desired (vehicle 0)")
         data = np.asarray(getattr(response, key), dtype=float)
         for i in range(nveh):
-            ax.plot(*envelope(t[keep], data[i][keep]), color=cmap(i / max(nveh - 1, 1)), linewidth=1.0,
+            ax.plot(*envelope(t[keep], data[i][keep], MAX_POINTS), color=cmap(i / max(nveh - 1, 1)), linewidth=1.0,
                     label=f"vehicle {i + 1}")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="lower right", fontsize=8, ncol=2)
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(title)
-    fig.tight_layout()
+    axes[0].set_title(title, fontsize=9)
+    fig.subplots_adjust(left=0.11, right=0.97, top=0.95, bottom=0.06, hspace=0.12)
     save_figure(fig, path)
 
 
@@ -126,8 +132,8 @@ def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: 
             ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle(title or "Travel time against convoy driveability")
-    fig.tight_layout()
+    fig.suptitle(title or "Travel time against convoy driveability", fontsize=10)
+    fig.subplots_adjust(left=0.06, right=0.98, top=0.88, bottom=0.12, wspace=0.3)
     save_figure(fig, path)
 
 
@@ -152,7 +158,7 @@ def us06_windows(responses: Mapping[str, Any], path: str | os.PathLike, title: s
             data = np.asarray(getattr(resp, key), dtype=float)
             ax = axes[row][col]
             for i in range(data.shape[0]):
-                ax.plot(*envelope(t[keep], data[i][keep]), color=cmap(i / max(data.shape[0] - 1, 1)), linewidth=0.8,
+                ax.plot(*envelope(t[keep], data[i][keep], MAX_POINTS), color=cmap(i / max(data.shape[0] - 1, 1)), linewidth=0.8,
                         label=f"vehicle {i + 1}")
             ax.set_ylabel(ylabel)
             ax.grid(True, alpha=0.3)
@@ -160,8 +166,8 @@ def us06_windows(responses: Mapping[str, Any], path: str | os.PathLike, title: s
                 ax.set_title(lab)
         axes[1][col].set_xlabel("time [s]")
     axes[0][0].legend(fontsize=8, ncol=2)
-    fig.suptitle(title)
-    fig.tight_layout()
+    fig.suptitle(title, fontsize=10)
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.88, bottom=0.09, hspace=0.12, wspace=0.2)
     save_figure(fig, path)
 
 

@@ -1,0 +1,102 @@
+"""`evaluation.compare`: rows from a convoy response, and the table writers."""
+
+import csv
+import io
+import json
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from evaluation import compare as c
+from evaluation.errors import EvaluationError
+
+DT = 1e-3
+
+
+def fake_response():
+    """Two vehicles with hand-made traces (same shapes as platoon.ConvoyResponse)."""
+    t = np.round(np.arange(14001) * DT, 12)
+    a1 = np.interp(t, [0, 1.0, 1.5, 2.5, 10.0, 11.0, 12.0], [0, 3.0, 1.0, 2.0, 2.0, -2.0, 0.0])
+    a2 = np.interp(t, [0, 0.5, 1.5, 2.0, 10.0, 11.0, 12.0], [0, 0, 2.0, 2.0, 2.0, -2.0, 0.0])
+    v = np.vstack([np.cumsum(a1) * DT, np.cumsum(a2) * DT])
+    v[:, -2000:] = 0.0                       # at rest from t = 12 s
+    gap = np.vstack([np.full_like(t, 20.0), np.linspace(20.0, 8.0, t.size)])
+    lead = SimpleNamespace(t=t, v=np.r_[0.0, np.ones(t.size - 1)], a=np.r_[0.0, np.ones(t.size - 1)])
+    return SimpleNamespace(t=t, a=np.vstack([a1, a2]), v=v, gap=gap, lead=lead, collided=np.array([False, False]))
+
+
+def test_rows_carry_hand_computed_measures():
+    rows = c.evaluate(fake_response(), scenario="hand")
+    assert [r["vehicle"] for r in rows] == [1, 2]
+    r1, r2 = rows
+    assert r1["scenario"] == "hand"
+    assert r1["kick_mps2"] == pytest.approx(2.0)                   # 3 -> 1 within 2 s of the peak
+    assert r1["response_time_s"] == pytest.approx(1 / 6, abs=1e-9)  # 0.5 on a 3 m/s^3 rise
+    assert r2["response_time_s"] == pytest.approx(0.5 + 0.25, abs=1e-9)
+    assert r2["initial_bump_mps3"] == pytest.approx(1.8 / 1.4, rel=1e-9)  # 0.9 * 2 reached at 1.4 s
+    assert r1["min_gap_m"] == 20.0 and r2["min_gap_m"] == pytest.approx(8.0)
+    assert r1["arrival_time_s"] == pytest.approx(12.0, abs=2 * DT)
+    assert r1["peak_jerk_per_sample_mps2"] == pytest.approx(r1["peak_jerk_mps3"] * DT)
+    for r in rows:
+        assert all(0.0 <= r[k] <= 10.0 for k in r if k.startswith("score_"))
+        assert 0.0 <= r["driveability_score"] <= 10.0
+
+
+def test_request_time_is_the_lead_start():
+    resp = fake_response()
+    assert c.request_time(resp) == 0.0
+    lead = resp.lead
+    lead.v = np.where(resp.t < 3.0, 0.0, 1.0)
+    lead.a = np.zeros_like(resp.t)
+    assert c.request_time(resp) == pytest.approx(3.0 - DT)
+
+
+def test_convoy_summary():
+    resp = fake_response()
+    rows = c.evaluate(resp)
+    s = c.convoy_summary(resp, rows)
+    assert s["string_amplification"] == pytest.approx(2.0 / 3.0)
+    assert s["min_gap_m"] == pytest.approx(8.0) and s["collided"] is False
+    assert s["worst_peak_jerk_mps3"] == max(r["peak_jerk_mps3"] for r in rows)
+
+
+def test_empty_and_nan_traces_are_errors():
+    resp = fake_response()
+    resp.a = resp.a.copy()
+    resp.a[1, 500] = np.nan
+    with pytest.raises(EvaluationError, match="NaN"):
+        c.evaluate(resp)
+    resp.a = np.zeros((0, resp.t.size))
+    with pytest.raises(EvaluationError, match="no vehicles"):
+        c.evaluate(resp)
+
+
+def test_markdown_csv_and_json_writers(tmp_path):
+    rows = [{"scenario": "s", "vehicle": 1, "x_m": 1.0 / 3.0, "y_s": math.inf, "z": None},
+            {"scenario": "s", "vehicle": 2, "x_m": 2.5e-4, "y_s": 2.0, "z": True}]
+    md = c.to_markdown(rows)
+    assert md.splitlines()[0] == "| scenario | vehicle | x_m | y_s | z |"
+    assert "| s | 1 | 0.3333 | inf | - |" in md
+    assert "| s | 2 | 0.00025 | 2 | yes |" in md
+    c.to_csv(rows, tmp_path / "t.csv")
+    back = list(csv.DictReader(io.StringIO((tmp_path / "t.csv").read_text())))
+    assert float(back[0]["x_m"]) == 1.0 / 3.0            # full precision
+    assert back[0]["y_s"] == "inf" and back[0]["z"] == ""
+    doc = json.dumps(c.jsonable({"rows": rows, "n": np.int64(3), "f": np.float64(np.nan)}), allow_nan=False)
+    assert json.loads(doc)["rows"][0]["y_s"] is None
+
+
+def test_compare_packaged_scenarios():
+    results = c.compare(["fig09", "fig16"])
+    rows = c.all_rows(results)
+    assert [r["scenario"] for r in rows] == ["fig09"] * 5 + ["fig16"] * 5
+    # Later vehicles start later: response time grows strictly along the convoy (propagation).
+    for res in results:
+        rt = [r["response_time_s"] for r in res.rows]
+        assert all(b > a for a, b in zip(rt, rt[1:]))
+        # measures of the real simulation agree with a direct computation on its arrays
+        a = res.response.a
+        assert [r["peak_jerk_mps3"] for r in res.rows] == pytest.approx(list(np.abs(np.diff(a, axis=1)).max(axis=1) / DT))
+        assert [r["peak_abs_accel_mps2"] for r in res.rows] == pytest.approx(list(np.abs(a).max(axis=1)))

@@ -1,0 +1,82 @@
+"""`evaluation.pareto`: dominance, and whether an optimised lead profile beats the paper's smooth one.
+
+The claim under test (issue: "at least one optimised profile must dominate the smooth profile":
+no longer travel time, lower worst-vehicle peak jerk and VDV). It holds behind the original
+gains; behind the new gains (the default base) it does not, and the test documents the gap with
+the numbers - see the notes of `evaluation.pareto` for why.
+"""
+
+import pytest
+
+from evaluation import pareto as P
+
+POINTS = 4  # a short front: the claim rests on the point solved at the smooth profile's travel time
+
+
+def pt(t, j, v, label="p"):
+    return {"label": label, "travel_time_s": t, "worst_peak_jerk_mps3": j, "worst_vdv": v}
+
+
+def test_dominance_by_hand():
+    a, b, c, d = pt(60, 0.5, 0.01), pt(60, 0.6, 0.02), pt(55, 1.0, 0.05), pt(60, 0.5, 0.01)
+    assert P.dominates(a, b) and not P.dominates(b, a)
+    assert not P.dominates(a, c) and not P.dominates(c, a)        # trade-off: both survive
+    assert not P.dominates(a, d)                                   # equal: neither dominates
+    assert P.mark_dominated([a, b, c]) == [False, True, False]
+    assert P.strictly_dominates(pt(60.001, 0.4, 0.01), b)          # within one grid step counts as equal time
+    assert not P.strictly_dominates(pt(60, 0.6, 0.01), b)          # peak jerk must be strictly lower
+
+
+@pytest.fixture(scope="module")
+def original():
+    return P.pareto_study(points=POINTS, base="fig09")
+
+
+@pytest.fixture(scope="module")
+def new():
+    return P.pareto_study(points=POINTS)
+
+
+def test_structure(new):
+    kinds = [p.kind for p in new]
+    assert kinds[-3:] == ["step", "ramp", "smooth"] and kinds.count("optimal") == POINTS + 1
+    recs = [p.as_dict() for p in new]
+    for r in recs:
+        assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv", "worst_score", "dominated"} <= set(r)
+    # Step is the fastest possible and therefore never dominated; the front's every member respects its limits.
+    assert not next(r for r in recs if r["label"] == "step")["dominated"]
+    for p in new:
+        if p.kind == "optimal":
+            assert p.profile.peak_accel <= P.DEFAULT_AMAX + 1e-6
+            assert p.profile.peak_jerk <= P.DEFAULT_JMAX + 1e-6
+
+
+def test_an_optimised_profile_dominates_smooth_behind_the_original_gains(original):
+    dom = P.dominating_smooth(original)
+    assert dom, "no optimised profile dominates the smooth profile behind the original gains"
+    smooth = next(p for p in original if p.kind == "smooth").as_dict()
+    best = dom[0].as_dict()
+    assert best["travel_time_s"] <= smooth["travel_time_s"] + P.TIME_TOLERANCE
+    # Measured: 0.485 vs 0.539 m/s^3 and 0.0139 vs 0.0199 m/s^1.75 (jerk^2 optimum, |j| <= 0.4, at 60.18 s).
+    assert best["worst_peak_jerk_mps3"] < 0.95 * smooth["worst_peak_jerk_mps3"]
+    assert best["worst_vdv"] < 0.8 * smooth["worst_vdv"]
+
+
+def test_gap_behind_the_new_gains_is_documented(new):
+    """Behind the new gains no optimised profile dominates smooth: lower VDV, but higher peak jerk."""
+    assert P.dominating_smooth(new) == []
+    smooth = next(p for p in new if p.kind == "smooth").as_dict()
+    at = next(p for p in new if "at smooth" in p.label).as_dict()
+    assert abs(at["travel_time_s"] - smooth["travel_time_s"]) <= P.TIME_TOLERANCE
+    assert at["worst_vdv"] < smooth["worst_vdv"]                       # measured 0.0118 vs 0.0136
+    assert at["worst_peak_jerk_mps3"] > smooth["worst_peak_jerk_mps3"]  # measured 0.626 vs 0.589 m/s^3
+    # The cause: the new-gain convoy amplifies the optimised profile's sustained jerk along the string.
+    rows = next(p for p in new if "at smooth" in p.label).rows
+    jerks = [r["peak_jerk_mps3"] for r in rows]
+    assert all(b > a for a, b in zip(jerks, jerks[1:]))
+    assert jerks[-1] / P.DEFAULT_JMAX > 1.4
+
+
+def test_bad_points():
+    with pytest.raises(ValueError, match="points"):
+        P.pareto_study(points=1)
