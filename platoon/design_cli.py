@@ -153,7 +153,7 @@ def _figures(res, folder: str) -> None:
         w = res.min_bandwidth[0]
         ax.text(0.02, 0.02, "D-stable set empty" + (f"; needs omega_max >= {w:.4f} rad/s" if math.isfinite(w) else ""),
                 transform=ax.transAxes, fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.1, top=0.93)
     fig.savefig(os.path.join(folder, "region.png"), dpi=110, metadata=meta)
     plt.close(fig)
 
@@ -162,7 +162,7 @@ def _figures(res, folder: str) -> None:
         poles[f"recommended ({res.recommended.kp:.4g}, {res.recommended.kd:.4g})"] = res.recommended.poles
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     plot_pole_map(poles, res.region.spec, ax=axes)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.11, top=0.93, wspace=0.22)
     fig.savefig(os.path.join(folder, "poles.png"), dpi=110, metadata=meta)
     plt.close(fig)
 
@@ -175,7 +175,7 @@ def _figures(res, folder: str) -> None:
     fig, ax = plt.subplots(figsize=(7, 4.5))
     plot_string_gain(curves, ax=ax)
     ax.set_title(f"|Gamma(jw)| for kP {res.gains.kp:g}, kD {res.gains.kd:g} (exact delay)", fontsize=9)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.1, top=0.93)
     fig.savefig(os.path.join(folder, "string_gain.png"), dpi=110, metadata=meta)
     plt.close(fig)
 
@@ -187,7 +187,7 @@ def _figures(res, folder: str) -> None:
     plot_region(res.region, marks, ax=ax, string_set={
         "kp": kp, "kd": kd, "peak": peak,
         "label": f"string stable, h {res.headway:g} s, F {res.feedforward} (hatched)"})
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.1, top=0.93)
     fig.savefig(os.path.join(folder, "string_set.png"), dpi=110, metadata=meta)
     plt.close(fig)
 
