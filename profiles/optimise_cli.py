@@ -142,9 +142,11 @@ def _standing(ref: dict[str, Any], front: Any, limits: ProfileLimits) -> tuple[s
         over.append("acceleration")
     if limits.max_jerk is not None and ref["peak_jerk_mps3"] > limits.max_jerk * (1 + 1e-6):
         over.append("jerk")
-    outside = f" (exceeds the {' and '.join(over)} limit)" if over else ""
+    outside = f" (exceeds the {' and '.join(over)} limit{'s' if len(over) > 1 else ''})" if over else ""
     if T < front.minimum_time_s * (1 - 1e-9):
         return f"faster than the minimum time {front.minimum_time_s:.3f} s under the limits{outside}", None
+    if front.objective == "time":
+        return f"{T - front.minimum_time_s:.3f} s slower than the minimum time{outside}", None
     earlier = [p for p in front.points if p.travel_time_s <= T * (1 + 1e-9)]
     best = min(earlier, key=lambda p: getattr(p, key), default=None)
     if best is not None and getattr(best, key) < m:
@@ -152,7 +154,8 @@ def _standing(ref: dict[str, Any], front: Any, limits: ProfileLimits) -> tuple[s
             gain = f"finite {_MEASURE_LABEL[front.objective].split(' [')[0]} instead of inf"
         else:
             gain = f"{100 * (1 - getattr(best, key) / m):.1f} % less {_MEASURE_LABEL[front.objective].split(' [')[0]}"
-        return f"dominated by {best.label}: {T - best.travel_time_s:.3f} s sooner, {gain}{outside}", best.label
+        sooner = "same travel time" if T - best.travel_time_s < 5e-4 else f"{T - best.travel_time_s:.3f} s sooner"
+        return f"dominated by {best.label}: {sooner}, {gain}{outside}", best.label
     return f"not dominated by the front{outside}", None
 
 
@@ -171,7 +174,12 @@ def _json_value(v: Any) -> Any:
 def _table(front: Any, refs: list[dict[str, Any]], limits: ProfileLimits, single: bool) -> str:
     lines = []
     jl = "no jerk limit" if limits.max_jerk is None else f"jerk <= {limits.max_jerk:g} m/s^3"
-    what = "optimal profile" if single else f"Pareto front: {_MEASURE_LABEL[front.objective].split(' [')[0]} against travel time"
+    if front.objective == "time":
+        what = "minimum-time profile"
+    elif single:
+        what = "optimal profile"
+    else:
+        what = f"Pareto front: {_MEASURE_LABEL[front.objective].split(' [')[0]} against travel time"
     lines.append(f"{what} ({front.objective}), {front.distance_m:g} m under {limits.max_speed:g} m/s, "
                  f"accel <= {limits.max_accel:g} m/s^2, decel <= {limits.max_decel:g} m/s^2, {jl}")
     how = "closed form: no jerk limit" if limits.max_jerk is None else "IPOPT, free mesh"
