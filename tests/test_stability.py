@@ -336,7 +336,7 @@ def test_string_stability_predicts_platoon_simulate(gains, h, ff):
 
     ss = string_stability(*gains, h, ff, TAU, PHI)
     conv = plat.Platoon.uniform(20, controller=plat.Controller(kp=gains[0], kd=gains[1], headway=h, feedforward=ff))
-    resp = plat.simulate(profiles.ramp(dt=1e-3), conv, dt=1e-3)
+    resp = plat.simulate(profiles.ramp(dt=5e-3), conv, dt=5e-3, duration=90.0)
     peaks = np.abs(resp.a).max(axis=1)
     ratios = peaks[1:] / peaks[:-1]
     if ss.string_stable:
