@@ -426,7 +426,11 @@ def _peak(kp, kd, headway, feedforward, lag, delay) -> tuple[float, float]:
 def follower_stable(kp: float, kd: float, headway: float, lag: float = PAPER_LAG,
                     delay: float = PAPER_DELAY) -> bool:
     """True when every pole of the follower loop 1 + H K G = 0 (exact delay) has Re s < 0."""
-    r = exact_roots(kp, kd, lag, delay, loop="hkg", headway=headway, re_min=-5.0, im_max=60.0)
+    # Roots with Re s >= 0 obey |s^2 (tau s + 1)| <= |H K|, so |s| <= 2 + max|coeff(H K)| / tau:
+    # a rectangle that tall holds every unstable root.
+    lead = lag if lag > 0 else 1.0
+    bound = 2.0 + float(np.abs(np.polymul([headway, 1.0], [kd, kp])).max()) / lead
+    r = exact_roots(kp, kd, lag, delay, loop="hkg", headway=headway, re_min=-5.0, im_max=max(60.0, bound))
     return bool(len(r) == 0 or r.real.max() < 0.0)
 
 
