@@ -292,6 +292,9 @@ def stability_claims(design: Any) -> list[Claim]:
     m = paper.margins
     spec = design.region.spec
     poles = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" if abs(p.imag) > 1e-12 else f"{p.real:.4g}" for p in paper.poles)
+    real = sorted((float(p.real) for p in paper.poles if abs(p.imag) <= 1e-9), reverse=True)
+    d_sigma = min(abs(r + spec.sigma) for r in real) / spec.sigma if real else math.inf
+    d_omega = min(abs(abs(r) - spec.omega_max) for r in real) / spec.omega_max if real else math.inf
     return [
         Claim("Figs 12-13", "the new gains (kP 0.1609, kD 0.6575) lie in the D-stable region "
               f"(sigma {spec.sigma:g}, zeta {spec.zeta:g}, omega_max {spec.omega_max:g})",
@@ -303,10 +306,13 @@ def stability_claims(design: Any) -> list[Claim]:
               f"damping {m['min_damping']:.4f} vs {spec.zeta:g}", "|damping - zeta| < 0.02",
               abs(m["min_damping"] - spec.zeta) < 0.02),
         Claim("Fig. 13", "one real pole near the settling-time boundary, one near the bandwidth boundary", "close",
-              f"settling margin {m['settling_margin_1ps']:.3g} 1/s; bandwidth margin {m['bandwidth_margin_radps']:.3g} rad/s",
-              "|margins| < 10 % of sigma and of omega_max",
-              abs(m["settling_margin_1ps"]) < 0.1 * spec.sigma + 0.1 and abs(m["bandwidth_margin_radps"]) < 0.1 * spec.omega_max,
-              "settling margin counted against the closest real pole's distance to -sigma"),
+              f"real poles {', '.join(f'{r:.4g}' for r in real)}: {d_sigma:.0%} of sigma from -sigma, "
+              f"{d_omega:.1%} of omega_max from -omega_max",
+              f"each within {APPROX:.0%} of its bound (relative distance)",
+              bool(d_sigma <= APPROX and d_omega <= APPROX),
+              "the slow real pole is farther from -sigma than the complex pair (whose real part is "
+              f"{min(abs(p.real + spec.sigma) for p in paper.poles if abs(p.imag) > 1e-9) / spec.sigma:.0%} of sigma away)"
+              if any(abs(p.imag) > 1e-9 for p in paper.poles) else ""),
     ]
 
 
