@@ -253,6 +253,17 @@ def _winding(kp, kd, lag, delay, hc_h, re_min, re_max, im_max) -> int:
     raise StabilityError("argument-principle count did not resolve; a root lies on the search rectangle")
 
 
+def _unstable_root_bound(kp, kd, lag, hc_h) -> float:
+    """|s| bound [1/s] for roots with Re s >= 0 of s^2 (tau s + 1) + Hc K e^(-phi s) = 0.
+
+    There |e^(-phi s)| <= 1, so |s|^2 |tau s + 1| <= |Hc K| <= 3 C |s|^2 for |s| >= 1 with C the
+    largest |coefficient| of Hc K; and |tau s + 1| >= tau |s| - 1 gives |s| <= (1 + 3 C) / tau.
+    Without lag (tau = 0) the left side is |s|^2 and the bound is 3 C (kept >= 1).
+    """
+    c = float(np.abs(np.polymul([hc_h, 1.0], [kd, kp])).max())
+    return 1.0 + ((1.0 + 3.0 * c) / lag if lag > 0 else max(1.0, 3.0 * c))
+
+
 def _winding_circle(kp, kd, lag, delay, hc_h, centre, radius) -> int:
     """Zeros of f inside the circle |s - centre| = radius (argument principle)."""
     n = 256
@@ -297,10 +308,7 @@ def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAP
     _check_choice("loop", loop, LOOPS)
     hc_h = float(headway) if loop == "hkg" else 0.0
     kp, kd, lag, delay = float(kp), float(kd), float(lag), float(delay)
-    # Any root with Re s >= 0 has |s^2 (tau s + 1)| <= |Hc K| (|e^(-phi s)| <= 1): Cauchy-type bound.
-    lead = lag if lag > 0 else 1.0
-    coeffs = np.abs(np.polymul([hc_h, 1.0], [kd, kp]))
-    re_max = 1.0 + 1.0 + float(coeffs.max()) / lead
+    re_max = _unstable_root_bound(kp, kd, lag, hc_h)
     seeds = []
     for n in range(1, 9):
         p = characteristic_polynomial(lag, delay, loop=loop, headway=hc_h, pade_order=n)
@@ -426,10 +434,7 @@ def _peak(kp, kd, headway, feedforward, lag, delay) -> tuple[float, float]:
 def follower_stable(kp: float, kd: float, headway: float, lag: float = PAPER_LAG,
                     delay: float = PAPER_DELAY) -> bool:
     """True when every pole of the follower loop 1 + H K G = 0 (exact delay) has Re s < 0."""
-    # Roots with Re s >= 0 obey |s^2 (tau s + 1)| <= |H K|, so |s| <= 2 + max|coeff(H K)| / tau:
-    # a rectangle that tall holds every unstable root.
-    lead = lag if lag > 0 else 1.0
-    bound = 2.0 + float(np.abs(np.polymul([headway, 1.0], [kd, kp])).max()) / lead
+    bound = _unstable_root_bound(kp, kd, lag, headway)  # a rectangle that tall holds every unstable root
     r = exact_roots(kp, kd, lag, delay, loop="hkg", headway=headway, re_min=-5.0, im_max=max(60.0, bound))
     return bool(len(r) == 0 or r.real.max() < 0.0)
 
