@@ -18,7 +18,6 @@ Nothing in the files depends on the clock or the machine, so the same inputs giv
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 from dataclasses import dataclass
@@ -183,6 +182,15 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
                  "computed by this run from the scenario files under scenarios/ (one per paper figure) and the "
                  f"scoring limits in {limits.origin}. Convoy model, lead and feedforward: see platoon.model; "
                  "measure definitions: evaluation.driveability; claim criteria: evaluation.claims.")
+        base = results["fig09"].scenario.platoon
+        ctl = base.controllers[0]
+        veh = base.vehicles[0]
+        doc.bullets([
+            "Reproduce: pip install . && evaluation report --out report",
+            f"Convoy: {base.n} vehicles behind a '{base.lead}' lead; per vehicle L {veh.length:g} m, r "
+            f"{veh.standstill_gap:g} m, tau {veh.lag:g} s, phi {veh.delay:g} s (Table 1); feedforward "
+            f"'{ctl.feedforward}'; time step {results['fig09'].scenario.dt:g} s.",
+            "Gains: original kP 4, kD 2; new kP 0.1609, kD 0.6575; headway 0.3 s (Figs 5-6) or 0.6 s."])
         doc.heading("Summary")
         doc.bullets([f"{len(all_claims)} claims checked: {n_hold} hold, {n_fail} do not, {n_na} not testable "
                      "(see the claims table).",
@@ -260,6 +268,16 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
                      if dom else "No optimised profile dominates the smooth profile behind this convoy "
                      "(see evaluation.pareto for why).")
 
+        doc.heading("Measures")
+        doc.bullets([
+            "response time [s]: from the lead's start until the vehicle's acceleration first reaches 0.5 m/s^2.",
+            "initial bump [m/s^3]: mean gradient of the first rise, from the lead's start to 90 % of the first "
+            "acceleration peak (higher is better: the paper ties it to a quick start).",
+            "kick [m/s^2]: drop from the maximum acceleration to the lowest acceleration within 2 s after it.",
+            "stumble [m/s^2]: drop from the first acceleration peak to the lowest acceleration within 2 s after it "
+            "(equals the kick when the first peak is the maximum); sign reversals beyond +-0.1 m/s^2 count the shuffle.",
+            "peak jerk [m/s^3] and its per-sample form [m/s^2 per 1 ms sample]; VDV [m/s^1.75], eq. (4), 1-32 Hz band.",
+            "Definitions and the reasoning behind them: evaluation.driveability."])
         doc.heading("Scoring limits")
         doc.table(["measure", "unit", "best (10)", "worst (0)", "source"],
                   [[lim.measure, MEASURES[lim.measure][0], lim.best, lim.worst, lim.source] for lim in limits.limits])
