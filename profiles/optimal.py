@@ -57,6 +57,8 @@ TIME_INTERVALS = 40
 _START_SLOWDOWNS = (1.2, 1.6, 2.4)
 #: Most re-mesh-and-solve rounds of the minimum-time solve.
 _REMESH_ROUNDS = 3
+#: Doublings of the stand-in jerk limit tried by `_finite_jerk_time_optimal`.
+_FALLBACK_DOUBLINGS = 16
 #: Default upper end of a front, as a multiple of the minimum travel time.
 DEFAULT_SLACK = 1.5
 #: Grid of the resampled profiles [s].
@@ -369,21 +371,51 @@ def _check_points(points: int) -> int:
     return int(points)
 
 
+def _comfort_attempt(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
+                     warm: bool, max_iter: int) -> MeshSolution:
+    h = _mesh(opt.breakpoints, n) * T
+    same_mesh = prev is not None and np.allclose(prev.h / prev.travel_time, h / T, rtol=1e-12, atol=0.0)
+    if same_mesh:
+        g = prev.stretched(T)
+        guess = MeshSolution(h, g.x, g.v, g.a, g.u, "", 0, 0.0, 0.0, g.extra)
+    elif opt.solution is not None:
+        guess = _on_mesh(opt.solution.stretched(T), h)
+    elif prev is not None:
+        guess = _on_mesh(prev.stretched(T), h)
+    else:
+        guess = _on_mesh(_initial_guess(ocp, n).stretched(T), h)
+    tr = comfort_transcription(ocp.objective, n, max_iter)
+    w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and same_mesh) else None
+    return tr.solve(ocp, h, guess, warm=w)
+
+
+def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) -> _TimeOptimal:
+    """A jerk-limited time-optimal motion arriving no later than T [s] (limits without a jerk limit).
+
+    Without a jerk limit the ramp's mesh is infeasible just above the minimum time (its corners
+    need acceleration jumps, which a mesh interval can only approximate). The time-optimal motion
+    under a jerk limit J with T_min(J) <= T, stretched to T, is a finite-jerk motion within all
+    limits; its mesh makes the comfort problem feasible. J starts from T_min(J) ~ T_ramp +
+    (a + d) / (2 J) (cruise at vmax, both acceleration limits reached) and doubles until it fits.
+    """
+    t_ramp, _ = _ramp_time(distance, limits)
+    jerk = 1.5 * (limits.max_accel + limits.max_decel) / (2 * max(T - t_ramp, 1e-12 * T))
+    for _ in range(_FALLBACK_DOUBLINGS):
+        opt = _time_optimal(distance, ProfileLimits(limits.max_speed, limits.max_accel, limits.max_decel, jerk))
+        if opt.travel_time <= T * (1 - 1e-7):
+            return opt
+        jerk *= 2
+    raise OptimisationError(f"optimise: no finite-jerk motion found within {T - t_ramp:.3g} s of the minimum "
+                            f"time {t_ramp:.4f} s; allow more time or set a jerk limit", "Infeasible_Problem_Detected")
+
+
 def _comfort_solve(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
                    warm: bool, max_iter: int = DEFAULT_MAX_ITER) -> MeshSolution:
     """One comfort solve at travel time T [s] on the stretched time-optimal mesh."""
-    h = _mesh(opt.breakpoints, n) * T
-    if prev is not None:
-        guess = prev.stretched(T)
-        guess = MeshSolution(h, guess.x, guess.v, guess.a, guess.u, "", 0, 0.0, 0.0, guess.extra)
-    elif opt.solution is not None:
-        guess = _on_mesh(opt.solution.stretched(T), h)
-    else:
-        g = _initial_guess(ocp, n)
-        guess = _on_mesh(g.stretched(T), h)
-    tr = comfort_transcription(ocp.objective, n, max_iter)
-    w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and prev is not None) else None
-    sol = tr.solve(ocp, h, guess, warm=w)
+    sol = _comfort_attempt(ocp, opt, T, n, prev, warm, max_iter)
+    if not sol.success and ocp.limits.max_jerk is None and sol.status == "Infeasible_Problem_Detected":
+        sol = _comfort_attempt(ocp, _finite_jerk_time_optimal(ocp.distance, ocp.limits, T), T, n, None, False,
+                               max_iter)
     if not sol.success:
         raise OptimisationError(f"optimise: IPOPT failed at travel time {T:.4f} s: {sol.status}", sol.status)
     return sol

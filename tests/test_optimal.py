@@ -255,3 +255,14 @@ def test_minimum_time_matches_ruckig_on_random_limits():
                             float(10 ** rng.uniform(-1, 1.3)))
         worst = max(worst, abs(minimum_time(distance, lim) / ruckig_trajectory(distance, lim).duration - 1))
     assert worst < 1e-6
+
+
+def test_no_jerk_limit_just_above_minimum_time_is_solved():
+    """0.01 % above the ramp's time the ramp mesh is infeasible (its corners need acceleration
+    jumps); the fallback mesh of a jerk-limited time-optimal motion makes the problem feasible."""
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    T = 1.0001 * minimum_time(720, lim)
+    prof = solve_profile(720, lim, "jerk", T, n_intervals=100)
+    assert prof.meta["travel_time_exact_s"] == pytest.approx(T, rel=1e-12)
+    assert _limit_violation(prof, lim, 720) < 1e-6
+    assert prof.peak_jerk > 100  # nearly the ramp: the jerk that buys the last 5 ms is large, but finite
