@@ -1085,7 +1085,7 @@ CRITERION_FALLBACK = ("D-stable set empty: gains maximising the smallest normali
 
 
 def run_design(spec: DSpec = DSpec(), *, lag: float = PAPER_LAG, delay: float = PAPER_DELAY, loop: str = "kg",
-               headway: float = 0.6, pade_order: int = 1, feedforward: str = "filtered",
+               headway: float = 0.6, pade_order: int = 1, feedforward: str | None = None,
                kp: float | None = None, kd: float | None = None, n_points: int = 400) -> DesignResult:
     """The whole ``platoon design`` analysis for one model and D-region.
 
@@ -1101,8 +1101,9 @@ def run_design(spec: DSpec = DSpec(), *, lag: float = PAPER_LAG, delay: float = 
         h [s]: in the ``'hkg'`` polynomial and in the string-stability analysis.
     pade_order : int
         Order of the delay's Pade approximant in the design polynomial.
-    feedforward : str
-        ``'none'``, ``'filtered'`` or ``'ideal'`` (string stability).
+    feedforward : str, optional
+        ``'none'``, ``'filtered'`` or ``'ideal'`` (string stability); default the simulator's
+        ``platoon.model.DEFAULT_FEEDFORWARD``.
     kp, kd : float, optional
         Gains to analyse [1/s^2], [1/s]; default the paper's new gains.
     n_points : int
@@ -1113,6 +1114,8 @@ def run_design(spec: DSpec = DSpec(), *, lag: float = PAPER_LAG, delay: float = 
     for name, v, unit in (("kp", kp, "[1/s^2]"), ("kd", kd, "[1/s]")):
         if v is not None and not (math.isfinite(v) and v >= 0):
             raise DesignError(f"{name} must be >= 0 {unit}, got {v!r}")
+    if feedforward is None:
+        from platoon.model import DEFAULT_FEEDFORWARD as feedforward
     kp = NEW_GAINS[0] if kp is None else float(kp)
     kd = NEW_GAINS[1] if kd is None else float(kd)
     poly = characteristic_polynomial(lag, delay, loop=loop, headway=headway, pade_order=pade_order)
