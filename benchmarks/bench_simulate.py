@@ -4,7 +4,9 @@
 
 1. The paper's 5-vehicle 720 m ramp (3 m/s^2, original gains, h = 0.6 s) at 1 ms over 75 s
    (75 001 steps) and US06 (600 s, 600 001 steps): our simulator against
-   * a straightforward per-step Python loop over time and vehicles (the same exact ZOH update), and
+   * straightforward per-step Python loops over time and vehicles (the same exact ZOH update),
+     once with Python floats (the faster way to write it) and once with NumPy state vectors
+     (the textbook s[k+1] = Phi s[k] + Gamma u[k]), and
    * python-control's ``forced_response`` on the same interconnected discrete state space
      (the oracle of ``tests/test_platoon_crosscheck.py``),
    with the largest acceleration difference to each (they simulate the same discrete system).
@@ -77,6 +79,31 @@ def python_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
     return out
 
 
+def numpy_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
+    """Textbook baseline: per step and vehicle, s[k+1] = Phi s[k] + Gamma ud[k] with NumPy state vectors."""
+    n, N = lead.t.size, plat.n
+    veh, ctl = plat.vehicles[0], plat.controllers[0]
+    phi, gam = _Zoh.of(veh.lag, dt).matrices()
+    m = int(round(veh.delay / dt))
+    q = math.exp(-dt / ctl.headway)
+    c_own = np.array([ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway])
+    c_pred = np.array([ctl.kp, ctl.kd])
+    s = np.zeros((N, 3))
+    w = np.zeros(N)
+    hist = np.zeros((N, n + m))
+    out = np.empty((N, n))
+    x0 = lead.x - lead.x[0]
+    for k in range(n):
+        pred = np.array([x0[k], lead.v[k], lead.a[k]])
+        for i in range(N):
+            out[i, k] = s[i, 2]
+            hist[i, k + m] = c_pred @ pred[:2] - c_own @ s[i] + w[i]
+            w[i] = q * w[i] + (1 - q) * pred[2]
+            pred = s[i].copy()
+            s[i] = phi @ s[i] + gam * hist[i, k]
+    return out
+
+
 def control_forced_response(lead, plat: Platoon, dt: float) -> np.ndarray:
     import control
 
@@ -108,7 +135,14 @@ def section_baselines(quick: bool) -> None:
         loop = python_loop(lead, plat, dt)
         loop_s = (time.perf_counter() - t0) * steps / k
         err = np.abs(loop - res.a[:, :k]).max()
-        print(f"  per-step Python loop: {loop_s * 1e3:.0f} ms"
+        print(f"  per-step Python loop (scalar floats): {loop_s * 1e3:.0f} ms"
+              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {loop_s / ours_s:.0f}x; "
+              f"max |a difference| {err:.1e} m/s^2")
+        t0 = time.perf_counter()
+        loop = numpy_loop(lead, plat, dt)
+        loop_s = (time.perf_counter() - t0) * steps / k
+        err = np.abs(loop - res.a[:, :k]).max()
+        print(f"  per-step loop with NumPy state vectors: {loop_s * 1e3:.0f} ms"
               f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {loop_s / ours_s:.0f}x; "
               f"max |a difference| {err:.1e} m/s^2")
         try:
