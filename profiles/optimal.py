@@ -16,7 +16,9 @@ Method
 2. Comfort at a travel time T (`profiles.ocp.ComfortTranscription`): the time-optimal mesh,
    subdivided into N intervals and stretched by T / T_min, so the slowed time-optimal motion is
    feasible on it (the problem is feasible for every T >= T_min) and serves as the first starting
-   point.
+   point. Without a jerk limit the ramp's mesh is infeasible just above T_min (its corners need
+   acceleration jumps); there the mesh of a jerk-limited time-optimal motion arriving by T is used
+   instead (`_finite_jerk_time_optimal`).
 3. Front, by the epsilon-constraint method: minimise the comfort objective subject to
    T <= T_k on an even grid of T_k from T_min to ``slack`` x T_min. The constraint is imposed as
    T = T_k: every comfort objective is non-increasing in the allowed time (a motion allowed T_k

@@ -35,7 +35,6 @@ from typing import Any
 from . import analytic
 from .errors import ProfileError
 from .limits import COMFORT_ACCEL, ProfileLimits
-from .ocp import OBJECTIVES, OptimisationError
 
 PROG = "profiles optimise"
 
@@ -104,6 +103,8 @@ def _request(args: argparse.Namespace) -> dict[str, Any]:
     }
     j = str(args.jmax).strip().lower()
     req["jmax"] = None if j in ("none", "") else _number("--jmax", args.jmax, " m/s^3 (or none)")
+    from .ocp import OBJECTIVES
+
     if args.objective not in OBJECTIVES:
         raise ProfileError(f"--objective: must be one of {', '.join(OBJECTIVES)}, got {args.objective!r}")
     req["objective"] = args.objective
@@ -293,6 +294,7 @@ def _write_folder(out: Path, front: Any, refs: list[dict[str, Any]]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``profiles optimise``; returns the exit status (0, 1 solver failure, 2 bad input)."""
     from . import optimal  # casadi is imported only when the command runs
+    from .ocp import OptimisationError
 
     try:
         req = _request(args)
