@@ -80,6 +80,8 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
         ``driveability_score`` [0-10] (mean of the six paper measures' scores).
     """
     limits = limits or default_limits()
+    if getattr(response, "a", None) is None:
+        raise EvaluationError(f"{scenario or 'response'}: trajectories were not stored (simulate with store=True)")
     t = np.asarray(response.t, dtype=float)
     if t_request is None:
         t_request = request_time(response)
@@ -91,9 +93,11 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     rows = []
     for i in range(acc.shape[0]):
         m = d.measure_trace(t, acc[i], t_request=t_request)
+        # A cruise-controlled first vehicle has no predecessor: its gap is NaN throughout.
+        no_pred = bool(np.all(np.isnan(gap[i])))
         row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
-                               "min_gap_m": d.min_gap(gap[i]),
-                               "min_time_gap_s": d.min_time_gap(gap[i], vel[i]),
+                               "min_gap_m": None if no_pred else d.min_gap(gap[i]),
+                               "min_time_gap_s": None if no_pred else d.min_time_gap(gap[i], vel[i]),
                                "arrival_time_s": _arrival_time(t, vel[i])}
         row.update(limits.score(m))
         row["driveability_score"] = limits.overall(m)
@@ -105,12 +109,14 @@ def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, A
     """Convoy-level numbers: string amplification, min gap, collision, worst vehicle (JSON-ready)."""
     acc = np.asarray(response.a, dtype=float)
     worst = min(rows, key=lambda r: r["driveability_score"])
+    gaps = [r["min_gap_m"] for r in rows if r["min_gap_m"] is not None]
+    tgaps = [r["min_time_gap_s"] for r in rows if r["min_time_gap_s"] is not None]
     return {
         "vehicles": int(acc.shape[0]),
         "string_amplification": d.string_amplification(acc),
-        "min_gap_m": min(r["min_gap_m"] for r in rows),
-        "min_time_gap_s": min(r["min_time_gap_s"] for r in rows),
-        "collided": bool(np.any(getattr(response, "collided", min(r["min_gap_m"] for r in rows) <= 0))),
+        "min_gap_m": min(gaps) if gaps else None,
+        "min_time_gap_s": min(tgaps) if tgaps else None,
+        "collided": bool(np.any(getattr(response, "collided", bool(gaps) and min(gaps) <= 0))),
         "worst_vehicle": worst["vehicle"],
         "worst_score": worst["driveability_score"],
         "worst_peak_jerk_mps3": max(r["peak_jerk_mps3"] for r in rows),

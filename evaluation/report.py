@@ -29,7 +29,7 @@ from profiles import atomic_write_text
 
 from . import claims as cl
 from . import figures
-from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text, jsonable
+from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text, format_value, jsonable
 from .document import Document
 from .driveability import PAPER_MEASURES
 from .outputs import atomic_dir
@@ -219,7 +219,7 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
             doc.heading(f"{name}: {desc}", 3)
             s = res.summary
             doc.para(f"string amplification (peak |a| last / first) {s['string_amplification']:.3g}; min gap "
-                     f"{s['min_gap_m']:.3g} m; min time gap {s['min_time_gap_s']:.3g} s; collision: "
+                     f"{format_value(s['min_gap_m'])} m; min time gap {format_value(s['min_time_gap_s'])} s; collision: "
                      f"{'yes' if s['collided'] else 'no'}; worst vehicle {s['worst_vehicle']} (score "
                      f"{s['worst_score']:.2f}).")
             doc.image(f"{name}_series.png", f"{name}: position, speed, acceleration and jerk of every vehicle")

@@ -100,3 +100,19 @@ def test_compare_packaged_scenarios():
         a = res.response.a
         assert [r["peak_jerk_mps3"] for r in res.rows] == pytest.approx(list(np.abs(np.diff(a, axis=1)).max(axis=1) / DT))
         assert [r["peak_abs_accel_mps2"] for r in res.rows] == pytest.approx(list(np.abs(a).max(axis=1)))
+
+
+def test_cruise_lead_has_no_gap_for_vehicle_one(tmp_path):
+    sc = tmp_path / "cruise.yaml"
+    sc.write_text("profile: {kind: smooth, distance: 200, vmax: 10}\nplatoon: {vehicles: 2, lead: cruise}\n")
+    (res,) = c.compare([sc])
+    assert res.rows[0]["min_gap_m"] is None and res.rows[1]["min_gap_m"] > 0
+    assert res.summary["min_gap_m"] == res.rows[1]["min_gap_m"]
+    assert "| - |" in c.to_markdown(list(res.rows), c.MARKDOWN_COLUMNS)
+
+
+def test_unstored_response_is_an_error():
+    resp = fake_response()
+    resp.a = None
+    with pytest.raises(EvaluationError, match="not stored"):
+        c.evaluate(resp)
