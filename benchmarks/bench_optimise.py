@@ -7,7 +7,10 @@ j^2 on 200 intervals):
   (`profiles.optimal.optimise`), per point and for the whole 20-point front (including the
   resampling to 1 ms and the reported measures), plus the one-off cost of compiling it;
 * the naive way: a new `casadi.Opti` problem per point (same exact-flow dynamics, same objective,
-  same N, uniform mesh), declared, handed to IPOPT and solved cold;
+  same N, uniform mesh), declared, handed to IPOPT and solved cold (Opti builds its nlpsol
+  inside ``solve``, so "solving" includes that);
+* ours compiled once but without the IPOPT multiplier warm start (still starting from the
+  previous point's motion), to separate what the warm start itself buys;
 * how the cost grows with the number of intervals N (front and per-solve medians, and the fitted
   exponent of time ~ N^p).
 
@@ -40,8 +43,9 @@ def median_time(fn, repeat: int = 3) -> float:
     return statistics.median(ts)
 
 
-def naive_point(T: float, n: int) -> float:
+def naive_point(T: float, n: int, split: list | None = None) -> float:
     """One point the naive way: a new Opti problem, solved cold. Returns integral j^2 [m^2/s^5]."""
+    t0 = time.perf_counter()
     opti = ca.Opti()
     X = opti.variable(3, n + 1)
     U = opti.variable(1, n)
@@ -59,7 +63,10 @@ def naive_point(T: float, n: int) -> float:
     opti.set_initial(x, np.linspace(0, D, n + 1))
     opti.set_initial(v, D / T)
     opti.solver("ipopt", QUIET)
+    t1 = time.perf_counter()
     sol = opti.solve()
+    if split is not None:
+        split.append((t1 - t0, time.perf_counter() - t1))
     return float(sol.value(ca.sumsqr(U) * h))
 
 
@@ -91,12 +98,18 @@ def main() -> None:
     t_naive = []
     naive_values = []
     t0 = time.perf_counter()
+    split: list = []
     for T in times:
         t1 = time.perf_counter()
-        naive_values.append(naive_point(T, n))
+        naive_values.append(naive_point(T, n, split))
         t_naive.append(time.perf_counter() - t1)
     naive_front = time.perf_counter() - t0
     ours_values = np.array([p.jerk_sq_integral for p in front.points])
+    cold_wall = median_time(lambda: optimal.optimise(D, LIM, "jerk", POINTS, n_intervals=n, warm_start=False))
+    cold = optimal.optimise(D, LIM, "jerk", POINTS, n_intervals=n, warm_start=False)
+    cold_solves = [p.solve_time_s for p in cold.points[1:]]
+    cold_iters = statistics.median(p.iterations for p in cold.points[1:])
+    warm_iters = statistics.median(p.iterations for p in front.points[1:])
     agree = float(np.max(np.abs(np.array(naive_values) / ours_values - 1)))
 
     print(f"profiles.optimise benchmark: {D:g} m, vmax {LIM.max_speed:g} m/s, +-{LIM.max_accel:g} m/s^2, no jerk limit,"
@@ -108,7 +121,11 @@ def main() -> None:
     print(f"  per point incl. resampling and measures   {1e3 * per_point_total:9.1f} ms")
     print(f"  20-point front, ours (median of 3)        {1e3 * wall:9.1f} ms   (target <= 4000 ms)")
     print(f"  naive: new Opti problem per point (median){1e3 * statistics.median(t_naive):9.1f} ms")
+    print(f"    of which declaring the problem / solving {1e3 * statistics.median(s[0] for s in split):9.1f} ms / "
+          f"{1e3 * statistics.median(s[1] for s in split):.1f} ms")
     print(f"  20-point front, naive                     {1e3 * naive_front:9.1f} ms")
+    print(f"  ours, compiled once but cold starts: solve {1e3 * statistics.median(cold_solves):9.1f} ms, "
+          f"front {1e3 * cold_wall:.1f} ms; median iterations warm {warm_iters:g} / cold {cold_iters:g}")
     print(f"  ratio naive / ours: per solve {statistics.median(t_naive) / statistics.median(warm):.1f} x, "
           f"front {naive_front / wall:.1f} x   (naive and ours agree on integral j^2 to {agree:.1e}; "
           f"naive uses a uniform mesh)")
