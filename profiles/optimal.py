@@ -154,6 +154,11 @@ class Front:
     dominated: int = 0
     meta: dict = field(default_factory=dict)
 
+    @property
+    def profiles(self) -> tuple[VelocityProfile, ...]:
+        """The optimal profiles, in increasing travel time."""
+        return tuple(p.profile for p in self.points)
+
     def measure(self) -> np.ndarray:
         """The reported objective of each point (see `OBJECTIVE_MEASURE`)."""
         return np.array([getattr(p, OBJECTIVE_MEASURE[self.objective]) for p in self.points])
@@ -355,10 +360,26 @@ def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[Fron
 
 
 def _point(prof: VelocityProfile, T: float, status: str, iterations: int, wall: float, label: str) -> FrontPoint:
+    # VDV needs the band-limiting filter's sample rate; on a coarser grid it is NaN (JSON null).
+    fine = 1.0 / prof.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
     return FrontPoint(profile=prof, travel_time_s=T, peak_accel_mps2=max(prof.peak_accel, prof.peak_decel),
                       peak_jerk_mps3=prof.peak_jerk, jerk_sq_integral=prof.jerk_sq_integral,
-                      vdv=comfort.vdv(prof.a, prof.dt), status=status, iterations=iterations,
-                      solve_time_s=wall, label=label)
+                      vdv=comfort.vdv(prof.a, prof.dt) if fine else math.nan, status=status,
+                      iterations=iterations, solve_time_s=wall, label=label)
+
+
+def _check_dt(dt: float, objective: str) -> float:
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError):
+        raise ProfileError(f"dt: must be a number > 0 s, got {dt!r}") from None
+    if not math.isfinite(dt) or dt <= 0:
+        raise ProfileError(f"dt: must be a finite number > 0 s, got {dt:g}")
+    need = comfort.min_sample_rate("band")
+    if objective == "vdv" and 1.0 / dt < need * (1 - 1e-9):
+        raise ProfileError(f"dt: the vdv objective reports VDV on the profile's grid, which needs dt <= {1 / need:g} s, "
+                           f"got {dt:g} s")
+    return dt
 
 
 def _check_intervals(n: int) -> int:
@@ -470,6 +491,7 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
         If IPOPT fails (``.status`` holds its return status).
     """
     ocp = build_ocp(distance, limits, objective)
+    dt = _check_dt(dt, objective)
     opt = _time_optimal(ocp.distance, ocp.limits)
     if travel_time is not None:
         try:
@@ -528,6 +550,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     ocp = build_ocp(distance, limits, objective)
     points = _check_points(points)
     n_intervals = _check_intervals(n_intervals)
+    dt = _check_dt(dt, objective)
     try:
         slack = float(slack)
     except (TypeError, ValueError):

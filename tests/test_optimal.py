@@ -227,6 +227,11 @@ def test_bad_arguments_name_the_parameter():
         minimum_time(-1.0, lim)
     with pytest.raises(ProfileError, match="travel_time"):
         solve_profile(720, lim, "jerk", math.nan)
+    with pytest.raises(ProfileError, match="dt"):
+        optimise(720, lim, "vdv", dt=0.01)
+    coarse = optimise(300, ProfileLimits(15.4, 2.5, 2.5, 2.0), "jerk", points=2, n_intervals=40, dt=0.01)
+    assert math.isnan(coarse.points[0].vdv) and coarse.points[0].to_dict()["vdv"] is None
+    assert coarse.profiles[1].dt == pytest.approx(0.01)
 
 
 def test_front_point_from_profile_and_json_ready_dict():
