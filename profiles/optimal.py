@@ -21,9 +21,10 @@ Method
    instead (`_finite_jerk_time_optimal`).
 3. Front, by the epsilon-constraint method: minimise the comfort objective subject to
    T <= T_k on an even grid of T_k from T_min to ``slack`` x T_min. The constraint is imposed as
-   T = T_k: every comfort objective is non-increasing in the allowed time (a motion allowed T_k
-   can wait at the start stop and so is allowed any longer time), so the bound is active and
-   fixing it loses nothing while keeping the jerk problem a convex QP. Each solve starts from the
+   T = T_k: every comfort objective is non-increasing in T (a motion arriving at T' < T_k,
+   preceded by a wait at the start stop, is a motion of duration T_k with the same objective:
+   waiting at rest adds no jerk and no acceleration), so the bound is active and fixing it loses
+   nothing while keeping the jerk problem a convex QP. Each solve starts from the
    previous solution, slowed to the next T_k (exactly a motion on the next mesh), with its
    multipliers (IPOPT warm start). Points dominated in (travel time, reported objective) are
    dropped. Without a jerk limit the objective is unbounded at T_min itself, so the grid starts
