@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Sequence
 
 from profiles import atomic_write_text
+from profiles.cliutil import OneLineParser, console_entry
 
 from . import compare as cmp
 from . import figures
@@ -37,16 +38,10 @@ def _positive(flag: str, integer: bool = False):
     return parse
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2 (argparse's default prints usage too)
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description="Driveability of CACC convoys: compare scenarios, the travel-time / "
+    p = OneLineParser(prog=PROG, description="Driveability of CACC convoys: compare scenarios, the travel-time / "
                 "driveability Pareto front, and the paper-reproduction report.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
     c = sub.add_parser("compare", help="driveability table of one or more scenarios (one row per scenario and vehicle)")
     c.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml", help="scenario files or packaged names (fig05 ...)")
@@ -147,6 +142,7 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+@console_entry
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``evaluation`` console script; returns the exit status."""
     args = build_parser().parse_args(argv)

@@ -32,6 +32,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, Sequence
 
+from profiles.cliutil import OneLineParser, console_entry
 from profiles.errors import ProfileError
 from profiles.profile import atomic_write_text
 
@@ -41,14 +42,6 @@ from .simulate import ConvoyResponse
 
 PROG = "platoon"
 FORMATS = ("npz", "csv")
-
-
-class _OneLineParser(argparse.ArgumentParser):
-    """Parser errors as one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
 
 
 def _positive_int(text: str) -> int:
@@ -187,9 +180,9 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``platoon`` parser with its subcommands."""
-    parser = _OneLineParser(prog=PROG, description="CACC convoy simulation and PD gain design "
+    parser = OneLineParser(prog=PROG, description="CACC convoy simulation and PD gain design "
                                                    "(after Tamilarasan & Guvenc, SAE 2017-01-0111).")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     p = sub.add_parser("simulate", help="simulate a scenario and write trajectories, a figure and a summary",
                        description="Simulate a convoy scenario (YAML file or packaged name such as fig14).")
     p.add_argument("scenario", nargs="?", help="YAML file or packaged scenario name (see --list)")
@@ -213,6 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@console_entry
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``platoon`` console script; returns the exit status."""
     args = build_parser().parse_args(argv)

@@ -135,9 +135,22 @@ class Scenario:
 
 # ------------------------------------------------------------------------------------------------
 # files, composition, provenance
+def scenario_folder() -> Path:
+    """Folder of the paper's scenario files.
+
+    Installed, they ship as the data package `platoon.paper_scenarios` (pyproject.toml maps it to
+    ``scenarios/``); imported straight from a source checkout (``python -m pytest`` in the clone,
+    where the top-level folder shadows the installed package) they are ``scenarios/`` beside it.
+    """
+    try:
+        return Path(str(resources.files(PACKAGE)))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "scenarios"
+
+
 def packaged_names() -> list[str]:
     """Names of the packaged scenarios (``fig05``, ...), without the base file."""
-    folder = resources.files(PACKAGE)
+    folder = scenario_folder()
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml") and p.name != "base.yaml")
 
 
@@ -157,7 +170,7 @@ def resolve(path_or_name: str | os.PathLike) -> Path:
     text = str(path_or_name)
     stem = text[:-5] if text.endswith(".yaml") else text
     if os.sep not in text and "/" not in text:
-        packaged = resources.files(PACKAGE) / f"{stem}.yaml"
+        packaged = scenario_folder() / f"{stem}.yaml"
         if packaged.is_file():
             return Path(str(packaged))
     raise ScenarioError([f"{text}: no such scenario file, and no packaged scenario of that name "

@@ -2,16 +2,32 @@
 
 The first package of the toolkit (Tamilarasan & Guvenc, SAE 2017-01-0111): `VelocityProfile`,
 the paper's analytic profiles (`step`, `ramp`, `cubic`), EPA drive cycles (`profiles.cycles`),
-comfort measures (`profiles.comfort`) and, in `profiles.optimal`, CasADi-optimised profiles.
-It depends on neither `platoon` nor `evaluation`.
+comfort measures (`profiles.comfort`), and CasADi/IPOPT-optimised profiles and Pareto fronts
+(`optimise`, `solve_profile`, `minimum_time` under `ProfileLimits`). It depends on neither
+`platoon` nor `evaluation`.
 """
+
+from importlib import import_module
+from typing import Any
 
 from . import comfort, cycles
 from .analytic import (ANALYTIC, PAPER_DISTANCE, PAPER_PEAK_ACCEL, PAPER_TEXT_RAMP_ACCEL, PAPER_VMAX,
                        TABLE2_TIMES, cubic, ramp, step)
 from .errors import InfeasibleProfileError, ProfileError
+from .limits import COMFORT_ACCEL, ProfileLimits
 from .profile import VelocityProfile, atomic_write_text
+
+# The optimiser imports casadi (about 0.2 s); load it on first use, not with every `import profiles`.
+_LAZY = {"optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal", "Front": "optimal",
+         "FrontPoint": "optimal", "OptimisationError": "ocp", "build_ocp": "ocp", "OCP": "ocp"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'profiles' has no attribute {name!r}")
+
 
 __all__ = ["VelocityProfile", "step", "ramp", "cubic", "ANALYTIC", "comfort", "cycles", "ProfileError",
            "InfeasibleProfileError", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX", "PAPER_PEAK_ACCEL",
-           "PAPER_TEXT_RAMP_ACCEL", "atomic_write_text"]
+           "PAPER_TEXT_RAMP_ACCEL", "atomic_write_text", "ProfileLimits", "COMFORT_ACCEL", *_LAZY]

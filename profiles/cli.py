@@ -14,29 +14,11 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from . import analytic, cycles
+from .cliutil import OneLineParser, console_entry, positive
 from .errors import ProfileError
 from .profile import VelocityProfile
 
 PROG = "profiles"
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
-
-
-def positive(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return value
 
 
 def json_ready(values: dict[str, Any]) -> dict[str, Any]:
@@ -229,6 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@console_entry
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `profiles` console script; returns the exit status."""
     parser = build_parser()
