@@ -125,24 +125,27 @@ class _Zoh:
         phi = np.array([[1.0, self.dt, self.cxa], [0.0, 1.0, self.cva], [0.0, 0.0, self.p]])
         return phi, np.array([self.cxu, self.cvu, 1.0 - self.p])
 
-    def outputs(self, ud: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """xi, v (n samples) and a (n + 1 samples) from rest under the held inputs ud[0..n-1]
-        (ud holds n + 1 samples; its last one is not used)."""
-        a = lfilter([0.0, 1.0 - self.p], [1.0, -self.p], ud[: n + 1])  # a[0] = 0: from rest
+    def motion(self, u: np.ndarray, m: int, n: int, v_out: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """xi, v (n samples) and a (n + 1 samples) from rest under the commands u[0..n-1] held
+        and delayed by m samples (the plant input at k is u[k - m], zero before)."""
+        ud = np.zeros(n + 1)
+        if m < n:
+            ud[m:n] = u[: n - m]
+        a = lfilter([0.0, 1.0 - self.p], [1.0, -self.p], ud)  # a[0] = 0: from rest
         buf = np.multiply(a[:n], self.cva)
-        tmp = np.multiply(ud[:n], self.cvu)
+        tmp = np.multiply(ud[:n], self.cvu, out=ud[:n])  # ud is not needed after its last use below
         buf += tmp
-        v = np.empty(n)
+        v = np.empty(n) if v_out is None else v_out
         v[0] = 0.0
         np.cumsum(buf[:-1], out=v[1:])
-        np.multiply(v, self.dt, out=buf)
-        np.multiply(a[:n], self.cxa, out=tmp)
-        buf += tmp
-        np.multiply(ud[:n], self.cxu, out=tmp)
-        buf += tmp
-        xi = np.empty(n)
+        # xi increments dt v + cxa a + cxu ud, with ud recovered from the scaled copy in tmp
+        tmp *= self.cxu / self.cvu if self.cvu != 0.0 else 0.0
+        tmp += np.multiply(v, self.dt, out=buf)
+        tmp += np.multiply(a[:n], self.cxa, out=buf)
+        xi = buf
         xi[0] = 0.0
-        np.cumsum(buf[:-1], out=xi[1:])
+        np.cumsum(tmp[:-1], out=xi[1:])
         return xi, v, a
 
 
@@ -194,10 +197,121 @@ def _block_map(zoh: _Zoh, feedback: tuple[float, float, float], m: int, B: int) 
     return P
 
 
+#: OpenBLAS runs a matrix product with m n k <= 65536 x 4 on one thread. Every product of the
+#: chunked scheme is cut below that size: on a shared 2-core machine, handing a mid-sized product
+#: to a second thread that is busy elsewhere cost more (up to milliseconds) than the product.
+_SERIAL_MNK = 262144
+
+
+def _chunk_len(nb: int) -> int:
+    """Blocks per chunk L, a power of two near sqrt(nb): Python iterations ~ L + nb / L."""
+    return 1 << max(0, round(math.log2(math.sqrt(nb))))
+
+
+def _serial_rows(k: int, n: int, divide: int | None = None) -> int:
+    """Rows per product of a (rows x k) @ (k x n) product kept single-threaded (a divisor of
+    `divide` if given)."""
+    g = max(1, _SERIAL_MNK // (k * n))
+    if divide is not None:
+        g = min(g, divide)
+        while divide % g:
+            g -= 1
+    return g
+
+
+def _matmul_rows(A: np.ndarray, B: np.ndarray, out: np.ndarray, g: int) -> None:
+    """out = A @ B as products of <= g rows of A."""
+    for lo in range(0, A.shape[0], g):
+        np.matmul(A[lo:lo + g], B, out=out[lo:lo + g])
+
+
+@lru_cache(maxsize=16)
+def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M, the command rows of M^1..M^L stacked as an (L m, d) matrix, M^L) for the block
+    recursion X_{b+1} = M X_b + [r_b; 0], X_b = [u_{b-1}; s_b], blocks of exactly m samples."""
+    d = m + 3
+    M = np.ascontiguousarray(_block_map(zoh, feedback, m, m)[:, :d])  # the r columns are [I; 0] when B = m
+    W = np.empty((L + 1, d, d))
+    W[0] = np.eye(d)
+    g = _serial_rows(d, d)
+    for j in range(L):
+        _matmul_rows(M, W[j], W[j + 1], g)
+    PW = np.ascontiguousarray(W[1:, :m, :]).reshape(L * m, d)
+    ML = W[L].copy()
+    for arr in (M, PW, ML):
+        arr.setflags(write=False)
+    return M, PW, ML
+
+
+def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
+                     guess: "_Guess") -> np.ndarray:
+    """The unclipped command of a vehicle with m >= 1 by the chunked block recursion (module notes)."""
+    n = r.size
+    d = m + 3
+    nb = -(-n // m)
+    L = _chunk_len(nb)
+    C = -(-nb // L)
+    M, PW, ML = _chunk_maps(zoh, feedback, m, L)
+    # r of block j of chunk c at RT[j, :, c]: chunks side by side in the columns
+    RT = np.zeros((L, m, C))
+    full, rest = divmod(n, L * m)
+    RT.reshape(L * m, C)[:, :full] = r[:full * L * m].reshape(full, L * m).T
+    if rest:
+        RT.reshape(L * m, C)[:rest, full] = r[full * L * m:]
+    # pass 1: every chunk from a guess of its start state
+    G = guess.states(np.arange(C) * (L * m), m)
+    G[:, 0] = 0.0  # the convoy starts at rest: chunk 0 starts exactly there
+    Z = np.empty((L + 1, d, C))
+    Z[0] = G
+    g = _serial_rows(d, C)
+    for j in range(L):
+        _matmul_rows(M, Z[j], Z[j + 1], g)
+        Z[j + 1, :m] += RT[j]
+    # true chunk start states, chunk after chunk: S_c+1 = end_c + M^L (S_c - G_c)
+    S = np.empty((C, d))
+    S[0] = 0.0
+    endT = Z[L].T
+    for c in range(C - 1):
+        np.dot(ML, S[c] - G[:, c], out=S[c + 1])
+        S[c + 1] += endT[c]
+    S = S.T - G
+    # pass 2: add each chunk's free response to its start-state error (one product)
+    U = Z[1:, :m]
+    corr = np.empty((L * m, C))
+    _matmul_rows(PW, S, corr, _serial_rows(d, C, m))
+    U += corr.reshape(L, m, C)
+    return U.transpose(2, 0, 1).reshape(-1)[:n]
+
+
+@dataclass(frozen=True)
+class _Guess:
+    """The predecessor's motion, to guess a follower's state at chunk starts (values only shorten
+    the numbers the chunked scheme cancels; any guess gives the same result to rounding)."""
+
+    xi: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    headway: float
+
+    def states(self, k0: np.ndarray, m: int) -> np.ndarray:
+        """[u_tail (m); xi; v; a] at samples k0 (one column each): commands = the predecessor's
+        acceleration, the state that of a follower at its desired spacing."""
+        k0 = np.minimum(k0, self.xi.size - 1)
+        G = np.empty((m + 3, k0.size))
+        G[:m] = self.a[np.arange(m)[:, None] + np.maximum(k0 - m, 0)]
+        G[m] = self.xi[k0] - self.headway * self.v[k0]
+        G[m + 1] = self.v[k0]
+        G[m + 2] = self.a[k0]
+        return G
+
+
 def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-             limits: tuple[float, float] | None) -> np.ndarray:
+             limits: tuple[float, float] | None, guess: _Guess | None = None) -> np.ndarray:
     """The command u = clip(r - c . s) of one vehicle over the whole horizon (module notes)."""
     n = r.size
+    if limits is None and m >= 1 and guess is not None:
+        return _command_chunked(r, zoh, feedback, m, guess)
     if limits is not None and m == 0:  # clipped with no delay: step by step (slow path)
         c = np.asarray(feedback, dtype=float)
         phi, gam = zoh.matrices()
@@ -230,27 +344,6 @@ def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: 
             np.dot(P, W[j, lo_col:], out=row[:B + 3])
             np.clip(row[:B], lo, hi, out=row[:B])
     return W[1:, :B].reshape(-1)[:n]
-
-
-@dataclass(frozen=True)
-class _Motion:
-    x: np.ndarray
-    v: np.ndarray
-    a: np.ndarray  # n + 1 samples
-    u: np.ndarray
-
-
-def _vehicle(r: np.ndarray, x0: float, lag: float, delay: float, dt: float, feedback: tuple[float, float, float],
-             limits: tuple[float, float] | None, index: int) -> _Motion:
-    n = r.size
-    zoh = _Zoh.of(lag, dt)
-    m = delay_samples(delay, dt, index)
-    u = _command(r, zoh, feedback, m, limits)
-    ud = np.zeros(n + 1)
-    if m < n:
-        ud[m:n] = u[: n - m]
-    xi, v, a = zoh.outputs(ud, n)
-    return _Motion(x=x0 + xi, v=v, a=a, u=u)
 
 
 def _feedforward(a_prev: np.ndarray, lag: float, headway: float, kind: str, dt: float) -> np.ndarray:
@@ -433,16 +526,38 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
     the vehicle stays below 1 cm/s to the end (None if the lead does not stop or the vehicle is
     still moving at the end of the horizon).
     """
+    return _summary(index, t, v, a, a_next, None if gap is None else float(gap.min()), dt, lead_stops)
+
+
+#: Samples per look when searching backwards for the last moving sample.
+_REST_SEARCH = 1 << 14
+
+
+def _last_moving(v: np.ndarray) -> int:
+    """Index of the last sample with |v| > REST_SPEED, -1 if none (searched from the end: a
+    convoy that stops is at rest over its settling tail)."""
+    hi = v.size
+    while hi > 0:
+        lo = max(0, hi - _REST_SEARCH)
+        seg = v[lo:hi]
+        idx = np.flatnonzero((seg > REST_SPEED) | (seg < -REST_SPEED))
+        if idx.size:
+            return lo + int(idx[-1])
+        hi = lo
+    return -1
+
+
+def _summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float, min_gap: float | None,
+             dt: float, lead_stops: bool) -> dict:
     da = np.diff(a)
     last = float(a_next - a[-1])
     pj = max(float(da.max()), -float(da.min()), abs(last)) / dt
     amax, amin = float(a.max()), float(a.min())
-    moving = np.flatnonzero(np.abs(v) > REST_SPEED)
-    if not lead_stops or (moving.size and moving[-1] == v.size - 1):
+    moving = _last_moving(v) if lead_stops else v.size - 1
+    if not lead_stops or moving == v.size - 1:
         arrival = None
     else:
-        arrival = round(float(t[moving[-1] + 1]), 9) if moving.size else 0.0
-    min_gap = None if gap is None else float(gap.min())
+        arrival = round(float(t[moving + 1]), 9) if moving >= 0 else 0.0
     return {
         "vehicle": int(index),
         "peak_accel_mps2": max(amax, 0.0),
@@ -469,10 +584,14 @@ def default_duration(profile: VelocityProfile, platoon: Platoon) -> float:
 
 def lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> VelocityProfile:
     """The desired profile on the grid k dt, 0 <= k dt <= duration, holding its final speed after its end."""
-    if not (profile.is_uniform and abs(profile.dt - dt) <= 1e-12 * dt):
+    steps = np.diff(profile.t)
+    uniform = bool(np.all(np.abs(steps - steps[0]) <= 1e-9 * max(steps[0], 1e-300) + 1e-12))  # = is_uniform
+    if not (uniform and abs(profile.duration / (profile.n_samples - 1) - dt) <= 1e-12 * dt):
         profile = profile.resample(dt)
     n = int(round(duration / dt)) + 1
     t = np.arange(n) * dt
+    if n == profile.n_samples and np.array_equal(t, profile.t):
+        return profile  # already on the grid (frozen, so shared as it is)
     k = min(n, profile.n_samples)
     x, v, a, j = (np.empty(n) for _ in range(4))
     x[:k], v[:k], a[:k], j[:k] = profile.x[:k], profile.v[:k], profile.a[:k], profile.j[:k]
@@ -539,35 +658,48 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         a_next = np.empty(N)
     min_gap = np.full(N, np.inf)
     summaries = []
-    prev_x, prev_v, prev_a = lead.x, lead.v, lead.a
+    # the predecessor's displacement from its start [m], speed, acceleration; vehicle i's own
+    # displacement xi is its predecessor's for vehicle i + 1 (no re-subtraction of x[0])
+    prev_xi, prev_v, prev_a = lead.x - lead.x[0], lead.v, lead.a
+    prev_x0 = float(lead.x[0])
     prev_len = platoon.vehicles[0].length
+    tmp = np.empty(n)
     for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
         limits = None
         if veh.saturated:
             limits = (-veh.max_decel if veh.max_decel is not None else -np.inf,
                       veh.max_accel if veh.max_accel is not None else np.inf)
-        if i == 0 and platoon.lead == "cruise":
-            r = platoon.cruise_kp * prev_v + (1.0 + platoon.cruise_kd) * prev_a
+        cruise = i == 0 and platoon.lead == "cruise"
+        if cruise:
+            r = np.multiply(prev_v, platoon.cruise_kp)
+            r += np.multiply(prev_a, 1.0 + platoon.cruise_kd, out=tmp)
             feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
-            x0 = float(prev_x[0])
+            x0 = prev_x0
         else:
-            f = _feedforward(prev_a, veh.lag, ctl.headway, ctl.feedforward, dt)
-            r = ctl.kp * (prev_x - prev_x[0]) + ctl.kd * prev_v + f
+            r = _feedforward(prev_a, veh.lag, ctl.headway, ctl.feedforward, dt)
+            r += np.multiply(prev_xi, ctl.kp, out=tmp)
+            r += np.multiply(prev_v, ctl.kd, out=tmp)
             feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
-            x0 = float(prev_x[0]) - prev_len - veh.standstill_gap
-        mo = _vehicle(r, x0, veh.lag, veh.delay, dt, feedback, limits, i + 1)
-        a = mo.a[:n]
-        gap = None if (i == 0 and platoon.lead == "cruise") else prev_x - mo.x - prev_len
-        summaries.append(vehicle_summary(i + 1, t, mo.v, a, mo.a[n], gap, dt, lead_stops))
-        if gap is not None:
-            min_gap[i] = summaries[-1]["min_gap_m"]
+            x0 = prev_x0 - prev_len - veh.standstill_gap
+        zoh = _Zoh.of(veh.lag, dt)
+        m = delay_samples(veh.delay, dt, i + 1)
+        u = _command(r, zoh, feedback, m, limits, _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway))
+        del r
+        xi, v, a_ext = zoh.motion(u, m, n, V[i] if store else None)
+        a = a_ext[:n]
+        if cruise:
+            gap_min = None
+        else:  # gap = x_{i-1} - x_i - L_{i-1} = (xi_{i-1} - xi_i) + const
+            gap_min = float(np.subtract(prev_xi, xi, out=tmp).min()) + (prev_x0 - x0 - prev_len)
+            min_gap[i] = gap_min
+        summaries.append(_summary(i + 1, t, v, a, float(a_ext[n]), gap_min, dt, lead_stops))
         if store:
-            X[i], V[i], A[i], U[i], a_next[i] = mo.x, mo.v, a, mo.u, mo.a[n]
-        prev_x, prev_v, prev_a, prev_len = mo.x, mo.v, a, veh.length
+            np.add(xi, x0, out=X[i])
+            A[i], U[i], a_next[i] = a, u, a_ext[n]
+        prev_xi, prev_v, prev_a, prev_x0, prev_len = xi, v, a, x0, veh.length
     kw = dict(x=X, v=V, a=A, u=U, a_next=a_next) if store else {}
     return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,
                           collided=min_gap <= 0.0, summaries=tuple(summaries), **kw)
-
 
 __all__ = ["simulate", "ConvoyResponse", "VehicleTrace", "vehicle_summary", "default_duration", "lead_on_grid",
            "delay_samples", "REST_SPEED", "TAIL_BASE", "TAIL_PER_VEHICLE"]
