@@ -226,22 +226,33 @@ def _matmul_rows(A: np.ndarray, B: np.ndarray, out: np.ndarray, g: int) -> None:
 
 
 @lru_cache(maxsize=16)
-def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(M, the command rows of M^1..M^L stacked as an (L m, d) matrix, M^L) for the block
-    recursion X_{b+1} = M X_b + [r_b; 0], X_b = [u_{b-1}; s_b], blocks of exactly m samples."""
+def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int) -> tuple[np.ndarray, np.ndarray]:
+    """(M, M^L) of the block recursion X_{b+1} = M X_b + [0; r_b] with X_b = [s_b; u_{b-1}]
+    (state first, so that command row 3 + j of M only reaches columns < 3 + j), blocks of m samples."""
     d = m + 3
-    M = np.ascontiguousarray(_block_map(zoh, feedback, m, m)[:, :d])  # the r columns are [I; 0] when B = m
-    W = np.empty((L + 1, d, d))
-    W[0] = np.eye(d)
-    g = _serial_rows(d, d)
-    for j in range(L):
-        _matmul_rows(M, W[j], W[j + 1], g)
-    PW = np.ascontiguousarray(W[1:, :m, :]).reshape(L * m, d)
-    ML = W[L].copy()
-    for arr in (M, PW, ML):
+    perm = np.r_[m:d, 0:m]
+    M = np.ascontiguousarray(_block_map(zoh, feedback, m, m)[perm][:, perm])  # r columns are [I; 0] at B = m
+    ML = np.linalg.matrix_power(M, L) if L <= 64 else None
+    if ML is None:  # products kept single-threaded
+        ML = np.eye(d)
+        for _ in range(L):
+            ML = M @ ML
+    for arr in (M, ML):
         arr.setflags(write=False)
-    return M, PW, ML
+    return M, ML
+
+
+def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
+    """Z[j+1] = M Z[j] + [0; r of block j] for j = 0, 1, ..., skipping the zeros above the
+    diagonal of M's command rows (rows 3 + lo .. 3 + hi need columns < 3 + hi only)."""
+    m = RT.shape[1]
+    for j in range(Z.shape[0] - 1):
+        src, dst = Z[j], Z[j + 1]
+        np.matmul(M[:3], src, out=dst[:3])
+        for lo in range(0, m, g):
+            hi = min(m, lo + g)
+            np.matmul(M[3 + lo:3 + hi, :3 + hi], src[:3 + hi], out=dst[3 + lo:3 + hi])
+        dst[3:] += RT[j]
 
 
 def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
@@ -252,22 +263,20 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     nb = -(-n // m)
     L = _chunk_len(nb)
     C = -(-nb // L)
-    M, PW, ML = _chunk_maps(zoh, feedback, m, L)
+    M, ML = _chunk_maps(zoh, feedback, m, L)
+    g = _serial_rows(d, C)
     # r of block j of chunk c at RT[j, :, c]: chunks side by side in the columns
     RT = np.zeros((L, m, C))
     full, rest = divmod(n, L * m)
     RT.reshape(L * m, C)[:, :full] = r[:full * L * m].reshape(full, L * m).T
     if rest:
         RT.reshape(L * m, C)[:rest, full] = r[full * L * m:]
-    # pass 1: every chunk from a guess of its start state
+    # pass 1: every chunk from a guess of its start state; only the end states are kept
     G = guess.states(np.arange(C) * (L * m), m)
     G[:, 0] = 0.0  # the convoy starts at rest: chunk 0 starts exactly there
     Z = np.empty((L + 1, d, C))
     Z[0] = G
-    g = _serial_rows(d, C)
-    for j in range(L):
-        _matmul_rows(M, Z[j], Z[j + 1], g)
-        Z[j + 1, :m] += RT[j]
+    _advance(Z, M, RT, g)
     # true chunk start states, chunk after chunk: S_c+1 = end_c + M^L (S_c - G_c)
     S = np.empty((C, d))
     S[0] = 0.0
@@ -275,13 +284,10 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     for c in range(C - 1):
         np.dot(ML, S[c] - G[:, c], out=S[c + 1])
         S[c + 1] += endT[c]
-    S = S.T - G
-    # pass 2: add each chunk's free response to its start-state error (one product)
-    U = Z[1:, :m]
-    corr = np.empty((L * m, C))
-    _matmul_rows(PW, S, corr, _serial_rows(d, C, m))
-    U += corr.reshape(L, m, C)
-    return U.transpose(2, 0, 1).reshape(-1)[:n]
+    # pass 2: every chunk again, from its true start state
+    Z[0] = S.T
+    _advance(Z, M, RT, g)
+    return Z[1:, 3:].transpose(2, 0, 1).reshape(-1)[:n]
 
 
 @dataclass(frozen=True)
@@ -295,14 +301,14 @@ class _Guess:
     headway: float
 
     def states(self, k0: np.ndarray, m: int) -> np.ndarray:
-        """[u_tail (m); xi; v; a] at samples k0 (one column each): commands = the predecessor's
+        """[xi; v; a; u_tail (m)] at samples k0 (one column each): commands = the predecessor's
         acceleration, the state that of a follower at its desired spacing."""
         k0 = np.minimum(k0, self.xi.size - 1)
         G = np.empty((m + 3, k0.size))
-        G[:m] = self.a[np.arange(m)[:, None] + np.maximum(k0 - m, 0)]
-        G[m] = self.xi[k0] - self.headway * self.v[k0]
-        G[m + 1] = self.v[k0]
-        G[m + 2] = self.a[k0]
+        G[0] = self.xi[k0] - self.headway * self.v[k0]
+        G[1] = self.v[k0]
+        G[2] = self.a[k0]
+        G[3:] = self.a[np.arange(m)[:, None] + np.maximum(k0 - m, 0)]
         return G
 
 
