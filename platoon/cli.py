@@ -25,16 +25,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any, Sequence
 
 from profiles.cliutil import OneLineParser, console_entry
 from profiles.errors import ProfileError
-from profiles.profile import atomic_write_text
+from profiles.fileio import atomic_dir, atomic_write_text
 
 from .model import PlatoonError
 from .scenario import Scenario, ScenarioError, load_scenario, packaged_names
@@ -120,10 +117,7 @@ def summary_markdown(doc: dict[str, Any]) -> str:
 def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc: dict, fmt: str,
                    plot: bool, every: int = 1) -> None:
     """Write everything into a temporary folder beside `out`, then rename it into place."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
-    old = None
-    try:
+    with atomic_dir(out) as tmp:
         if fmt == "csv":
             response.to_csv(tmp / "trajectories.csv", every)
         else:
@@ -131,19 +125,11 @@ def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc:
         atomic_write_text(tmp / "summary.json", json.dumps(doc, indent=2) + "\n")
         atomic_write_text(tmp / "summary.md", summary_markdown(doc))
         if plot:
-            from .plots import convoy_figure, save_png
-            save_png(convoy_figure(response, title=scenario.description or scenario.name), tmp / "convoy.png")
-        if out.exists():
-            old = out.with_name(f".{out.name}.old-{os.getpid()}")
-            os.replace(out, old)
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None and not out.exists():
-            os.replace(old, out)
-        raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+            from profiles.plotting import save_figure
+
+            from .plots import convoy_figure
+            save_figure(convoy_figure(response, title=scenario.description or scenario.name), tmp / "convoy.png",
+                        dpi=100)
 
 
 def _simulate(args: argparse.Namespace) -> int:

@@ -545,7 +545,7 @@ def _build(poly, spec, n_points, box, u_ranges):
     edges, nodes = _arrangement(polys, box)
     edges = [e for e in edges if _in_box(_midpoint(e.pts)[0], box)]
     # Two test points per edge, just either side of its midpoint.
-    tests, meta = [], []
+    tests = []
     for e in edges:
         m, d, length = _midpoint(e.pts)
         n = np.array([-d[1], d[0]])

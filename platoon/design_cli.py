@@ -17,9 +17,7 @@ import argparse
 import json
 import math
 import os
-import shutil
 import sys
-import tempfile
 
 import numpy as np
 
@@ -121,15 +119,11 @@ def _summary(res) -> str:
 
 
 def _figures(res, folder: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from profiles.plotting import plt, save_figure  # plt with the Agg backend selected
 
     from platoon.design import plot_pole_map, plot_region, plot_string_gain, string_peak_grid
     from platoon.stability import string_transfer
 
-    meta = {"Software": None}
     marks = {"paper": (res.paper.kp, res.paper.kd)}
     if (res.gains.kp, res.gains.kd) != (res.paper.kp, res.paper.kd):
         marks["given"] = (res.gains.kp, res.gains.kd)
@@ -154,8 +148,7 @@ def _figures(res, folder: str) -> None:
         ax.text(0.02, 0.02, "D-stable set empty" + (f"; needs omega_max >= {w:.4f} rad/s" if math.isfinite(w) else ""),
                 transform=ax.transAxes, fontsize=8)
     fig.subplots_adjust(left=0.11, right=0.97, bottom=0.1, top=0.93)
-    fig.savefig(os.path.join(folder, "region.png"), dpi=110, metadata=meta)
-    plt.close(fig)
+    save_figure(fig, os.path.join(folder, "region.png"))
 
     poles = {f"paper gains ({res.paper.kp:g}, {res.paper.kd:g})": res.paper.poles}
     if res.recommended is not None:
@@ -163,8 +156,7 @@ def _figures(res, folder: str) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     plot_pole_map(poles, res.region.spec, ax=axes)
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.11, top=0.93, wspace=0.22)
-    fig.savefig(os.path.join(folder, "poles.png"), dpi=110, metadata=meta)
-    plt.close(fig)
+    save_figure(fig, os.path.join(folder, "poles.png"))
 
     w = np.logspace(-2, 2, 800)
     curves = {}
@@ -176,8 +168,7 @@ def _figures(res, folder: str) -> None:
     plot_string_gain(curves, ax=ax)
     ax.set_title(f"|Gamma(jw)| for kP {res.gains.kp:g}, kD {res.gains.kd:g} (exact delay)", fontsize=9)
     fig.subplots_adjust(left=0.11, right=0.97, bottom=0.1, top=0.93)
-    fig.savefig(os.path.join(folder, "string_gain.png"), dpi=110, metadata=meta)
-    plt.close(fig)
+    save_figure(fig, os.path.join(folder, "string_gain.png"))
 
     b = res.region.box
     kp, kd = np.meshgrid(np.linspace(max(b[0], 0.0), b[1], 70), np.linspace(max(b[2], 0.0), b[3], 70), indexing="ij")
@@ -188,33 +179,16 @@ def _figures(res, folder: str) -> None:
         "kp": kp, "kd": kd, "peak": peak,
         "label": f"string stable, h {res.headway:g} s, F {res.feedforward} (hatched)"})
     fig.subplots_adjust(left=0.11, right=0.97, bottom=0.1, top=0.93)
-    fig.savefig(os.path.join(folder, "string_set.png"), dpi=110, metadata=meta)
-    plt.close(fig)
+    save_figure(fig, os.path.join(folder, "string_set.png"))
 
 
 def _write_folder(res, text: str, out: str) -> None:
-    out = os.path.abspath(out)
-    parent = os.path.dirname(out)
-    os.makedirs(parent, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix=f".{os.path.basename(out)}.", dir=parent)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary folder
-    try:
-        _figures(res, tmp)
-        with open(os.path.join(tmp, "design.json"), "w", encoding="utf-8") as fh:
-            fh.write(text + "\n")
-        old = None
-        if os.path.isdir(out):
-            old = tempfile.mkdtemp(prefix=f".{os.path.basename(out)}.old.", dir=parent)
-            os.rmdir(old)
-            os.replace(out, old)
-        os.replace(tmp, out)
-        if old:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    """Figures and design.json into a temporary folder beside `out`, then renamed into place."""
+    from profiles.fileio import atomic_dir
+
+    with atomic_dir(out) as tmp:
+        _figures(res, str(tmp))
+        (tmp / "design.json").write_text(text + "\n", encoding="utf-8")
 
 
 def run(args) -> int:

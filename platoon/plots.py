@@ -7,8 +7,6 @@ change from run to run, so the same response gives the same bytes.
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -72,11 +70,4 @@ def convoy_figure(response: ConvoyResponse, title: str | None = None) -> Figure:
     return fig
 
 
-def save_png(fig: Figure, path: str | os.PathLike) -> None:
-    """Write a figure as PNG with no varying metadata (same figure, same bytes)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png", metadata={"Software": None})
-
-
-__all__ = ["convoy_figure", "save_png", "envelope", "MAX_POINTS"]
+__all__ = ["convoy_figure", "envelope", "MAX_POINTS"]

@@ -15,7 +15,8 @@ from .analytic import (ANALYTIC, PAPER_DISTANCE, PAPER_PEAK_ACCEL, PAPER_TEXT_RA
                        TABLE2_TIMES, cubic, ramp, step)
 from .errors import InfeasibleProfileError, ProfileError
 from .limits import COMFORT_ACCEL, ProfileLimits
-from .profile import VelocityProfile, atomic_write_text
+from .fileio import atomic_dir, atomic_write_text
+from .profile import VelocityProfile
 
 # The optimiser imports casadi (about 0.2 s); load it on first use, not with every `import profiles`.
 _LAZY = {"optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal", "Front": "optimal",
@@ -30,4 +31,4 @@ def __getattr__(name: str) -> Any:
 
 __all__ = ["VelocityProfile", "step", "ramp", "cubic", "ANALYTIC", "comfort", "cycles", "ProfileError",
            "InfeasibleProfileError", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX", "PAPER_PEAK_ACCEL",
-           "PAPER_TEXT_RAMP_ACCEL", "atomic_write_text", "ProfileLimits", "COMFORT_ACCEL", *_LAZY]
+           "PAPER_TEXT_RAMP_ACCEL", "atomic_write_text", "atomic_dir", "ProfileLimits", "COMFORT_ACCEL", *_LAZY]

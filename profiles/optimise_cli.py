@@ -25,10 +25,7 @@ import csv
 import io
 import json
 import math
-import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -258,12 +255,10 @@ def _pareto_figure(front: Any, refs: list[dict[str, Any]]):
 
 def _write_folder(out: Path, front: Any, refs: list[dict[str, Any]]) -> None:
     """Write the results into a temporary folder beside `out`, then rename it into place."""
+    from .fileio import atomic_dir
     from .plotting import save_figure
 
-    out = out.resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
-    try:
+    with atomic_dir(out) as tmp:
         fields = ["label", *(_FILE_FIELDS[k] for k, _, _ in _COLUMNS), "status", "iterations", "profile_csv"]
         rows = []
         for p in front.points:
@@ -278,16 +273,6 @@ def _write_folder(out: Path, front: Any, refs: list[dict[str, Any]]) -> None:
                   "dominated_by": r["dominated_by"] or ""} for r in refs]
         (tmp / "references.csv").write_text(_csv_text(rrows, rfields))
         save_figure(_pareto_figure(front, refs), tmp / "pareto.png")
-        if out.exists():
-            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
-            os.replace(out, old / "previous")
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
 
 
 # ------------------------------------------------------------------------------------------- command

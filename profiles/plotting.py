@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 
+from .fileio import _umask  # noqa: E402
 from .profile import VelocityProfile  # noqa: E402
 
 
@@ -26,6 +27,7 @@ def save_figure(fig: "plt.Figure", path: str | os.PathLike, dpi: int = 110) -> N
     os.close(fd)
     try:
         fig.savefig(tmp, format="png", dpi=dpi, metadata={"Software": None})
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; the result is an ordinary file
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

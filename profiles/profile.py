@@ -21,7 +21,6 @@ import csv
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ProfileError
+from .fileio import atomic_write_text
 
 #: Speed [m/s] below which the vehicle counts as standing still.
 REST_SPEED = 1e-9
@@ -336,23 +336,3 @@ class VelocityProfile:
                        name=doc.get("name", ""), smoothness=doc.get("smoothness"))
         except (KeyError, TypeError, json.JSONDecodeError) as exc:
             raise ProfileError(f"{source if len(str(source)) < 200 else 'JSON'}: not a profile JSON ({exc})") from None
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write text to path via a temporary file in the same folder and a rename.
-
-    A reader never sees a half-written file, and an interrupted write leaves no file behind.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
