@@ -10,6 +10,7 @@ reduced to a min/max envelope of `MAX_POINTS` points per line, which keeps every
 from __future__ import annotations
 
 import math
+import textwrap
 import os
 from typing import Any, Mapping, Sequence
 
@@ -93,7 +94,7 @@ def time_series(response: Any, title: str, path: str | os.PathLike, *, t_max: fl
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="lower right", fontsize=8, ncol=2)
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(title, fontsize=9)
+    axes[0].set_title(textwrap.fill(title, 90), fontsize=9)  # scenario captions run long
     fig.subplots_adjust(left=0.11, right=0.97, top=0.95, bottom=0.06, hspace=0.12)
     save_figure(fig, path)
 

@@ -7,6 +7,8 @@ change from run to run, so the same response gives the same bytes.
 
 from __future__ import annotations
 
+import textwrap
+
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -65,7 +67,7 @@ def convoy_figure(response: ConvoyResponse, title: str | None = None) -> Figure:
     axes[-1].set_xlabel("time [s]")
     axes[0].legend(loc="upper left", fontsize=8, ncol=2)
     axes[0].set_xlim(t[0], t[-1])
-    fig.suptitle(title or f"Convoy response: {response.lead.name or 'profile'}", fontsize=11)
+    fig.suptitle(textwrap.fill(title or f"Convoy response: {response.lead.name or 'profile'}", 90), fontsize=11)
     fig.tight_layout()
     return fig
 
