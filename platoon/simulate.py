@@ -128,19 +128,22 @@ class _Zoh:
     def motion(self, u: np.ndarray, m: int, n: int, v_out: np.ndarray | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """xi, v (n samples) and a (n + 1 samples) from rest under the commands u[0..n-1] held
-        and delayed by m samples (the plant input at k is u[k - m], zero before)."""
-        ud = np.zeros(n + 1)
-        if m < n:
-            ud[m:n] = u[: n - m]
-        a = lfilter([0.0, 1.0 - self.p], [1.0, -self.p], ud)  # a[0] = 0: from rest
+        and delayed by m samples (the plant input at k is ud[k] = u[k - m], zero before)."""
+        a = np.zeros(n + 1)
+        k = max(n - m, 0)  # samples with a nonzero plant input: ud[m:n] = u[:k]
+        if k:
+            a[m + 1:] = lfilter([1.0 - self.p], [1.0, -self.p], u[:k])  # a[k+1] = p a[k] + (1 - p) ud[k]
+        ud = u[:k]
         buf = np.multiply(a[:n], self.cva)
-        tmp = np.multiply(ud[:n], self.cvu, out=ud[:n])  # ud is not needed after its last use below
+        tmp = np.empty(n)
+        tmp[:m] = 0.0
+        np.multiply(ud, self.cvu, out=tmp[m:])
         buf += tmp
         v = np.empty(n) if v_out is None else v_out
         v[0] = 0.0
         np.cumsum(buf[:-1], out=v[1:])
-        # xi increments dt v + cxa a + cxu ud, with ud recovered from the scaled copy in tmp
-        tmp *= self.cxu / self.cvu if self.cvu != 0.0 else 0.0
+        # xi increments dt v + cxa a + cxu ud
+        np.multiply(ud, self.cxu, out=tmp[m:])
         tmp += np.multiply(v, self.dt, out=buf)
         tmp += np.multiply(a[:n], self.cxa, out=buf)
         xi = buf
@@ -256,7 +259,7 @@ def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
 
 
 def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-                     guess: "_Guess") -> np.ndarray:
+                     guess: "_Guess", out: np.ndarray | None = None) -> np.ndarray:
     """The unclipped command of a vehicle with m >= 1 by the chunked block recursion (module notes)."""
     n = r.size
     d = m + 3
@@ -287,7 +290,12 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     # pass 2: every chunk again, from its true start state
     Z[0] = S.T
     _advance(Z, M, RT, g)
-    return Z[1:, 3:].transpose(2, 0, 1).reshape(-1)[:n]
+    u = np.empty(n) if out is None else out
+    U = Z[1:, 3:].transpose(2, 0, 1)  # (chunk, block, sample) = time order
+    u[:full * L * m].reshape(full, L, m)[...] = U[:full]
+    if rest:
+        u[full * L * m:] = U[full].reshape(-1)[:rest]
+    return u
 
 
 @dataclass(frozen=True)
@@ -313,11 +321,12 @@ class _Guess:
 
 
 def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-             limits: tuple[float, float] | None, guess: _Guess | None = None) -> np.ndarray:
+             limits: tuple[float, float] | None, guess: _Guess | None = None,
+             out: np.ndarray | None = None) -> np.ndarray:
     """The command u = clip(r - c . s) of one vehicle over the whole horizon (module notes)."""
     n = r.size
     if limits is None and m >= 1 and guess is not None:
-        return _command_chunked(r, zoh, feedback, m, guess)
+        return _command_chunked(r, zoh, feedback, m, guess, out)
     if limits is not None and m == 0:  # clipped with no delay: step by step (slow path)
         c = np.asarray(feedback, dtype=float)
         phi, gam = zoh.matrices()
@@ -327,6 +336,9 @@ def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: 
         for k in range(n):
             u[k] = min(max(r[k] - c @ s, lo), hi)
             s = phi @ s + gam * u[k]
+        if out is not None:
+            out[:] = u
+            return out
         return u
     # Clipping is applied between blocks, so a clipped vehicle's block is exactly its delay.
     B = m if limits is not None else max(m, BLOCK_TARGET // max(m, 1) * max(m, 1))
@@ -349,7 +361,11 @@ def _command(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: 
             row = W[j + 1]
             np.dot(P, W[j, lo_col:], out=row[:B + 3])
             np.clip(row[:B], lo, hi, out=row[:B])
-    return W[1:, :B].reshape(-1)[:n]
+    u = W[1:, :B].reshape(-1)[:n]
+    if out is not None:
+        out[:] = u
+        return out
+    return u
 
 
 def _feedforward(a_prev: np.ndarray, lag: float, headway: float, kind: str, dt: float) -> np.ndarray:
@@ -689,7 +705,8 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             x0 = prev_x0 - prev_len - veh.standstill_gap
         zoh = _Zoh.of(veh.lag, dt)
         m = delay_samples(veh.delay, dt, i + 1)
-        u = _command(r, zoh, feedback, m, limits, _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway))
+        u = _command(r, zoh, feedback, m, limits, _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway),
+                     U[i] if store else None)
         del r
         xi, v, a_ext = zoh.motion(u, m, n, V[i] if store else None)
         a = a_ext[:n]
@@ -701,7 +718,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         summaries.append(_summary(i + 1, t, v, a, float(a_ext[n]), gap_min, dt, lead_stops))
         if store:
             np.add(xi, x0, out=X[i])
-            A[i], U[i], a_next[i] = a, u, a_ext[n]
+            A[i], a_next[i] = a, a_ext[n]  # U[i] was written by _command
         prev_xi, prev_v, prev_a, prev_x0, prev_len = xi, v, a, x0, veh.length
     kw = dict(x=X, v=V, a=A, u=U, a_next=a_next) if store else {}
     return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,
