@@ -1,0 +1,127 @@
+"""The fast paths of `platoon.simulate` (chunked block recursion, streamed summaries) against
+independent references: the whole-convoy state space of ``test_platoon_crosscheck`` simulated by
+`scipy.signal.dlsim`, plain per-step loops written from eq. (1)-(3), and direct NumPy measures."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+from scipy.signal import cont2discrete
+
+import profiles
+from platoon import Controller, Platoon, Vehicle, simulate
+from test_platoon_crosscheck import oracle_accel
+
+sim = importlib.import_module("platoon.simulate")
+
+RAMP = profiles.ramp(distance=200.0, vmax=12.0, accel=2.0)
+
+
+def test_many_chunks_heterogeneous_convoy_matches_state_space_oracle():
+    """40 s at 10 ms: every vehicle's horizon is split into several chunks of several blocks."""
+    vehicles = (Vehicle(lag=0.5, delay=0.1), Vehicle(lag=0.3, delay=0.05, length=5.0), Vehicle(lag=0.8, delay=0.2))
+    ctls = (Controller.new(0.6), Controller(1.0, 1.2, 0.8, "ideal"), Controller.original(0.5, "none"))
+    plat = Platoon(vehicles, ctls)
+    dt, duration = 0.01, 40.0
+    for veh in vehicles:  # the chunked scheme is really exercised: > 1 chunk of > 1 block
+        nb = -(-int(round(duration / dt + 1)) // sim.delay_samples(veh.delay, dt))
+        assert sim._chunk_len(nb) > 1 and nb > sim._chunk_len(nb)
+    ours = simulate(RAMP, plat, dt=dt, duration=duration).a
+    ref = oracle_accel(RAMP, plat, dt, duration)
+    assert np.abs(ours - ref).max() < 1e-9
+
+
+def test_chunked_command_does_not_depend_on_the_guess():
+    """The chunk-start guess only sizes intermediate numbers: a zero guess gives the same commands."""
+    dt = 1e-3
+    lead = sim.lead_on_grid(RAMP, dt, 40.0)
+    ctl, veh = Controller.new(0.6), Vehicle()
+    zoh = sim._Zoh.of(veh.lag, dt)
+    f = sim._feedforward(lead.a, veh.lag, ctl.headway, ctl.feedforward, dt)
+    xi = lead.x - lead.x[0]
+    r = ctl.kp * xi + ctl.kd * lead.v + f
+    fb = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
+    good = sim._Guess(xi, lead.v, lead.a, ctl.headway)
+    zero = sim._Guess(np.zeros_like(xi), np.zeros_like(xi), np.zeros_like(xi), 0.0)
+    u1 = sim._command(r, zoh, fb, 100, None, good)
+    u0 = sim._command(r, zoh, fb, 100, None, zero)
+    useq = sim._command(r, zoh, fb, 100, None)  # the sequential block path (one block after another)
+    assert np.abs(u1 - u0).max() < 1e-9
+    assert np.abs(u1 - useq).max() < 1e-10
+
+
+def _clipped_loop(lead, vehicles, ctl, dt):
+    """Per-step loop of eqs. (1)-(3) with the filtered feedforward, clipping u where a vehicle has limits."""
+    n = lead.t.size
+    prev = np.column_stack((lead.x - lead.x[0], lead.v, lead.a))
+    out = []
+    q = np.exp(-dt / ctl.headway)
+    for veh in vehicles:
+        tau, m = veh.lag, int(round(veh.delay / dt))
+        Ad, Bd, *_ = cont2discrete((np.array([[0.0, 1, 0], [0, 0, 1], [0, 0, -1 / tau]]),
+                                    np.array([[0.0], [0], [1 / tau]]), np.eye(3), np.zeros((3, 1))), dt, method="zoh")
+        lo = -veh.max_decel if veh.max_decel is not None else -np.inf
+        hi = veh.max_accel if veh.max_accel is not None else np.inf
+        s, w = np.zeros(3), 0.0
+        hist = np.zeros(n + m)
+        states = np.empty((n, 3))
+        for k in range(n):
+            states[k] = s
+            e = prev[k, 0] - s[0] - ctl.headway * s[1]
+            de = prev[k, 1] - s[1] - ctl.headway * s[2]
+            hist[k + m] = min(max(ctl.kp * e + ctl.kd * de + w, lo), hi)
+            w = q * w + (1 - q) * prev[k, 2]
+            s = Ad @ s + Bd[:, 0] * hist[k]
+        out.append(states[:, 2])
+        prev = states
+    return np.array(out)
+
+
+def test_saturated_vehicle_followed_by_chunked_vehicles_matches_clipped_loop():
+    """Vehicle 2 clips (sequential block path); vehicles 1 and 3 take the chunked path."""
+    vehicles = (Vehicle(), Vehicle(max_accel=1.2, max_decel=1.5), Vehicle())
+    ctl = Controller.original(0.6, "filtered")
+    plat = Platoon(vehicles, (ctl,) * 3)
+    dt, duration = 0.01, 40.0
+    res = simulate(RAMP, plat, dt=dt, duration=duration)
+    assert res.u[1].max() == pytest.approx(1.2) and res.u[1].min() == pytest.approx(-1.5)  # limits active
+    ref = _clipped_loop(res.lead, vehicles, ctl, dt)
+    assert np.abs(res.a - ref).max() < 1e-9
+
+
+def test_unstored_summaries_equal_stored_and_direct_measures():
+    plat = Platoon.uniform(4, controller=Controller.new(0.6))
+    full = simulate(RAMP, plat, dt=1e-3)
+    lean = simulate(RAMP, plat, dt=1e-3, store=False)
+    assert full.summary() == lean.summary()
+    assert np.array_equal(full.min_gap, lean.min_gap)
+    for i, s in enumerate(full.summary()):
+        a, v, gap = full.a[i], full.v[i], full.gap[i]
+        assert s["min_gap_m"] == pytest.approx(gap.min(), abs=1e-9)
+        assert s["peak_accel_mps2"] == a.max() and s["peak_decel_mps2"] == -a.min()
+        assert s["peak_speed_mps"] == v.max()
+        moving = np.flatnonzero(np.abs(v) > sim.REST_SPEED)
+        assert moving[-1] < v.size - 1  # at rest at the end, so the arrival time is set
+        assert s["arrival_time_s"] == pytest.approx(full.t[moving[-1] + 1])
+
+
+@pytest.mark.parametrize("last", [-1, 0, 5, sim._REST_SEARCH - 1, sim._REST_SEARCH, 3 * sim._REST_SEARCH + 7, 99_999])
+def test_last_moving_sample_search(last):
+    v = np.zeros(100_000)
+    if last >= 0:
+        v[: last + 1] = 1.0
+        v[last // 2] = -1.0
+    assert sim._last_moving(v) == last
+    v[-1] = -0.5  # moving backwards at the end
+    assert sim._last_moving(v) == v.size - 1
+
+
+def test_lead_on_grid_shares_an_aligned_profile_and_extends_a_short_one():
+    p = profiles.ramp(distance=100.0, vmax=10.0, accel=2.0)
+    assert sim.lead_on_grid(p, 1e-3, p.duration) is p
+    longer = sim.lead_on_grid(p, 1e-3, p.duration + 2.0)
+    assert longer.n_samples == p.n_samples + 2000
+    assert np.array_equal(longer.t, np.arange(longer.n_samples) * 1e-3)
+    assert np.all(longer.v[p.n_samples:] == p.v[-1])
