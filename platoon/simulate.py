@@ -1,4 +1,4 @@
-"""Convoy simulation: exact zero-order-hold discretisation, one vehicle at a time.
+"""Convoy simulation: exact zero-order-hold discretisation, one vehicle at a time, chunks side by side.
 
 Discretisation
 --------------
@@ -23,14 +23,32 @@ over the whole horizon before the next, driven by its predecessor's samples; not
 convoy sample by sample in Python.
 
 Within a vehicle the loop is closed through the delay: the command u[k] reaches the plant at
-k + m. So the vehicle is advanced in blocks of B samples by one exact linear map per block
-(`_block_map`, built once per vehicle type by running the ZOH recursion on matrix-valued
-inputs): ``[u_b; s_next] = P [u_tail; s_b; r_b]``, with u_tail the m commands still in the delay
-line, s_b the state (xi, v, a) at the block start and r_b the predecessor's part of the command.
-One NumPy matrix-vector product per block (B ~ 128 samples, a multiple of m; n / B products at C
-speed, O(B + m) work per sample). Position, speed and acceleration then follow from the held,
-delayed commands over the whole horizon by the exact ZOH state update (an order-1
-`scipy.signal.lfilter` and two cumulative sums).
+k + m. Over a block of exactly m samples the plant's inputs are therefore the previous block's
+commands, so the vehicle advances block by block by one exact linear map (`_block_map`, built
+once per vehicle type by running the ZOH recursion on matrix-valued inputs):
+``X_{b+1} = M X_b + [0; r_b]`` with ``X_b = [s_b; u_{b-1}]`` (the state (xi, v, a) at the block
+start and the m commands in the delay line) and r_b the predecessor's part of the command.
+
+Stepping that recursion block after block costs one small NumPy product per block (n / m Python
+iterations per vehicle: 6 000 for US06 at 1 ms). Instead (`_command_chunked`) the horizon is cut
+into C chunks of L ~ sqrt(n / m) blocks, and all chunks advance side by side, one product of M
+with a (d x C) matrix per block position:
+
+1. pass 1 runs every chunk from a guessed start state G_c (that of a follower at its desired
+   spacing; only the end states E_c are kept);
+2. by linearity the true start states follow chunk after chunk, S_{c+1} = E_c + M^L (S_c - G_c)
+   (C small products; M^L cached);
+3. pass 2 runs every chunk again from S_c, giving the commands of the whole horizon.
+
+No approximation is made: the guess only keeps the intermediate numbers of pass 1 small (xi is
+the distance travelled, 10^4 m on US06), and pass 2 is the plain recursion from exact states, so
+the result equals the block-after-block recursion to rounding (tests: 1e-10 m/s^2, and the
+state-space oracle to 1e-9). The command rows of M are zero above the diagonal (a command
+depends only on earlier ones in the delay line), which the products skip (about 40 % of the
+work). Python iterations per vehicle: 2 L + C ~ 3 sqrt(n / m) (about 250 for US06 instead of
+6 000). Position, speed and acceleration then follow from the held, delayed commands over the
+whole horizon by the exact ZOH state update (an order-1 `scipy.signal.lfilter` and two
+cumulative sums).
 
 Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
 plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their
@@ -41,10 +59,13 @@ we measured command errors of 2.7e-3 m/s^2 at 1 ms and still 1.8e-6 m/s^2 at 10 
 
 Actuator limits (saturation)
 ----------------------------
-A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i. The block scheme
-handles this exactly with blocks of exactly m samples: a block's commands only reach the plant in
-the next block, so they are clipped as they are formed, before they act. Only a clipped vehicle
-with zero delay (m = 0) is stepped sample by sample in Python (slow path; not the paper's model).
+A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i. Clipping is not
+linear, so the chunked scheme (which superposes chunk responses) does not apply: a clipped
+vehicle is advanced block after block (blocks of exactly m samples, one product each), which is
+exact because a block's commands only reach the plant in the next block, so they are clipped as
+they are formed, before they act. The unclipped vehicles of the same convoy still take the
+chunked path. Only a clipped vehicle with zero delay (m = 0) is stepped sample by sample in Python
+(slow path; not the paper's model); an unclipped one with m = 0 uses blocks of 128 samples.
 
 The lead and the horizon
 ------------------------
@@ -63,7 +84,6 @@ import zipfile
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from scipy.signal import lfilter
@@ -207,25 +227,13 @@ _SERIAL_MNK = 262144
 
 
 def _chunk_len(nb: int) -> int:
-    """Blocks per chunk L, a power of two near sqrt(nb): Python iterations ~ L + nb / L."""
+    """Blocks per chunk L, a power of two near sqrt(nb): Python iterations per vehicle 2 L + nb / L."""
     return 1 << max(0, round(math.log2(math.sqrt(nb))))
 
 
-def _serial_rows(k: int, n: int, divide: int | None = None) -> int:
-    """Rows per product of a (rows x k) @ (k x n) product kept single-threaded (a divisor of
-    `divide` if given)."""
-    g = max(1, _SERIAL_MNK // (k * n))
-    if divide is not None:
-        g = min(g, divide)
-        while divide % g:
-            g -= 1
-    return g
-
-
-def _matmul_rows(A: np.ndarray, B: np.ndarray, out: np.ndarray, g: int) -> None:
-    """out = A @ B as products of <= g rows of A."""
-    for lo in range(0, A.shape[0], g):
-        np.matmul(A[lo:lo + g], B, out=out[lo:lo + g])
+def _serial_rows(k: int, n: int) -> int:
+    """Rows per product of a (rows x k) @ (k x n) product kept single-threaded (`_SERIAL_MNK`)."""
+    return max(1, _SERIAL_MNK // (k * n))
 
 
 @lru_cache(maxsize=16)
@@ -235,11 +243,7 @@ def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int)
     d = m + 3
     perm = np.r_[m:d, 0:m]
     M = np.ascontiguousarray(_block_map(zoh, feedback, m, m)[perm][:, perm])  # r columns are [I; 0] at B = m
-    ML = np.linalg.matrix_power(M, L) if L <= 64 else None
-    if ML is None:  # products kept single-threaded
-        ML = np.eye(d)
-        for _ in range(L):
-            ML = M @ ML
+    ML = np.linalg.matrix_power(M, L)  # log2(L) products, once per vehicle type and L
     for arr in (M, ML):
         arr.setflags(write=False)
     return M, ML
