@@ -555,6 +555,8 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
     return _summary(index, t, v, a, a_next, None if gap is None else float(gap.min()), dt, lead_stops)
 
 
+#: Inputs r smaller than this [m/s^2] are set to zero (no subnormal numbers, see `simulate`).
+_TINY = 1e-200
 #: Samples per look when searching backwards for the last moving sample.
 _REST_SEARCH = 1 << 14
 
@@ -707,6 +709,10 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             r += np.multiply(prev_v, ctl.kd, out=tmp)
             feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
             x0 = prev_x0 - prev_len - veh.standstill_gap
+        # Far down a long convoy the wave's front is so small that it underflows into subnormal
+        # numbers, on which the CPU's floating point runs ~100x slower; they are set to zero
+        # (changes below 1e-200 m/s^2).
+        np.putmask(r, np.abs(r, out=tmp) < _TINY, 0.0)
         zoh = _Zoh.of(veh.lag, dt)
         m = delay_samples(veh.delay, dt, i + 1)
         u = _command(r, zoh, feedback, m, limits, _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway),
