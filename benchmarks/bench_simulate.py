@@ -211,6 +211,9 @@ def section_memory() -> None:
 
 
 def main() -> None:
+    import os
+
+    print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d cores" % (*os.getloadavg(), os.cpu_count()))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short baselines, no 1000-vehicle runs")
     ap.add_argument("--only", choices=("baselines", "scaling", "memory"), help="run one section")
