@@ -125,3 +125,15 @@ def test_lead_on_grid_shares_an_aligned_profile_and_extends_a_short_one():
     assert longer.n_samples == p.n_samples + 2000
     assert np.array_equal(longer.t, np.arange(longer.n_samples) * 1e-3)
     assert np.all(longer.v[p.n_samples:] == p.v[-1])
+
+
+def test_long_convoy_with_underflowing_wave_front_matches_oracle():
+    """60 vehicles: the wave's front reaches the last ones below 1e-300 m/s^2 (subnormal range,
+    set to zero by the simulator for speed); the trajectories still match the state space."""
+    plat = Platoon.uniform(60, controller=Controller.original(0.6))
+    dt, duration = 0.01, 25.0
+    res = simulate(RAMP, plat, dt=dt, duration=duration)
+    first = res.a[-1][np.flatnonzero(res.a[-1])[0]]
+    assert abs(first) < 1e-150  # the front is tiny far down the convoy
+    ref = oracle_accel(RAMP, plat, dt, duration)
+    assert np.abs(res.a - ref).max() < 1e-9
