@@ -62,6 +62,9 @@ DEFAULT_BASE = "fig16"
 DEFAULT_AMAX = 2.5
 DEFAULT_DMAX = 2.5
 DEFAULT_JMAX = 0.4
+#: Lead jerk limit of the convoy-aware profile [m/s^3] (`evaluation.convoy_optimal`): the
+#: followers' jerk is what is minimised, this bound only stops the lead's jerk from chattering.
+CONVOY_JMAX = 0.5
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ class ParetoPoint:
     """One lead profile driven through the convoy (see the module notes for the fields)."""
 
     label: str
-    kind: str                    # "optimal", "step", "ramp" or "smooth"
+    kind: str                    # "optimal", "convoy-optimal", "step", "ramp" or "smooth"
     profile: Any                 # VelocityProfile of the lead
     rows: tuple[dict[str, Any], ...]
     summary: dict[str, Any]
@@ -97,6 +100,9 @@ def dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
     a, b = _objectives(p), _objectives(q)
     return all(x <= y for x, y in zip(a, b)) and any(x < y for x, y in zip(a, b))
 
+
+#: Kinds of point that come from an optimiser.
+OPTIMISED_KINDS = ("optimal", "convoy-optimal")
 
 #: Travel times are known to one grid step; equal within this [s] counts as "no longer".
 TIME_TOLERANCE = 1.5e-3
@@ -146,10 +152,17 @@ def _at_time(distance: float, lim: Any, objective: str, travel_time: float) -> A
     return optimal.solve_profile(distance, lim, objective, travel_time=travel_time)
 
 
+@functools.lru_cache(maxsize=4)
+def _convoy_at_time(distance: float, lim: Any, convoy: Any, dt: float, travel_time: float) -> Any:
+    from .convoy_optimal import convoy_optimal_profile
+
+    return convoy_optimal_profile(distance, lim, convoy, travel_time, dt=dt)
+
+
 def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 12, base: Any = None,
                  max_accel: float = DEFAULT_AMAX, max_decel: float = DEFAULT_DMAX,
                  max_jerk: float | None = DEFAULT_JMAX,
-                 objective: str = "jerk", limits: Limits | None = None,
+                 objective: str = "jerk", limits: Limits | None = None, convoy_aware: bool = True,
                  progress: Callable[[str], None] | None = None) -> list[ParetoPoint]:
     """Optimised front plus step, ramp and smooth, each driven through the base convoy.
 
@@ -169,11 +182,15 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         Comfort objective of the front.
     limits : Limits, optional
         Scoring limits.
+    convoy_aware : bool
+        Add the convoy-aware optimum (`evaluation.convoy_optimal`, kind ``"convoy-optimal"``,
+        |j| <= `CONVOY_JMAX`) within the smooth profile's travel time (default). Skipped when a
+        vehicle of the base convoy saturates (the convoy is then not linear).
 
     Returns
     -------
-    list of ParetoPoint, the optimised ones in order of travel time, then step, ramp, smooth;
-    each with ``dominated`` set.
+    list of ParetoPoint, the optimised ones in order of travel time, then the one at the smooth
+    profile's travel time, the convoy-aware one, step, ramp, smooth; each with ``dominated`` set.
     """
     import profiles
     from profiles.limits import ProfileLimits
@@ -195,6 +212,12 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         say(f"optimal profile at the smooth profile's travel time {t_smooth:.2f} s")
         prof = _at_time(float(distance), lim, objective, t_smooth)
         out.append(_drive(f"optimal {objective} at smooth's T={t_smooth:.2f} s", "optimal", prof, convoy, dt, limits))
+    if convoy_aware and not any(v.saturated for v in convoy.vehicles):
+        say(f"convoy-aware optimal profile within the smooth profile's travel time {t_smooth:.2f} s")
+        clim = ProfileLimits(vmax, max_accel, max_decel, CONVOY_JMAX)
+        prof = _convoy_at_time(float(distance), clim, convoy, float(dt), t_smooth)
+        out.append(_drive(f"convoy-optimal at smooth's T<={t_smooth:.2f} s", "convoy-optimal", prof, convoy, dt,
+                          limits))
     for kind, prof in hand.items():
         say(f"convoy behind the {kind} profile")
         out.append(_drive(kind, kind, prof, convoy, dt, limits))
@@ -204,10 +227,10 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
 
 
 def dominating_smooth(points: Sequence[ParetoPoint]) -> list[ParetoPoint]:
-    """The optimised points that strictly dominate the smooth profile (issue criterion)."""
+    """The optimised points (lead-only or convoy-aware) that strictly dominate the smooth profile (issue criterion)."""
     smooth = next(p for p in points if p.kind == "smooth").as_dict()
-    return [p for p in points if p.kind == "optimal" and strictly_dominates(p.as_dict(), smooth)]
+    return [p for p in points if p.kind in OPTIMISED_KINDS and strictly_dominates(p.as_dict(), smooth)]
 
 
 __all__ = ["ParetoPoint", "dominates", "strictly_dominates", "mark_dominated", "pareto_study", "dominating_smooth",
-           "DEFAULT_BASE"]
+           "DEFAULT_BASE", "CONVOY_JMAX", "OPTIMISED_KINDS"]

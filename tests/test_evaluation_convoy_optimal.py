@@ -1,0 +1,119 @@
+"""`evaluation.convoy_optimal`: the convoy-aware lead profile.
+
+Checked against things the optimiser did not produce: the kernel against a direct simulation of
+a multi-pulse lead (superposition, the linearity the transcription rests on), the node formulas
+against the exact integration on the 1 ms grid, the limits on the returned 1 ms profile, and the
+dominance claim on the real `platoon.simulate` response and `profiles.comfort` measures (not the
+QP's sampled bound).
+"""
+
+import numpy as np
+import pytest
+
+import platoon
+import profiles
+from evaluation import convoy_optimal as C
+from evaluation.errors import EvaluationError
+from profiles import comfort
+from profiles.errors import InfeasibleProfileError
+from profiles.limits import ProfileLimits
+
+DT = 1e-3
+LIMITS = ProfileLimits(15.4, 2.5, 2.5, 0.5)
+
+
+@pytest.fixture(scope="module")
+def convoy():
+    return platoon.load_scenario("fig16").platoon
+
+
+def test_kernel_superposition(convoy):
+    """Three pulses (one of them two steps long) simulated directly == kernel superposed."""
+    h, horizon = 0.5, 40.0
+    k = int(round(h / DT))
+    g = C.convoy_kernel(convoy, DT, h, horizon)
+    n = g.shape[1]
+    J = {0: 0.3, 3: -0.45, 4: -0.45, 9: 0.2}
+    jl = np.zeros(n)
+    for m, val in J.items():
+        jl[m * k:(m + 1) * k] = val
+    x, v, a = C._exact_kinematics(jl, DT)
+    lead = profiles.VelocityProfile(t=np.arange(n) * DT, x=x + 3.0, v=v, a=a, j=jl, smoothness=2)
+    direct = platoon.simulate(lead, convoy, dt=DT, duration=lead.duration).j
+    sup = np.zeros_like(direct)
+    for m, val in J.items():
+        sup[:, m * k:] += val * g[:, :n - m * k]
+    assert np.abs(direct).max() > 0.1
+    assert np.abs(direct - sup).max() < 1e-9
+
+
+def test_node_formulas_match_exact_integration():
+    rng = np.random.default_rng(1)
+    h, N = 0.5, 30
+    k = int(round(h / DT))
+    J = rng.uniform(-1, 1, N)
+    jl = np.zeros(N * k + 1)
+    jl[:-1] = np.repeat(J, k)
+    x, v, a = C._exact_kinematics(jl, DT)
+    a_n, v_n, x_n = C.node_matrices(N, h)
+    nodes = np.arange(1, N + 1) * k
+    assert np.allclose(a_n @ J, a[nodes], atol=1e-12)
+    assert np.allclose(v_n @ J, v[nodes], atol=1e-10)
+    assert np.allclose(x_n @ J, x[nodes], atol=1e-9)
+    vs = C.speed_matrix(N, h, 5)
+    assert np.allclose(vs @ J, v[np.arange(1, 5 * N + 1) * k // 5], atol=1e-10)
+
+
+@pytest.fixture(scope="module")
+def solved(convoy):
+    smooth = profiles.cubic()
+    prof = C.convoy_optimal_profile(720.0, LIMITS, convoy, smooth.travel_time, dt=DT)
+
+    def measures(p):
+        r = platoon.simulate(p, convoy, dt=DT)
+        return ([comfort.peak_jerk(r.a[i], DT) for i in range(convoy.n)],
+                [comfort.vdv(r.a[i], DT) for i in range(convoy.n)], r)
+
+    return smooth, prof, measures(smooth), measures(prof)
+
+
+def test_profile_meets_its_limits(solved):
+    smooth, prof, _, _ = solved
+    assert prof.dt == pytest.approx(DT)
+    assert prof.smoothness == 2
+    assert prof.x[-1] == pytest.approx(720.0, abs=1e-6) and prof.v[-1] == 0.0 and prof.a[-1] == 0.0
+    assert prof.travel_time is not None and prof.travel_time <= smooth.travel_time
+    assert prof.v.min() >= -1e-6 and prof.v.max() <= LIMITS.max_speed + 1e-6
+    assert np.abs(prof.a).max() <= 2.5 + 1e-6
+    assert np.abs(comfort.jerk(prof.a, DT)).max() <= 0.5 + 1e-6
+    # the stored jerk is the exact derivative of the stored acceleration on the grid
+    assert np.allclose(np.diff(prof.a) / DT, prof.j[:-1], atol=1e-6)
+    for key in ("status", "iterations", "solve_time_s", "objective"):
+        assert key in prof.meta
+
+
+def test_dominates_smooth_behind_the_new_gains(solved):
+    """The issue's claim, on the real simulated convoy (fig16: 5 vehicles, h = 0.6 s, new gains)."""
+    smooth, prof, (pj_s, vdv_s, _), (pj_c, vdv_c, r) = solved
+    assert max(pj_s) == pytest.approx(0.5889, abs=5e-4)      # smooth's worst-vehicle peak jerk
+    assert max(vdv_s) == pytest.approx(0.01360, abs=5e-5)    # and VDV (vehicle 1)
+    assert prof.travel_time <= smooth.travel_time
+    # measured: 0.497 m/s^3 (vs 0.589) and 0.0127 m/s^1.75 (vs 0.0136) at T = 60.0 s (vs 60.18)
+    assert max(pj_c) < max(pj_s)
+    assert max(vdv_c) < max(vdv_s)
+    assert not r.collided.any()
+    # the QP's sampled bound is a lower bound of the true peak, and close to it
+    assert prof.meta["qp_worst_peak_jerk_mps3"] <= max(pj_c) + 1e-9
+    assert max(pj_c) < 1.05 * prof.meta["qp_worst_peak_jerk_mps3"]
+
+
+def test_too_short_is_infeasible(convoy):
+    with pytest.raises(InfeasibleProfileError, match="infeasible"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 40.0)
+
+
+def test_bad_mesh_step(convoy):
+    with pytest.raises(EvaluationError, match="mesh_step"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, mesh_step=0.0005)
+    with pytest.raises(EvaluationError, match="samples_per_step"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, samples_per_step=3)
