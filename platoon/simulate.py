@@ -224,6 +224,8 @@ def _block_map(zoh: _Zoh, feedback: tuple[float, float, float], m: int, B: int) 
 #: chunked scheme is cut below that size: on a shared 2-core machine, handing a mid-sized product
 #: to a second thread that is busy elsewhere cost more (up to milliseconds) than the product.
 _SERIAL_MNK = 262144
+#: ... and a matrix-vector product with m n < 2304 x 4 (larger ones are split by rows).
+_SERIAL_MN = 9216
 
 
 def _chunk_len(nb: int) -> int:
@@ -288,8 +290,12 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     S = np.empty((C, d))
     S[0] = 0.0
     endT = Z[L].T
+    gv = max(1, _SERIAL_MN // d)
+    D = np.empty(d)
     for c in range(C - 1):
-        np.dot(ML, S[c] - G[:, c], out=S[c + 1])
+        np.subtract(S[c], G[:, c], out=D)
+        for lo in range(0, d, gv):
+            np.dot(ML[lo:lo + gv], D, out=S[c + 1, lo:lo + gv])
         S[c + 1] += endT[c]
     # pass 2: every chunk again, from its true start state
     Z[0] = S.T
@@ -593,7 +599,7 @@ def _summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: fl
         "peak_abs_accel_mps2": max(amax, -amin),
         "peak_jerk_mps3": pj,
         "peak_jerk_per_ms": pj * 1e-3,
-        "rms_jerk_mps3": math.sqrt((float(np.dot(da, da)) + last * last) / a.size) / dt,
+        "rms_jerk_mps3": math.sqrt((float(np.einsum("i,i->", da, da)) + last * last) / a.size) / dt,
         "peak_speed_mps": float(v.max()),
         "min_gap_m": min_gap,
         "collided": bool(min_gap is not None and min_gap <= 0.0),
