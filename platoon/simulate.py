@@ -561,10 +561,20 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
     return _summary(index, t, v, a, a_next, None if gap is None else float(gap.min()), dt, lead_stops)
 
 
-#: Inputs r smaller than this [m/s^2] are set to zero (no subnormal numbers, see `simulate`).
+#: Inputs r before the first sample at least this large [m/s^2] are set to zero (see `simulate`).
 _TINY = 1e-200
 #: Samples per look when searching backwards for the last moving sample.
 _REST_SEARCH = 1 << 14
+
+
+def _first_above(r: np.ndarray, level: float) -> int:
+    """Index of the first sample with |r| >= level (r.size if none), searched from the start."""
+    for lo in range(0, r.size, _REST_SEARCH):
+        seg = r[lo:lo + _REST_SEARCH]
+        idx = np.flatnonzero((seg >= level) | (seg <= -level))
+        if idx.size:
+            return lo + int(idx[0])
+    return r.size
 
 
 def _last_moving(v: np.ndarray) -> int:
@@ -715,10 +725,10 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             r += np.multiply(prev_v, ctl.kd, out=tmp)
             feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
             x0 = prev_x0 - prev_len - veh.standstill_gap
-        # Far down a long convoy the wave's front is so small that it underflows into subnormal
-        # numbers, on which the CPU's floating point runs ~100x slower; they are set to zero
-        # (changes below 1e-200 m/s^2).
-        np.putmask(r, np.abs(r, out=tmp) < _TINY, 0.0)
+        # Far down a long convoy the front of the wave is so small that it underflows into
+        # subnormal numbers, on which floating point runs ~100x slower: r is set to zero before
+        # its first sample above 1e-200 m/s^2 (the front; later samples are left as they are).
+        r[:_first_above(r, _TINY)] = 0.0
         zoh = _Zoh.of(veh.lag, dt)
         m = delay_samples(veh.delay, dt, i + 1)
         u = _command(r, zoh, feedback, m, limits, _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway),

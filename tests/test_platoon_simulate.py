@@ -137,3 +137,13 @@ def test_long_convoy_with_underflowing_wave_front_matches_oracle():
     assert abs(first) < 1e-150  # the front is tiny far down the convoy
     ref = oracle_accel(RAMP, plat, dt, duration)
     assert np.abs(res.a - ref).max() < 1e-9
+
+
+@pytest.mark.parametrize("first", [0, 3, sim._REST_SEARCH - 1, sim._REST_SEARCH, 2 * sim._REST_SEARCH + 5, 50_000])
+def test_first_sample_above_level(first):
+    r = np.zeros(50_000)
+    r[: min(first, r.size)] = 1e-250  # below the level: not counted
+    if first < r.size:
+        r[first] = -2e-200
+        r[first + 1:] = 1.0
+    assert sim._first_above(r, sim._TINY) == first
