@@ -34,15 +34,31 @@ profile's travel time (60.18 s), behind the original gains (string stable at h =
 * the jerk^2 optimum under max_jerk = 0.4 m/s^3 beats the cubic on both (convoy worst peak jerk
   0.485 vs 0.539 m/s^3, VDV 0.0139 vs 0.0199 m/s^1.75) at the same travel time.
 
-Behind the new gains (the default base) no optimised profile we tried (jerk, peak-jerk, jerk
-with max_jerk 0.35-0.5 m/s^3, accel limits 1.72-2.5 m/s^2) has a lower worst-vehicle peak jerk
-than the smooth profile (0.589 m/s^3), though several have a lower VDV: the new gains amplify
-sustained (low-frequency) jerk by about 12 % per vehicle (0.40 -> 0.45 -> 0.50 -> 0.54 -> 0.58
--> 0.63 m/s^3 for the 0.4 m/s^3 limited profile), and a lead profile with a lower but longer
-jerk plateau loses more to this amplification than it gains. The cubic's jerk is a short
-sawtooth and is amplified only 1.15 times over five vehicles. Minimising the lead's comfort is
-therefore not the same as minimising the convoy's; ``tests/test_evaluation_pareto.py``
-documents both results.
+Behind the new gains (the default base) no LEAD-ONLY optimised profile we tried (jerk,
+peak-jerk, jerk with max_jerk 0.35-0.5 m/s^3, accel limits 1.72-2.5 m/s^2) has a lower
+worst-vehicle peak jerk than the smooth profile (0.589 m/s^3), though several have a lower VDV:
+the new gains amplify sustained (low-frequency) jerk by about 12 % per vehicle (0.40 -> 0.45 ->
+0.50 -> 0.54 -> 0.58 -> 0.63 m/s^3 for the 0.4 m/s^3 limited profile), and a lead profile with a
+lower but longer jerk plateau loses more to this amplification than it gains. The cubic's jerk is
+a short sawtooth and is amplified only 1.15 times over five vehicles. Minimising the lead's
+comfort is therefore not the same as minimising the convoy's.
+
+The convoy-aware optimum (`evaluation.convoy_optimal`, kind ``"convoy-optimal"``) minimises the
+worst FOLLOWER's peak jerk directly (the convoy is linear, so each follower's jerk is a Toeplitz
+map of the lead's jerk), with a small penalty on lead jerk differences and |j_lead| <= 0.5
+m/s^3 (`CONVOY_JMAX`). Measured on the real `platoon.simulate` response, per vehicle 1-5:
+
+* new gains (fig16), smooth, 60.18 s: peak jerk 0.480 0.489 0.521 0.554 0.589 m/s^3,
+  VDV 0.0136 0.0112 0.0110 0.0113 0.0120 m/s^1.75;
+* convoy-optimal, 60.00 s: peak jerk 0.497 0.487 0.485 0.486 0.491 m/s^3 (worst 0.497),
+  VDV 0.0127 0.0112 0.0113 0.0118 0.0125 m/s^1.75 (worst 0.0127): it dominates smooth; the
+  follower jerk no longer grows along the string. (Its worst driveability score, 5.93, is below
+  smooth's 6.25: the score weighs other measures, and is not one of the three objectives.)
+* original gains (fig09): smooth worst 0.539 m/s^3 / 0.0199 m/s^1.75; lead-only jerk^2 optimum
+  0.485 / 0.0139; convoy-optimal 0.376 / 0.0133 (60.00 s).
+
+``tests/test_evaluation_pareto.py`` documents both the lead-only gap and the convoy-aware
+domination.
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text, format
 from .document import Document
 from .driveability import PAPER_MEASURES
 from .outputs import atomic_dir
-from .pareto import DEFAULT_JMAX, ParetoPoint, dominating_smooth, pareto_study
+from .pareto import CONVOY_JMAX, DEFAULT_JMAX, ParetoPoint, dominating_smooth, pareto_study
 from .scoring import MEASURES, Limits, default_limits
 
 #: The paper's scenario set, in figure order.
@@ -255,7 +255,10 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
         doc.heading("Which lead profile is best for the convoy? Travel time against driveability")
         doc.para("Every profile of an optimised front (profiles.optimal: minimum integral of jerk^2 for each "
                  f"travel time, |a| <= 2.5 m/s^2, |j| <= {DEFAULT_JMAX} m/s^3), one optimised profile at the "
-                 "smooth profile's travel time, and the paper's step, ramp and smooth profiles, each driven "
+                 "smooth profile's travel time, one convoy-aware optimum within that travel time "
+                 "(evaluation.convoy_optimal: minimum worst-follower peak jerk, the convoy's jerk being linear in "
+                 f"the lead's, |j_lead| <= {CONVOY_JMAX} m/s^3), and the paper's step, ramp and smooth profiles, "
+                 "each driven "
                  "through the same five-vehicle convoy. A point is dominated when another has no longer lead "
                  "travel time, no higher worst-vehicle peak jerk and no higher worst-vehicle VDV, and is better "
                  "in one. Why this front: evaluation.pareto.")

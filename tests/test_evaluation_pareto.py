@@ -1,9 +1,10 @@
 """`evaluation.pareto`: dominance, and whether an optimised lead profile beats the paper's smooth one.
 
 The claim under test (issue: "at least one optimised profile must dominate the smooth profile":
-no longer travel time, lower worst-vehicle peak jerk and VDV). It holds behind the original
-gains; behind the new gains (the default base) it does not, and the test documents the gap with
-the numbers - see the notes of `evaluation.pareto` for why.
+no longer travel time, lower worst-vehicle peak jerk and VDV). Behind the original gains the
+lead-only jerk^2 optimum already dominates. Behind the new gains (the default base) no lead-only
+optimum does (the test documents that gap with the numbers, see the notes of `evaluation.pareto`
+for why), and the convoy-aware optimum (`evaluation.convoy_optimal`) does.
 """
 
 import pytest
@@ -40,6 +41,7 @@ def new():
 def test_structure(new):
     kinds = [p.kind for p in new]
     assert kinds[-3:] == ["step", "ramp", "smooth"] and kinds.count("optimal") == POINTS + 1
+    assert kinds.count("convoy-optimal") == 1
     recs = [p.as_dict() for p in new]
     for r in recs:
         assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv", "worst_score", "dominated"} <= set(r)
@@ -49,6 +51,9 @@ def test_structure(new):
         if p.kind == "optimal":
             assert p.profile.peak_accel <= P.DEFAULT_AMAX + 1e-6
             assert p.profile.peak_jerk <= P.DEFAULT_JMAX + 1e-6
+        if p.kind == "convoy-optimal":
+            assert p.profile.peak_accel <= P.DEFAULT_AMAX + 1e-6
+            assert p.profile.peak_jerk <= P.CONVOY_JMAX + 1e-6
 
 
 def test_an_optimised_profile_dominates_smooth_behind_the_original_gains(original):
@@ -62,19 +67,38 @@ def test_an_optimised_profile_dominates_smooth_behind_the_original_gains(origina
     assert best["worst_vdv"] < 0.8 * smooth["worst_vdv"]
 
 
-def test_gap_behind_the_new_gains_is_documented(new):
-    """Behind the new gains no optimised profile dominates smooth: lower VDV, but higher peak jerk."""
-    assert P.dominating_smooth(new) == []
+def test_lead_only_gap_behind_the_new_gains_is_documented(new):
+    """Behind the new gains no LEAD-ONLY optimum dominates smooth: lower VDV, but higher peak jerk."""
+    lead_only = [p for p in P.dominating_smooth(new) if p.kind == "optimal"]
+    assert lead_only == []
     smooth = next(p for p in new if p.kind == "smooth").as_dict()
-    at = next(p for p in new if "at smooth" in p.label).as_dict()
+    at = next(p for p in new if "at smooth" in p.label and p.kind == "optimal").as_dict()
     assert abs(at["travel_time_s"] - smooth["travel_time_s"]) <= P.TIME_TOLERANCE
     assert at["worst_vdv"] < smooth["worst_vdv"]                       # measured 0.0118 vs 0.0136
     assert at["worst_peak_jerk_mps3"] > smooth["worst_peak_jerk_mps3"]  # measured 0.626 vs 0.589 m/s^3
     # The cause: the new-gain convoy amplifies the optimised profile's sustained jerk along the string.
-    rows = next(p for p in new if "at smooth" in p.label).rows
+    rows = next(p for p in new if "at smooth" in p.label and p.kind == "optimal").rows
     jerks = [r["peak_jerk_mps3"] for r in rows]
     assert all(b > a for a, b in zip(jerks, jerks[1:]))
     assert jerks[-1] / P.DEFAULT_JMAX > 1.4
+
+
+def test_convoy_aware_optimum_dominates_smooth_behind_the_new_gains(new):
+    """The issue's claim behind the default base: the convoy-aware optimum dominates smooth."""
+    dom = P.dominating_smooth(new)
+    assert [p.kind for p in dom] == ["convoy-optimal"]
+    smooth = next(p for p in new if p.kind == "smooth")
+    best = dom[0].as_dict()
+    # measured: 60.00 vs 60.18 s, worst peak jerk 0.497 vs 0.589 m/s^3, worst VDV 0.0127 vs 0.0136 m/s^1.75
+    assert best["travel_time_s"] <= smooth.as_dict()["travel_time_s"]
+    assert best["worst_peak_jerk_mps3"] < 0.9 * smooth.as_dict()["worst_peak_jerk_mps3"]
+    assert best["worst_vdv"] < smooth.as_dict()["worst_vdv"]
+    assert smooth.dominated and not dom[0].dominated
+
+
+def test_no_convoy_point_on_request():
+    pts = P.pareto_study(points=2, convoy_aware=False)
+    assert all(p.kind != "convoy-optimal" for p in pts)
 
 
 def test_bad_points():
