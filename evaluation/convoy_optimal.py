@@ -12,9 +12,10 @@ Why the problem is linear
 -------------------------
 Without actuator saturation the convoy (paper eqs. 1-3) is linear and time invariant, and it is
 simulated by an exact zero-order-hold discretisation (`platoon.simulate`), which is shift
-invariant on its grid. Vehicle i's acceleration is A_i(s) = Gamma_1(s) ... Gamma_i(s) A_d(s)
-(Gamma the string transfer function from predecessor to follower acceleration, eq. 6); so the
-jerk, s A_i(s), is the same chain applied to the lead's jerk s A_d(s). Spacing offsets
+invariant on its grid. Vehicle i's acceleration is A_i(s) = Gamma_1(s) ... Gamma_i(s) A_d(s),
+Gamma the string transfer function X_i / X_{i-1} (`platoon.string_transfer`; Naus et al. 2010,
+the paper's ref. [6]) from vehicles at rest; so the jerk, s A_i(s), is the same chain applied to
+the lead's jerk s A_d(s). Spacing offsets
 (standstill gap, vehicle length) are constants in position: they drop out of acceleration and
 jerk under differentiation. Each follower's jerk is therefore a linear function of the lead's
 jerk, and nothing else.
@@ -40,15 +41,26 @@ Problem (a convex QP, solved by qpOASES through `casadi.conic`)::
     minimise   s + w_smooth sum_k (J_{k+1} - J_k)^2 / Dl + w_energy sum_i,m (H_i J)_m^2 delta / T
     subject to -s <= H_i J <= s              (every follower, every sample up to T + tail)
                a_N = 0, v_N = 0, x_N = D     (rest to rest over the distance D)
-               |a_n| within the accel/decel limits, 0 <= v_n, v(t) <= vmax - margin
-               |J_k| <= jmax                 (when the limits have one)
+               -dmax <= a_n <= amax          (a is piecewise linear: exact)
+               0 <= v(t_p) <= vmax - margin  (speed_points points t_p per interval)
+               |J_k| <= jmax                 (2 m/s^3 when the limits have no jerk limit)
 
 The first term is the worst follower's peak jerk (minimax). Minimax alone makes the lead's jerk
 chatter (the LP has many optimal vertices; a prototype had lead jerk peaks of 9.4 m/s^3), whose
 fast jerk changes raise the 1-32 Hz band-limited VDV; the difference penalty (``w_smooth``) and
 the lead jerk bound remove that. The speed limit is enforced between nodes too: v is quadratic
 in t within an interval, so it is bounded at ``speed_points`` points per interval and tightened
-by the largest possible overshoot between two such points, jmax delta_v^2 / 8.
+by the largest possible overshoot between two such points, jmax delta_v^2 / 8 (delta_v =
+Dl / speed_points): v <= vmax holds at every instant, not only at the points.
+
+Solving
+-------
+Only the samples near the followers' jerk peaks are active at the optimum. The QP is solved by
+constraint generation: start from the follower-jerk samples 1 s apart, solve, add the (at most
+200) most violated samples, repeat until no sample exceeds s (relative 1e-6); behind fig16 this
+takes 2 rounds and ~420 of 1605 samples. qpOASES (dense active set) solves each round in 1-3 s.
+Measured alternatives on the full problem: HiGHS's QP solver and DAQP fail, PROXQP takes 100 s,
+IPOPT through `casadi.nlpsol` 150 s.
 
 The QP's follower jerks are sampled, so they are not the final word: the returned profile is
 built exactly on the dt grid and the caller drives it through `platoon.simulate` (tests and
@@ -82,9 +94,7 @@ DEFAULT_TAIL = 20.0
 DEFAULT_W_SMOOTH = 0.05
 #: Default weight of the followers' mean-square jerk [s^3/m].
 DEFAULT_W_ENERGY = 0.0
-#: The QP solver: qpOASES (dense active set, in the pip casadi). Measured alternatives on this
-#: problem: HiGHS's QP solver and DAQP fail ("Not Set" / status 0), PROXQP needs 100 s, IPOPT
-#: through `casadi.nlpsol` 150 s; qpOASES needs 3 s with the constraint generation below.
+#: The QP solver (module notes, "Solving").
 _QP = "qpoases"
 _QP_OPTS = {"error_on_fail": False, "printLevel": "none", "nWSR": 100000}
 #: Tiny ridge on J [s^5/m^2 ...]: keeps the Hessian definite for the active-set solver.
@@ -96,7 +106,7 @@ _ROW_TOL = 1e-6
 #: Samples added per round, and the cap on rounds.
 _ROWS_PER_ROUND = 200
 _MAX_ROUNDS = 30
-#: Jerk bound used for the speed margin when the limits have none [m/s^3].
+#: Lead jerk bound imposed when the limits have none [m/s^3] (the speed margin needs one).
 _FALLBACK_JMAX = 2.0
 
 
@@ -239,7 +249,8 @@ def convoy_optimal_profile(distance: float, limits: ProfileLimits, platoon: Any,
     distance : float [m]
         Distance between the stops, > 0.
     limits : ProfileLimits
-        Speed [m/s], acceleration and deceleration [m/s^2], optional jerk [m/s^3] limits of the lead.
+        Speed [m/s], acceleration and deceleration [m/s^2], optional jerk [m/s^3] limits of the lead
+        (no jerk limit: |j| <= 2 m/s^3 is imposed, module notes).
     platoon : platoon.Platoon
         The convoy behind the lead (linear: no actuator limits).
     travel_time : float [s]
@@ -335,8 +346,7 @@ def convoy_optimal_profile(distance: float, limits: ProfileLimits, platoon: Any,
     hs = 1.0 / np.maximum(hrow, 1e-3 * hrow.max())  # rows before the response starts are ~0
     lbx = np.full(nz, -inf)
     ubx = np.full(nz, inf)
-    if jmax is not None:
-        lbx[:N], ubx[:N] = -jmax, jmax
+    lbx[:N], ubx[:N] = -jcap, jcap
     lbx[N] = 0.0
     Q = np.zeros((nz, nz))
     Dm = np.diff(np.eye(N), axis=0)

@@ -107,6 +107,38 @@ def test_dominates_smooth_behind_the_new_gains(solved):
     assert max(pj_c) < 1.05 * prof.meta["qp_worst_peak_jerk_mps3"]
 
 
+def test_qp_bound_against_an_independent_lp(solved, convoy):
+    """scipy's HiGHS LP on the same sampled minimax problem (no smoothing term) gives s* <= s_qp:
+    the QP's solution is feasible for the LP, and the smoothing term costs it only a few per cent."""
+    from scipy.optimize import linprog
+
+    smooth, prof, _, _ = solved
+    h, q, tail = C.DEFAULT_MESH_STEP, C.DEFAULT_SAMPLES_PER_STEP, C.DEFAULT_TAIL
+    N = prof.meta["mesh_intervals"]
+    T = N * h
+    k = int(round(h / DT))
+    H = C.toeplitz_rows(C.convoy_kernel(convoy, DT, h, T + tail), N, k, k // q, int(round((T + tail) / (h / q))) + 1)
+    a_n, _, x_n = C.node_matrices(N, h)
+    vs = C.speed_matrix(N, h, 2)
+    margin = 0.5 * (h / 2) ** 2 / 8
+    col = lambda m: np.zeros((m.shape[0], 1))  # noqa: E731
+    one = np.ones((H.shape[0], 1))
+    A_ub = np.vstack([np.hstack([H, -one]), np.hstack([-H, -one]), np.hstack([a_n, col(a_n)]),
+                      np.hstack([-a_n, col(a_n)]), np.hstack([vs, col(vs)]), np.hstack([-vs, col(vs)])])
+    b_ub = np.concatenate([np.zeros(2 * H.shape[0]), np.full(2 * N, 2.5), np.full(vs.shape[0], 15.4 - margin),
+                           np.zeros(vs.shape[0])])
+    A_eq = np.vstack([np.append(a_n[-1], 0), np.append(vs[-1], 0), np.append(x_n[-1], 0)])
+    c = np.zeros(N + 1)
+    c[-1] = 1.0
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=[0, 0, 720.0], bounds=[(-0.5, 0.5)] * N + [(0, None)],
+                  method="highs")
+    assert res.status == 0
+    s_qp = prof.meta["qp_worst_peak_jerk_mps3"]
+    # measured: s* = 0.4698, s_qp = 0.4905 m/s^3
+    assert res.fun <= s_qp + 1e-6
+    assert s_qp < 1.06 * res.fun
+
+
 def test_too_short_is_infeasible(convoy):
     with pytest.raises(InfeasibleProfileError, match="infeasible"):
         C.convoy_optimal_profile(720.0, LIMITS, convoy, 40.0)
