@@ -332,7 +332,18 @@ def pareto_claims(points: Sequence[Any], base: str) -> list[Claim]:
         "Conclusions", f"convoy of {base}: a smoother lead profile costs travel time (no profile is both as fast as the "
         "smooth one and smoother for the convoy)", "smooth: best driveability, at a travel-time cost", ours,
         "no optimised profile has travel time <= smooth's with lower worst peak jerk and lower worst VDV",
-        best is None)]
+        best is None, _dominance_note(points, dom))]
+
+
+def _dominance_note(points: Sequence[Any], dom: Sequence[Any]) -> str:
+    """Which optimiser beats smooth: the lead-only front (profiles.optimal) or the convoy-aware one."""
+    lead_only = [p for p in dom if p.kind == "optimal"]
+    aware = [p for p in dom if p.kind == "convoy-optimal"]
+    tried = any(p.kind == "convoy-optimal" for p in points)
+    parts = [f"lead-only optima (profiles.optimal) dominating smooth: {len(lead_only)}"]
+    if tried:
+        parts.append("convoy-aware optimum (evaluation.convoy_optimal): " + ("dominates" if aware else "does not dominate"))
+    return "; ".join(parts)
 
 
 __all__ = ["Claim", "APPROX", "verdict", "table2_claims", "scenario_claims", "stability_claims", "pareto_claims"]
