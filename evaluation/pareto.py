@@ -200,8 +200,10 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         Scoring limits.
     convoy_aware : bool
         Add the convoy-aware optimum (`evaluation.convoy_optimal`, kind ``"convoy-optimal"``,
-        |j| <= `CONVOY_JMAX`) within the smooth profile's travel time (default). Skipped when a
-        vehicle of the base convoy saturates (the convoy is then not linear).
+        |j| <= `CONVOY_JMAX`, or 1.5 x the smooth profile's peak jerk where that is infeasible)
+        within the smooth profile's travel time (default). Skipped when a vehicle of the base
+        convoy saturates (the convoy is then not linear) or no such profile exists (limits tighter
+        than the smooth profile's own).
 
     Returns
     -------
@@ -209,6 +211,7 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
     profile's travel time, the convoy-aware one, step, ramp, smooth; each with ``dominated`` set.
     """
     import profiles
+    from profiles.errors import InfeasibleProfileError
     from profiles.limits import ProfileLimits
 
     if not (isinstance(points, int) and points >= 2):
@@ -230,10 +233,19 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         out.append(_drive(f"optimal {objective} at smooth's T={t_smooth:.2f} s", "optimal", prof, convoy, dt, limits))
     if convoy_aware and not any(v.saturated for v in convoy.vehicles):
         say(f"convoy-aware optimal profile within the smooth profile's travel time {t_smooth:.2f} s")
-        clim = ProfileLimits(vmax, max_accel, max_decel, CONVOY_JMAX)
-        prof = _convoy_at_time(float(distance), clim, convoy, float(dt), t_smooth)
-        out.append(_drive(f"convoy-optimal at smooth's T<={t_smooth:.2f} s", "convoy-optimal", prof, convoy, dt,
-                          limits))
+        # |j_lead| <= CONVOY_JMAX, or, when that is too tight for this distance and speed, 1.5 x
+        # the smooth profile's own peak jerk (which it reaches in the same time)
+        prof = None
+        for jcap in dict.fromkeys((CONVOY_JMAX, max(CONVOY_JMAX, 1.5 * hand["smooth"].peak_jerk))):
+            try:
+                prof = _convoy_at_time(float(distance), ProfileLimits(vmax, max_accel, max_decel, jcap), convoy,
+                                       float(dt), t_smooth)
+                break
+            except InfeasibleProfileError as exc:  # e.g. accel limits below the smooth profile's own
+                say(f"no convoy-aware profile with |j| <= {jcap:.3g} m/s^3: {exc}")
+        if prof is not None:
+            out.append(_drive(f"convoy-optimal at smooth's T<={t_smooth:.2f} s", "convoy-optimal", prof, convoy, dt,
+                              limits))
     for kind, prof in hand.items():
         say(f"convoy behind the {kind} profile")
         out.append(_drive(kind, kind, prof, convoy, dt, limits))
