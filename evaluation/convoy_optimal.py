@@ -70,6 +70,7 @@ built exactly on the dt grid and the caller drives it through `platoon.simulate`
 from __future__ import annotations
 
 import contextlib
+import io
 import math
 import os
 import sys
@@ -118,15 +119,27 @@ def _quiet_stdout() -> Iterator[None]:
     try:
         saved = os.dup(1)
     except OSError:  # no real stdout (embedded interpreter): nothing to protect
-        yield
+        with contextlib.redirect_stdout(io.StringIO()):
+            yield
         return
     try:
-        with open(os.devnull, "w") as null:
+        # both: CasADi routes its plugins' printing to Python's sys.stdout when it can
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
             os.dup2(null.fileno(), 1)
             yield
     finally:
+        _flush_c_stdio()  # the banner sits in C's stdout buffer: flush it into /dev/null, not after
         os.dup2(saved, 1)
         os.close(saved)
+
+
+def _flush_c_stdio() -> None:
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to flush (not POSIX): nothing buffered there
+        pass
 
 
 def _exact_kinematics(jerk: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -149,3 +149,16 @@ def test_bad_mesh_step(convoy):
         C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, mesh_step=0.0005)
     with pytest.raises(EvaluationError, match="samples_per_step"):
         C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, samples_per_step=3)
+
+
+def test_solver_banner_kept_off_stdout():
+    """qpOASES prints a licence banner on first use; `evaluation pareto --json` needs a clean stdout."""
+    import subprocess
+    import sys
+
+    code = ("import platoon; from evaluation import convoy_optimal as C; from profiles.limits import ProfileLimits\n"
+            "P = platoon.load_scenario('fig16').platoon\n"
+            "try: C.convoy_optimal_profile(720.0, ProfileLimits(15.4, 2.5, 2.5, 0.5), P, 40.0)\n"
+            "except ValueError: print('ok')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out == "ok\n"
