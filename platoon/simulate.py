@@ -80,10 +80,12 @@ from __future__ import annotations
 
 import math
 import os
+import weakref
 import zipfile
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.signal import lfilter
@@ -626,8 +628,30 @@ def default_duration(profile: VelocityProfile, platoon: Platoon) -> float:
     return profile.duration + TAIL_BASE + TAIL_PER_VEHICLE * platoon.n
 
 
+#: Recent `lead_on_grid` results by (id(profile), dt, duration), each with a weak reference that
+#: proves the profile is still the same object (profiles are frozen, so a result stays valid):
+#: sweeps simulate one profile many times.
+_LEAD_CACHE: dict[tuple[int, float, float], tuple[Any, VelocityProfile]] = {}
+_LEAD_CACHE_SIZE = 8
+
+
 def lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> VelocityProfile:
     """The desired profile on the grid k dt, 0 <= k dt <= duration, holding its final speed after its end."""
+    key = (id(profile), float(dt), float(duration))
+    hit = _LEAD_CACHE.get(key)
+    if hit is not None and hit[0]() is profile:
+        return hit[1]
+    lead = _lead_on_grid(profile, dt, duration)
+    if len(_LEAD_CACHE) >= _LEAD_CACHE_SIZE:
+        _LEAD_CACHE.pop(next(iter(_LEAD_CACHE)))
+    try:
+        _LEAD_CACHE[key] = (weakref.ref(profile), lead)
+    except TypeError:  # not weakly referenceable: not cached
+        pass
+    return lead
+
+
+def _lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> VelocityProfile:
     steps = np.diff(profile.t)
     uniform = bool(np.all(np.abs(steps - steps[0]) <= 1e-9 * max(steps[0], 1e-300) + 1e-12))  # = is_uniform
     if not (uniform and abs(profile.duration / (profile.n_samples - 1) - dt) <= 1e-12 * dt):

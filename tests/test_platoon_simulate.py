@@ -147,3 +147,13 @@ def test_first_sample_above_level(first):
         r[first] = -2e-200
         r[first + 1:] = 1.0
     assert sim._first_above(r, sim._TINY) == first
+
+
+def test_lead_on_grid_cache_is_per_profile_object():
+    p = profiles.ramp(distance=100.0, vmax=10.0, accel=2.0)
+    q = profiles.ramp(distance=120.0, vmax=10.0, accel=2.0)
+    lp = sim.lead_on_grid(p, 1e-3, 30.0)
+    assert sim.lead_on_grid(p, 1e-3, 30.0) is lp  # repeated simulations of one profile share it
+    lq = sim.lead_on_grid(q, 1e-3, 30.0)
+    assert lq.x[-1] == pytest.approx(q.x[-1]) and lp.x[-1] == pytest.approx(p.x[-1])
+    assert sim.lead_on_grid(p, 1e-3, 31.0).n_samples == 31001
