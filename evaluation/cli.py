@@ -20,7 +20,7 @@ from profiles.cliutil import OneLineParser, console_entry
 
 from . import compare as cmp
 from . import figures
-from .outputs import atomic_dir
+from profiles.fileio import atomic_dir
 from .scoring import load_limits
 
 PROG = "evaluation"

@@ -11,7 +11,7 @@ the Pareto front of travel time against convoy driveability) and writes
     out/pareto.csv                 the Pareto points
     out/*.png                      the figures
 
-into a temporary folder beside `out`, renamed into place at the end (`evaluation.outputs`).
+into a temporary folder beside `out`, renamed into place at the end (`profiles.fileio.atomic_dir`).
 Nothing in the files depends on the clock or the machine, so the same inputs give the same bytes.
 """
 
@@ -32,7 +32,7 @@ from . import figures
 from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text, format_value, jsonable
 from .document import Document
 from .driveability import PAPER_MEASURES
-from .outputs import atomic_dir
+from profiles.fileio import atomic_dir
 from .pareto import CONVOY_JMAX, DEFAULT_JMAX, ParetoPoint, dominating_smooth, pareto_study
 from .scoring import MEASURES, Limits, default_limits
 

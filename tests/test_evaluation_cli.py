@@ -88,7 +88,7 @@ def test_pareto_json(capsys, tmp_path):
     assert code == 0
     doc = json.loads(out)
     labels = [p["label"] for p in doc["points"]]
-    assert {"step", "ramp", "smooth"} <= set(labels) and len(labels) == 4 + 1 + 3
+    assert {"step", "ramp", "smooth"} <= set(labels) and len(labels) == 4 + 1 + 1 + 3  # front, lead-only and convoy-aware at smooth's T, step/ramp/smooth
     for p in doc["points"]:
         assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv", "worst_score", "dominated"} <= set(p)
     assert doc["max_jerk_mps3"] == 0.4 and doc["base"] == "fig16"

@@ -7,7 +7,6 @@ import re
 import pytest
 
 from evaluation import figures, report
-from evaluation.outputs import atomic_dir
 
 
 @pytest.fixture(scope="module")
@@ -75,21 +74,6 @@ def test_failed_run_leaves_nothing_and_keeps_the_old_report(tmp_path, monkeypatc
         report.build_report(out, progress=None)
     assert (out / "index.md").read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["report"]
-
-
-def test_atomic_dir_replaces_and_cleans(tmp_path):
-    dest = tmp_path / "d"
-    with atomic_dir(dest) as tmp:
-        (tmp / "f").write_text("1")
-    with atomic_dir(dest) as tmp:
-        (tmp / "g").write_text("2")
-    assert sorted(p.name for p in dest.iterdir()) == ["g"]
-    with pytest.raises(KeyboardInterrupt):
-        with atomic_dir(dest) as tmp:
-            (tmp / "h").write_text("3")
-            raise KeyboardInterrupt
-    assert sorted(p.name for p in dest.iterdir()) == ["g"]
-    assert [p.name for p in tmp_path.iterdir()] == ["d"]
 
 
 def test_cli_report_bad_limits(tmp_path, capsys):
