@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from . import analytic, cycles
-from .cliutil import OneLineParser, console_entry, positive
+from .cliutil import OneLineParser, console_entry, fmt, positive
 from .errors import ProfileError
 from .profile import VelocityProfile
 
@@ -81,27 +81,19 @@ def build_profile(args: argparse.Namespace) -> VelocityProfile:
                        f"{', '.join(cycles.names())}, or give --csv FILE")
 
 
-def _fmt(value: Any, spec: str) -> str:
-    if value is None:
-        return "n/a"
-    if isinstance(value, float) and math.isinf(value):
-        return "inf"
-    return format(value, spec)
-
-
 def _show_lines(prof: VelocityProfile) -> list[str]:
     s = prof.summary()
     rows = [
-        ("travel time", _fmt(s["travel_time_s"], ".3f") if s["travel_time_s"] is not None else "does not stop", "s"),
-        ("duration", _fmt(s["duration_s"], ".3f"), "s"),
-        ("distance", _fmt(s["distance_m"], ".3f"), "m"),
-        ("peak speed", _fmt(s["peak_speed_mps"], ".3f"), "m/s"),
-        ("peak acceleration", _fmt(s["peak_accel_mps2"], ".4f"), "m/s^2"),
-        ("peak deceleration", _fmt(s["peak_decel_mps2"], ".4f"), "m/s^2"),
-        ("peak jerk", _fmt(s["peak_jerk_mps3"], ".4f"), "m/s^3"),
-        ("RMS jerk", _fmt(s["rms_jerk_mps3"], ".4f"), "m/s^3"),
-        ("integral of jerk^2", _fmt(s["jerk_sq_integral"], ".4f"), "m^2/s^5"),
-        ("VDV (1-32 Hz band)", _fmt(s["vdv"], ".4f"), "m/s^1.75"),
+        ("travel time", fmt(s["travel_time_s"], ".3f") if s["travel_time_s"] is not None else "does not stop", "s"),
+        ("duration", fmt(s["duration_s"], ".3f"), "s"),
+        ("distance", fmt(s["distance_m"], ".3f"), "m"),
+        ("peak speed", fmt(s["peak_speed_mps"], ".3f"), "m/s"),
+        ("peak acceleration", fmt(s["peak_accel_mps2"], ".4f"), "m/s^2"),
+        ("peak deceleration", fmt(s["peak_decel_mps2"], ".4f"), "m/s^2"),
+        ("peak jerk", fmt(s["peak_jerk_mps3"], ".4f"), "m/s^3"),
+        ("RMS jerk", fmt(s["rms_jerk_mps3"], ".4f"), "m/s^3"),
+        ("integral of jerk^2", fmt(s["jerk_sq_integral"], ".4f"), "m^2/s^5"),
+        ("VDV (1-32 Hz band)", fmt(s["vdv"], ".4f"), "m/s^1.75"),
     ]
     lines = [f"{prof.name} profile"]
     lines += [f"  {label:<20} {value:>12} {unit}" for label, value, unit in rows]
@@ -178,7 +170,7 @@ def cmd_table2(args: argparse.Namespace) -> int:
     print(f"  {'profile':<8} {'paper [s]':>10} {'ours [s]':>10} {'diff [%]':>9} {'peak a [m/s^2]':>15} {'peak jerk [m/s^3]':>18}")
     for r in rows:
         print(f"  {r['profile']:<8} {r['paper_s']:>10.4f} {r['ours_s']:>10.4f} {100 * r['relative_error']:>9.2f} "
-              f"{_fmt(r['peak_accel_mps2'], '.3f'):>15} {_fmt(r['peak_jerk_mps3'], '.3f'):>18}")
+              f"{fmt(r['peak_accel_mps2'], '.3f'):>15} {fmt(r['peak_jerk_mps3'], '.3f'):>18}")
     print("  defaults: ramp and smooth share a peak acceleration of 1.72 m/s^2, derived from the paper's ramp time;")
     print("  no profile under 15.4 m/s covers 720 m in less than 720/15.4 = 46.753 s (see profiles.analytic)")
     return 0

@@ -10,7 +10,7 @@ import functools
 import math
 import os
 import sys
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -34,6 +34,15 @@ def positive(text: str) -> float:
     if not math.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
     return value
+
+
+def fmt(value: Any, spec: str) -> str:
+    """A number for a table: ``n/a`` for None, ``inf`` for an unbounded measure, else `format`."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, float) and math.isinf(value):
+        return "inf"
+    return format(value, spec)
 
 
 def console_entry(main: Callable[[Sequence[str] | None], int]) -> Callable[[Sequence[str] | None], int]:

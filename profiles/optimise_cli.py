@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from . import analytic
+from .cliutil import fmt
 from .errors import ProfileError
 from .limits import COMFORT_ACCEL, ProfileLimits
 
@@ -157,14 +158,6 @@ def _standing(ref: dict[str, Any], front: Any, limits: ProfileLimits) -> tuple[s
     return f"not dominated by the front{outside}", None
 
 
-def _fmt(value: Any, spec: str) -> str:
-    if value is None:
-        return "n/a"
-    if isinstance(value, float) and math.isinf(value):
-        return "inf"
-    return format(value, spec)
-
-
 def _json_value(v: Any) -> Any:
     return None if isinstance(v, float) and not math.isfinite(v) else v
 
@@ -189,7 +182,7 @@ def _table(front: Any, refs: list[dict[str, Any]], limits: ProfileLimits, single
     rows = []
     for p in front.points:
         d = p.to_dict()
-        rows.append([p.label] + [_fmt(getattr(p, k), f) for k, _, f in _COLUMNS]
+        rows.append([p.label] + [fmt(getattr(p, k), f) for k, _, f in _COLUMNS]
                     + [p.status, str(p.iterations), f"{d['solve_time_s']:.3f}"])
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(heads)]
     lines.append("  " + "  ".join(h.rjust(w) if i else h.ljust(w) for i, (h, w) in enumerate(zip(heads, widths))))
@@ -197,7 +190,7 @@ def _table(front: Any, refs: list[dict[str, Any]], limits: ProfileLimits, single
         lines.append("  " + "  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))))
     lines.append("the paper's profiles (profiles.step/ramp/cubic at their defaults) against it:")
     rheads = ["profile"] + [h for _, h, _ in _COLUMNS] + ["against the front"]
-    rrows = [[r["label"]] + [_fmt(r[k], f) for k, _, f in _COLUMNS] + [r["standing"]] for r in refs]
+    rrows = [[r["label"]] + [fmt(r[k], f) for k, _, f in _COLUMNS] + [r["standing"]] for r in refs]
     rw = [max(len(h), *(len(r[i]) for r in rrows)) for i, h in enumerate(rheads)]
     lines.append(("  " + "  ".join(h.ljust(w) if i in (0, len(rw) - 1) else h.rjust(w) for i, (h, w) in enumerate(zip(rheads, rw)))).rstrip())
     for r in rrows:
