@@ -149,7 +149,7 @@ class VelocityProfile:
     def dt(self) -> float:
         """Step of a uniform grid [s]; `ProfileError` if the grid is not uniform."""
         if not self.is_uniform:
-            raise ProfileError(f"profile {self.name or ''}: grid is not uniform; call resample(dt) first".replace("  ", " "))
+            raise ProfileError(f"profile {self.name!r}: grid is not uniform; call resample(dt) first")
         return float(self.duration / (self.n_samples - 1))
 
     # ------------------------------------------------------------------ summary
