@@ -46,9 +46,14 @@ the result equals the block-after-block recursion to rounding (tests: 1e-10 m/s^
 state-space oracle to 1e-9). The command rows of M are zero above the diagonal (a command
 depends only on earlier ones in the delay line), which the products skip (about 40 % of the
 work). Python iterations per vehicle: 2 L + C ~ 3 sqrt(n / m) (about 250 for US06 instead of
-6 000). Position, speed and acceleration then follow from the held, delayed commands over the
-whole horizon by the exact ZOH state update (an order-1 `scipy.signal.lfilter` and two
-cumulative sums).
+6 000). Position, speed and acceleration at every sample then follow block by block
+(`_motion_blocks`): pass 2 gives the exact state at every block start, and within a block the
+plant's held inputs are the previous block's commands, so all blocks advance side by side
+through their m samples, one product of the 3 x 4 ZOH map with a (4 x blocks) matrix per
+sample (m Python iterations; rounding restarts at every block instead of accumulating over the
+horizon as whole-horizon cumulative sums would). This replaced an order-1 `lfilter` and two
+cumulative sums over the horizon, which cost as much as the command recursion itself (lfilter
+and cumsum are sequential and run at 4-8 ns per sample).
 
 Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
 plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their
@@ -266,9 +271,14 @@ def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
         dst[3:] += RT[j]
 
 
-def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-                     guess: "_Guess", out: np.ndarray | None = None) -> np.ndarray:
-    """The unclipped command of a vehicle with m >= 1 by the chunked block recursion (module notes)."""
+def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
+                    guess: "_Guess") -> tuple[np.ndarray, np.ndarray]:
+    """The unclipped commands of a vehicle with m >= 1 by the chunked block recursion (module notes).
+
+    Returns the commands of every block, padded to whole chunks (``nbp * m`` samples, time order;
+    the first ``r.size`` are the horizon's), and the exact state (xi, v, a) at every block start,
+    shape (3, nbp), from which `_motion_blocks` rebuilds the motion.
+    """
     n = r.size
     d = m + 3
     nb = -(-n // m)
@@ -302,12 +312,53 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     # pass 2: every chunk again, from its true start state
     Z[0] = S.T
     _advance(Z, M, RT, g)
-    u = np.empty(n) if out is None else out
-    U = Z[1:, 3:].transpose(2, 0, 1)  # (chunk, block, sample) = time order
-    u[:full * L * m].reshape(full, L, m)[...] = U[:full]
-    if rest:
-        u[full * L * m:] = U[full].reshape(-1)[:rest]
+    upad = np.ascontiguousarray(Z[1:, 3:].transpose(2, 0, 1)).reshape(-1)  # (chunk, block, sample) = time order
+    states = np.ascontiguousarray(Z[:L, :3].transpose(1, 2, 0)).reshape(3, C * L)  # block b = c L + j
+    return upad, states
+
+
+def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
+                     guess: "_Guess", out: np.ndarray | None = None) -> np.ndarray:
+    """The unclipped command of a vehicle with m >= 1 by the chunked block recursion (module notes)."""
+    upad, _ = _chunked_blocks(r, zoh, feedback, m, guess)
+    u = np.empty(r.size) if out is None else out
+    u[:] = upad[:r.size]
     return u
+
+
+def _motion_blocks(zoh: _Zoh, m: int, n: int, upad: np.ndarray, states: np.ndarray,
+                   outs: tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None] = (None, None, None)
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """xi, v, a (n samples) and a at sample n from the block-start states and the commands.
+
+    Within block b the plant's held inputs are the commands of block b - 1 (the delay is one
+    block), so all blocks advance side by side from their exact start states, one product of the
+    3 x 4 ZOH map [Phi | Gamma] with a (4 x blocks) matrix per sample of a block: m NumPy calls
+    instead of whole-horizon filters and cumulative sums, and rounding never accumulates over
+    more than m steps (each block restarts from the state the chunked recursion computed).
+    """
+    nbp = states.shape[1]
+    phi, gam = zoh.matrices()
+    PG = np.column_stack((phi, gam))
+    W = np.empty((m + 1, 4, nbp))
+    W[0, :3] = states
+    ud = W[:m, 3]
+    ud[:, 0] = 0.0  # commands before the start
+    ud[:, 1:] = upad.reshape(nbp, m)[:-1].T
+    step = max(1, _SERIAL_MNK // 12)  # columns per product kept single-threaded
+    for k in range(m):
+        for lo in range(0, nbp, step):
+            np.matmul(PG, W[k, :, lo:lo + step], out=W[k + 1, :3, lo:lo + step])
+    full, rest = divmod(n, m)
+    res = []
+    for s, out in zip(range(3), outs):
+        y = np.empty(n) if out is None else out
+        y[:full * m].reshape(full, m)[...] = W[:m, s, :full].T
+        if rest:
+            y[full * m:] = W[:rest, s, full]
+        res.append(y)
+    a_next = float(W[rest, 2, full]) if full < nbp else float(W[m, 2, nbp - 1])
+    return res[0], res[1], res[2], a_next
 
 
 @dataclass(frozen=True)
@@ -755,20 +806,30 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         r[:_first_above(r, _TINY)] = 0.0
         zoh = _Zoh.of(veh.lag, dt)
         m = delay_samples(veh.delay, dt, i + 1)
-        u = _command(r, zoh, feedback, m, limits, _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway),
-                     U[i] if store else None)
-        del r
-        xi, v, a_ext = zoh.motion(u, m, n, V[i] if store else None)
-        a = a_ext[:n]
+        guess = _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway)
+        if limits is None and m >= 1:
+            upad, states = _chunked_blocks(r, zoh, feedback, m, guess)
+            del r
+            if store:
+                U[i] = upad[:n]
+            xi, v, a, a_n = _motion_blocks(zoh, m, n, upad, states, (None, V[i], A[i]) if store else (None,) * 3)
+            del upad, states
+        else:
+            u = _command(r, zoh, feedback, m, limits, guess, U[i] if store else None)
+            del r
+            xi, v, a_ext = zoh.motion(u, m, n, V[i] if store else None)
+            a, a_n = a_ext[:n], float(a_ext[n])
         if cruise:
             gap_min = None
         else:  # gap = x_{i-1} - x_i - L_{i-1} = (xi_{i-1} - xi_i) + const
             gap_min = float(np.subtract(prev_xi, xi, out=tmp).min()) + (prev_x0 - x0 - prev_len)
             min_gap[i] = gap_min
-        summaries.append(_summary(i + 1, t, v, a, float(a_ext[n]), gap_min, dt, lead_stops))
+        summaries.append(_summary(i + 1, t, v, a, a_n, gap_min, dt, lead_stops))
         if store:
             np.add(xi, x0, out=X[i])
-            A[i], a_next[i] = a, a_ext[n]  # U[i] was written by _command
+            if a is not A[i]:
+                A[i] = a
+            a_next[i] = a_n  # U[i] was written above
         prev_xi, prev_v, prev_a, prev_x0, prev_len = xi, v, a, x0, veh.length
     kw = dict(x=X, v=V, a=A, u=U, a_next=a_next) if store else {}
     return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,

@@ -157,3 +157,26 @@ def test_lead_on_grid_cache_is_per_profile_object():
     lq = sim.lead_on_grid(q, 1e-3, 30.0)
     assert lq.x[-1] == pytest.approx(q.x[-1]) and lp.x[-1] == pytest.approx(p.x[-1])
     assert sim.lead_on_grid(p, 1e-3, 31.0).n_samples == 31001
+
+
+@pytest.mark.parametrize("n", [2999, 3000, 3001, 5120])
+def test_block_motion_at_horizon_edges_matches_oracle_and_next_sample(n):
+    """Motion rebuilt block by block: horizons that end inside, at the end of, or just past a
+    block (m = 10 samples) and exactly at a whole number of chunks (5120 = 32 chunks x 16 blocks x
+    10 samples). ``a_next`` is the acceleration one step past the horizon: it equals the last
+    sample of a run one step longer."""
+    plat = Platoon.uniform(3, controller=Controller.new(0.6))
+    dt = 0.01
+    m = sim.delay_samples(plat.vehicles[0].delay, dt)
+    nb = -(-n // m)
+    if n == 5120:
+        assert nb == 512 and sim._chunk_len(nb) == 16  # 32 whole chunks: no padding block
+    duration = (n - 1) * dt
+    res = simulate(RAMP, plat, dt=dt, duration=duration)
+    assert res.t.size == n
+    ref = oracle_accel(RAMP, plat, dt, duration + dt)
+    assert np.abs(res.a - ref[:, :n]).max() < 1e-9
+    assert np.abs(res.a_next - ref[:, n]).max() < 1e-9
+    longer = simulate(RAMP, plat, dt=dt, duration=duration + dt)
+    assert np.abs(res.a_next - longer.a[:, n]).max() < 1e-12
+    assert np.abs(res.x - longer.x[:, :n]).max() < 1e-9
