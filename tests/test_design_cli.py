@@ -111,7 +111,7 @@ def test_main_entry_point(capsys):
 
 
 def test_registered_in_platoon_cli(capsys):
-    cli = pytest.importorskip("platoon.cli")
+    import platoon.cli as cli
     assert cli.main(["design", "--loop", "hkg", "--points", "60", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["recommended"]["inside"] is True

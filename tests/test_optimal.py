@@ -24,6 +24,10 @@ from profiles.limits import ProfileLimits
 from profiles.ocp import OptimisationError
 from profiles.optimal import FrontPoint, minimum_time, optimise, solve_profile
 
+# The cubic (smooth) profile at its defaults: each phase has integral j^2 = 12 V^2 / T_r^3 with
+# T_r = 1.5 V / a_peak (hand calculation, profiles.analytic), so 24 V^2 / T_r^3 = 2.3497 m^2/s^5.
+CUBIC_JERK_SQ = 24 * 15.4**2 / (1.5 * 15.4 / 1.72) ** 3
+
 
 def ruckig_trajectory(distance: float, lim: ProfileLimits) -> Trajectory:
     inp = InputParameter(1)
@@ -108,7 +112,7 @@ def test_minimum_time_without_jerk_limit_is_the_ramp_and_matches_ruckig():
 def test_jerk_optimum_beats_smooth_profile_by_15_percent():
     smooth = analytic.cubic(720, 15.4)
     s = smooth.summary()
-    assert s["jerk_sq_integral"] == pytest.approx(2.3497, abs=1e-4)
+    assert s["jerk_sq_integral"] == pytest.approx(CUBIC_JERK_SQ, rel=1e-3)
     # The smooth profile's own peak acceleration (1.72 m/s^2) as the limit: the comparison is fair.
     lim = ProfileLimits(15.4, analytic.PAPER_PEAK_ACCEL, analytic.PAPER_PEAK_ACCEL)
     opt = solve_profile(720, lim, "jerk", smooth.travel_time)

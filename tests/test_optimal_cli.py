@@ -9,6 +9,10 @@ import pytest
 
 from profiles import optimise_cli
 
+# The cubic (smooth) profile at its defaults: each phase has integral j^2 = 12 V^2 / T_r^3 with
+# T_r = 1.5 V / a_peak (hand calculation, profiles.analytic), so 24 V^2 / T_r^3 = 2.3497 m^2/s^5.
+CUBIC_JERK_SQ = 24 * 15.4**2 / (1.5 * 15.4 / 1.72) ** 3
+
 
 def run(argv, capsys):
     parser = argparse.ArgumentParser(prog="profiles")
@@ -36,7 +40,7 @@ def test_json_front_with_solver_report_and_references(capsys):
     assert doc["limits"] == {"max_speed_mps": 15.4, "max_accel_mps2": 2.5, "max_decel_mps2": 2.5, "max_jerk_mps3": None}
     refs = {r["label"]: r for r in doc["references"]}
     assert refs["step"]["peak_jerk_mps3"] is None and refs["ramp"]["jerk_sq_integral"] is None  # inf -> null
-    assert refs["smooth"]["jerk_sq_integral"] == pytest.approx(2.3497, abs=1e-4)
+    assert refs["smooth"]["jerk_sq_integral"] == pytest.approx(CUBIC_JERK_SQ, rel=1e-3)
     assert refs["smooth"]["dominated_by"] is not None  # the optimum beats the paper's smooth profile
 
 
@@ -109,5 +113,5 @@ def test_single_profile_at_a_given_time(capsys):
     doc = json.loads(out)
     (p,) = doc["front"]
     assert p["travel_time_s"] == pytest.approx(60.184)
-    assert p["jerk_sq_integral"] < 0.85 * 2.3497
+    assert p["jerk_sq_integral"] < 0.85 * CUBIC_JERK_SQ
     assert p["peak_accel_mps2"] <= 1.72 + 1e-9

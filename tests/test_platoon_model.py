@@ -64,13 +64,27 @@ def test_simulate_input_errors():
     assert delay_samples(0.1, 1e-3) == 100 and delay_samples(0.1, 0.01) == 10
 
 
+def _exact_tail(c: float, start: int) -> float:
+    """sum_{n >= start} (-1)^n c^n / n! in exact rational arithmetic (no cancellation)."""
+    from fractions import Fraction
+
+    x, total, term = Fraction(c), Fraction(0), Fraction(1)
+    for n in range(1, start + 1):
+        term *= -x / n  # term = (-x)^start / start!
+    for n in range(start, start + 60):
+        total += term
+        term *= -x / (n + 1)
+    return float(total)
+
+
 def test_lag_integrals_match_closed_forms():
+    # 1 - e^-c, c - 1 + e^-c and c^2/2 - c + 1 - e^-c are -(tails of the series of e^-c) from
+    # n = 1, 2 and 3: summed exactly, they are references free of the cancellation at small c.
     for c in (1e-4, 2e-3, 0.3, 0.99, 1.0, 3.0):
         e1, e2, e3 = _lag_integrals(c)
-        # closed forms, evaluated in high precision via math.fsum-free mpmath-like series check
-        assert e1 == pytest.approx(1 - math.exp(-c), rel=1e-14)
-        assert e2 == pytest.approx(c - 1 + math.exp(-c), rel=1e-9 if c < 0.01 else 1e-13)
-        assert e3 == pytest.approx(c * c / 2 - c + 1 - math.exp(-c), rel=1e-6 if c < 0.01 else 1e-12)
+        assert e1 == pytest.approx(-_exact_tail(c, 1), rel=1e-13, abs=0)
+        assert e2 == pytest.approx(_exact_tail(c, 2), rel=1e-12, abs=0)
+        assert e3 == pytest.approx(-_exact_tail(c, 3), rel=1e-10, abs=0)
         assert e2 > 0 and e3 > 0
 
 

@@ -174,7 +174,7 @@ def test_csv_and_json_round_trip_bit_for_bit(tmp_path):
     first = (tmp_path / "p.csv").read_bytes()
     prof.to_csv(tmp_path / "p.csv")
     assert (tmp_path / "p.csv").read_bytes() == first
-    assert [p.name for p in tmp_path.iterdir()] and not list(tmp_path.glob(".*tmp"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.csv", "p.json"]  # no temporary left
 
 
 def test_seeded_random_profiles_keep_their_invariants():

@@ -45,7 +45,7 @@ def test_report_tables(built):
     assert step["holds"] is False                                     # 46.1582 s < D / vmax = 46.753 s
     fig5 = next(c for c in claims if c["ref"] == "Fig. 5" and "15 m/s^2" in c["claim"])
     assert fig5["holds"] is True
-    assert all(c["holds"] in (True, False, None) for c in by.values())
+    assert all(c["holds"] is True or c["holds"] is False or c["holds"] is None for c in by.values())
     md = (out / "index.md").read_text()
     assert "| step | 46.16 | 46.75 |" in md                             # Table 2, paper beside ours
 

@@ -167,7 +167,6 @@ def test_csv_and_cycle_window(tmp_path):
 
 
 def test_optimal_profile_kind(tmp_path):
-    pytest.importorskip("casadi")
     path = write(tmp_path, "opt.yaml", """
         profile:
           kind: optimal

@@ -314,7 +314,7 @@ def test_convoy_peaks_grow_when_string_unstable(gains, h, ff):
 
 @pytest.mark.parametrize("ff", FEEDFORWARDS)
 def test_gamma_matches_platoon_model(ff):
-    model = pytest.importorskip("platoon.model")
+    import platoon.model as model
     veh = model.Vehicle()
     ctl = model.Controller(kp=0.1609, kd=0.6575, headway=0.6, feedforward=ff)
     w = np.logspace(-2, 2, 30)
@@ -329,9 +329,7 @@ def test_gamma_matches_platoon_model(ff):
 def test_string_stability_predicts_platoon_simulate(gains, h, ff):
     """20 vehicles on the paper's ramp through `platoon.simulate`: peaks grow down the convoy
     where sup|Gamma| > 1 and not (beyond the ||gamma||_1 allowance, see above) where it is 1."""
-    plat = pytest.importorskip("platoon")
-    if not hasattr(plat, "simulate"):
-        pytest.skip("platoon.simulate not available")
+    import platoon as plat
     import profiles
 
     ss = string_stability(*gains, h, ff, TAU, PHI)
