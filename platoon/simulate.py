@@ -271,14 +271,29 @@ def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
         dst[3:] += RT[j]
 
 
-def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-                    guess: "_Guess") -> tuple[np.ndarray, np.ndarray]:
-    """The unclipped commands of a vehicle with m >= 1 by the chunked block recursion (module notes).
+class _Work:
+    """Scratch arrays reused from one vehicle to the next (same shapes in a uniform convoy): a
+    fresh multi-megabyte array costs its page faults on first touch, about as much as a pass."""
 
-    Returns the commands of every block, padded to whole chunks (``nbp * m`` samples, time order;
-    the first ``r.size`` are the horizon's), and the exact state (xi, v, a) at every block start,
-    shape (3, nbp), from which `_motion_blocks` rebuilds the motion.
+    def __init__(self) -> None:
+        self._arrays: dict[str, np.ndarray] = {}
+
+    def get(self, name: str, shape: tuple[int, ...]) -> np.ndarray:
+        arr = self._arrays.get(name)
+        if arr is None or arr.shape != shape:
+            arr = self._arrays[name] = np.empty(shape)
+        return arr
+
+
+def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
+                    guess: "_Guess", work: _Work | None = None) -> np.ndarray:
+    """The unclipped block recursion of a vehicle with m >= 1, chunks side by side (module notes).
+
+    Returns Z, shape (L + 1, m + 3, C): Z[j, :, c] = [s; u_prev] at the start of block c L + j
+    (s = (xi, v, a) there, u_prev the m commands of the block before), exact (pass 2). Blocks
+    past the horizon (r = 0 there) pad the last chunk.
     """
+    work = _Work() if work is None else work
     n = r.size
     d = m + 3
     nb = -(-n // m)
@@ -287,15 +302,17 @@ def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, floa
     M, ML = _chunk_maps(zoh, feedback, m, L)
     g = _serial_rows(d, C)
     # r of block j of chunk c at RT[j, :, c]: chunks side by side in the columns
-    RT = np.zeros((L, m, C))
+    RT = work.get("RT", (L, m, C))
+    R2 = RT.reshape(L * m, C)
     full, rest = divmod(n, L * m)
-    RT.reshape(L * m, C)[:, :full] = r[:full * L * m].reshape(full, L * m).T
+    R2[:, :full] = r[:full * L * m].reshape(full, L * m).T
+    R2[:, full:] = 0.0
     if rest:
-        RT.reshape(L * m, C)[:rest, full] = r[full * L * m:]
+        R2[:rest, full] = r[full * L * m:]
     # pass 1: every chunk from a guess of its start state; only the end states are kept
     G = guess.states(np.arange(C) * (L * m), m)
     G[:, 0] = 0.0  # the convoy starts at rest: chunk 0 starts exactly there
-    Z = np.empty((L + 1, d, C))
+    Z = work.get("Z", (L + 1, d, C))
     Z[0] = G
     _advance(Z, M, RT, g)
     # true chunk start states, chunk after chunk: S_c+1 = end_c + M^L (S_c - G_c)
@@ -312,52 +329,66 @@ def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, floa
     # pass 2: every chunk again, from its true start state
     Z[0] = S.T
     _advance(Z, M, RT, g)
-    upad = np.ascontiguousarray(Z[1:, 3:].transpose(2, 0, 1)).reshape(-1)  # (chunk, block, sample) = time order
-    states = np.ascontiguousarray(Z[:L, :3].transpose(1, 2, 0)).reshape(3, C * L)  # block b = c L + j
-    return upad, states
+    return Z
+
+
+def _commands_of(Z: np.ndarray, n: int, out: np.ndarray | None = None) -> np.ndarray:
+    """The horizon's n commands in time order from the block recursion's Z (`_chunked_blocks`)."""
+    L, C, m = Z.shape[0] - 1, Z.shape[2], Z.shape[1] - 3
+    u = np.empty(n) if out is None else out
+    full, rest = divmod(n, L * m)
+    U = Z[1:, 3:].transpose(2, 0, 1)  # (chunk, block, sample) = time order
+    u[:full * L * m].reshape(full, L, m)[...] = U[:full]
+    if rest:
+        u[full * L * m:] = U[full].reshape(-1)[:rest]
+    return u
 
 
 def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
                      guess: "_Guess", out: np.ndarray | None = None) -> np.ndarray:
     """The unclipped command of a vehicle with m >= 1 by the chunked block recursion (module notes)."""
-    upad, _ = _chunked_blocks(r, zoh, feedback, m, guess)
-    u = np.empty(r.size) if out is None else out
-    u[:] = upad[:r.size]
-    return u
+    return _commands_of(_chunked_blocks(r, zoh, feedback, m, guess), r.size, out)
 
 
-def _motion_blocks(zoh: _Zoh, m: int, n: int, upad: np.ndarray, states: np.ndarray,
+def _motion_blocks(zoh: _Zoh, n: int, Z: np.ndarray, work: _Work | None = None,
                    outs: tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None] = (None, None, None)
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """xi, v, a (n samples) and a at sample n from the block-start states and the commands.
+    """xi, v, a (n samples) and a at sample n from the block recursion's Z (`_chunked_blocks`).
 
     Within block b the plant's held inputs are the commands of block b - 1 (the delay is one
     block), so all blocks advance side by side from their exact start states, one product of the
     3 x 4 ZOH map [Phi | Gamma] with a (4 x blocks) matrix per sample of a block: m NumPy calls
     instead of whole-horizon filters and cumulative sums, and rounding never accumulates over
     more than m steps (each block restarts from the state the chunked recursion computed).
+    Block 0 is at rest (zero state, zero held commands); column q of the work matrix is block q + 1.
     """
-    nbp = states.shape[1]
+    work = _Work() if work is None else work
+    L, C, m = Z.shape[0] - 1, Z.shape[2], Z.shape[1] - 3
+    nbp = L * C
     phi, gam = zoh.matrices()
     PG = np.column_stack((phi, gam))
-    W = np.empty((m + 1, 4, nbp))
-    W[0, :3] = states
-    ud = W[:m, 3]
-    ud[:, 0] = 0.0  # commands before the start
-    ud[:, 1:] = upad.reshape(nbp, m)[:-1].T
+    W = work.get("W", (m + 1, 4, nbp))
+    # block q + 1 = c L + j + 1 starts at Z[j + 1, :3, c], its held inputs are Z[j + 1, 3:, c]
+    W[0, :3].reshape(3, C, L)[...] = Z[1:, :3].transpose(1, 2, 0)
+    W[:m, 3].reshape(m, C, L)[...] = Z[1:, 3:].transpose(1, 2, 0)
     step = max(1, _SERIAL_MNK // 12)  # columns per product kept single-threaded
     for k in range(m):
         for lo in range(0, nbp, step):
             np.matmul(PG, W[k, :, lo:lo + step], out=W[k + 1, :3, lo:lo + step])
-    full, rest = divmod(n, m)
+    full, rest = divmod(n - m, m) if n > m else (0, n - m)
     res = []
     for s, out in zip(range(3), outs):
         y = np.empty(n) if out is None else out
-        y[:full * m].reshape(full, m)[...] = W[:m, s, :full].T
-        if rest:
-            y[full * m:] = W[:rest, s, full]
+        y[:min(m, n)] = 0.0
+        if n > m:
+            y[m:m + full * m].reshape(full, m)[...] = W[:m, s, :full].T
+            if rest:
+                y[m + full * m:] = W[:rest, s, full]
         res.append(y)
-    a_next = float(W[rest, 2, full]) if full < nbp else float(W[m, 2, nbp - 1])
+    if n <= m:  # the horizon ends inside the resting block 0
+        a_next = 0.0
+    else:  # sample n = (full + 1) m + rest: row rest of column full (row m of the column before when that is past the padding)
+        a_next = float(W[rest, 2, full]) if full < nbp else float(W[m, 2, nbp - 1])
     return res[0], res[1], res[2], a_next
 
 
@@ -783,6 +814,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     prev_x0 = float(lead.x[0])
     prev_len = platoon.vehicles[0].length
     tmp = np.empty(n)
+    work = _Work()
     for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
         limits = None
         if veh.saturated:
@@ -808,12 +840,11 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         m = delay_samples(veh.delay, dt, i + 1)
         guess = _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway)
         if limits is None and m >= 1:
-            upad, states = _chunked_blocks(r, zoh, feedback, m, guess)
+            Z = _chunked_blocks(r, zoh, feedback, m, guess, work)
             del r
             if store:
-                U[i] = upad[:n]
-            xi, v, a, a_n = _motion_blocks(zoh, m, n, upad, states, (None, V[i], A[i]) if store else (None,) * 3)
-            del upad, states
+                _commands_of(Z, n, U[i])
+            xi, v, a, a_n = _motion_blocks(zoh, n, Z, work, (None, V[i], A[i]) if store else (None,) * 3)
         else:
             u = _command(r, zoh, feedback, m, limits, guess, U[i] if store else None)
             del r
