@@ -151,7 +151,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted; nothing written", file=sys.stderr)
         return 130
-    except (ValueError, OSError) as exc:  # every user error of the toolkit subclasses ValueError
+    except OSError as exc:  # an unwritable --out or unreadable file: a user error, not a crash
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"{PROG} {args.command}: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # every user error of the toolkit subclasses ValueError
         msg = str(exc).strip() or type(exc).__name__
         for line in msg.splitlines():
             print(f"{PROG} {args.command}: error: {line}", file=sys.stderr)

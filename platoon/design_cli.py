@@ -207,7 +207,12 @@ def run(args) -> int:
         return 2
     text = json.dumps(_jsonable(res.to_dict()), indent=2)
     if args.out is not None:
-        _write_folder(res, text, args.out)
+        try:
+            _write_folder(res, text, args.out)
+        except OSError as exc:
+            print(f"platoon design: --out: cannot write {exc.filename or args.out}: {exc.strerror or exc}",
+                  file=sys.stderr)
+            return 2
     print(text if args.json else _summary(res))
     if args.out is not None and not args.json:
         print(f"wrote {os.path.join(args.out, '')}{{region,poles,string_gain,string_set}}.png and design.json")

@@ -40,7 +40,7 @@ from numpy.polynomial import polynomial as P
 from scipy.interpolate import PPoly
 
 from .errors import InfeasibleProfileError, ProfileError
-from .profile import VelocityProfile
+from .profile import VelocityProfile, grid_size
 
 #: Distance between the paper's two stop signs [m].
 PAPER_DISTANCE = 720.0
@@ -84,8 +84,7 @@ def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta
     """
     dt = _positive("dt", dt, "s")
     travel = sum(s.duration for s in segments)
-    n = int(math.ceil(travel / dt - 1e-9)) + 1
-    t = np.arange(n) * dt
+    t = np.arange(grid_size(travel, dt)) * dt
     # Hold at rest after the stop: a final segment long enough to cover the grid.
     segments = [*segments, _Segment(duration=max(t[-1] - travel, 0.0) + dt, accel=(0.0,), start_speed=0.0)]
     breaks = np.concatenate(([0.0], np.cumsum([s.duration for s in segments])))

@@ -48,7 +48,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator, make_interp_spline
 
 from .errors import ProfileError
-from .profile import VelocityProfile
+from .profile import VelocityProfile, grid_size
 
 #: Conversion to m/s of each accepted speed unit.
 SPEED_UNITS = {"mps": 1.0, "kmh": 1.0 / 3.6, "mph": 0.44704}
@@ -163,7 +163,7 @@ def to_grid(t: Any, v: Any, dt: float = 1e-3, method: str = "smoothed", name: st
     v = np.asarray(v, dtype=float)
     t = t - t[0]
     n = int(math.floor(t[-1] / dt + 1e-9)) + 1
-    grid = np.arange(n) * dt
+    grid = np.arange(min(n, grid_size(t[-1], dt))) * dt
     if method == "smoothed":
         # Centred moving average of width w of the linear interpolant, evaluated exactly through
         # its antiderivatives; the trace is held at its end values outside the samples.

@@ -18,8 +18,7 @@ from typing import Iterator
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write text to path via a temporary file in the same folder and a rename."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = _temp(path, tempfile.mkstemp, suffix=".tmp")
     try:
         with os.fdopen(fd, "w", newline="") as fh:
             fh.write(text)
@@ -40,8 +39,7 @@ def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
     dest = Path(path)
     if dest.exists() and not dest.is_dir():
         raise NotADirectoryError(f"{dest}: exists and is not a folder")
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".tmp"))
+    tmp = Path(_temp(dest, tempfile.mkdtemp, suffix=".tmp"))
     old = None
     try:
         yield tmp
@@ -60,6 +58,15 @@ def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
     finally:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+
+
+def _temp(dest: Path, make, suffix: str):
+    """A temporary file or folder beside dest; an error names dest, not the temporary name."""
+    try:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        return make(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(dest)) from None
 
 
 def _umask() -> int:

@@ -12,7 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 
-from .fileio import _umask  # noqa: E402
+from .fileio import _temp, _umask  # noqa: E402
 from .profile import VelocityProfile  # noqa: E402
 
 
@@ -22,8 +22,7 @@ def save_figure(fig: "plt.Figure", path: str | os.PathLike, dpi: int = 110) -> N
     The PNG carries no software or date metadata, so the same figure gives the same bytes.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
+    fd, tmp = _temp(path, tempfile.mkstemp, suffix=".png")
     os.close(fd)
     try:
         fig.savefig(tmp, format="png", dpi=dpi, metadata={"Software": None})

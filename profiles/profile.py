@@ -32,6 +32,18 @@ from .fileio import atomic_write_text
 
 #: Speed [m/s] below which the vehicle counts as standing still.
 REST_SPEED = 1e-9
+#: Most samples a generated grid may have (5 arrays of float64: 0.8 GB), so that a mistyped
+#: parameter (a rise time of 1e9 s) is an error rather than an exhausted machine.
+MAX_SAMPLES = 20_000_000
+
+
+def grid_size(duration: float, dt: float) -> int:
+    """Samples of a uniform grid of step dt [s] covering duration [s]; ProfileError past MAX_SAMPLES."""
+    n = math.ceil(duration / dt - 1e-9) + 1
+    if n > MAX_SAMPLES:
+        raise ProfileError(f"grid: {duration:g} s at dt = {dt:g} s needs {n:,} samples, more than {MAX_SAMPLES:,}; "
+                           "check the profile's parameters or use a larger dt")
+    return int(n)
 
 _COLUMNS = ("time_s", "position_m", "speed_mps", "accel_mps2", "jerk_mps3")
 
@@ -230,8 +242,7 @@ class VelocityProfile:
         """
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
             raise ProfileError(f"resample: dt must be a finite number > 0 s, got {dt!r}")
-        n = int(math.ceil(self.duration / dt - 1e-9)) + 1
-        tn = np.arange(n) * dt
+        tn = np.arange(grid_size(self.duration, dt)) * dt
         s = self.at_time(tn)
         return VelocityProfile(t=tn, x=s["x"], v=s["v"], a=s["a"], j=s["j"], name=self.name,
                                smoothness=self.smoothness, meta=self.meta)

@@ -88,3 +88,17 @@ def test_malformed_csv_leaves_no_output_file(tmp_path, body, where):
     res = run("export", "--csv", str(src), "--out", str(out))
     assert res.returncode == 2 and where in res.stderr and len(res.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_unwritable_output_is_one_line_exit_2(tmp_path):
+    (tmp_path / "plain").write_text("a file, not a folder")
+    for argv in (["export", "ramp", "--out", str(tmp_path / "plain" / "x.csv")],
+                 ["show", "smooth", "--plot", str(tmp_path / "plain" / "x.png")]):
+        res = run(*argv)
+        assert res.returncode == 2 and "Traceback" not in res.stderr
+        assert res.stderr.strip().splitlines() == [res.stderr.strip()] and "plain" in res.stderr
+
+
+def test_absurd_parameters_are_refused_before_allocating():
+    res = run("show", "smooth", "--peak-accel", "1e-9")
+    assert res.returncode == 2 and "more than 20,000,000" in res.stderr
