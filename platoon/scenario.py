@@ -47,6 +47,7 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -62,6 +63,14 @@ from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, Control
 from .simulate import ConvoyResponse, default_duration, simulate
 
 PACKAGE = "platoon.paper_scenarios"
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe YAML with YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1e-3`` as a string, not 0.001."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
 KINDS = ("step", "ramp", "smooth", "cycle", "csv", "optimal")
 _KIND_KEYS = {
     "step": ("distance", "vmax"),
@@ -184,7 +193,7 @@ def _read(path: Path, chain: tuple[Path, ...], problems: list[str]) -> tuple[dic
         problems.append(f"{src}: extends: circular ({' -> '.join(_display(c) for c in (*chain, path.resolve()))})")
         return {}, {}
     try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_Loader)
     except FileNotFoundError:
         problems.append(f"{src}: no such file")
         return {}, {}
@@ -266,7 +275,7 @@ def _apply_overrides(cfg: dict, prov: dict, overrides: list[str], problems: list
             problems.append(f"--set {item}: key must be dotted names, e.g. platoon.vehicles")
             continue
         try:
-            value = yaml.safe_load(text) if text.strip() else None
+            value = yaml.load(text, Loader=_Loader) if text.strip() else None
         except yaml.YAMLError:
             problems.append(f"--set {key}: value {text!r} is not valid YAML")
             continue

@@ -183,3 +183,13 @@ def test_optimal_profile_kind(tmp_path):
         load_scenario(bad)
     assert "profile.limits.max_accel: missing" in str(exc.value)
     assert "profile.limits.max_decel: missing" in str(exc.value)
+
+
+def test_exponent_floats_read_as_numbers(tmp_path):
+    # YAML 1.1 (PyYAML's default) reads 1e-3 as a string; scenarios take it as 0.001 s.
+    from platoon.scenario import scenario_folder
+
+    (tmp_path / "s.yaml").write_text(f"extends: {scenario_folder() / 'fig14.yaml'}\nsimulation: {{dt: 1e-3}}\n")
+    sc = load_scenario(tmp_path / "s.yaml")
+    assert sc.dt == 0.001
+    assert load_scenario("fig14", ["simulation.dt=5e-3"]).dt == 0.005
