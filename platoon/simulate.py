@@ -676,8 +676,8 @@ def _last_moving(v: np.ndarray) -> int:
 
 
 def _summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float, min_gap: float | None,
-             dt: float, lead_stops: bool) -> dict:
-    da = np.diff(a)
+             dt: float, lead_stops: bool, work: _Work | None = None) -> dict:
+    da = np.subtract(a[1:], a[:-1], out=None if work is None else work.get("da", (a.size - 1,)))
     last = float(a_next - a[-1])
     pj = max(float(da.max()), -float(da.min()), abs(last)) / dt
     amax, amin = float(a.max()), float(a.min())
@@ -844,7 +844,9 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             del r
             if store:
                 _commands_of(Z, n, U[i])
-            xi, v, a, a_n = _motion_blocks(zoh, n, Z, work, (None, V[i], A[i]) if store else (None,) * 3)
+            # xi (and, unstored, v and a) in scratch pairs: this vehicle's while the predecessor's is read
+            own = [work.get(f"{name}{i % 2}", (n,)) for name in ("xi", "v", "a")]
+            xi, v, a, a_n = _motion_blocks(zoh, n, Z, work, (own[0], V[i], A[i]) if store else tuple(own))
         else:
             u = _command(r, zoh, feedback, m, limits, guess, U[i] if store else None)
             del r
@@ -855,7 +857,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         else:  # gap = x_{i-1} - x_i - L_{i-1} = (xi_{i-1} - xi_i) + const
             gap_min = float(np.subtract(prev_xi, xi, out=tmp).min()) + (prev_x0 - x0 - prev_len)
             min_gap[i] = gap_min
-        summaries.append(_summary(i + 1, t, v, a, a_n, gap_min, dt, lead_stops))
+        summaries.append(_summary(i + 1, t, v, a, a_n, gap_min, dt, lead_stops, work))
         if store:
             np.add(xi, x0, out=X[i])
             if a is not A[i]:
