@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Sequence
 
 from profiles import atomic_write_text
-from profiles.cliutil import OneLineParser, console_entry
+from profiles.cliutil import OneLineParser, console_entry, positive, positive_int
 
 from . import compare as cmp
 from . import figures
@@ -24,18 +23,6 @@ from profiles.fileio import atomic_dir
 from .scoring import load_limits
 
 PROG = "evaluation"
-
-
-def _positive(flag: str, integer: bool = False):
-    def parse(text: str):
-        try:
-            val = int(text) if integer else float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{flag}: must be {'an integer' if integer else 'a number'} > 0, got {text!r}")
-        if not math.isfinite(val) or val <= 0:
-            raise argparse.ArgumentTypeError(f"{flag}: must be a finite number > 0, got {text!r}")
-        return val
-    return parse
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,14 +38,14 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_compare)
 
     q = sub.add_parser("pareto", help="optimised lead profiles plus step/ramp/smooth through a convoy")
-    q.add_argument("--distance", type=_positive("--distance"), default=720.0, help="distance between the stops [m]")
-    q.add_argument("--vmax", type=_positive("--vmax"), default=15.4, help="speed limit [m/s]")
-    q.add_argument("--points", type=_positive("--points", integer=True), default=12, help="points of the front")
+    q.add_argument("--distance", type=positive, default=720.0, help="distance between the stops [m]")
+    q.add_argument("--vmax", type=positive, default=15.4, help="speed limit [m/s]")
+    q.add_argument("--points", type=positive_int, default=12, help="points of the front")
     q.add_argument("--scenario", metavar="BASE.yaml", default=None,
                    help="scenario whose convoy and dt are used (default fig16: 5 vehicles, h 0.6 s, new gains)")
-    q.add_argument("--amax", type=_positive("--amax"), default=2.5, help="front's acceleration limit [m/s^2]")
-    q.add_argument("--dmax", type=_positive("--dmax"), default=2.5, help="front's deceleration limit [m/s^2]")
-    q.add_argument("--jmax", type=_positive("--jmax"), default=None,
+    q.add_argument("--amax", type=positive, default=2.5, help="front's acceleration limit [m/s^2]")
+    q.add_argument("--dmax", type=positive, default=2.5, help="front's deceleration limit [m/s^2]")
+    q.add_argument("--jmax", type=positive, default=None,
                    help="front's jerk limit [m/s^3] (default 0.4; see evaluation.pareto)")
     q.add_argument("--no-jmax", action="store_true", help="no jerk limit on the front")
     q.add_argument("--objective", choices=("jerk", "peak-jerk", "vdv"), default="jerk", help="front's comfort objective")
@@ -70,7 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("report", help="run the paper's study and write DIR/index.md and DIR/index.html")
     r.add_argument("--out", metavar="DIR", default="report", help="report folder (default ./report)")
     r.add_argument("--limits", metavar="FILE", help="scoring limits file")
-    r.add_argument("--points", type=_positive("--points", integer=True), default=12, help="points of each front")
+    r.add_argument("--points", type=positive_int, default=12, help="points of each front")
     r.add_argument("--quiet", action="store_true", help="no progress on stderr")
     r.set_defaults(func=_report)
     return p

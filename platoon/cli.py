@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-from profiles.cliutil import OneLineParser, console_entry
+from profiles.cliutil import OneLineParser, console_entry, positive_int
 from profiles.errors import ProfileError
 from profiles.fileio import atomic_dir, atomic_write_text
 
@@ -39,17 +39,6 @@ from .simulate import ConvoyResponse
 
 PROG = "platoon"
 FORMATS = ("npz", "csv")
-
-
-def _positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value}")
-    return value
 
 
 def _finite(value: Any) -> Any:
@@ -177,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", metavar="KEY=VALUE", action="append",
                    help="override a scenario key, e.g. --set platoon.controller.headway=0.3 (repeatable)")
     p.add_argument("--format", choices=FORMATS, default="npz", help="trajectory file format (default npz)")
-    p.add_argument("--every", type=_positive_int, default=1, metavar="K",
+    p.add_argument("--every", type=positive_int, default=1, metavar="K",
                    help="write every K-th sample of the trajectories (default 1: all; summaries use all)")
     p.add_argument("--no-plot", action="store_true", help="do not draw convoy.png")
     p.add_argument("--list", action="store_true", help="list the packaged scenarios and exit")
