@@ -180,3 +180,16 @@ def test_block_motion_at_horizon_edges_matches_oracle_and_next_sample(n):
     longer = simulate(RAMP, plat, dt=dt, duration=duration + dt)
     assert np.abs(res.a_next - longer.a[:, n]).max() < 1e-12
     assert np.abs(res.x - longer.x[:, :n]).max() < 1e-9
+
+
+def test_mixed_controllers_at_1ms_match_oracle():
+    """Every feedforward kind and both gain sets in one convoy, each follower on the chunked path
+    with motion rebuilt block by block (`_motion_blocks`), against the state space at 1 ms."""
+    ctls = (Controller.new(0.6, "ideal"), Controller.original(0.6, "none"), Controller(0.5, 1.0, 0.3, "filtered"),
+            Controller(1.0, 1.2, 0.8, "ideal"), Controller.new(1.2, "filtered"))
+    plat = Platoon((Vehicle(),) * len(ctls), ctls)
+    dt, duration = 1e-3, 40.0
+    ours = simulate(RAMP, plat, dt=dt, duration=duration).a
+    ref = oracle_accel(RAMP, plat, dt, duration)
+    assert np.abs(ours - ref).max() < 1e-9
+
