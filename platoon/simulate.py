@@ -89,14 +89,13 @@ import weakref
 import zipfile
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from scipy.signal import lfilter
 
 from profiles import VelocityProfile
-from profiles.profile import atomic_write_text
+from profiles.fileio import atomic_write, atomic_write_text
 
 from .model import Platoon, PlatoonError
 
@@ -334,7 +333,7 @@ def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, floa
 
 def _commands_of(Z: np.ndarray, n: int, out: np.ndarray | None = None) -> np.ndarray:
     """The horizon's n commands in time order from the block recursion's Z (`_chunked_blocks`)."""
-    L, C, m = Z.shape[0] - 1, Z.shape[2], Z.shape[1] - 3
+    L, m = Z.shape[0] - 1, Z.shape[1] - 3
     u = np.empty(n) if out is None else out
     full, rest = divmod(n, L * m)
     U = Z[1:, 3:].transpose(2, 0, 1)  # (chunk, block, sample) = time order
@@ -604,19 +603,15 @@ class ConvoyResponse:
         """Write the trajectories as an uncompressed NPZ (same names as `columns`), atomically and
         reproducibly (fixed zip timestamps), full precision."""
         cols = self.columns(every)
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp")
-        try:
-            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as zf:
+
+        def write(out) -> None:
+            with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_STORED) as zf:
                 for name, arr in cols.items():
                     info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
                     with zf.open(info, "w", force_zip64=True) as fh:
                         np.lib.format.write_array(fh, np.ascontiguousarray(arr, dtype=float), allow_pickle=False)
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+
+        atomic_write(path, write)
 
 
 def _gaps(x: np.ndarray, lead_x: np.ndarray, platoon: Platoon) -> np.ndarray:

@@ -12,21 +12,26 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Iterator
+from typing import BinaryIO, Callable, Iterator
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write text to path via a temporary file in the same folder and a rename."""
+def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> None:
+    """Call write(file) on a temporary binary file beside path, then rename it to path."""
     path = Path(path)
     fd, tmp = _temp(path, tempfile.mkstemp, suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; the result is an ordinary file
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write text (UTF-8) to path via a temporary file in the same folder and a rename."""
+    atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
 
 
 @contextlib.contextmanager
@@ -75,4 +80,4 @@ def _umask() -> int:
     return mask
 
 
-__all__ = ["atomic_write_text", "atomic_dir"]
+__all__ = ["atomic_write", "atomic_write_text", "atomic_dir"]
