@@ -39,7 +39,7 @@ import numpy as np
 from numpy.polynomial import polynomial as P
 from scipy.interpolate import PPoly
 
-from .errors import InfeasibleProfileError, ProfileError
+from .errors import InfeasibleProfileError, ProfileError, positive_number
 from .profile import VelocityProfile, grid_size
 
 #: Distance between the paper's two stop signs [m].
@@ -65,16 +65,6 @@ class _Segment:
     start_speed: float | None = None  # set to force a speed jump at the segment start
 
 
-def _positive(name: str, value: float, unit: str) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ProfileError(f"{name}: must be a number > 0 {unit}, got {value!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise ProfileError(f"{name}: must be a finite number > 0 {unit}, got {value:g}")
-    return value
-
-
 def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta: dict) -> VelocityProfile:
     """Sample a piecewise-polynomial motion exactly on a uniform grid of step dt [s].
 
@@ -82,7 +72,7 @@ def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta
     jumps for smoothness <= 1) are replaced on the grid by the forward difference of the quantity
     above them, i.e. by one-sample impulses (see `profiles.profile`).
     """
-    dt = _positive("dt", dt, "s")
+    dt = positive_number("dt", dt, "s")
     travel = sum(s.duration for s in segments)
     t = np.arange(grid_size(travel, dt)) * dt
     # Hold at rest after the stop: a final segment long enough to cover the grid.
@@ -131,8 +121,8 @@ def step(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: floa
         With smoothness 0: peak acceleration and jerk are reported as ``inf``; the arrays hold
         one-sample impulses of height vmax/dt.
     """
-    distance = _positive("distance", distance, "m")
-    vmax = _positive("vmax", vmax, "m/s")
+    distance = positive_number("distance", distance, "m")
+    vmax = positive_number("vmax", vmax, "m/s")
     return _build([_Segment(distance / vmax, (0.0,), start_speed=vmax)], "step", 0, dt,
                   {"kind": "step", "distance_m": distance, "vmax_mps": vmax, "reaches_vmax": True})
 
@@ -159,10 +149,10 @@ def ramp(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, accel: f
     dt : float [s]
         Grid step.
     """
-    distance = _positive("distance", distance, "m")
-    vmax = _positive("vmax", vmax, "m/s")
-    accel = _positive("accel", accel, "m/s^2")
-    decel = accel if decel is None else _positive("decel", decel, "m/s^2")
+    distance = positive_number("distance", distance, "m")
+    vmax = positive_number("vmax", vmax, "m/s")
+    accel = positive_number("accel", accel, "m/s^2")
+    decel = accel if decel is None else positive_number("decel", decel, "m/s^2")
     reach = vmax**2 / (2 * accel) + vmax**2 / (2 * decel)
     vp = vmax if distance >= reach else math.sqrt(2 * distance * accel * decel / (accel + decel))
     cruise = (distance - vp**2 / (2 * accel) - vp**2 / (2 * decel)) / vp
@@ -206,8 +196,8 @@ def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_ac
     phase given by its duration keeps that duration, and the peak speed v_p < vmax is the one
     that makes the distance come out right.
     """
-    distance = _positive("distance", distance, "m")
-    vmax = _positive("vmax", vmax, "m/s")
+    distance = positive_number("distance", distance, "m")
+    vmax = positive_number("vmax", vmax, "m/s")
     if peak_accel is not None and rise_time is not None:
         raise ProfileError("cubic: give either peak_accel or rise_time for the rise, not both")
     if peak_decel is not None and fall_time is not None:
@@ -220,9 +210,9 @@ def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_ac
     phases = []
     for label, peak, dur in (("peak_accel", peak_accel, rise_time), ("peak_decel", peak_decel, fall_time)):
         if peak is not None:
-            phases.append((1.5 / _positive(label, peak, "m/s^2"), 0.0))
+            phases.append((1.5 / positive_number(label, peak, "m/s^2"), 0.0))
         else:
-            phases.append((0.0, _positive(label.replace("peak_accel", "rise_time").replace("peak_decel", "fall_time"), dur, "s")))
+            phases.append((0.0, positive_number(label.replace("peak_accel", "rise_time").replace("peak_decel", "fall_time"), dur, "s")))
     kv = sum(p[0] for p in phases)
     k0 = sum(p[1] for p in phases)
     # Distance of rise + fall = v_p (T_r + T_f) / 2 = (kv v_p^2 + k0 v_p) / 2.
@@ -254,7 +244,7 @@ ANALYTIC = {"step": step, "ramp": ramp, "smooth": cubic, "cubic": cubic}
 
 def minimum_time_bound(distance: float, vmax: float) -> float:
     """D / vmax [s]: no motion under the speed limit covers the distance faster."""
-    return _positive("distance", distance, "m") / _positive("vmax", vmax, "m/s")
+    return positive_number("distance", distance, "m") / positive_number("vmax", vmax, "m/s")
 
 
 __all__ = ["step", "ramp", "cubic", "ANALYTIC", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX",

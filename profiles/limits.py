@@ -9,24 +9,13 @@ ramp, whose jerk is infinite).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from .errors import ProfileError
+from .errors import positive_number
 
 #: The comfortable acceleration range the paper quotes ("between +-2.5 m/s^2", section "Simulation
 #: Results of new controller") [m/s^2]; the command line's default acceleration and deceleration.
 COMFORT_ACCEL = 2.5
-
-
-def _limit(name: str, value: float, unit: str) -> float:
-    try:
-        val = float(value)
-    except (TypeError, ValueError):
-        raise ProfileError(f"{name}: must be a finite number > 0 {unit}, got {value!r}") from None
-    if not math.isfinite(val) or val <= 0:
-        raise ProfileError(f"{name}: must be a finite number > 0 {unit}, got {val:g}")
-    return val
 
 
 @dataclass(frozen=True)
@@ -56,11 +45,11 @@ class ProfileLimits:
     max_jerk: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "max_speed", _limit("max_speed", self.max_speed, "m/s"))
-        object.__setattr__(self, "max_accel", _limit("max_accel", self.max_accel, "m/s^2"))
-        object.__setattr__(self, "max_decel", _limit("max_decel", self.max_decel, "m/s^2"))
+        object.__setattr__(self, "max_speed", positive_number("max_speed", self.max_speed, "m/s"))
+        object.__setattr__(self, "max_accel", positive_number("max_accel", self.max_accel, "m/s^2"))
+        object.__setattr__(self, "max_decel", positive_number("max_decel", self.max_decel, "m/s^2"))
         if self.max_jerk is not None:
-            object.__setattr__(self, "max_jerk", _limit("max_jerk", self.max_jerk, "m/s^3"))
+            object.__setattr__(self, "max_jerk", positive_number("max_jerk", self.max_jerk, "m/s^3"))
 
     @classmethod
     def comfortable(cls, max_speed: float, max_jerk: float | None = None) -> "ProfileLimits":

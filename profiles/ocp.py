@@ -66,7 +66,7 @@ import casadi as ca
 import numpy as np
 from scipy.linalg import expm
 
-from .errors import ProfileError
+from .errors import ProfileError, positive_number
 from .limits import ProfileLimits
 
 #: Objectives of `build_ocp`.
@@ -116,12 +116,7 @@ class OCP:
 
 def build_ocp(distance: float, limits: ProfileLimits, objective: str = "jerk") -> OCP:
     """Declare the problem of the module notes (validated); see `OCP` for the parameters."""
-    try:
-        d = float(distance)
-    except (TypeError, ValueError):
-        raise ProfileError(f"distance: must be a finite number > 0 m, got {distance!r}") from None
-    if not math.isfinite(d) or d <= 0:
-        raise ProfileError(f"distance: must be a finite number > 0 m, got {d:g}")
+    d = positive_number("distance", distance, "m")
     if not isinstance(limits, ProfileLimits):
         raise ProfileError(f"limits: must be a ProfileLimits, got {type(limits).__name__}")
     if objective not in OBJECTIVES:

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from . import comfort
-from .errors import InfeasibleProfileError, ProfileError
+from .errors import InfeasibleProfileError, ProfileError, positive_number
 from .limits import ProfileLimits
 from .ocp import (ACCEPTED_STATUSES, COMFORT_OBJECTIVES, OBJECTIVES, OCP, MeshSolution, OptimisationError,
                   build_ocp, comfort_transcription, time_transcription)
@@ -370,12 +370,7 @@ def _point(prof: VelocityProfile, T: float, status: str, iterations: int, wall: 
 
 
 def _check_dt(dt: float, objective: str) -> float:
-    try:
-        dt = float(dt)
-    except (TypeError, ValueError):
-        raise ProfileError(f"dt: must be a number > 0 s, got {dt!r}") from None
-    if not math.isfinite(dt) or dt <= 0:
-        raise ProfileError(f"dt: must be a finite number > 0 s, got {dt:g}")
+    dt = positive_number("dt", dt, "s")
     need = comfort.min_sample_rate("band")
     if objective == "vdv" and 1.0 / dt < need * (1 - 1e-9):
         raise ProfileError(f"dt: the vdv objective reports VDV on the profile's grid, which needs dt <= {1 / need:g} s, "
@@ -495,12 +490,7 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
     dt = _check_dt(dt, objective)
     opt = _time_optimal(ocp.distance, ocp.limits)
     if travel_time is not None:
-        try:
-            T = float(travel_time)
-        except (TypeError, ValueError):
-            raise ProfileError(f"travel_time: must be a number > 0 s, got {travel_time!r}") from None
-        if not math.isfinite(T) or T <= 0:
-            raise ProfileError(f"travel_time: must be a finite number > 0 s, got {T:g}")
+        T = positive_number("travel_time", travel_time, "s")
         if T < opt.travel_time * (1 - 1e-9):
             raise InfeasibleProfileError(
                 f"infeasible: the minimum travel time under these limits is {opt.travel_time:.4f} s "
