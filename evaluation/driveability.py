@@ -50,13 +50,12 @@ from typing import Any
 import numpy as np
 
 from profiles import comfort
+from profiles.limits import COMFORT_ACCEL  # the paper's comfortable band, +-2.5 m/s^2
 
 from .errors import EvaluationError
 
 #: The paper's response threshold [m/s^2].
 RESPONSE_THRESHOLD = 0.5
-#: The paper's comfortable acceleration band, +-2.5 m/s^2 (text around its Figure 14).
-COMFORT_ACCEL = 2.5
 DEFAULT_PEAK_DEAD_BAND = 0.05
 DEFAULT_SIGN_DEAD_BAND = 0.1
 DEFAULT_WINDOW = 2.0
