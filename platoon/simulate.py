@@ -85,6 +85,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import weakref
 import zipfile
 from dataclasses import dataclass, field
@@ -272,7 +273,8 @@ def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
 
 class _Work:
     """Scratch arrays reused from one vehicle to the next (same shapes in a uniform convoy): a
-    fresh multi-megabyte array costs its page faults on first touch, about as much as a pass."""
+    fresh multi-megabyte array costs its page faults on first touch, about as much as a pass.
+    `simulate` keeps one per thread between calls (`_thread_work`), for sweeps and repeated runs."""
 
     def __init__(self) -> None:
         self._arrays: dict[str, np.ndarray] = {}
@@ -282,6 +284,20 @@ class _Work:
         if arr is None or arr.shape != shape:
             arr = self._arrays[name] = np.empty(shape)
         return arr
+
+
+_WORK = threading.local()
+
+
+def _thread_work() -> _Work:
+    """This thread's scratch arrays, kept between `simulate` calls: the page faults of fresh
+    arrays cost ~13 ms of a 5-vehicle US06 run at 1 ms (about 6 %). The memory kept is that of
+    the last run's scratch (a few arrays of one horizon's samples, ~60 MB for US06 at 1 ms); no
+    result refers to it. Every array is fully written before it is read, so reuse is safe."""
+    work = getattr(_WORK, "work", None)
+    if work is None:
+        work = _WORK.work = _Work()
+    return work
 
 
 def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
@@ -809,7 +825,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     prev_x0 = float(lead.x[0])
     prev_len = platoon.vehicles[0].length
     tmp = np.empty(n)
-    work = _Work()
+    work = _thread_work()
     for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
         limits = None
         if veh.saturated:
