@@ -55,6 +55,15 @@ horizon as whole-horizon cumulative sums would). This replaced an order-1 `lfilt
 cumulative sums over the horizon, which cost as much as the command recursion itself (lfilter
 and cumsum are sequential and run at 4-8 ns per sample).
 
+A follower's input r = kP xi_{i-1} + kD v_{i-1} + F(s) a_{i-1} is formed the same way, during its
+predecessor's block motion, in the chunk layout it is consumed in (`_motion_blocks` with `succ`):
+the order-1 feedforward filter state w (w[k+1] = q w[k] + (1 - q) a[k], the ZOH of
+1 / (h s + 1)) is one more entry of the predecessor's block recursion (`_chunk_maps` with q; it
+feeds nothing back, so the commands are unchanged), and within a block one more row of the
+per-sample product. This replaced a whole-horizon `lfilter`, the element-wise passes building r
+and its transpose into the chunk layout (the follower must take the chunked path with the same
+delay; otherwise r is built from the stored motion as before).
+
 Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
 plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their
 magnitudes are O(1), and the direct-form recursion amplifies rounding by that ratio
@@ -246,12 +255,32 @@ def _serial_rows(k: int, n: int) -> int:
 
 
 @lru_cache(maxsize=16)
-def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int) -> tuple[np.ndarray, np.ndarray]:
+def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int,
+                q: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(M, M^L) of the block recursion X_{b+1} = M X_b + [0; r_b] with X_b = [s_b; u_{b-1}]
-    (state first, so that command row 3 + j of M only reaches columns < 3 + j), blocks of m samples."""
+    (state first, so that command row 3 + j of M only reaches columns < 3 + j), blocks of m samples.
+
+    With q, X_b gains a last entry w_b: the successor's feedforward filter state
+    w[k+1] = q w[k] + (1 - q) a[k] driven by this vehicle's acceleration (`_feedforward`), which
+    is linear in X_b over a block and feeds nothing back (its column is zero except its own).
+    """
     d = m + 3
     perm = np.r_[m:d, 0:m]
     M = np.ascontiguousarray(_block_map(zoh, feedback, m, m)[perm][:, perm])  # r columns are [I; 0] at B = m
+    if q is not None:
+        phi, gam = zoh.matrices()
+        s = np.zeros((3, d + 1))
+        s[:, :3] = np.eye(3)
+        w = np.zeros(d + 1)
+        w[d] = 1.0
+        for k in range(m):  # within a block the held inputs are u_{b-1}
+            w = q * w + (1.0 - q) * s[2]
+            s = phi @ s
+            s[:, 3 + k] += gam
+        Mx = np.zeros((d + 1, d + 1))
+        Mx[:d, :d] = M
+        Mx[d] = w
+        M = Mx
     ML = np.linalg.matrix_power(M, L)  # log2(L) products, once per vehicle type and L
     for arr in (M, ML):
         arr.setflags(write=False)
@@ -262,13 +291,16 @@ def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
     """Z[j+1] = M Z[j] + [0; r of block j] for j = 0, 1, ..., skipping the zeros above the
     diagonal of M's command rows (rows 3 + lo .. 3 + hi need columns < 3 + hi only)."""
     m = RT.shape[1]
+    extra = Z.shape[1] > m + 3  # the successor's feedforward state (`_chunk_maps`)
     for j in range(Z.shape[0] - 1):
         src, dst = Z[j], Z[j + 1]
         np.matmul(M[:3], src, out=dst[:3])
         for lo in range(0, m, g):
             hi = min(m, lo + g)
             np.matmul(M[3 + lo:3 + hi, :3 + hi], src[:3 + hi], out=dst[3 + lo:3 + hi])
-        dst[3:] += RT[j]
+        if extra:
+            np.matmul(M[m + 3:], src, out=dst[m + 3:])
+        dst[3:m + 3] += RT[j]
 
 
 class _Work:
@@ -300,32 +332,38 @@ def _thread_work() -> _Work:
     return work
 
 
-def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-                    guess: "_Guess", work: _Work | None = None) -> np.ndarray:
+def _chunked_blocks(r: np.ndarray | None, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
+                    guess: "_Guess", work: _Work | None = None, q: float | None = None,
+                    n: int | None = None, RT: np.ndarray | None = None) -> np.ndarray:
     """The unclipped block recursion of a vehicle with m >= 1, chunks side by side (module notes).
 
     Returns Z, shape (L + 1, m + 3, C): Z[j, :, c] = [s; u_prev] at the start of block c L + j
     (s = (xi, v, a) there, u_prev the m commands of the block before), exact (pass 2). Blocks
-    past the horizon (r = 0 there) pad the last chunk.
+    past the horizon (r = 0 there) pad the last chunk. With q (`_chunk_maps`) Z has one more
+    row, the successor's feedforward state. r may be given instead in the layout RT of shape
+    (L, m, C) (`_block_layout`, as `_motion_blocks` makes it), with n the number of samples.
     """
     work = _Work() if work is None else work
-    n = r.size
-    d = m + 3
+    n = r.size if n is None else n
+    d = m + 3 + (q is not None)
     nb = -(-n // m)
     L = _chunk_len(nb)
     C = -(-nb // L)
-    M, ML = _chunk_maps(zoh, feedback, m, L)
+    M, ML = _chunk_maps(zoh, feedback, m, L, q)
     g = _serial_rows(d, C)
-    # r of block j of chunk c at RT[j, :, c]: chunks side by side in the columns
-    RT = work.get("RT", (L, m, C))
-    R2 = RT.reshape(L * m, C)
-    full, rest = divmod(n, L * m)
-    R2[:, :full] = r[:full * L * m].reshape(full, L * m).T
-    R2[:, full:] = 0.0
-    if rest:
-        R2[:rest, full] = r[full * L * m:]
+    if RT is None:
+        # r of block j of chunk c at RT[j, :, c]: chunks side by side in the columns
+        RT = work.get("RT", (L, m, C))
+        R2 = RT.reshape(L * m, C)
+        full, rest = divmod(n, L * m)
+        R2[:, :full] = r[:full * L * m].reshape(full, L * m).T
+        R2[:, full:] = 0.0
+        if rest:
+            R2[:rest, full] = r[full * L * m:]
     # pass 1: every chunk from a guess of its start state; only the end states are kept
     G = guess.states(np.arange(C) * (L * m), m)
+    if q is not None:
+        G = np.vstack((G, G[2:3]))  # filtered acceleration ~ acceleration
     G[:, 0] = 0.0  # the convoy starts at rest: chunk 0 starts exactly there
     Z = work.get("Z", (L + 1, d, C))
     Z[0] = G
@@ -347,12 +385,12 @@ def _chunked_blocks(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, floa
     return Z
 
 
-def _commands_of(Z: np.ndarray, n: int, out: np.ndarray | None = None) -> np.ndarray:
+def _commands_of(Z: np.ndarray, n: int, out: np.ndarray | None = None, m: int | None = None) -> np.ndarray:
     """The horizon's n commands in time order from the block recursion's Z (`_chunked_blocks`)."""
-    L, m = Z.shape[0] - 1, Z.shape[1] - 3
+    L, m = Z.shape[0] - 1, Z.shape[1] - 3 if m is None else m
     u = np.empty(n) if out is None else out
     full, rest = divmod(n, L * m)
-    U = Z[1:, 3:].transpose(2, 0, 1)  # (chunk, block, sample) = time order
+    U = Z[1:, 3:m + 3].transpose(2, 0, 1)  # (chunk, block, sample) = time order
     u[:full * L * m].reshape(full, L, m)[...] = U[:full]
     if rest:
         u[full * L * m:] = U[full].reshape(-1)[:rest]
@@ -366,8 +404,9 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
 
 
 def _motion_blocks(zoh: _Zoh, n: int, Z: np.ndarray, work: _Work | None = None,
-                   outs: tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None] = (None, None, None)
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+                   outs: tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None] = (None, None, None),
+                   m: int | None = None, succ: "tuple[float | None, np.ndarray] | None" = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray | None]:
     """xi, v, a (n samples) and a at sample n from the block recursion's Z (`_chunked_blocks`).
 
     Within block b the plant's held inputs are the commands of block b - 1 (the delay is one
@@ -376,20 +415,45 @@ def _motion_blocks(zoh: _Zoh, n: int, Z: np.ndarray, work: _Work | None = None,
     instead of whole-horizon filters and cumulative sums, and rounding never accumulates over
     more than m steps (each block restarts from the state the chunked recursion computed).
     Block 0 is at rest (zero state, zero held commands); column q of the work matrix is block q + 1.
+
+    succ = (q, cr): also the successor's input r = cr . (xi, v, a, w) at every sample, in the
+    layout of `_chunked_blocks` (returned last, else None); w its feedforward filter state
+    (Z's last row, when q is not None, `_chunk_maps`). This replaces the successor's whole-horizon
+    `lfilter` and element-wise passes, and its transpose into the chunk layout.
     """
     work = _Work() if work is None else work
-    L, C, m = Z.shape[0] - 1, Z.shape[2], Z.shape[1] - 3
+    L, C = Z.shape[0] - 1, Z.shape[2]
+    m = Z.shape[1] - 3 if m is None else m
     nbp = L * C
     phi, gam = zoh.matrices()
     PG = np.column_stack((phi, gam))
-    W = work.get("W", (m + 1, 4, nbp))
+    ns = 3  # state rows of W
+    if succ is not None and succ[0] is not None:
+        qf = succ[0]
+        PG = np.zeros((4, 5))  # rows xi, v, a, w; columns xi, v, a, w, held u
+        PG[:3, :3], PG[:3, 4] = phi, gam
+        PG[3, 2], PG[3, 3] = 1.0 - qf, qf
+        ns = 4
+    Wx = work.get(f"W{ns}", (m + 1, ns + 1, nbp + 1))
+    W = Wx[:, :, 1:]  # Wx column 0 is block 0, at rest
+    Wx[:, :, 0] = 0.0  # never stepped: the state and held commands of block 0 stay zero
     # block q + 1 = c L + j + 1 starts at Z[j + 1, :3, c], its held inputs are Z[j + 1, 3:, c]
     W[0, :3].reshape(3, C, L)[...] = Z[1:, :3].transpose(1, 2, 0)
-    W[:m, 3].reshape(m, C, L)[...] = Z[1:, 3:].transpose(1, 2, 0)
-    step = max(1, _SERIAL_MNK // 12)  # columns per product kept single-threaded
+    if ns == 4:
+        W[0, 3].reshape(C, L)[...] = Z[1:, m + 3].T
+    W[:m, ns].reshape(m, C, L)[...] = Z[1:, 3:m + 3].transpose(1, 2, 0)
+    step = max(1, _SERIAL_MNK // (ns * (ns + 1)))  # columns per product kept single-threaded
+    RTn = None
+    if succ is not None:
+        cr = np.zeros(ns)
+        cr[:len(succ[1])] = succ[1]
+        # RTn[j, k, c]: the successor's r at sample k of block c L + j (Wx column c L + j)
+        RTn = work.get("RTn", (L, m, C))
     for k in range(m):
         for lo in range(0, nbp, step):
-            np.matmul(PG, W[k, :, lo:lo + step], out=W[k + 1, :3, lo:lo + step])
+            np.matmul(PG, W[k, :, lo:lo + step], out=W[k + 1, :ns, lo:lo + step])
+        if succ is not None:
+            np.matmul(cr, Wx[k, :ns, :nbp].reshape(ns, C, L).transpose(1, 0, 2), out=RTn[:, k, :].T)
     full, rest = divmod(n - m, m) if n > m else (0, n - m)
     res = []
     for s, out in zip(range(3), outs):
@@ -404,7 +468,26 @@ def _motion_blocks(zoh: _Zoh, n: int, Z: np.ndarray, work: _Work | None = None,
         a_next = 0.0
     else:  # sample n = (full + 1) m + rest: row rest of column full (row m of the column before when that is past the padding)
         a_next = float(W[rest, 2, full]) if full < nbp else float(W[m, 2, nbp - 1])
-    return res[0], res[1], res[2], a_next
+    if succ is not None:
+        RT2 = RTn.reshape(L * m, C)  # chunk c in time order in column c
+        full_c, rest_c = divmod(n, L * m)
+        RT2[:, full_c + (rest_c > 0):] = 0.0
+        if rest_c:
+            RT2[rest_c:, full_c] = 0.0  # samples past the horizon
+        _flush_front(RT2)
+    return res[0], res[1], res[2], a_next, RTn
+
+
+def _flush_front(RT2: np.ndarray) -> None:
+    """Zero r (chunk layout RT2[:, c], chunk c in time order) before its first sample with
+    |r| >= _TINY (see `simulate`)."""
+    for c in range(RT2.shape[1]):
+        col = RT2[:, c]
+        idx = np.flatnonzero((col >= _TINY) | (col <= -_TINY))
+        if idx.size:
+            col[:idx[0]] = 0.0
+            return
+        col[:] = 0.0
 
 
 @dataclass(frozen=True)
@@ -765,6 +848,26 @@ def _lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> Veloc
                            meta=profile.meta)
 
 
+def _successor_input(platoon: Platoon, k: int, dt: float, m: int) -> tuple[float | None, tuple[float, ...]] | None:
+    """(q, cr) for vehicle index k (0-based) to get its input r = cr . (xi, v, a, w) from its
+    predecessor's block motion (`_motion_blocks`); None when it does not take the same chunked
+    path (no such vehicle, clipped, another delay). w = lfilter of a with pole q (`_feedforward`)."""
+    if k >= platoon.n:
+        return None
+    veh, ctl = platoon.vehicles[k], platoon.controllers[k]
+    if veh.saturated or delay_samples(veh.delay, dt, k + 1) != m:
+        return None
+    if ctl.feedforward == "none":
+        return None, (ctl.kp, ctl.kd, 0.0)
+    if ctl.headway == 0.0:
+        return None, (ctl.kp, ctl.kd, 1.0)
+    q = math.exp(-dt / ctl.headway)
+    if ctl.feedforward == "filtered":
+        return q, (ctl.kp, ctl.kd, 0.0, 1.0)
+    kk = veh.lag / ctl.headway
+    return q, (ctl.kp, ctl.kd, kk, 1.0 - kk)
+
+
 def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, duration: float | None = None,
              store: bool = True) -> ConvoyResponse:
     """Simulate the convoy following the desired lead profile (module notes).
@@ -826,13 +929,22 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     prev_len = platoon.vehicles[0].length
     tmp = np.empty(n)
     work = _thread_work()
+    RT = None  # this vehicle's r in the chunk layout, when its predecessor made it (`_motion_blocks`)
     for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
         limits = None
         if veh.saturated:
             limits = (-veh.max_decel if veh.max_decel is not None else -np.inf,
                       veh.max_accel if veh.max_accel is not None else np.inf)
         cruise = i == 0 and platoon.lead == "cruise"
-        if cruise:
+        zoh = _Zoh.of(veh.lag, dt)
+        m = delay_samples(veh.delay, dt, i + 1)
+        chunked = limits is None and m >= 1
+        succ = _successor_input(platoon, i + 1, dt, m) if chunked else None
+        if RT is not None:
+            r = None
+            feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
+            x0 = prev_x0 - prev_len - veh.standstill_gap
+        elif cruise:
             r = np.multiply(prev_v, platoon.cruise_kp)
             r += np.multiply(prev_a, 1.0 + platoon.cruise_kd, out=tmp)
             feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
@@ -846,19 +958,21 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         # Far down a long convoy the front of the wave is so small that it underflows into
         # subnormal numbers, on which floating point runs ~100x slower: r is set to zero before
         # its first sample above 1e-200 m/s^2 (the front; later samples are left as they are).
-        r[:_first_above(r, _TINY)] = 0.0
-        zoh = _Zoh.of(veh.lag, dt)
-        m = delay_samples(veh.delay, dt, i + 1)
+        if r is not None:
+            r[:_first_above(r, _TINY)] = 0.0
         guess = _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway)
-        if limits is None and m >= 1:
-            Z = _chunked_blocks(r, zoh, feedback, m, guess, work)
+        if chunked:
+            q = None if succ is None else succ[0]
+            Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=RT)
             del r
             if store:
-                _commands_of(Z, n, U[i])
+                _commands_of(Z, n, U[i], m)
             # xi (and, unstored, v and a) in scratch pairs: this vehicle's while the predecessor's is read
             own = [work.get(f"{name}{i % 2}", (n,)) for name in ("xi", "v", "a")]
-            xi, v, a, a_n = _motion_blocks(zoh, n, Z, work, (own[0], V[i], A[i]) if store else tuple(own))
+            xi, v, a, a_n, RT = _motion_blocks(zoh, n, Z, work, (own[0], V[i], A[i]) if store else tuple(own),
+                                               m=m, succ=succ)
         else:
+            RT = None
             u = _command(r, zoh, feedback, m, limits, guess, U[i] if store else None)
             del r
             xi, v, a_ext = zoh.motion(u, m, n, V[i] if store else None)
