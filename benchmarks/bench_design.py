@@ -8,23 +8,13 @@ analysis. Prints absolute medians and ratios. Run by hand: ``python benchmarks/b
 """
 from __future__ import annotations
 
-import statistics
-import time
 
 import numpy as np
+from _timing import median_time  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 from platoon.design import DSpec, d_stable_region, recommended_gains
 from platoon.stability import (NEW_GAINS, characteristic_polynomial, exact_roots, min_string_stable_headway,
                                string_stability)
-
-
-def median_time(fn, repeat=7):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
 
 
 def main() -> None:
@@ -34,7 +24,7 @@ def main() -> None:
     print(f"{'case':34s} {'region [ms]':>12s} {'grid 400^2 eig [ms]':>20s} {'grid 100^2 np.roots [ms]':>25s}"
           f" {'x eig':>7s} {'x roots':>8s}")
     for name, poly, spec in cases:
-        t_region = median_time(lambda: d_stable_region(poly, spec, n_points=400))
+        t_region = median_time(lambda: d_stable_region(poly, spec, n_points=400), repeat=7)
         reg = d_stable_region(poly, spec, n_points=400)
         b = reg.box if not reg.empty else (0.0, 1.0, 0.0, 2.0)
         kp, kd = np.meshgrid(np.linspace(b[0], b[1], 400), np.linspace(b[2], b[3], 400), indexing="ij")
@@ -52,9 +42,9 @@ def main() -> None:
     reg = d_stable_region(poly, DSpec())
     print(f"recommended_gains (inscribed circle): {1e3 * median_time(lambda: recommended_gains(reg), 3):.1f} ms")
     print(f"exact_roots (quasi-polynomial, verified count): "
-          f"{1e3 * median_time(lambda: exact_roots(*NEW_GAINS, loop='hkg', headway=0.6)):.1f} ms")
+          f"{1e3 * median_time(lambda: exact_roots(*NEW_GAINS, loop='hkg', headway=0.6), repeat=7):.1f} ms")
     print(f"string_stability (sup|Gamma|, exact delay): "
-          f"{1e3 * median_time(lambda: string_stability(*NEW_GAINS, 0.6, 'filtered')):.1f} ms")
+          f"{1e3 * median_time(lambda: string_stability(*NEW_GAINS, 0.6, 'filtered'), repeat=7):.1f} ms")
     print(f"min_string_stable_headway (bisection to 1e-4 s): "
           f"{1e3 * median_time(lambda: min_string_stable_headway(*NEW_GAINS, 'filtered'), 3):.1f} ms")
 

@@ -25,6 +25,7 @@ import time
 
 import casadi as ca
 import numpy as np
+from _timing import median_time  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 from profiles import ocp as ocp_mod
 from profiles import optimal
@@ -32,15 +33,6 @@ from profiles.limits import ProfileLimits
 
 D, LIM, POINTS = 720.0, ProfileLimits(15.4, 2.5, 2.5), 20
 QUIET = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
-
-
-def median_time(fn, repeat: int = 3) -> float:
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
 
 
 def naive_point(T: float, n: int, split: list | None = None) -> float:

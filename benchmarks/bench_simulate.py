@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import statistics
 import subprocess
 import sys
 import time
@@ -36,15 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import profiles  # noqa: E402
 from platoon import Controller, Platoon, simulate  # noqa: E402
 from platoon.simulate import _Zoh, lead_on_grid  # noqa: E402
-
-
-def median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from _timing import median_time  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 
 def python_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
