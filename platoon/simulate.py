@@ -47,22 +47,36 @@ state-space oracle to 1e-9). The command rows of M are zero above the diagonal (
 depends only on earlier ones in the delay line), which the products skip (about 40 % of the
 work). Python iterations per vehicle: 2 L + C ~ 3 sqrt(n / m) (about 250 for US06 instead of
 6 000). Position, speed and acceleration at every sample then follow block by block
-(`_motion_blocks`): pass 2 gives the exact state at every block start, and within a block the
+(`_block_motion`): pass 2 gives the exact state at every block start, and within a block the
 plant's held inputs are the previous block's commands, so all blocks advance side by side
-through their m samples, one product of the 3 x 4 ZOH map with a (4 x blocks) matrix per
+through their m samples, one product of the small ZOH map with a (rows x blocks) matrix per
 sample (m Python iterations; rounding restarts at every block instead of accumulating over the
 horizon as whole-horizon cumulative sums would). This replaced an order-1 `lfilter` and two
 cumulative sums over the horizon, which cost as much as the command recursion itself (lfilter
-and cumsum are sequential and run at 4-8 ns per sample).
+and cumsum are sequential and run at 4-8 ns per sample). The blocks sit in the columns in the
+order of pass 2's Z (block within chunk, then chunk), so they are loaded from Z by copying runs
+of C values.
 
 A follower's input r = kP xi_{i-1} + kD v_{i-1} + F(s) a_{i-1} is formed the same way, during its
-predecessor's block motion, in the chunk layout it is consumed in (`_motion_blocks` with `succ`):
-the order-1 feedforward filter state w (w[k+1] = q w[k] + (1 - q) a[k], the ZOH of
-1 / (h s + 1)) is one more entry of the predecessor's block recursion (`_chunk_maps` with q; it
-feeds nothing back, so the commands are unchanged), and within a block one more row of the
-per-sample product. This replaced a whole-horizon `lfilter`, the element-wise passes building r
-and its transpose into the chunk layout (the follower must take the chunked path with the same
-delay; otherwise r is built from the stored motion as before).
+predecessor's block motion (`_block_motion` with `succ`): the order-1 feedforward filter state w
+(w[k+1] = q w[k] + (1 - q) a[k], the ZOH of 1 / (h s + 1)) is one more entry of the
+predecessor's block recursion (`_chunk_maps` with q; it feeds nothing back, so the commands are
+unchanged), and r one more row of the per-sample product (its coefficients folded into the ZOH
+map); one copy puts it in the layout the follower's recursion reads. This replaced a
+whole-horizon `lfilter` and the element-wise passes building r (the follower must take the
+chunked path with the same delay; otherwise r is built from the motion in time order).
+
+Two threads
+-----------
+What a vehicle's follower needs of it is ready when its block motion is: its input r and a
+guess at chunk starts (`_BlockGuess`), both read from the block layout. The rest, the copies of
+x, v, a, u into time order, the gap to the predecessor and the summary (`_finish`), is about
+40 % of a vehicle's work and runs on one worker thread while the main thread goes on with the
+follower (NumPy releases the GIL in those loops). Scratch arrays alternate between even and
+odd vehicles, and vehicle i waits for the finish of vehicle i - 2 before reusing them, so the
+threads never share an array that either writes. The arithmetic is the same on either
+thread: results are bit for bit those of running everything inline (tested), which happens on
+a machine with one CPU.
 
 Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
 plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their
@@ -97,7 +111,8 @@ import os
 import threading
 import weakref
 import zipfile
-from dataclasses import dataclass, field
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from typing import Any
 
@@ -333,15 +348,16 @@ def _thread_work() -> _Work:
 
 
 def _chunked_blocks(r: np.ndarray | None, zoh: _Zoh, feedback: tuple[float, float, float], m: int,
-                    guess: "_Guess", work: _Work | None = None, q: float | None = None,
-                    n: int | None = None, RT: np.ndarray | None = None) -> np.ndarray:
+                    guess: "_Guess | _BlockGuess", work: _Work | None = None, q: float | None = None,
+                    n: int | None = None, RT: np.ndarray | None = None, name: str = "Z") -> np.ndarray:
     """The unclipped block recursion of a vehicle with m >= 1, chunks side by side (module notes).
 
     Returns Z, shape (L + 1, m + 3, C): Z[j, :, c] = [s; u_prev] at the start of block c L + j
     (s = (xi, v, a) there, u_prev the m commands of the block before), exact (pass 2). Blocks
     past the horizon (r = 0 there) pad the last chunk. With q (`_chunk_maps`) Z has one more
     row, the successor's feedforward state. r may be given instead in the layout RT of shape
-    (L, m, C) (`_block_layout`, as `_motion_blocks` makes it), with n the number of samples.
+    (L, m, C) (RT[j, k, c]: sample k of block c L + j; `_block_motion` makes it as a view), with
+    n the number of samples. ``name`` is the scratch array Z is kept in (`_Work`).
     """
     work = _Work() if work is None else work
     n = r.size if n is None else n
@@ -361,11 +377,11 @@ def _chunked_blocks(r: np.ndarray | None, zoh: _Zoh, feedback: tuple[float, floa
         if rest:
             R2[:rest, full] = r[full * L * m:]
     # pass 1: every chunk from a guess of its start state; only the end states are kept
-    G = guess.states(np.arange(C) * (L * m), m)
+    G = guess.states(C, L, m)
     if q is not None:
         G = np.vstack((G, G[2:3]))  # filtered acceleration ~ acceleration
     G[:, 0] = 0.0  # the convoy starts at rest: chunk 0 starts exactly there
-    Z = work.get("Z", (L + 1, d, C))
+    Z = work.get(name, (L + 1, d, C))
     Z[0] = G
     _advance(Z, M, RT, g)
     # true chunk start states, chunk after chunk: S_c+1 = end_c + M^L (S_c - G_c)
@@ -403,79 +419,89 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     return _commands_of(_chunked_blocks(r, zoh, feedback, m, guess), r.size, out)
 
 
-def _motion_blocks(zoh: _Zoh, n: int, Z: np.ndarray, work: _Work | None = None,
-                   outs: tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None] = (None, None, None),
-                   m: int | None = None, succ: "tuple[float | None, np.ndarray] | None" = None
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray | None]:
-    """xi, v, a (n samples) and a at sample n from the block recursion's Z (`_chunked_blocks`).
+def _motion_rows(m: int, q: float | None, succ: bool) -> tuple[int, int]:
+    """(state rows, rows) of `_block_motion`'s array: xi, v, a, [w if q], [r if succ], u."""
+    ns = 3 + (q is not None)
+    return ns, ns + succ + 1
+
+
+def _block_motion(zoh: _Zoh, Z: np.ndarray, m: int, Wx: np.ndarray, n: int, work: _Work,
+                  succ: "tuple[float | None, tuple[float, ...]] | None" = None) -> np.ndarray | None:
+    """Every block of the horizon through its m samples, side by side, in Wx (module notes).
 
     Within block b the plant's held inputs are the commands of block b - 1 (the delay is one
-    block), so all blocks advance side by side from their exact start states, one product of the
-    3 x 4 ZOH map [Phi | Gamma] with a (4 x blocks) matrix per sample of a block: m NumPy calls
-    instead of whole-horizon filters and cumulative sums, and rounding never accumulates over
-    more than m steps (each block restarts from the state the chunked recursion computed).
-    Block 0 is at rest (zero state, zero held commands); column q of the work matrix is block q + 1.
+    block), so all blocks advance side by side from their exact start states (pass 2 of
+    `_chunked_blocks`), one product of the small ZOH map with a (rows x blocks) matrix per
+    sample of a block: m NumPy calls instead of whole-horizon filters and cumulative sums, and
+    rounding never accumulates over more than m steps.
 
-    succ = (q, cr): also the successor's input r = cr . (xi, v, a, w) at every sample, in the
-    layout of `_chunked_blocks` (returned last, else None); w its feedforward filter state
-    (Z's last row, when q is not None, `_chunk_maps`). This replaces the successor's whole-horizon
-    `lfilter` and element-wise passes, and its transpose into the chunk layout.
+    Wx, shape (m + 1, rows, L C): Wx[k, :, j C + c] is sample k of block c L + j (row m: the
+    sample after the block), rows (`_motion_rows`) xi, v, a, then the successor's feedforward
+    state w (when Z has it, `_chunk_maps`), then the successor's input r (with succ), then the
+    held command u. Columns run in Z's order (block within chunk, then chunk), so Wx is filled
+    from Z by copying runs of C values, and the successor's r of block j of every chunk,
+    Wx[:m, r, jC:jC+C], is the (m x C) slab its own recursion adds (`_advance`).
+
+    succ = (q, cr): the successor's r = cr . (xi, v, a, w) at every sample (one more row of the
+    per-sample product, cr folded into the ZOH map). Returns r copied into the contiguous
+    layout (L, m, C) that `_chunked_blocks` takes (scratch "RTn" of `work`), zero past the
+    horizon and before its front (`_flush_front`), or None without succ.
     """
-    work = _Work() if work is None else work
     L, C = Z.shape[0] - 1, Z.shape[2]
-    m = Z.shape[1] - 3 if m is None else m
-    nbp = L * C
+    q = None if Z.shape[1] == m + 3 else True
+    ns, nr = _motion_rows(m, q, succ is not None)
     phi, gam = zoh.matrices()
-    PG = np.column_stack((phi, gam))
-    ns = 3  # state rows of W
-    if succ is not None and succ[0] is not None:
-        qf = succ[0]
-        PG = np.zeros((4, 5))  # rows xi, v, a, w; columns xi, v, a, w, held u
-        PG[:3, :3], PG[:3, 4] = phi, gam
-        PG[3, 2], PG[3, 3] = 1.0 - qf, qf
-        ns = 4
-    Wx = work.get(f"W{ns}", (m + 1, ns + 1, nbp + 1))
-    W = Wx[:, :, 1:]  # Wx column 0 is block 0, at rest
-    Wx[:, :, 0] = 0.0  # never stepped: the state and held commands of block 0 stay zero
-    # block q + 1 = c L + j + 1 starts at Z[j + 1, :3, c], its held inputs are Z[j + 1, 3:, c]
-    W[0, :3].reshape(3, C, L)[...] = Z[1:, :3].transpose(1, 2, 0)
+    PG = np.zeros((nr - 1, nr))  # new (state, r) from (state, r, u); r itself feeds nothing
+    PG[:3, :3], PG[:3, nr - 1] = phi, gam
     if ns == 4:
-        W[0, 3].reshape(C, L)[...] = Z[1:, m + 3].T
-    W[:m, ns].reshape(m, C, L)[...] = Z[1:, 3:m + 3].transpose(1, 2, 0)
-    step = max(1, _SERIAL_MNK // (ns * (ns + 1)))  # columns per product kept single-threaded
-    RTn = None
+        qf = succ[0]
+        PG[3, 2], PG[3, 3] = 1.0 - qf, qf
+    # block c L + j starts at Z[j, :, c]: its state, its held commands and the successor's w
+    Wx[0, :3].reshape(3, L, C)[...] = Z[:L, :3].transpose(1, 0, 2)
+    if ns == 4:
+        Wx[0, 3].reshape(L, C)[...] = Z[:L, m + 3]
+    Wx[:m, nr - 1].reshape(m, L, C)[...] = Z[:L, 3:m + 3].transpose(1, 0, 2)
     if succ is not None:
         cr = np.zeros(ns)
         cr[:len(succ[1])] = succ[1]
-        # RTn[j, k, c]: the successor's r at sample k of block c L + j (Wx column c L + j)
-        RTn = work.get("RTn", (L, m, C))
+        PG[ns] = cr @ PG[:ns]  # r at the next sample from this sample's state and input
+        np.matmul(cr, Wx[0, :ns], out=Wx[0, ns])
+    step = max(1, _SERIAL_MNK // (nr * nr))  # columns per product kept single-threaded
     for k in range(m):
-        for lo in range(0, nbp, step):
-            np.matmul(PG, W[k, :, lo:lo + step], out=W[k + 1, :ns, lo:lo + step])
-        if succ is not None:
-            np.matmul(cr, Wx[k, :ns, :nbp].reshape(ns, C, L).transpose(1, 0, 2), out=RTn[:, k, :].T)
-    full, rest = divmod(n - m, m) if n > m else (0, n - m)
-    res = []
-    for s, out in zip(range(3), outs):
-        y = np.empty(n) if out is None else out
-        y[:min(m, n)] = 0.0
-        if n > m:
-            y[m:m + full * m].reshape(full, m)[...] = W[:m, s, :full].T
-            if rest:
-                y[m + full * m:] = W[:rest, s, full]
-        res.append(y)
-    if n <= m:  # the horizon ends inside the resting block 0
-        a_next = 0.0
-    else:  # sample n = (full + 1) m + rest: row rest of column full (row m of the column before when that is past the padding)
-        a_next = float(W[rest, 2, full]) if full < nbp else float(W[m, 2, nbp - 1])
-    if succ is not None:
-        RT2 = RTn.reshape(L * m, C)  # chunk c in time order in column c
-        full_c, rest_c = divmod(n, L * m)
-        RT2[:, full_c + (rest_c > 0):] = 0.0
-        if rest_c:
-            RT2[rest_c:, full_c] = 0.0  # samples past the horizon
-        _flush_front(RT2)
-    return res[0], res[1], res[2], a_next, RTn
+        for lo in range(0, L * C, step):
+            np.matmul(PG, Wx[k, :, lo:lo + step], out=Wx[k + 1, :nr - 1, lo:lo + step])
+    if succ is None:
+        return None
+    # r in the layout its consumer reads contiguously: (block within chunk, sample, chunk);
+    # `_advance` on a strided view of Wx ran twice as slowly as this one copy costs.
+    RTn = work.get("RTn", (L, m, C))
+    RTn[...] = Wx[:m, ns].reshape(m, L, C).transpose(1, 0, 2)
+    RT2 = RTn.reshape(L * m, C)  # chunk c in time order in column c
+    full_c, rest_c = divmod(n, L * m)
+    RT2[:, full_c + (rest_c > 0):] = 0.0
+    if rest_c:
+        RT2[rest_c:, full_c] = 0.0  # samples past the horizon
+    _flush_front(RT2)
+    return RTn
+
+
+def _time_order(Wx: np.ndarray, row: int, n: int, m: int, L: int, out: np.ndarray) -> np.ndarray:
+    """Signal `row` of `_block_motion`'s Wx at its n samples in time order, written into out."""
+    C = Wx.shape[2] // L
+    src = Wx[:m, row].reshape(m, L, C)
+    full, rest = divmod(n, L * m)
+    out[:full * L * m].reshape(full, L, m)[...] = src[:, :, :full].transpose(2, 1, 0)
+    if rest:
+        out[full * L * m:] = src[:, :, full].T.reshape(-1)[:rest]
+    return out
+
+
+def _sample_after(Wx: np.ndarray, row: int, n: int, m: int, L: int) -> float:
+    """Signal `row` of Wx at sample n, one step past the horizon (row m of a block is the sample
+    after it)."""
+    C = Wx.shape[2] // L
+    b, k = divmod(n - 1, m)
+    return float(Wx[k + 1, row, (b % L) * C + b // L])
 
 
 def _flush_front(RT2: np.ndarray) -> None:
@@ -492,23 +518,47 @@ def _flush_front(RT2: np.ndarray) -> None:
 
 @dataclass(frozen=True)
 class _Guess:
-    """The predecessor's motion, to guess a follower's state at chunk starts (values only shorten
-    the numbers the chunked scheme cancels; any guess gives the same result to rounding)."""
+    """The predecessor's motion in time order, to guess a follower's state at chunk starts (values
+    only shorten the numbers the chunked scheme cancels; any guess gives the same result to rounding)."""
 
     xi: np.ndarray
     v: np.ndarray
     a: np.ndarray
     headway: float
 
-    def states(self, k0: np.ndarray, m: int) -> np.ndarray:
-        """[xi; v; a; u_tail (m)] at samples k0 (one column each): commands = the predecessor's
-        acceleration, the state that of a follower at its desired spacing."""
-        k0 = np.minimum(k0, self.xi.size - 1)
+    def states(self, C: int, L: int, m: int) -> np.ndarray:
+        """[xi; v; a; u_tail (m)] at the starts k0 = c L m of chunks c < C (one column each):
+        commands = the predecessor's acceleration, the state that of a follower at its desired spacing."""
+        k0 = np.minimum(np.arange(C) * (L * m), self.xi.size - 1)
         G = np.empty((m + 3, k0.size))
         G[0] = self.xi[k0] - self.headway * self.v[k0]
         G[1] = self.v[k0]
         G[2] = self.a[k0]
         G[3:] = self.a[np.arange(m)[:, None] + np.maximum(k0 - m, 0)]
+        return G
+
+
+@dataclass(frozen=True)
+class _BlockGuess:
+    """The same guess (`_Guess`) from the predecessor's block motion (`_block_motion`'s Wx, same
+    m and L), so a follower need not wait for its predecessor's samples in time order."""
+
+    Wx: np.ndarray
+    L: int
+    headway: float
+
+    def states(self, C: int, L: int, m: int) -> np.ndarray:
+        """As `_Guess.states`; chunk c starts at block c L, Wx column c."""
+        Wx = self.Wx
+        Cp = Wx.shape[2] // self.L
+        if L != self.L or C != Cp or Wx.shape[0] != m + 1:
+            raise AssertionError("block guess: the successor's chunking differs from its predecessor's")
+        G = np.empty((m + 3, C))
+        G[0] = Wx[0, 0, :C] - self.headway * Wx[0, 1, :C]
+        G[1] = Wx[0, 1, :C]
+        G[2] = Wx[0, 2, :C]
+        G[3:, 0] = 0.0
+        G[3:, 1:] = Wx[:m, 2, (L - 1) * C:L * C - 1]  # block c L - 1 = (c - 1) L + L - 1
         return G
 
 
@@ -919,17 +969,15 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     N = platoon.n
     if store:
         X, V, A, U = (np.empty((N, n)) for _ in range(4))
-        a_next = np.empty(N)
-    min_gap = np.full(N, np.inf)
-    summaries = []
-    # the predecessor's displacement from its start [m], speed, acceleration; vehicle i's own
-    # displacement xi is its predecessor's for vehicle i + 1 (no re-subtraction of x[0])
-    prev_xi, prev_v, prev_a = lead.x - lead.x[0], lead.v, lead.a
-    prev_x0 = float(lead.x[0])
-    prev_len = platoon.vehicles[0].length
-    tmp = np.empty(n)
     work = _thread_work()
-    RT = None  # this vehicle's r in the chunk layout, when its predecessor made it (`_motion_blocks`)
+    pool = _finisher()
+    done: list[Future] = []  # vehicle i's finish (`_finish`), in order
+    # The predecessor: absolute position x [m] (for the gap), displacement from its start xi
+    # [m], speed, acceleration (in time order: wait for its finish before reading), its start
+    # x0 and length, and, from the chunked path, its block motion Wx and this vehicle's input RT.
+    prev = _Prev(x=lead.x, xi=lead.x - lead.x[0], v=lead.v, a=lead.a, x0=float(lead.x[0]),
+                 length=platoon.vehicles[0].length)
+    tmp = np.empty(n)
     for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
         limits = None
         if veh.saturated:
@@ -940,58 +988,165 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         m = delay_samples(veh.delay, dt, i + 1)
         chunked = limits is None and m >= 1
         succ = _successor_input(platoon, i + 1, dt, m) if chunked else None
-        if RT is not None:
-            r = None
-            feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
-            x0 = prev_x0 - prev_len - veh.standstill_gap
-        elif cruise:
-            r = np.multiply(prev_v, platoon.cruise_kp)
-            r += np.multiply(prev_a, 1.0 + platoon.cruise_kd, out=tmp)
+        if cruise:
             feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
-            x0 = prev_x0
+            x0 = prev.x0
         else:
-            r = _feedforward(prev_a, veh.lag, ctl.headway, ctl.feedforward, dt)
-            r += np.multiply(prev_xi, ctl.kp, out=tmp)
-            r += np.multiply(prev_v, ctl.kd, out=tmp)
             feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
-            x0 = prev_x0 - prev_len - veh.standstill_gap
-        # Far down a long convoy the front of the wave is so small that it underflows into
-        # subnormal numbers, on which floating point runs ~100x slower: r is set to zero before
-        # its first sample above 1e-200 m/s^2 (the front; later samples are left as they are).
-        if r is not None:
+            x0 = prev.x0 - prev.length - veh.standstill_gap
+        headway = 0.0 if cruise else ctl.headway
+        slot = i % 2  # scratch of vehicle i - 2 is reused: wait for its finish
+        if i >= 2:
+            done[i - 2].result()
+        r = None
+        if prev.RT is None:  # the input from the predecessor's samples in time order
+            if done:
+                done[-1].result()
+            pxi = prev.xi if prev.xi is not None else np.subtract(prev.x, prev.x0)
+            if cruise:
+                r = np.multiply(prev.v, platoon.cruise_kp)
+                r += np.multiply(prev.a, 1.0 + platoon.cruise_kd, out=tmp)
+            else:
+                r = _feedforward(prev.a, veh.lag, ctl.headway, ctl.feedforward, dt)
+                r += np.multiply(pxi, ctl.kp, out=tmp)
+                r += np.multiply(prev.v, ctl.kd, out=tmp)
+            # Far down a long convoy the front of the wave is so small that it underflows into
+            # subnormal numbers, on which floating point runs ~100x slower: r is set to zero before
+            # its first sample above 1e-200 m/s^2 (the front; later samples are left as they are).
             r[:_first_above(r, _TINY)] = 0.0
-        guess = _Guess(prev_xi, prev_v, prev_a, 0.0 if cruise else ctl.headway)
+            guess = _Guess(pxi, prev.v, prev.a, headway)
+        else:
+            guess = _BlockGuess(prev.Wx, prev.L, headway)
+        outs = ((X[i], V[i], A[i], U[i]) if store else
+                tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
+        job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
+                         prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs)
         if chunked:
             q = None if succ is None else succ[0]
-            Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=RT)
+            Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=prev.RT, name=f"Z{slot}")
             del r
-            if store:
-                _commands_of(Z, n, U[i], m)
-            # xi (and, unstored, v and a) in scratch pairs: this vehicle's while the predecessor's is read
-            own = [work.get(f"{name}{i % 2}", (n,)) for name in ("xi", "v", "a")]
-            xi, v, a, a_n, RT = _motion_blocks(zoh, n, Z, work, (own[0], V[i], A[i]) if store else tuple(own),
-                                               m=m, succ=succ)
-        else:
-            RT = None
-            u = _command(r, zoh, feedback, m, limits, guess, U[i] if store else None)
+            L = Z.shape[0] - 1
+            _, nr = _motion_rows(m, q, succ is not None)
+            Wx = work.get(f"Wx{slot}", (m + 1, nr, L * Z.shape[2]))
+            RT = _block_motion(zoh, Z, m, Wx, n, work, succ)
+            done.append(pool.submit(_finish, replace(job, Z=Z, Wx=Wx, m=m, L=L)))
+            prev = _Prev(x=outs[0], xi=None, v=outs[1], a=outs[2], x0=x0, length=veh.length, Wx=Wx, L=L, RT=RT)
+        else:  # clipped or without delay: in time order, finished here
+            for fut in done:
+                fut.result()
+            u = _command(r, zoh, feedback, m, limits, guess, outs[3])
             del r
-            xi, v, a_ext = zoh.motion(u, m, n, V[i] if store else None)
-            a, a_n = a_ext[:n], float(a_ext[n])
-        if cruise:
-            gap_min = None
-        else:  # gap = x_{i-1} - x_i - L_{i-1} = (xi_{i-1} - xi_i) + const
-            gap_min = float(np.subtract(prev_xi, xi, out=tmp).min()) + (prev_x0 - x0 - prev_len)
-            min_gap[i] = gap_min
-        summaries.append(_summary(i + 1, t, v, a, a_n, gap_min, dt, lead_stops, work))
-        if store:
-            np.add(xi, x0, out=X[i])
-            if a is not A[i]:
-                A[i] = a
-            a_next[i] = a_n  # U[i] was written above
-        prev_xi, prev_v, prev_a, prev_x0, prev_len = xi, v, a, x0, veh.length
-    kw = dict(x=X, v=V, a=A, u=U, a_next=a_next) if store else {}
+            xi, v, a_ext = zoh.motion(u, m, n, outs[1])
+            done.append(_completed(_finish(replace(job, xi=xi, a=a_ext))))
+            prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
+    results = [fut.result() for fut in done]
+    summaries = tuple(res[0] for res in results)
+    min_gap = np.array([np.inf if res[1] is None else res[1] for res in results])
+    kw = dict(x=X, v=V, a=A, u=U, a_next=np.array([res[2] for res in results])) if store else {}
     return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,
-                          collided=min_gap <= 0.0, summaries=tuple(summaries), **kw)
+                          collided=min_gap <= 0.0, summaries=summaries, **kw)
+
+
+@dataclass(frozen=True)
+class _Prev:
+    """What a vehicle needs of its predecessor (see `simulate`)."""
+
+    x: np.ndarray
+    xi: np.ndarray | None
+    v: np.ndarray
+    a: np.ndarray
+    x0: float
+    length: float
+    Wx: np.ndarray | None = None
+    L: int = 0
+    RT: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class _FinishJob:
+    """One vehicle's samples in time order, gap and summary (`_finish`): from its block motion Wx
+    and recursion Z (chunked path), or from its time-order xi and a (with the sample after the
+    horizon, a[n]) and outs already holding v and u."""
+
+    index: int
+    n: int
+    t: np.ndarray
+    dt: float
+    lead_stops: bool
+    x0: float
+    prev_x: np.ndarray | None  # the predecessor's absolute position; None for a cruise lead
+    prev_length: float
+    outs: tuple  # (x, v, a, u or None) to fill; x absolute [m]
+    Z: np.ndarray | None = None
+    Wx: np.ndarray | None = None
+    m: int = 0
+    L: int = 0
+    xi: np.ndarray | None = None
+    a: np.ndarray | None = None
+
+
+def _finish(job: _FinishJob) -> tuple[dict, float | None, float]:
+    """(summary, min gap [m] or None, a one sample past the horizon [m/s^2]) of one vehicle,
+    filling job.outs. Reads only its own arrays and its predecessor's x (finished before it)."""
+    n = job.n
+    x, v, a, u = job.outs
+    if job.Wx is not None:
+        if u is not None:
+            _commands_of(job.Z, n, u, job.m)
+        for row, out in enumerate((x, v, a)):
+            _time_order(job.Wx, row, n, job.m, job.L, out)
+        x += job.x0
+        a_next = _sample_after(job.Wx, 2, n, job.m, job.L)
+    else:
+        np.add(job.xi, job.x0, out=x)
+        a[:] = job.a[:n]
+        a_next = float(job.a[n])
+    work = _thread_work()
+    gap_min = None
+    if job.prev_x is not None:  # gap = x_{i-1} - x_i - L_{i-1}
+        gap_min = float(np.subtract(job.prev_x, x, out=work.get("gap", (n,))).min()) - job.prev_length
+    return _summary(job.index, job.t, v, a, a_next, gap_min, job.dt, job.lead_stops, work), gap_min, a_next
+
+
+def _completed(value: Any) -> Future:
+    fut: Future = Future()
+    fut.set_result(value)
+    return fut
+
+
+class _Inline:
+    """An executor that runs each job at once (one CPU)."""
+
+    @staticmethod
+    def submit(fn, *args) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args))
+        except BaseException as exc:  # re-raised by result(), as a worker's would be
+            fut.set_exception(exc)
+        return fut
+
+
+_POOL: tuple[int, Any] | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _finisher():
+    """One worker thread per process for `_finish` (the copies into time order, gap and summary of
+    vehicle i, which release the GIL) while vehicle i + 1's recursion runs: the two share no
+    array that either writes (`simulate` double-buffers the scratch). Inline on one CPU; a new
+    worker after a fork (the parent's thread does not exist in the child)."""
+    global _POOL
+    pid = os.getpid()
+    with _POOL_LOCK:
+        if _POOL is None or _POOL[0] != pid:
+            try:
+                cpus = len(os.sched_getaffinity(0))
+            except AttributeError:  # not on Linux
+                cpus = os.cpu_count() or 1
+            _POOL = (pid, ThreadPoolExecutor(1, thread_name_prefix="platoon-finish") if cpus > 1 else _Inline())
+        return _POOL[1]
+
 
 __all__ = ["simulate", "ConvoyResponse", "VehicleTrace", "vehicle_summary", "default_duration", "lead_on_grid",
            "delay_samples", "REST_SPEED", "TAIL_BASE", "TAIL_PER_VEHICLE"]

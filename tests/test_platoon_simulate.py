@@ -193,3 +193,52 @@ def test_mixed_controllers_at_1ms_match_oracle():
     ref = oracle_accel(RAMP, plat, dt, duration)
     assert np.abs(ours - ref).max() < 1e-9
 
+
+
+def _fields(res):
+    return [res.x, res.v, res.a, res.u, res.a_next, res.min_gap] + [list(s.items()) for s in res.summaries]
+
+
+def _same(a, b) -> bool:
+    return all(np.array_equal(p, q) if isinstance(p, np.ndarray) else p == q for p, q in zip(a, b))
+
+
+def test_finishing_on_the_worker_thread_is_bit_identical_to_inline(monkeypatch):
+    """Each vehicle's samples in time order, gap and summary are finished on a worker thread
+    while the next vehicle runs (`_finisher`); the numbers must not depend on it. Mixed paths:
+    a clipped vehicle (time order, finished at once) between chunked ones."""
+    import os
+
+    vehicles = (Vehicle(), Vehicle(max_accel=1.5), Vehicle(), Vehicle(delay=0.2), Vehicle())
+    plat = Platoon(vehicles, (Controller.new(0.6),) * 5)
+    for store in (True, False):
+        threaded = simulate(RAMP, plat, dt=0.01, store=store)
+        again = simulate(RAMP, plat, dt=0.01, store=store)
+        with monkeypatch.context() as mp:
+            mp.setattr(sim, "_POOL", (os.getpid(), sim._Inline()))
+            inline = simulate(RAMP, plat, dt=0.01, store=store)
+        assert _same(_fields(threaded), _fields(inline)) and _same(_fields(threaded), _fields(again))
+
+
+def _child_simulates(conn) -> None:
+    res = simulate(RAMP, Platoon.uniform(3), dt=0.01)
+    conn.send(float(res.a.max()))
+    conn.close()
+
+
+def test_simulate_works_in_a_forked_child_after_the_worker_started():
+    """A forked child has no copy of the parent's worker thread: `_finisher` must start its own
+    (else the child would wait forever for a result)."""
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("no fork on this platform")
+    expected = float(simulate(RAMP, Platoon.uniform(3), dt=0.01).a.max())  # the parent's worker exists now
+    parent, child = mp.Pipe()
+    proc = mp.get_context("fork").Process(target=_child_simulates, args=(child,))
+    proc.start()
+    got = parent.recv() if parent.poll(60) else None
+    proc.join(10)
+    if proc.is_alive():
+        proc.kill()
+    assert got == expected
