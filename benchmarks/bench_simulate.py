@@ -14,6 +14,10 @@
 3. Memory: peak of a 1000-vehicle US06 run at 10 ms with and without stored trajectories, each
    in a fresh subprocess (the process's peak resident memory, VmHWM).
 
+Ours is timed on two threads (the default: each vehicle's copies into time order and summary
+finished on a worker thread while the next vehicle runs) and on one (PLATOON_THREADS=1), in
+alternation; ratios are given for both (the baselines run on one thread).
+
 Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (their
 per-step cost is constant, so the ratio is reported per step) and skips the 1000-vehicle runs.
 """
@@ -23,6 +27,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import statistics
 import subprocess
 import sys
 import time
@@ -34,8 +40,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import profiles  # noqa: E402
 from platoon import Controller, Platoon, simulate  # noqa: E402
-from platoon.simulate import _Zoh, lead_on_grid  # noqa: E402
-from _timing import median_time  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
+from platoon.simulate import THREADS_ENV, _Zoh, lead_on_grid  # noqa: E402
+from _timing import median_time, paired_times  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 
 def python_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
@@ -107,6 +113,23 @@ def control_forced_response(lead, plat: Platoon, dt: float) -> np.ndarray:
     return np.asarray(res.outputs)
 
 
+def _one_thread(run):
+    """run() with PLATOON_THREADS=1 (`platoon.simulate` finishes each vehicle inline)."""
+    old = os.environ.get(THREADS_ENV)
+    os.environ[THREADS_ENV] = "1"
+    try:
+        return run()
+    finally:
+        if old is None:
+            del os.environ[THREADS_ENV]
+        else:
+            os.environ[THREADS_ENV] = old
+
+
+def _ratios(base_s: float, ours: dict[str, float]) -> str:
+    return "ratio " + ", ".join(f"{base_s / s:.0f}x ({name})" for name, s in ours.items())
+
+
 def section_baselines(quick: bool) -> None:
     dt = 1e-3
     plat = Platoon.uniform(5, controller=Controller.original(0.6))
@@ -114,11 +137,16 @@ def section_baselines(quick: bool) -> None:
     us06 = profiles.cycles.load("us06", dt)
     print("== 1. five vehicles at 1 ms: ours against the baselines (same run)")
     for label, prof, duration in (("ramp 720 m, 75 s", ramp, 75.0), ("US06, 600 s", us06, us06.duration)):
-        ours_s = median_time(lambda: simulate(prof, plat, dt=dt, duration=duration, store=True), 5)
+        run = lambda: simulate(prof, plat, dt=dt, duration=duration, store=True)  # noqa: E731
+        run()  # warm: the lead on the grid, block maps and scratch are cached between calls
+        ts = paired_times({"two threads": run, "one thread": lambda: _one_thread(run)}, 7)
+        ours = {name: statistics.median(t) for name, t in ts.items()}
         res = simulate(prof, plat, dt=dt, duration=duration)
         steps = res.t.size
-        print(f"{label}: {steps} steps, ours median {ours_s * 1e3:.1f} ms "
-              f"({ours_s / (steps * plat.n) * 1e9:.1f} ns per vehicle-step)")
+        print(f"{label}: {steps} steps; ours (median of 7, range in brackets):")
+        for name, t in ts.items():
+            print(f"  ours, {name}: {ours[name] * 1e3:.1f} ms [{t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f}] "
+                  f"({ours[name] / (steps * plat.n) * 1e9:.1f} ns per vehicle-step)")
         horizon = 10.0 if quick or label.startswith("US06") else duration
         lead = lead_on_grid(prof, dt, horizon)
         k = lead.t.size
@@ -127,14 +155,14 @@ def section_baselines(quick: bool) -> None:
         loop_s = (time.perf_counter() - t0) * steps / k
         err = np.abs(loop - res.a[:, :k]).max()
         print(f"  per-step Python loop (scalar floats): {loop_s * 1e3:.0f} ms"
-              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {loop_s / ours_s:.0f}x; "
+              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; {_ratios(loop_s, ours)}; "
               f"max |a difference| {err:.1e} m/s^2")
         t0 = time.perf_counter()
         loop = numpy_loop(lead, plat, dt)
         loop_s = (time.perf_counter() - t0) * steps / k
         err = np.abs(loop - res.a[:, :k]).max()
         print(f"  per-step loop with NumPy state vectors: {loop_s * 1e3:.0f} ms"
-              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {loop_s / ours_s:.0f}x; "
+              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; {_ratios(loop_s, ours)}; "
               f"max |a difference| {err:.1e} m/s^2")
         try:
             t0 = time.perf_counter()
@@ -142,7 +170,7 @@ def section_baselines(quick: bool) -> None:
             fr_s = (time.perf_counter() - t0) * steps / k
             err = np.abs(fr - res.a[:, :k]).max()
             print(f"  python-control forced_response: {fr_s * 1e3:.0f} ms"
-                  f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; ratio {fr_s / ours_s:.0f}x; "
+                  f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; {_ratios(fr_s, ours)}; "
                   f"max |a difference| {err:.1e} m/s^2")
         except ImportError:
             print("  python-control not installed: baseline skipped")

@@ -111,7 +111,7 @@ import os
 import threading
 import weakref
 import zipfile
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from typing import Any
@@ -356,7 +356,7 @@ def _chunked_blocks(r: np.ndarray | None, zoh: _Zoh, feedback: tuple[float, floa
     (s = (xi, v, a) there, u_prev the m commands of the block before), exact (pass 2). Blocks
     past the horizon (r = 0 there) pad the last chunk. With q (`_chunk_maps`) Z has one more
     row, the successor's feedforward state. r may be given instead in the layout RT of shape
-    (L, m, C) (RT[j, k, c]: sample k of block c L + j; `_block_motion` makes it as a view), with
+    (L, m, C) (RT[j, k, c]: sample k of block c L + j; `_block_motion` makes it), with
     n the number of samples. ``name`` is the scratch array Z is kept in (`_Work`).
     """
     work = _Work() if work is None else work
@@ -978,67 +978,70 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     prev = _Prev(x=lead.x, xi=lead.x - lead.x[0], v=lead.v, a=lead.a, x0=float(lead.x[0]),
                  length=platoon.vehicles[0].length)
     tmp = np.empty(n)
-    for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
-        limits = None
-        if veh.saturated:
-            limits = (-veh.max_decel if veh.max_decel is not None else -np.inf,
-                      veh.max_accel if veh.max_accel is not None else np.inf)
-        cruise = i == 0 and platoon.lead == "cruise"
-        zoh = _Zoh.of(veh.lag, dt)
-        m = delay_samples(veh.delay, dt, i + 1)
-        chunked = limits is None and m >= 1
-        succ = _successor_input(platoon, i + 1, dt, m) if chunked else None
-        if cruise:
-            feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
-            x0 = prev.x0
-        else:
-            feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
-            x0 = prev.x0 - prev.length - veh.standstill_gap
-        headway = 0.0 if cruise else ctl.headway
-        slot = i % 2  # scratch of vehicle i - 2 is reused: wait for its finish
-        if i >= 2:
-            done[i - 2].result()
-        r = None
-        if prev.RT is None:  # the input from the predecessor's samples in time order
-            if done:
-                done[-1].result()
-            pxi = prev.xi if prev.xi is not None else np.subtract(prev.x, prev.x0)
+    try:
+        for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
+            limits = None
+            if veh.saturated:
+                limits = (-veh.max_decel if veh.max_decel is not None else -np.inf,
+                          veh.max_accel if veh.max_accel is not None else np.inf)
+            cruise = i == 0 and platoon.lead == "cruise"
+            zoh = _Zoh.of(veh.lag, dt)
+            m = delay_samples(veh.delay, dt, i + 1)
+            chunked = limits is None and m >= 1
+            succ = _successor_input(platoon, i + 1, dt, m) if chunked else None
             if cruise:
-                r = np.multiply(prev.v, platoon.cruise_kp)
-                r += np.multiply(prev.a, 1.0 + platoon.cruise_kd, out=tmp)
+                feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
+                x0 = prev.x0
             else:
-                r = _feedforward(prev.a, veh.lag, ctl.headway, ctl.feedforward, dt)
-                r += np.multiply(pxi, ctl.kp, out=tmp)
-                r += np.multiply(prev.v, ctl.kd, out=tmp)
-            # Far down a long convoy the front of the wave is so small that it underflows into
-            # subnormal numbers, on which floating point runs ~100x slower: r is set to zero before
-            # its first sample above 1e-200 m/s^2 (the front; later samples are left as they are).
-            r[:_first_above(r, _TINY)] = 0.0
-            guess = _Guess(pxi, prev.v, prev.a, headway)
-        else:
-            guess = _BlockGuess(prev.Wx, prev.L, headway)
-        outs = ((X[i], V[i], A[i], U[i]) if store else
-                tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
-        job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
-                         prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs)
-        if chunked:
-            q = None if succ is None else succ[0]
-            Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=prev.RT, name=f"Z{slot}")
-            del r
-            L = Z.shape[0] - 1
-            _, nr = _motion_rows(m, q, succ is not None)
-            Wx = work.get(f"Wx{slot}", (m + 1, nr, L * Z.shape[2]))
-            RT = _block_motion(zoh, Z, m, Wx, n, work, succ)
-            done.append(pool.submit(_finish, replace(job, Z=Z, Wx=Wx, m=m, L=L)))
-            prev = _Prev(x=outs[0], xi=None, v=outs[1], a=outs[2], x0=x0, length=veh.length, Wx=Wx, L=L, RT=RT)
-        else:  # clipped or without delay: in time order, finished here
-            for fut in done:
-                fut.result()
-            u = _command(r, zoh, feedback, m, limits, guess, outs[3])
-            del r
-            xi, v, a_ext = zoh.motion(u, m, n, outs[1])
-            done.append(_completed(_finish(replace(job, xi=xi, a=a_ext))))
-            prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
+                feedback = (ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway)
+                x0 = prev.x0 - prev.length - veh.standstill_gap
+            headway = 0.0 if cruise else ctl.headway
+            slot = i % 2  # scratch of vehicle i - 2 is reused: wait for its finish
+            if i >= 2:
+                done[i - 2].result()
+            r = None
+            if prev.RT is None:  # the input from the predecessor's samples in time order
+                if done:
+                    done[-1].result()
+                pxi = prev.xi if prev.xi is not None else np.subtract(prev.x, prev.x0)
+                if cruise:
+                    r = np.multiply(prev.v, platoon.cruise_kp)
+                    r += np.multiply(prev.a, 1.0 + platoon.cruise_kd, out=tmp)
+                else:
+                    r = _feedforward(prev.a, veh.lag, ctl.headway, ctl.feedforward, dt)
+                    r += np.multiply(pxi, ctl.kp, out=tmp)
+                    r += np.multiply(prev.v, ctl.kd, out=tmp)
+                # Far down a long convoy the front of the wave is so small that it underflows into
+                # subnormal numbers, on which floating point runs ~100x slower: r is set to zero before
+                # its first sample above 1e-200 m/s^2 (the front; later samples are left as they are).
+                r[:_first_above(r, _TINY)] = 0.0
+                guess = _Guess(pxi, prev.v, prev.a, headway)
+            else:
+                guess = _BlockGuess(prev.Wx, prev.L, headway)
+            outs = ((X[i], V[i], A[i], U[i]) if store else
+                    tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
+            job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
+                             prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs)
+            if chunked:
+                q = None if succ is None else succ[0]
+                Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=prev.RT, name=f"Z{slot}")
+                del r
+                L = Z.shape[0] - 1
+                _, nr = _motion_rows(m, q, succ is not None)
+                Wx = work.get(f"Wx{slot}", (m + 1, nr, L * Z.shape[2]))
+                RT = _block_motion(zoh, Z, m, Wx, n, work, succ)
+                done.append(pool.submit(_finish, replace(job, Z=Z, Wx=Wx, m=m, L=L)))
+                prev = _Prev(x=outs[0], xi=None, v=outs[1], a=outs[2], x0=x0, length=veh.length, Wx=Wx, L=L, RT=RT)
+            else:  # clipped or without delay: in time order, finished here
+                for fut in done:
+                    fut.result()
+                u = _command(r, zoh, feedback, m, limits, guess, outs[3])
+                del r
+                xi, v, a_ext = zoh.motion(u, m, n, outs[1])
+                done.append(_completed(_finish(replace(job, xi=xi, a=a_ext))))
+                prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
+    finally:  # a failed run leaves no job behind that could still write scratch the next run reuses
+        wait(done)
     results = [fut.result() for fut in done]
     summaries = tuple(res[0] for res in results)
     min_gap = np.array([np.inf if res[1] is None else res[1] for res in results])
@@ -1131,12 +1134,22 @@ _POOL: tuple[int, Any] | None = None
 _POOL_LOCK = threading.Lock()
 
 
+#: Environment variable: "1" runs a simulation on one thread (for many simulations run in
+#: parallel processes, which the worker thread would oversubscribe); unset or "2", two threads.
+THREADS_ENV = "PLATOON_THREADS"
+
+
 def _finisher():
     """One worker thread per process for `_finish` (the copies into time order, gap and summary of
     vehicle i, which release the GIL) while vehicle i + 1's recursion runs: the two share no
-    array that either writes (`simulate` double-buffers the scratch). Inline on one CPU; a new
-    worker after a fork (the parent's thread does not exist in the child)."""
+    array that either writes (`simulate` double-buffers the scratch). Inline on one CPU or with
+    PLATOON_THREADS=1; a new worker after a fork (the parent's thread does not exist in the child)."""
     global _POOL
+    setting = os.environ.get(THREADS_ENV, "").strip()
+    if setting not in ("", "1", "2"):
+        raise PlatoonError([(THREADS_ENV, f"environment variable must be 1 or 2 (threads), got {setting!r}")])
+    if setting == "1":
+        return _Inline()
     pid = os.getpid()
     with _POOL_LOCK:
         if _POOL is None or _POOL[0] != pid:
@@ -1149,4 +1162,4 @@ def _finisher():
 
 
 __all__ = ["simulate", "ConvoyResponse", "VehicleTrace", "vehicle_summary", "default_duration", "lead_on_grid",
-           "delay_samples", "REST_SPEED", "TAIL_BASE", "TAIL_PER_VEHICLE"]
+           "delay_samples", "REST_SPEED", "THREADS_ENV", "TAIL_BASE", "TAIL_PER_VEHICLE"]

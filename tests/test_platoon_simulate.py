@@ -242,3 +242,15 @@ def test_simulate_works_in_a_forked_child_after_the_worker_started():
     if proc.is_alive():
         proc.kill()
     assert got == expected
+
+
+def test_threads_environment_variable(monkeypatch):
+    """PLATOON_THREADS=1 runs on one thread with the same numbers; another value is an error naming it."""
+    plat = Platoon.uniform(3)
+    default = simulate(RAMP, plat, dt=0.01)
+    monkeypatch.setenv(sim.THREADS_ENV, "1")
+    assert isinstance(sim._finisher(), sim._Inline)
+    assert _same(_fields(simulate(RAMP, plat, dt=0.01)), _fields(default))
+    monkeypatch.setenv(sim.THREADS_ENV, "four")
+    with pytest.raises(sim.PlatoonError, match=r"^PLATOON_THREADS: .*1 or 2.*'four'"):
+        simulate(RAMP, plat, dt=0.01)
