@@ -304,9 +304,16 @@ def _chunk_maps(zoh: _Zoh, feedback: tuple[float, float, float], m: int, L: int,
 
 def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
     """Z[j+1] = M Z[j] + [0; r of block j] for j = 0, 1, ..., skipping the zeros above the
-    diagonal of M's command rows (rows 3 + lo .. 3 + hi need columns < 3 + hi only)."""
+    diagonal of M's command rows (rows 3 + lo .. 3 + hi need columns < 3 + hi only) when the
+    products are large enough for the saving to exceed the cost of more NumPy calls."""
     m = RT.shape[1]
-    extra = Z.shape[1] > m + 3  # the successor's feedforward state (`_chunk_maps`)
+    d = Z.shape[1]
+    extra = d > m + 3  # the successor's feedforward state (`_chunk_maps`)
+    if d * d * Z.shape[2] <= _SERIAL_MNK:  # small: one single-threaded product per block
+        for j in range(Z.shape[0] - 1):
+            np.matmul(M, Z[j], out=Z[j + 1])
+            Z[j + 1, 3:m + 3] += RT[j]
+        return
     for j in range(Z.shape[0] - 1):
         src, dst = Z[j], Z[j + 1]
         np.matmul(M[:3], src, out=dst[:3])
