@@ -1037,7 +1037,12 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 _, nr = _motion_rows(m, q, succ is not None)
                 Wx = work.get(f"Wx{slot}", (m + 1, nr, L * Z.shape[2]))
                 RT = _block_motion(zoh, Z, m, Wx, n, work, succ)
-                done.append(pool.submit(_finish, replace(job, Z=Z, Wx=Wx, m=m, L=L)))
+                job = replace(job, Z=Z, Wx=Wx, m=m, L=L)
+                if i == N - 1 and not isinstance(pool, _Inline):
+                    # the last vehicle's finish is all that is left: split it between the threads
+                    done.append(_completed(_finish_motion(job, pool.submit(_finish_position, job))))
+                else:
+                    done.append(pool.submit(_finish, job))
                 prev = _Prev(x=outs[0], xi=None, v=outs[1], a=outs[2], x0=x0, length=veh.length, Wx=Wx, L=L, RT=RT)
             else:  # clipped or without delay: in time order, finished here
                 for fut in done:
@@ -1098,24 +1103,41 @@ class _FinishJob:
 def _finish(job: _FinishJob) -> tuple[dict, float | None, float]:
     """(summary, min gap [m] or None, a one sample past the horizon [m/s^2]) of one vehicle,
     filling job.outs. Reads only its own arrays and its predecessor's x (finished before it)."""
+    gap_min = _finish_position(job)
+    return _finish_motion(job, gap_min)
+
+
+def _finish_position(job: _FinishJob) -> float | None:
+    """x in time order (job.outs[0], absolute [m]) and the min gap to the predecessor [m]."""
+    n, x = job.n, job.outs[0]
+    if job.Wx is not None:
+        _time_order(job.Wx, 0, n, job.m, job.L, x)
+        x += job.x0
+    else:
+        np.add(job.xi, job.x0, out=x)
+    if job.prev_x is None:
+        return None
+    # gap = x_{i-1} - x_i - L_{i-1}
+    return float(np.subtract(job.prev_x, x, out=_thread_work().get("gap", (n,))).min()) - job.prev_length
+
+
+def _finish_motion(job: _FinishJob, gap_min: "float | None | Future") -> tuple[dict, float | None, float]:
+    """v, a, u in time order (job.outs[1:]) and the summary; gap_min may be the pending result
+    of `_finish_position` on another thread (waited for only when the summary needs it)."""
     n = job.n
-    x, v, a, u = job.outs
+    _, v, a, u = job.outs
     if job.Wx is not None:
         if u is not None:
             _commands_of(job.Z, n, u, job.m)
-        for row, out in enumerate((x, v, a)):
-            _time_order(job.Wx, row, n, job.m, job.L, out)
-        x += job.x0
+        _time_order(job.Wx, 1, n, job.m, job.L, v)
+        _time_order(job.Wx, 2, n, job.m, job.L, a)
         a_next = _sample_after(job.Wx, 2, n, job.m, job.L)
     else:
-        np.add(job.xi, job.x0, out=x)
         a[:] = job.a[:n]
         a_next = float(job.a[n])
-    work = _thread_work()
-    gap_min = None
-    if job.prev_x is not None:  # gap = x_{i-1} - x_i - L_{i-1}
-        gap_min = float(np.subtract(job.prev_x, x, out=work.get("gap", (n,))).min()) - job.prev_length
-    return _summary(job.index, job.t, v, a, a_next, gap_min, job.dt, job.lead_stops, work), gap_min, a_next
+    if isinstance(gap_min, Future):
+        gap_min = gap_min.result()
+    return _summary(job.index, job.t, v, a, a_next, gap_min, job.dt, job.lead_stops, _thread_work()), gap_min, a_next
 
 
 def _completed(value: Any) -> Future:
