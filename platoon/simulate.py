@@ -108,10 +108,11 @@ from __future__ import annotations
 
 import math
 import os
+import queue
 import threading
 import weakref
 import zipfile
-from concurrent.futures import Future, ThreadPoolExecutor, wait
+from concurrent.futures import Future, wait
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from typing import Any
@@ -326,18 +327,24 @@ def _advance(Z: np.ndarray, M: np.ndarray, RT: np.ndarray, g: int) -> None:
 
 
 class _Work:
-    """Scratch arrays reused from one vehicle to the next (same shapes in a uniform convoy): a
-    fresh multi-megabyte array costs its page faults on first touch, about as much as a pass.
-    `simulate` keeps one per thread between calls (`_thread_work`), for sweeps and repeated runs."""
+    """Scratch arrays reused from one vehicle to the next and between calls: a fresh
+    multi-megabyte array costs its page faults on first touch, about as much as a pass.
+    `simulate` keeps one per thread (`_thread_work`), for sweeps and repeated runs.
+
+    Each name owns one flat buffer, and `get` returns a view of its first elements in the asked
+    shape, so a name whose shape changes from vehicle to vehicle (the last one has no successor,
+    hence fewer rows) does not reallocate; a buffer is replaced only when it is too small or more
+    than 4 times too large."""
 
     def __init__(self) -> None:
-        self._arrays: dict[str, np.ndarray] = {}
+        self._buffers: dict[str, np.ndarray] = {}
 
     def get(self, name: str, shape: tuple[int, ...]) -> np.ndarray:
-        arr = self._arrays.get(name)
-        if arr is None or arr.shape != shape:
-            arr = self._arrays[name] = np.empty(shape)
-        return arr
+        size = math.prod(shape)
+        buf = self._buffers.get(name)
+        if buf is None or buf.size < size or buf.size > 4 * size + 4096:
+            buf = self._buffers[name] = np.empty(size)
+        return buf[:size].reshape(shape)
 
 
 _WORK = threading.local()
@@ -346,8 +353,9 @@ _WORK = threading.local()
 def _thread_work() -> _Work:
     """This thread's scratch arrays, kept between `simulate` calls: the page faults of fresh
     arrays cost ~13 ms of a 5-vehicle US06 run at 1 ms (about 6 %). The memory kept is that of
-    the last run's scratch (a few arrays of one horizon's samples, ~60 MB for US06 at 1 ms); no
-    result refers to it. Every array is fully written before it is read, so reuse is safe."""
+    the largest recent run's scratch (arrays of one horizon's samples, double-buffered: 112 MB
+    on the calling thread and 10 MB on the worker after US06 at 1 ms, measured); no result refers
+    to it. Every array is fully written before it is read, so reuse is safe."""
     work = getattr(_WORK, "work", None)
     if work is None:
         work = _WORK.work = _Work()
@@ -541,7 +549,7 @@ class _Guess:
         G[0] = self.xi[k0] - self.headway * self.v[k0]
         G[1] = self.v[k0]
         G[2] = self.a[k0]
-        G[3:] = self.a[np.arange(m)[:, None] + np.maximum(k0 - m, 0)]
+        G[3:] = self.a[np.minimum(np.arange(m)[:, None] + np.maximum(k0 - m, 0), self.a.size - 1)]
         return G
 
 
@@ -1040,7 +1048,9 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 job = replace(job, Z=Z, Wx=Wx, m=m, L=L)
                 if i == N - 1 and not isinstance(pool, _Inline):
                     # the last vehicle's finish is all that is left: split it between the threads
-                    done.append(_completed(_finish_motion(job, pool.submit(_finish_position, job))))
+                    position = pool.submit(_finish_position, job)
+                    done.append(position)  # waited for by the finally clause whatever happens next
+                    done[-1] = _completed(_finish_motion(job, position))
                 else:
                     done.append(pool.submit(_finish, job))
                 prev = _Prev(x=outs[0], xi=None, v=outs[1], a=outs[2], x0=x0, length=veh.length, Wx=Wx, L=L, RT=RT)
@@ -1159,9 +1169,72 @@ class _Inline:
         return fut
 
 
-_POOL: tuple[int, Any] | None = None
+class _Worker:
+    """One daemon thread running jobs in the order they are submitted (`_finisher`). Not a
+    ThreadPoolExecutor: that refuses work once the interpreter has begun shutting down (a sweep
+    in a background thread that outlives the main one, or an atexit handler), while a daemon
+    thread serves until the end."""
+
+    def __init__(self) -> None:
+        self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        threading.Thread(target=self._run, name="platoon-finish", daemon=True).start()
+
+    def _run(self) -> None:
+        while True:
+            fut, fn, args = self._jobs.get()
+            try:
+                fut.set_result(fn(*args))
+            except BaseException as exc:  # re-raised by result() in the submitting thread
+                fut.set_exception(exc)
+
+    def submit(self, fn, *args) -> Future:
+        fut: Future = Future()
+        fut.set_running_or_notify_cancel()
+        self._jobs.put((fut, fn, args))
+        return fut
+
+
+def _cpu_budget() -> int:
+    """CPUs this process may use: its affinity, capped by a cgroup CPU quota (containers)."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        n = os.cpu_count() or 1
+    quota = _cgroup_cpus()
+    return max(1, n if quota is None else min(n, quota))
+
+
+def _cgroup_cpus() -> int | None:
+    """Whole CPUs of this cgroup's quota, None without one (cgroup v2, then v1)."""
+    try:
+        with open("/sys/fs/cgroup/cpu.max") as fh:
+            quota, period = fh.read().split()[:2]
+    except (OSError, ValueError):
+        try:
+            with open("/sys/fs/cgroup/cpu/cpu.cfs_quota_us") as fq, open("/sys/fs/cgroup/cpu/cpu.cfs_period_us") as fp:
+                quota, period = fq.read().strip(), fp.read().strip()
+        except OSError:
+            return None
+    try:
+        return None if quota in ("max", "-1") else max(1, int(quota) // int(period))
+    except ValueError:
+        return None
+
+
+_POOL: "_Worker | _Inline | None" = None
 _POOL_LOCK = threading.Lock()
 
+
+def _reset_after_fork() -> None:
+    """In a forked child: the parent's worker thread does not exist there, and the lock may have
+    been held by a thread of the parent at the fork."""
+    global _POOL, _POOL_LOCK
+    _POOL = None
+    _POOL_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_reset_after_fork)
 
 #: Environment variable: "1" runs a simulation on one thread (for many simulations run in
 #: parallel processes, which the worker thread would oversubscribe); unset or "2", two threads.
@@ -1169,25 +1242,20 @@ THREADS_ENV = "PLATOON_THREADS"
 
 
 def _finisher():
-    """One worker thread per process for `_finish` (the copies into time order, gap and summary of
-    vehicle i, which release the GIL) while vehicle i + 1's recursion runs: the two share no
-    array that either writes (`simulate` double-buffers the scratch). Inline on one CPU or with
-    PLATOON_THREADS=1; a new worker after a fork (the parent's thread does not exist in the child)."""
+    """The worker for `_finish` (the copies into time order, gap and summary of vehicle i, which
+    release the GIL) while vehicle i + 1's recursion runs: the two share no array that either
+    writes (`simulate` double-buffers the scratch). One per process, started on first use;
+    inline with one CPU or PLATOON_THREADS=1."""
     global _POOL
     setting = os.environ.get(THREADS_ENV, "").strip()
     if setting not in ("", "1", "2"):
         raise PlatoonError([(THREADS_ENV, f"environment variable must be 1 or 2 (threads), got {setting!r}")])
     if setting == "1":
         return _Inline()
-    pid = os.getpid()
     with _POOL_LOCK:
-        if _POOL is None or _POOL[0] != pid:
-            try:
-                cpus = len(os.sched_getaffinity(0))
-            except AttributeError:  # not on Linux
-                cpus = os.cpu_count() or 1
-            _POOL = (pid, ThreadPoolExecutor(1, thread_name_prefix="platoon-finish") if cpus > 1 else _Inline())
-        return _POOL[1]
+        if _POOL is None:
+            _POOL = _Worker() if _cpu_budget() > 1 else _Inline()
+        return _POOL
 
 
 __all__ = ["simulate", "ConvoyResponse", "VehicleTrace", "vehicle_summary", "default_duration", "lead_on_grid",

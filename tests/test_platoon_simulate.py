@@ -207,15 +207,13 @@ def test_finishing_on_the_worker_thread_is_bit_identical_to_inline(monkeypatch):
     """Each vehicle's samples in time order, gap and summary are finished on a worker thread
     while the next vehicle runs (`_finisher`); the numbers must not depend on it. Mixed paths:
     a clipped vehicle (time order, finished at once) between chunked ones."""
-    import os
-
     vehicles = (Vehicle(), Vehicle(max_accel=1.5), Vehicle(), Vehicle(delay=0.2), Vehicle())
     plat = Platoon(vehicles, (Controller.new(0.6),) * 5)
     for store in (True, False):
         threaded = simulate(RAMP, plat, dt=0.01, store=store)
         again = simulate(RAMP, plat, dt=0.01, store=store)
         with monkeypatch.context() as mp:
-            mp.setattr(sim, "_POOL", (os.getpid(), sim._Inline()))
+            mp.setattr(sim, "_POOL", sim._Inline())
             inline = simulate(RAMP, plat, dt=0.01, store=store)
         assert _same(_fields(threaded), _fields(inline)) and _same(_fields(threaded), _fields(again))
 
@@ -254,3 +252,88 @@ def test_threads_environment_variable(monkeypatch):
     monkeypatch.setenv(sim.THREADS_ENV, "four")
     with pytest.raises(sim.PlatoonError, match=r"^PLATOON_THREADS: .*1 or 2.*'four'"):
         simulate(RAMP, plat, dt=0.01)
+
+
+def test_a_failed_run_waits_for_its_jobs_on_the_worker(monkeypatch):
+    """An exception on the main thread (here in the last vehicle's share of the split finish)
+    must not return while the worker still writes arrays the next run on this thread reuses."""
+    import time
+
+    if isinstance(sim._finisher(), sim._Inline):
+        pytest.skip("one CPU: no worker thread")
+    state = {}
+    position = sim._finish_position
+
+    motion = sim._finish_motion
+
+    def slow_position(job):  # the last vehicle's share on the worker
+        if job.index == 2:
+            time.sleep(0.2)
+        out = position(job)
+        if job.index == 2:
+            state["done"] = time.perf_counter()
+        return out
+
+    def failing_motion(job, gap_min):  # the last vehicle's share on the main thread
+        if job.index == 2:
+            raise KeyboardInterrupt
+        return motion(job, gap_min)
+
+    monkeypatch.setattr(sim, "_finish_position", slow_position)
+    monkeypatch.setattr(sim, "_finish_motion", failing_motion)
+    with pytest.raises(KeyboardInterrupt):
+        simulate(RAMP, Platoon.uniform(2), dt=0.01, store=False)
+    returned = time.perf_counter()
+    assert "done" in state and state["done"] <= returned
+
+
+_LATE_CALLERS = """
+import atexit, threading, sys
+sys.path.insert(0, {root!r})
+import profiles
+from platoon import Platoon, simulate
+RAMP = profiles.ramp(distance=200.0, vmax=12.0, accel=2.0)
+def sweep():
+    for _ in range(15):
+        simulate(RAMP, Platoon.uniform(4), dt=0.01)
+    print("background sweep ok", flush=True)
+def at_exit():
+    simulate(RAMP, Platoon.uniform(4), dt=0.01)
+    print("atexit ok", flush=True)
+atexit.register(at_exit)
+threading.Thread(target=sweep).start()  # outlives the main thread
+"""
+
+
+def test_simulate_from_a_thread_outliving_main_and_from_atexit():
+    """The worker must keep serving while the interpreter shuts down: a non-daemon thread that
+    runs after the main thread ended, and an atexit handler."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = str(Path(__file__).resolve().parents[1])
+    proc = subprocess.run([sys.executable, "-c", _LATE_CALLERS.format(root=root)], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "background sweep ok" in proc.stdout and "atexit ok" in proc.stdout, proc.stderr
+
+
+def test_horizon_shorter_than_the_delay():
+    """n < m samples: nothing reaches any plant within the horizon (vehicles stay at rest)."""
+    prof = profiles.VelocityProfile.from_samples(np.array([0.0, 0.01, 0.02]), np.array([0.0, 0.1, 0.0]))
+    plat = Platoon.uniform(2)
+    res = simulate(prof, plat, dt=0.01, duration=0.05)
+    assert res.t.size == 6 and np.all(res.a == 0.0) and np.all(res.v == 0.0)
+    ref = oracle_accel(prof, plat, 0.01, 0.05)
+    assert np.abs(res.a - ref).max() < 1e-12
+
+
+def test_scratch_is_reused_when_a_shape_shrinks():
+    """The last vehicle has no successor, so its scratch has fewer rows: a view of the same
+    buffer, not a new array (whose page faults would cost as much as a pass)."""
+    work = sim._Work()
+    big = work.get("Z0", (65, 104, 94))
+    small = work.get("Z0", (65, 103, 94))
+    assert small.base is big.base and small.flags.c_contiguous
+    assert work.get("Z0", (3, 4)).base is not big.base  # far smaller: replaced
