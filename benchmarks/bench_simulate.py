@@ -139,11 +139,11 @@ def section_baselines(quick: bool) -> None:
     for label, prof, duration in (("ramp 720 m, 75 s", ramp, 75.0), ("US06, 600 s", us06, us06.duration)):
         run = lambda: simulate(prof, plat, dt=dt, duration=duration, store=True)  # noqa: E731
         run()  # warm: the lead on the grid, block maps and scratch are cached between calls
-        ts = paired_times({"two threads": run, "one thread": lambda: _one_thread(run)}, 7)
+        ts = paired_times({"two threads": run, "one thread": lambda: _one_thread(run)}, 11)
         ours = {name: statistics.median(t) for name, t in ts.items()}
         res = simulate(prof, plat, dt=dt, duration=duration)
         steps = res.t.size
-        print(f"{label}: {steps} steps; ours (median of 7, range in brackets):")
+        print(f"{label}: {steps} steps; ours (median of 11 runs, fastest-slowest in brackets; ratios use the median):")
         for name, t in ts.items():
             print(f"  ours, {name}: {ours[name] * 1e3:.1f} ms [{t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f}] "
                   f"({ours[name] / (steps * plat.n) * 1e9:.1f} ns per vehicle-step)")
