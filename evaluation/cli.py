@@ -46,7 +46,8 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--amax", type=positive, default=2.5, help="front's acceleration limit [m/s^2]")
     q.add_argument("--dmax", type=positive, default=2.5, help="front's deceleration limit [m/s^2]")
     q.add_argument("--jmax", type=positive, default=None,
-                   help="front's jerk limit [m/s^3] (default 0.4; see evaluation.pareto)")
+                   help="front's jerk limit [m/s^3] (default 0.4; see evaluation.pareto); when given, "
+                        "also the lead's limit for the convoy-aware profile (default 0.5)")
     q.add_argument("--no-jmax", action="store_true", help="no jerk limit on the front")
     q.add_argument("--objective", choices=("jerk", "peak-jerk", "vdv"), default="jerk", help="front's comfort objective")
     q.add_argument("--limits", metavar="FILE", help="scoring limits file")
@@ -98,7 +99,7 @@ def _pareto(args: argparse.Namespace) -> int:
     limits = load_limits(args.limits)
     pts = pareto_study(args.distance, args.vmax, points=args.points, base=args.scenario, max_accel=args.amax,
                        max_decel=args.dmax, max_jerk=jmax, objective=args.objective, limits=limits,
-                       progress=None if args.json else _say)
+                       convoy_max_jerk=args.jmax, progress=None if args.json else _say)
     recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
     dom = [p.label for p in dominating_smooth(pts)]
     cols = ["label", "travel_time_s", "last_arrival_s", "worst_score", "worst_peak_jerk_mps3",

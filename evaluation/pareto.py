@@ -46,7 +46,8 @@ comfort is therefore not the same as minimising the convoy's.
 The convoy-aware optimum (`evaluation.convoy_optimal`, kind ``"convoy-optimal"``) minimises the
 worst FOLLOWER's peak jerk directly (the convoy is linear, so each follower's jerk is a Toeplitz
 map of the lead's jerk), with a small penalty on lead jerk differences and |j_lead| <= 0.5
-m/s^3 (`CONVOY_JMAX`). Measured on the real `platoon.simulate` response, per vehicle 1-5:
+m/s^3 (`CONVOY_JMAX`; the user's jerk limit instead when one is given, `pareto_study`'s
+convoy_max_jerk, ``evaluation pareto --jmax``). Measured on the real `platoon.simulate` response, per vehicle 1-5:
 
 * new gains (fig16), smooth, 60.18 s: peak jerk 0.480 0.489 0.521 0.554 0.589 m/s^3,
   VDV 0.0136 0.0112 0.0110 0.0113 0.0120 m/s^1.75;
@@ -99,6 +100,7 @@ class ParetoPoint:
         s = self.summary
         return {"label": self.label, "kind": self.kind, "travel_time_s": self.profile.travel_time,
                 "last_arrival_s": s["last_arrival_s"], "lead_peak_accel_mps2": self.profile.peak_accel,
+                "lead_peak_jerk_mps3": self.profile.peak_jerk,
                 "worst_score": s["worst_score"], "worst_vehicle": s["worst_vehicle"],
                 "worst_peak_jerk_mps3": s["worst_peak_jerk_mps3"],
                 "worst_peak_jerk_per_sample_mps2": s["worst_peak_jerk_per_sample_mps2"],
@@ -179,6 +181,7 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
                  max_accel: float = DEFAULT_AMAX, max_decel: float = DEFAULT_DMAX,
                  max_jerk: float | None = DEFAULT_JMAX,
                  objective: str = "jerk", limits: Limits | None = None, convoy_aware: bool = True,
+                 convoy_max_jerk: float | None = None,
                  progress: Callable[[str], None] | None = None) -> list[ParetoPoint]:
     """Optimised front plus step, ramp and smooth, each driven through the base convoy.
 
@@ -204,6 +207,9 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         within the smooth profile's travel time (default). Skipped when a vehicle of the base
         convoy saturates (the convoy is then not linear) or no such profile exists (limits tighter
         than the smooth profile's own).
+    convoy_max_jerk : float [m/s^3], optional
+        The lead's jerk limit for the convoy-aware profile instead of `CONVOY_JMAX` and its
+        fallback: a limit the user sets is kept, and the profile skipped if it cannot be met.
 
     Returns
     -------
@@ -236,7 +242,9 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         # |j_lead| <= CONVOY_JMAX, or, when that is too tight for this distance and speed, 1.5 x
         # the smooth profile's own peak jerk (which it reaches in the same time)
         prof = None
-        for jcap in dict.fromkeys((CONVOY_JMAX, max(CONVOY_JMAX, 1.5 * hand["smooth"].peak_jerk))):
+        caps = ((convoy_max_jerk,) if convoy_max_jerk is not None else
+                tuple(dict.fromkeys((CONVOY_JMAX, max(CONVOY_JMAX, 1.5 * hand["smooth"].peak_jerk)))))
+        for jcap in caps:
             try:
                 prof = _convoy_at_time(float(distance), ProfileLimits(vmax, max_accel, max_decel, jcap), convoy,
                                        float(dt), t_smooth)

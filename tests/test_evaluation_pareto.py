@@ -104,3 +104,13 @@ def test_no_convoy_point_on_request():
 def test_bad_points():
     with pytest.raises(ValueError, match="points"):
         P.pareto_study(points=1)
+
+
+def test_a_jerk_limit_the_user_sets_also_bounds_the_convoy_aware_lead():
+    """--jmax given: every optimised lead, the convoy-aware one included, respects it (the
+    convoy-aware default cap is CONVOY_JMAX = 0.5, above this limit)."""
+    pts = P.pareto_study(points=2, max_jerk=0.45, convoy_max_jerk=0.45)
+    conv = [p for p in pts if p.kind == "convoy-optimal"]
+    assert len(conv) == 1 and 0.45 - 1e-3 <= conv[0].profile.peak_jerk <= 0.45 + 1e-6
+    assert conv[0].as_dict()["lead_peak_jerk_mps3"] == conv[0].profile.peak_jerk
+    assert all(p.profile.peak_jerk <= 0.45 + 1e-6 for p in pts if p.kind in P.OPTIMISED_KINDS)
