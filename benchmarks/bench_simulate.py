@@ -18,8 +18,11 @@ Ours is timed on two threads (the default: each vehicle's copies into time order
 finished on a worker thread while the next vehicle runs) and on one (PLATOON_THREADS=1), in
 alternation; ratios are given for both (the baselines run on one thread).
 
-Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (their
-per-step cost is constant, so the ratio is reported per step) and skips the 1000-vehicle runs.
+Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (timed
+over the first 10 s and scaled to the whole horizon) and skips the 1000-vehicle runs. US06 is
+always timed that way; on the ramp the loops' first 10 s cost more per step than the average
+(the far vehicles' tiny early motion is in subnormal numbers, which Python floats handle
+slowly), so ``--quick`` overstates the ramp's ratios: the README's figures are from full runs.
 """
 
 from __future__ import annotations
@@ -150,30 +153,20 @@ def section_baselines(quick: bool) -> None:
         horizon = 10.0 if quick or label.startswith("US06") else duration
         lead = lead_on_grid(prof, dt, horizon)
         k = lead.t.size
-        t0 = time.perf_counter()
-        loop = python_loop(lead, plat, dt)
-        loop_s = (time.perf_counter() - t0) * steps / k
-        err = np.abs(loop - res.a[:, :k]).max()
-        print(f"  per-step Python loop (scalar floats): {loop_s * 1e3:.0f} ms"
-              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; {_ratios(loop_s, ours)}; "
-              f"max |a difference| {err:.1e} m/s^2")
-        t0 = time.perf_counter()
-        loop = numpy_loop(lead, plat, dt)
-        loop_s = (time.perf_counter() - t0) * steps / k
-        err = np.abs(loop - res.a[:, :k]).max()
-        print(f"  per-step loop with NumPy state vectors: {loop_s * 1e3:.0f} ms"
-              f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; {_ratios(loop_s, ours)}; "
-              f"max |a difference| {err:.1e} m/s^2")
-        try:
-            t0 = time.perf_counter()
-            fr = control_forced_response(lead, plat, dt)
-            fr_s = (time.perf_counter() - t0) * steps / k
-            err = np.abs(fr - res.a[:, :k]).max()
-            print(f"  python-control forced_response: {fr_s * 1e3:.0f} ms"
-                  f"{' (timed over %d steps, scaled)' % k if k < steps else ''}; {_ratios(fr_s, ours)}; "
-                  f"max |a difference| {err:.1e} m/s^2")
-        except ImportError:
-            print("  python-control not installed: baseline skipped")
+        baselines = (("per-step Python loop (scalar floats)", python_loop),
+                     ("per-step loop with NumPy state vectors", numpy_loop),
+                     ("python-control forced_response", control_forced_response))
+        for name, baseline in baselines:
+            try:
+                t0 = time.perf_counter()
+                acc = baseline(lead, plat, dt)
+            except ImportError:
+                print(f"  {name}: python-control not installed, skipped")
+                continue
+            base_s = (time.perf_counter() - t0) * steps / k
+            err = np.abs(acc - res.a[:, :k]).max()
+            print(f"  {name}: {base_s * 1e3:.0f} ms{' (timed over %d steps, scaled)' % k if k < steps else ''}; "
+                  f"{_ratios(base_s, ours)}; max |a difference| {err:.1e} m/s^2")
 
 
 def section_scaling(quick: bool) -> None:
