@@ -19,10 +19,9 @@ finished on a worker thread while the next vehicle runs) and on one (PLATOON_THR
 alternation; ratios are given for both (the baselines run on one thread).
 
 Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (timed
-over the first 10 s and scaled to the whole horizon) and skips the 1000-vehicle runs. US06 is
-always timed that way; on the ramp the loops' first 10 s cost more per step than the average
-(the far vehicles' tiny early motion is in subnormal numbers, which Python floats handle
-slowly), so ``--quick`` overstates the ramp's ratios: the README's figures are from full runs.
+over the first 10 s and scaled to the whole horizon; their cost per step is constant: 14.9 us
+over the ramp's first 10 s against 14.6 us over all 75 s, measured in one process) and skips the
+1000-vehicle runs. US06's baselines are always timed that way.
 """
 
 from __future__ import annotations
