@@ -47,7 +47,6 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-import profiles
 from platoon import Controller, Platoon, load_scenario, simulate
 
 
