@@ -434,9 +434,9 @@ def _command_chunked(r: np.ndarray, zoh: _Zoh, feedback: tuple[float, float, flo
     return _commands_of(_chunked_blocks(r, zoh, feedback, m, guess), r.size, out)
 
 
-def _motion_rows(m: int, q: float | None, succ: bool) -> tuple[int, int]:
-    """(state rows, rows) of `_block_motion`'s array: xi, v, a, [w if q], [r if succ], u."""
-    ns = 3 + (q is not None)
+def _motion_rows(has_w: bool, succ: bool) -> tuple[int, int]:
+    """(state rows, rows) of `_block_motion`'s array: xi, v, a, [w if has_w], [r if succ], u."""
+    ns = 3 + has_w
     return ns, ns + succ + 1
 
 
@@ -463,8 +463,7 @@ def _block_motion(zoh: _Zoh, Z: np.ndarray, m: int, Wx: np.ndarray, n: int, work
     horizon and before its front (`_flush_front`), or None without succ.
     """
     L, C = Z.shape[0] - 1, Z.shape[2]
-    q = None if Z.shape[1] == m + 3 else True
-    ns, nr = _motion_rows(m, q, succ is not None)
+    ns, nr = _motion_rows(Z.shape[1] > m + 3, succ is not None)
     phi, gam = zoh.matrices()
     PG = np.zeros((nr - 1, nr))  # new (state, r) from (state, r, u); r itself feeds nothing
     PG[:3, :3], PG[:3, nr - 1] = phi, gam
@@ -1042,7 +1041,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=prev.RT, name=f"Z{slot}")
                 del r
                 L = Z.shape[0] - 1
-                _, nr = _motion_rows(m, q, succ is not None)
+                _, nr = _motion_rows(q is not None, succ is not None)
                 Wx = work.get(f"Wx{slot}", (m + 1, nr, L * Z.shape[2]))
                 RT = _block_motion(zoh, Z, m, Wx, n, work, succ)
                 job = replace(job, Z=Z, Wx=Wx, m=m, L=L)
