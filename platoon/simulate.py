@@ -172,6 +172,10 @@ class _Zoh:
         e1, e2, e3 = _lag_integrals(dt / lag)
         return cls(dt=dt, p=math.exp(-dt / lag), cva=lag * e1, cvu=lag * e2, cxa=lag**2 * e2, cxu=lag**2 * e3)
 
+    def coefficients(self) -> tuple[float, float, float, float, float, float]:
+        """(dt, p, cva, cvu, cxa, cxu), the update's coefficients (`platoon.recursion`)."""
+        return self.dt, self.p, self.cva, self.cvu, self.cxa, self.cxu
+
     def matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """State matrix Phi (3x3) and input vector Gamma (3,) of the state (xi, v, a)."""
         phi = np.array([[1.0, self.dt, self.cxa], [0.0, 1.0, self.cva], [0.0, 0.0, self.p]])
@@ -912,19 +916,14 @@ def _lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> Veloc
                            meta=profile.meta)
 
 
-def _successor_input(platoon: Platoon, k: int, dt: float, m: int) -> tuple[float | None, tuple[float, ...]] | None:
-    """(q, cr) for vehicle index k (0-based) to get its input r = cr . (xi, v, a, w) from its
-    predecessor's block motion (`_motion_blocks`); None when it does not take the same chunked
-    path (no such vehicle, clipped, another delay). w = lfilter of a with pole q (`_feedforward`)."""
-    if k >= platoon.n:
-        return None
-    veh, ctl = platoon.vehicles[k], platoon.controllers[k]
-    if veh.saturated or delay_samples(veh.delay, dt, k + 1) != m:
-        return None
+def _input_coefficients(veh, ctl, dt: float) -> tuple[float | None, tuple[float, float, float, float]]:
+    """(q, (cx, cv, ca, cw)) of a follower's input from its predecessor,
+    r = cx xi_{i-1} + cv v_{i-1} + ca a_{i-1} + cw w, with w the ZOH of 1 / (h s + 1) applied to
+    a_{i-1} (pole q; None when r needs no filter): kP and kD of eq. (3) and F(s) (`_feedforward`)."""
     if ctl.feedforward == "none":
-        return None, (ctl.kp, ctl.kd, 0.0)
+        return None, (ctl.kp, ctl.kd, 0.0, 0.0)
     if ctl.headway == 0.0:
-        return None, (ctl.kp, ctl.kd, 1.0)
+        return None, (ctl.kp, ctl.kd, 1.0, 0.0)
     q = math.exp(-dt / ctl.headway)
     if ctl.feedforward == "filtered":
         return q, (ctl.kp, ctl.kd, 0.0, 1.0)
@@ -932,8 +931,48 @@ def _successor_input(platoon: Platoon, k: int, dt: float, m: int) -> tuple[float
     return q, (ctl.kp, ctl.kd, kk, 1.0 - kk)
 
 
+def _successor_input(platoon: Platoon, k: int, dt: float, m: int) -> tuple[float | None, tuple[float, ...]] | None:
+    """(q, cr) for vehicle index k (0-based) to get its input r = cr . (xi, v, a, w) from its
+    predecessor's block motion (`_block_motion`); None when it does not take the same chunked
+    path (no such vehicle, clipped, another delay). w = lfilter of a with pole q (`_feedforward`)."""
+    if k >= platoon.n:
+        return None
+    veh, ctl = platoon.vehicles[k], platoon.controllers[k]
+    if veh.saturated or delay_samples(veh.delay, dt, k + 1) != m:
+        return None
+    q, cr = _input_coefficients(veh, ctl, dt)
+    return q, cr if q is not None else cr[:3]
+
+
+#: Backends of `simulate`: "compiled" (`platoon.recursion`, numba), "numpy" (the block scheme of
+#: the module notes) and "auto" (compiled when numba can be imported).
+BACKENDS = ("auto", "compiled", "numpy")
+
+
+def _kernel(backend: str):
+    """The compiled per-vehicle recursion for `backend`, or None for the NumPy block scheme."""
+    if backend not in BACKENDS:
+        raise PlatoonError([("backend", f"must be one of {', '.join(BACKENDS)}, got {backend!r}")])
+    if backend == "numpy":
+        return None
+    from .recursion import compiled
+
+    kernel = compiled()
+    if kernel is None and backend == "compiled":
+        raise PlatoonError([("backend", "'compiled' needs numba, which cannot be imported; "
+                                        "install numba or use backend 'numpy'")])
+    return kernel
+
+
+def _contiguous(arr: np.ndarray) -> np.ndarray:
+    """arr as the compiled recursion takes it: float64, C-contiguous, writable (copied if not)."""
+    if arr.dtype == np.float64 and arr.flags.c_contiguous and arr.flags.writeable:
+        return arr
+    return np.array(arr, dtype=np.float64, order="C")
+
+
 def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, duration: float | None = None,
-             store: bool = True) -> ConvoyResponse:
+             store: bool = True, backend: str = "auto") -> ConvoyResponse:
     """Simulate the convoy following the desired lead profile (module notes).
 
     Parameters
@@ -949,6 +988,12 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     store : bool
         Keep trajectories (default). False keeps only per-vehicle summaries, min gaps and collision
         flags: memory O(samples) instead of O(vehicles x samples), for sweeps.
+    backend : {"auto", "compiled", "numpy"}
+        How each vehicle is stepped: "compiled" sample by sample in machine code
+        (`platoon.recursion`, needs numba), "numpy" by the block scheme of the module notes,
+        "auto" (default) compiled when numba can be imported. Both are the same discrete system;
+        they agree to rounding (1e-10 m/s^2 on the paper's scenarios, tested), and each gives the
+        same result bit for bit from run to run.
 
     Returns
     -------
@@ -957,7 +1002,8 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     Raises
     ------
     PlatoonError
-        Invalid dt or duration, or a delay that is not a whole number of steps; one line per problem.
+        Invalid dt, duration or backend, or a delay that is not a whole number of steps; one line
+        per problem.
     """
     probs = []
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) or dt <= 0:
@@ -976,6 +1022,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         probs.append(("duration", f"must be >= the profile's duration {profile.duration:g} s, got {duration:g} s"))
     if probs:
         raise PlatoonError(probs)
+    kernel = _kernel(backend)
     lead = lead_on_grid(profile, dt, float(duration))
     t = lead.t
     n = t.size
@@ -1013,6 +1060,25 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             slot = i % 2  # scratch of vehicle i - 2 is reused: wait for its finish
             if i >= 2:
                 done[i - 2].result()
+            if kernel is not None:
+                outs = ((X[i], V[i], A[i], U[i]) if store else
+                        tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
+                xi = work.get(f"xi{slot}", (n,))
+                u = outs[3] if store else work.get(f"u{slot}", (n,))
+                if cruise:
+                    q, cr = None, (0.0, platoon.cruise_kp, 1.0 + platoon.cruise_kd, 0.0)
+                else:
+                    q, cr = _input_coefficients(veh, ctl, dt)
+                lo, hi = limits if limits is not None else (-math.inf, math.inf)
+                a_next = kernel(*(_contiguous(arr) for arr in (prev.xi, prev.v, prev.a)), cr, feedback,
+                                zoh.coefficients(), 0.0 if q is None else q, m, lo, hi, _TINY, xi, outs[1],
+                                outs[2], u)
+                job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
+                                 prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs, xi=xi,
+                                 a_next=a_next)
+                _submit_finish(pool, job, done, last=i == N - 1)
+                prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
+                continue
             r = None
             if prev.RT is None:  # the input from the predecessor's samples in time order
                 if done:
@@ -1044,14 +1110,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 _, nr = _motion_rows(q is not None, succ is not None)
                 Wx = work.get(f"Wx{slot}", (m + 1, nr, L * Z.shape[2]))
                 RT = _block_motion(zoh, Z, m, Wx, n, work, succ)
-                job = replace(job, Z=Z, Wx=Wx, m=m, L=L)
-                if i == N - 1 and not isinstance(pool, _Inline):
-                    # the last vehicle's finish is all that is left: split it between the threads
-                    position = pool.submit(_finish_position, job)
-                    done.append(position)  # waited for by the finally clause whatever happens next
-                    done[-1] = _completed(_finish_motion(job, position))
-                else:
-                    done.append(pool.submit(_finish, job))
+                _submit_finish(pool, replace(job, Z=Z, Wx=Wx, m=m, L=L), done, last=i == N - 1)
                 prev = _Prev(x=outs[0], xi=None, v=outs[1], a=outs[2], x0=x0, length=veh.length, Wx=Wx, L=L, RT=RT)
             else:  # clipped or without delay: in time order, finished here
                 for fut in done:
@@ -1069,6 +1128,17 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     kw = dict(x=X, v=V, a=A, u=U, a_next=np.array([res[2] for res in results])) if store else {}
     return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,
                           collided=min_gap <= 0.0, summaries=summaries, **kw)
+
+
+def _submit_finish(pool, job: "_FinishJob", done: list[Future], last: bool) -> None:
+    """Append job's finish (`_finish`) on the worker to done; the last vehicle's finish is all
+    that is left, so it is split between the threads."""
+    if last and not isinstance(pool, _Inline):
+        position = pool.submit(_finish_position, job)
+        done.append(position)  # waited for by simulate's finally clause whatever happens next
+        done[-1] = _completed(_finish_motion(job, position))
+    else:
+        done.append(pool.submit(_finish, job))
 
 
 @dataclass(frozen=True)
@@ -1107,6 +1177,7 @@ class _FinishJob:
     L: int = 0
     xi: np.ndarray | None = None
     a: np.ndarray | None = None
+    a_next: float | None = None  # with outs already holding v and a (compiled recursion)
 
 
 def _finish(job: _FinishJob) -> tuple[dict, float | None, float]:
@@ -1141,9 +1212,11 @@ def _finish_motion(job: _FinishJob, gap_min: "float | None | Future") -> tuple[d
         _time_order(job.Wx, 1, n, job.m, job.L, v)
         _time_order(job.Wx, 2, n, job.m, job.L, a)
         a_next = _sample_after(job.Wx, 2, n, job.m, job.L)
-    else:
+    elif job.a is not None:  # a from `_Zoh.motion`, with the sample after the horizon
         a[:] = job.a[:n]
         a_next = float(job.a[n])
+    else:
+        a_next = job.a_next
     if isinstance(gap_min, Future):
         gap_min = gap_min.result()
     return _summary(job.index, job.t, v, a, a_next, gap_min, job.dt, job.lead_stops, _thread_work()), gap_min, a_next

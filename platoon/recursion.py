@@ -1,0 +1,114 @@
+"""One vehicle of the convoy stepped sample by sample, compiled with numba: the default backend of
+`platoon.simulate` (the NumPy block scheme in `platoon.simulate` is the fallback without numba).
+
+The recursion is the sampled-data model of `platoon.simulate`'s module notes, written as it reads
+in the paper: at t_k = k dt the controller of eq. (3) forms
+
+    u[k] = clip(r[k] - c . s[k], lo, hi),   r[k] = cx xi_p[k] + cv v_p[k] + ca a_p[k] + cw w[k]
+
+from the vehicle's own state s = (xi, v, a) (xi the displacement from its start [m]) and its
+predecessor's (xi_p, v_p, a_p), and the plant of eq. (1) moves under the command held and
+delayed by m samples, ud[k] = u[k - m] (zero before), by the exact ZOH update of
+`platoon.simulate._Zoh`:
+
+    a+ = p a + (1 - p) ud,   v+ = v + cva a + cvu ud,   xi+ = xi + dt v + cxa a + cxu ud.
+
+w is the feedforward filter 1 / (h s + 1) of the predecessor's acceleration under ZOH,
+w[k+1] = q w[k] + (1 - q) a_p[k]. The coefficient tuples say which controller this is
+(`platoon.simulate._step_coefficients`): spacing PD with feedforward none / filtered / ideal, or
+the cruise lead.
+
+Why compiled: the block scheme does the same arithmetic in about 350 NumPy calls per vehicle
+over the paper's ramp, at the cost of each call and of dense block products; stepped in machine
+code the recursion costs a few nanoseconds per sample (measured by `benchmarks/bench_simulate.py`).
+Stepping also handles actuator limits, zero delay and mixed vehicles with no special case.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Callable
+
+
+def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, xi, v, a, u):
+    """Step one vehicle over the horizon of its predecessor's samples (module notes).
+
+    Parameters
+    ----------
+    pxi, pv, pa : float64 arrays (n,)
+        The predecessor's displacement from its start [m], speed [m/s], acceleration [m/s^2].
+    cr : (cx, cv, ca, cw)
+        Coefficients of r[k] on xi_p [1/s^2], v_p [1/s], a_p [-] and w [-].
+    c : (c0, c1, c2)
+        Feedback on the own state: u = r - c0 xi - c1 v - c2 a [1/s^2, 1/s, -].
+    zoh : (dt, p, cva, cvu, cxa, cxu)
+        The exact ZOH coefficients over one step [s, -, s, s, s^2, s^2].
+    q : float
+        Pole of the feedforward filter, e^(-dt / h) [-].
+    m : int
+        Delay in samples, >= 0.
+    lo, hi : float
+        Command limits [m/s^2] (-inf, inf: none).
+    tiny : float
+        r is zero before its first sample with |r| >= tiny [m/s^2]: far down a long convoy the
+        front of the wave would otherwise underflow into subnormal numbers, ~100x slower.
+    xi, v, a, u : float64 arrays (n,), written
+        The vehicle's displacement [m], speed [m/s], acceleration [m/s^2] and command (after
+        clipping) [m/s^2] at every sample; it starts at rest. u is also the delay line.
+
+    Returns
+    -------
+    float
+        The acceleration one sample past the horizon, a[n] [m/s^2] (the last jerk needs it).
+    """
+    n = pxi.shape[0]
+    cx, cv, ca, cw = cr
+    c0, c1, c2 = c
+    dt, p, cva, cvu, cxa, cxu = zoh
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    w = 0.0
+    front = True
+    for k in range(n):
+        r = cx * pxi[k] + cv * pv[k] + ca * pa[k] + cw * w
+        if front:
+            if r >= tiny or r <= -tiny:
+                front = False
+            else:
+                r = 0.0
+        uk = r - (c0 * s0 + c1 * s1 + c2 * s2)
+        if uk < lo:
+            uk = lo
+        elif uk > hi:
+            uk = hi
+        xi[k] = s0
+        v[k] = s1
+        a[k] = s2
+        u[k] = uk
+        w = q * w + (1.0 - q) * pa[k]
+        ud = u[k - m] if k >= m else 0.0
+        s0, s1, s2 = (s0 + dt * s1 + cxa * s2 + cxu * ud,
+                      s1 + cva * s2 + cvu * ud,
+                      p * s2 + (1.0 - p) * ud)
+    return s2
+
+
+@lru_cache(maxsize=1)
+def compiled() -> Callable | None:
+    """`vehicle_steps` compiled by numba for float64 arrays (C-contiguous, writable), or None
+    when numba cannot be imported. Compiled once per machine: the machine code is cached beside
+    this file (or in numba's user cache), so later processes only load it."""
+    try:
+        import numba
+        from numba import types
+    except ImportError:
+        return None
+    arr = types.Array(types.float64, 1, "C")
+    f8 = types.float64
+    sig = f8(arr, arr, arr, types.UniTuple(f8, 4), types.UniTuple(f8, 3), types.UniTuple(f8, 6), f8,
+             types.int64, f8, f8, f8, arr, arr, arr, arr)
+    try:
+        return numba.njit(sig, cache=True, nogil=True)(vehicle_steps)
+    except RuntimeError:  # no writable cache location: compile for this process only
+        return numba.njit(sig, nogil=True)(vehicle_steps)
