@@ -90,32 +90,38 @@ def oracle_accel(profile, plat: Platoon, dt: float, duration: float) -> np.ndarr
 SHORT_RAMP = profiles.ramp(distance=60.0, vmax=10.0, accel=3.0)
 
 
+@pytest.fixture(params=["compiled", "numpy"])
+def backend(request):
+    """Every check runs on both of `simulate`'s backends: the compiled recursion and the block scheme."""
+    return request.param
+
+
 @pytest.mark.parametrize("feedforward", ["none", "filtered", "ideal"])
 @pytest.mark.parametrize("gains", ["original", "new"])
-def test_accelerations_match_state_space_oracle(feedforward, gains):
+def test_accelerations_match_state_space_oracle(feedforward, gains, backend):
     ctl = getattr(Controller, gains)(headway=0.6, feedforward=feedforward)
     plat = Platoon.uniform(3, controller=ctl)
     dt, duration = 1e-3, 12.0
-    ours = simulate(SHORT_RAMP, plat, dt=dt, duration=duration).a
+    ours = simulate(SHORT_RAMP, plat, dt=dt, duration=duration, backend=backend).a
     ref = oracle_accel(SHORT_RAMP, plat, dt, duration)
     assert np.abs(ours - ref).max() < 1e-6  # issue item 7: 1e-6 m/s^2
     assert np.abs(ours - ref).max() < 1e-9  # what we actually get (rounding only)
 
 
-def test_heterogeneous_convoy_and_coarse_grid_match_oracle():
+def test_heterogeneous_convoy_and_coarse_grid_match_oracle(backend):
     vehicles = (Vehicle(lag=0.5, delay=0.1), Vehicle(lag=0.3, delay=0.05, length=5.0), Vehicle(lag=0.8, delay=0.2))
     ctls = (Controller.original(0.6), Controller(1.0, 1.2, 0.8, "ideal"), Controller.new(0.5, "none"))
     plat = Platoon(vehicles, ctls)
-    ours = simulate(SHORT_RAMP, plat, dt=0.01, duration=15.0).a
+    ours = simulate(SHORT_RAMP, plat, dt=0.01, duration=15.0, backend=backend).a
     ref = oracle_accel(SHORT_RAMP, plat, 0.01, 15.0)
     assert np.abs(ours - ref).max() < 1e-9
 
 
-def test_python_control_forced_response_agrees():
+def test_python_control_forced_response_agrees(backend):
     control = pytest.importorskip("control")
     plat = Platoon.uniform(2, controller=Controller.original(0.6))
     dt, duration = 0.01, 12.0
-    res = simulate(SHORT_RAMP, plat, dt=dt, duration=duration)
+    res = simulate(SHORT_RAMP, plat, dt=dt, duration=duration, backend=backend)
     A, B, C, D = convoy_state_space(plat, dt)
     sys = control.ss(A, B, C, D, dt)
     lead = res.lead
@@ -123,16 +129,16 @@ def test_python_control_forced_response_agrees():
     assert np.abs(res.a - out.outputs).max() < 1e-9
 
 
-def test_zero_delay_and_cruise_lead_match_oracle_loops():
+def test_zero_delay_and_cruise_lead_match_oracle_loops(backend):
     """Zero delay (the per-step path) and the cruise lead against a plain state-space loop."""
     dt, duration = 1e-3, 10.0
     plat = Platoon.uniform(2, vehicle=Vehicle(delay=0.0), controller=Controller.original(0.6, "ideal"))
-    ours = simulate(SHORT_RAMP, plat, dt=dt, duration=duration).a
+    ours = simulate(SHORT_RAMP, plat, dt=dt, duration=duration, backend=backend).a
     ref = oracle_accel(SHORT_RAMP, plat, dt, duration)
     assert np.abs(ours - ref).max() < 1e-9
     # cruise lead: u1 = a_d + kc (v_d - v1) + kcd (a_d - a1), integrated by the exact ZOH plant
     cruise = Platoon.uniform(1, lead="cruise", cruise_kp=1.5, cruise_kd=0.2)
-    res = simulate(SHORT_RAMP, cruise, dt=dt, duration=duration)
+    res = simulate(SHORT_RAMP, cruise, dt=dt, duration=duration, backend=backend)
     Ad, Bd, *_ = cont2discrete((np.array([[0.0, 1, 0], [0, 0, 1], [0, 0, -2]]), np.array([[0.0], [0], [2]]),
                                 np.eye(3), np.zeros((3, 1))), dt, method="zoh")
     s = np.zeros(3)
@@ -145,11 +151,11 @@ def test_zero_delay_and_cruise_lead_match_oracle_loops():
     assert np.abs(res.a[0] - a).max() < 1e-9
 
 
-def test_saturation_matches_clipped_step_loop_and_respects_limits():
+def test_saturation_matches_clipped_step_loop_and_respects_limits(backend):
     veh = Vehicle(max_accel=2.0, max_decel=2.5)
     plat = Platoon.uniform(2, vehicle=veh, controller=Controller.original(0.6))
     dt, duration = 1e-3, 12.0
-    res = simulate(SHORT_RAMP, plat, dt=dt, duration=duration)
+    res = simulate(SHORT_RAMP, plat, dt=dt, duration=duration, backend=backend)
     assert res.u.max() <= 2.0 + 1e-12 and res.u.min() >= -2.5 - 1e-12
     assert res.a.max() <= 2.0 + 1e-9 and res.a.min() >= -2.5 - 1e-9
     assert res.u[0].max() == pytest.approx(2.0)  # the limit is active
@@ -175,21 +181,21 @@ def test_saturation_matches_clipped_step_loop_and_respects_limits():
         prev = states
 
 
-def test_inactive_limits_change_nothing():
+def test_inactive_limits_change_nothing(backend):
     plat = Platoon.uniform(3, controller=Controller.original(0.6))
     wide = plat.with_vehicle(max_accel=50.0, max_decel=50.0)
-    a = simulate(SHORT_RAMP, plat, duration=12.0).a
-    b = simulate(SHORT_RAMP, wide, duration=12.0).a
+    a = simulate(SHORT_RAMP, plat, duration=12.0, backend=backend).a
+    b = simulate(SHORT_RAMP, wide, duration=12.0, backend=backend).a
     assert np.abs(a - b).max() < 1e-10
 
 
 @pytest.mark.parametrize("feedforward", ["none", "filtered", "ideal"])
-def test_standstill_and_cruise_gaps(feedforward):
+def test_standstill_and_cruise_gaps(feedforward, backend):
     """Invariants: at a steady cruise the gap is r + h v; at rest again it returns to r."""
     prof = profiles.ramp(distance=1500.0, vmax=15.0, accel=1.5)
     ctl = Controller.original(0.6, feedforward)
     plat = Platoon.uniform(4, controller=ctl)
-    res = simulate(prof, plat)
+    res = simulate(prof, plat, backend=backend)
     cruise_end = np.searchsorted(res.t, prof.meta["travel_time_exact_s"] - 15.0 / 1.5) - 1
     assert np.allclose(res.gap[:, cruise_end], 10.0 + 0.6 * 15.0, atol=1e-6)
     assert np.allclose(res.v[:, cruise_end], 15.0, atol=1e-8)
