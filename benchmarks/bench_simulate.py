@@ -14,9 +14,11 @@
 3. Memory: peak of a 1000-vehicle US06 run at 10 ms with and without stored trajectories, each
    in a fresh subprocess (the process's peak resident memory, VmHWM).
 
-Ours is timed on two threads (the default: each vehicle's copies into time order and summary
-finished on a worker thread while the next vehicle runs) and on one (PLATOON_THREADS=1), in
-alternation; ratios are given for both (the baselines run on one thread).
+Ours is timed in alternation in three ways: the default (the compiled recursion of
+`platoon.recursion`, each vehicle's gap and summary finished on a worker thread while the next
+vehicle runs), the same on one thread (PLATOON_THREADS=1), and the NumPy block scheme
+(``backend="numpy"``, two threads; what runs without numba). Ratios are given for each (the
+baselines run on one thread). Scaling and memory are measured on the default.
 
 Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (timed
 over the first 10 s and scaled to the whole horizon; their cost per step is constant: 14.9 us
@@ -140,15 +142,20 @@ def section_baselines(quick: bool) -> None:
     print("== 1. five vehicles at 1 ms: ours against the baselines (same run)")
     for label, prof, duration in (("ramp 720 m, 75 s", ramp, 75.0), ("US06, 600 s", us06, us06.duration)):
         run = lambda: simulate(prof, plat, dt=dt, duration=duration, store=True)  # noqa: E731
-        run()  # warm: the lead on the grid, block maps and scratch are cached between calls
-        ts = paired_times({"two threads": run, "one thread": lambda: _one_thread(run)}, 11)
+        run_numpy = lambda: simulate(prof, plat, dt=dt, duration=duration, store=True, backend="numpy")  # noqa: E731
+        run()  # warm: compiled code, the lead on the grid, block maps and scratch are cached between calls
+        run_numpy()
+        ts = paired_times({"compiled, two threads": run, "compiled, one thread": lambda: _one_thread(run),
+                           "numpy backend": run_numpy}, 11)
         ours = {name: statistics.median(t) for name, t in ts.items()}
         res = simulate(prof, plat, dt=dt, duration=duration)
+        other = simulate(prof, plat, dt=dt, duration=duration, backend="numpy")
         steps = res.t.size
         print(f"{label}: {steps} steps; ours (median of 11 runs, fastest-slowest in brackets; ratios use the median):")
         for name, t in ts.items():
             print(f"  ours, {name}: {ours[name] * 1e3:.1f} ms [{t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f}] "
                   f"({ours[name] / (steps * plat.n) * 1e9:.1f} ns per vehicle-step)")
+        print(f"  the two backends: max |a difference| {np.abs(other.a - res.a).max():.1e} m/s^2")
         horizon = 10.0 if quick or label.startswith("US06") else duration
         lead = lead_on_grid(prof, dt, horizon)
         k = lead.t.size

@@ -1,4 +1,4 @@
-"""Convoy simulation: exact zero-order-hold discretisation, one vehicle at a time, chunks side by side.
+"""Convoy simulation: exact zero-order-hold discretisation, one vehicle at a time.
 
 Discretisation
 --------------
@@ -16,12 +16,26 @@ At 1 ms this sampled-data model is the paper's continuous model to within the ho
 the discrete system the independent cross-check in ``tests/test_platoon_crosscheck.py`` builds
 with `scipy.signal.cont2discrete` and simulates with `scipy.signal.dlsim`.
 
-Why one vehicle at a time, and how
-----------------------------------
+Why one vehicle at a time, and the two backends
+-----------------------------------------------
 The convoy is a one-way cascade: vehicle i sees only vehicle i-1. So each vehicle is simulated
 over the whole horizon before the next, driven by its predecessor's samples; nothing steps the
-convoy sample by sample in Python.
+convoy sample by sample in Python. A vehicle is stepped in one of two ways (``backend``):
 
+* "compiled" (the default where numba can be imported): `platoon.recursion.vehicle_steps`, the
+  recursion above written sample by sample, compiled by numba to machine code (a few ns per
+  sample; the compiled code equals its Python source bit for bit, tested). Actuator limits,
+  zero delay and mixed vehicles need no special case.
+* "numpy": the block scheme below, the same arithmetic arranged into about 350 NumPy calls per
+  vehicle on the paper's ramp (about 3x slower, measured by ``benchmarks/bench_simulate.py``). It
+  is the fallback where numba is not installed.
+
+Both simulate the same discrete system and agree to rounding (6e-11 m/s^2 over the paper's ramp,
+6e-10 over US06, measured; both are checked against the state-space oracle). The rest of these notes, up to
+"Two threads", describes the block scheme.
+
+The block scheme
+----------------
 Within a vehicle the loop is closed through the delay: the command u[k] reaches the plant at
 k + m. Over a block of exactly m samples the plant's inputs are therefore the previous block's
 commands, so the vehicle advances block by block by one exact linear map (`_block_map`, built
@@ -68,7 +82,10 @@ chunked path with the same delay; otherwise r is built from the motion in time o
 
 Two threads
 -----------
-What a vehicle's follower needs of it is ready when its block motion is: its input r and a
+With the compiled recursion a vehicle's samples are in time order as they are computed, and
+its gap and summary (`_finish`) run on the worker thread while the main thread steps the
+follower (the compiled code releases the GIL). In the block scheme, what a vehicle's follower
+needs of it is ready when its block motion is: its input r and a
 guess at chunk starts (`_BlockGuess`), both read from the block layout. The rest, the copies of
 x, v, a, u into time order, the gap to the predecessor and the summary (`_finish`), is about
 40 % of a vehicle's work and runs on one worker thread while the main thread goes on with the
@@ -87,8 +104,8 @@ we measured command errors of 2.7e-3 m/s^2 at 1 ms and still 1.8e-6 m/s^2 at 10 
 
 Actuator limits (saturation)
 ----------------------------
-A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i. Clipping is not
-linear, so the chunked scheme (which superposes chunk responses) does not apply: a clipped
+A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i as it is formed
+(the compiled recursion clips at every sample). Clipping is not linear, so the chunked scheme (which superposes chunk responses) does not apply: a clipped
 vehicle is advanced block after block (blocks of exactly m samples, one product each), which is
 exact because a block's commands only reach the plant in the next block, so they are clipped as
 they are formed, before they act. The unclipped vehicles of the same convoy still take the
@@ -992,7 +1009,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         How each vehicle is stepped: "compiled" sample by sample in machine code
         (`platoon.recursion`, needs numba), "numpy" by the block scheme of the module notes,
         "auto" (default) compiled when numba can be imported. Both are the same discrete system;
-        they agree to rounding (1e-10 m/s^2 on the paper's scenarios, tested), and each gives the
+        they agree to rounding (below 1e-9 m/s^2 on the paper's scenarios), and each gives the
         same result bit for bit from run to run.
 
     Returns
@@ -1160,7 +1177,8 @@ class _Prev:
 class _FinishJob:
     """One vehicle's samples in time order, gap and summary (`_finish`): from its block motion Wx
     and recursion Z (chunked path), or from its time-order xi and a (with the sample after the
-    horizon, a[n]) and outs already holding v and u."""
+    horizon, a[n]) and outs already holding v and u, or (compiled recursion) from xi, with outs
+    already holding v, a and u and a_next the sample after the horizon."""
 
     index: int
     n: int
