@@ -26,6 +26,7 @@ Stepping also handles actuator limits, zero delay and mixed vehicles with no spe
 
 from __future__ import annotations
 
+import warnings
 from functools import lru_cache
 from typing import Callable
 
@@ -96,19 +97,35 @@ def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, xi, v, a, u):
 
 @lru_cache(maxsize=1)
 def compiled() -> Callable | None:
-    """`vehicle_steps` compiled by numba for float64 arrays (C-contiguous, writable), or None
-    when numba cannot be imported. Compiled once per machine: the machine code is cached beside
-    this file (or in numba's user cache), so later processes only load it."""
+    """`vehicle_steps` compiled by numba for C-contiguous float64 arrays, or None without it.
+
+    Compiled once per machine: the machine code is cached beside this file (or in numba's user
+    cache), so later processes only load it. None when numba is not installed (silently), when
+    NUMBA_DISABLE_JIT is set (the Python source would run, 30x slower than the NumPy scheme),
+    or when numba fails to import or compile (with a RuntimeWarning naming the cause).
+    """
     try:
         import numba
         from numba import types
     except ImportError:
         return None
-    arr = types.Array(types.float64, 1, "C")
+    except Exception as exc:  # e.g. a numba built for another NumPy
+        warnings.warn(f"numba cannot be imported ({exc}); platoon.simulate uses its NumPy scheme",
+                      RuntimeWarning, stacklevel=2)
+        return None
+    if numba.config.DISABLE_JIT:
+        return None
     f8 = types.float64
-    sig = f8(arr, arr, arr, types.UniTuple(f8, 4), types.UniTuple(f8, 3), types.UniTuple(f8, 6), f8,
-             types.int64, f8, f8, f8, arr, arr, arr, arr)
+    read = types.Array(f8, 1, "C", readonly=True)  # takes writable arrays too: profiles' are read-only
+    write = types.Array(f8, 1, "C")
+    sig = f8(read, read, read, types.UniTuple(f8, 4), types.UniTuple(f8, 3), types.UniTuple(f8, 6), f8,
+             types.int64, f8, f8, f8, write, write, write, write)
     try:
-        return numba.njit(sig, cache=True, nogil=True)(vehicle_steps)
-    except RuntimeError:  # no writable cache location: compile for this process only
-        return numba.njit(sig, nogil=True)(vehicle_steps)
+        try:
+            return numba.njit(sig, cache=True, nogil=True)(vehicle_steps)
+        except RuntimeError:  # no writable cache location: compile for this process only
+            return numba.njit(sig, nogil=True)(vehicle_steps)
+    except Exception as exc:
+        warnings.warn(f"numba cannot compile platoon.recursion ({exc}); platoon.simulate uses its NumPy scheme",
+                      RuntimeWarning, stacklevel=2)
+        return None

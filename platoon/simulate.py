@@ -30,8 +30,9 @@ convoy sample by sample in Python. A vehicle is stepped in one of two ways (``ba
   vehicle on the paper's ramp (about 3x slower, measured by ``benchmarks/bench_simulate.py``). It
   is the fallback where numba is not installed.
 
-Both simulate the same discrete system and agree to rounding (6e-11 m/s^2 over the paper's ramp,
-6e-10 over US06, measured; both are checked against the state-space oracle). The rest of these notes, up to
+Both simulate the same discrete system and agree to rounding: 6e-11 m/s^2 over the benchmark's
+ramp (h = 0.6 s), 6e-10 over US06, at most 1.6e-9 over the packaged scenarios (whose string-
+unstable ones reach 44 m/s^2), measured; both are checked against the state-space oracle. The rest of these notes, up to
 "Two threads", describes the block scheme.
 
 The block scheme
@@ -104,12 +105,13 @@ we measured command errors of 2.7e-3 m/s^2 at 1 ms and still 1.8e-6 m/s^2 at 10 
 
 Actuator limits (saturation)
 ----------------------------
-A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i as it is formed
-(the compiled recursion clips at every sample). Clipping is not linear, so the chunked scheme (which superposes chunk responses) does not apply: a clipped
-vehicle is advanced block after block (blocks of exactly m samples, one product each), which is
-exact because a block's commands only reach the plant in the next block, so they are clipped as
-they are formed, before they act. The unclipped vehicles of the same convoy still take the
-chunked path. Only a clipped vehicle with zero delay (m = 0) is stepped sample by sample in Python
+A vehicle with ``max_accel`` / ``max_decel`` clips its desired acceleration u_i as it is formed.
+The compiled recursion clips each sample's command. Clipping is not linear, so the block
+scheme's chunks (which superpose chunk responses) do not apply: there a clipped vehicle is
+advanced block after block (blocks of exactly m samples, one product each), which is exact
+because a block's commands only reach the plant in the next block, so they are clipped as they
+are formed, before they act. The unclipped vehicles of the same convoy still take the chunked
+path. Only a clipped vehicle with zero delay (m = 0) is stepped sample by sample in Python
 (slow path; not the paper's model); an unclipped one with m = 0 uses blocks of 128 samples.
 
 The lead and the horizon
@@ -976,16 +978,22 @@ def _kernel(backend: str):
 
     kernel = compiled()
     if kernel is None and backend == "compiled":
-        raise PlatoonError([("backend", "'compiled' needs numba, which cannot be imported; "
-                                        "install numba or use backend 'numpy'")])
+        raise PlatoonError([("backend", "'compiled' needs numba, which cannot be imported or compile here "
+                                        "(or NUMBA_DISABLE_JIT is set); install numba or use backend 'numpy'")])
     return kernel
 
 
 def _contiguous(arr: np.ndarray) -> np.ndarray:
-    """arr as the compiled recursion takes it: float64, C-contiguous, writable (copied if not)."""
-    if arr.dtype == np.float64 and arr.flags.c_contiguous and arr.flags.writeable:
+    """arr as the compiled recursion reads it: float64, C-contiguous (copied if not)."""
+    if arr.dtype == np.float64 and arr.flags.c_contiguous:
         return arr
     return np.array(arr, dtype=np.float64, order="C")
+
+
+def _floats(values: tuple) -> tuple[float, ...]:
+    """Parameters as Python floats, which the compiled signature takes (validation admits any real
+    number type, np.longdouble included)."""
+    return tuple(float(v) for v in values)
 
 
 def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, duration: float | None = None,
@@ -1009,8 +1017,8 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         How each vehicle is stepped: "compiled" sample by sample in machine code
         (`platoon.recursion`, needs numba), "numpy" by the block scheme of the module notes,
         "auto" (default) compiled when numba can be imported. Both are the same discrete system;
-        they agree to rounding (below 1e-9 m/s^2 on the paper's scenarios), and each gives the
-        same result bit for bit from run to run.
+        they agree to rounding (at most 1.6e-9 m/s^2 over the packaged scenarios, measured), and
+        each gives the same result bit for bit from run to run.
 
     Returns
     -------
@@ -1087,9 +1095,9 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 else:
                     q, cr = _input_coefficients(veh, ctl, dt)
                 lo, hi = limits if limits is not None else (-math.inf, math.inf)
-                a_next = kernel(*(_contiguous(arr) for arr in (prev.xi, prev.v, prev.a)), cr, feedback,
-                                zoh.coefficients(), 0.0 if q is None else q, m, lo, hi, _TINY, xi, outs[1],
-                                outs[2], u)
+                a_next = kernel(*(_contiguous(arr) for arr in (prev.xi, prev.v, prev.a)), _floats(cr),
+                                _floats(feedback), _floats(zoh.coefficients()), 0.0 if q is None else float(q),
+                                m, float(lo), float(hi), _TINY, xi, outs[1], outs[2], u)
                 job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
                                  prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs, xi=xi,
                                  a_next=a_next)

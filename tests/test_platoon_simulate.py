@@ -424,9 +424,33 @@ def test_compiled_without_a_writable_cache(monkeypatch):
 
 def test_inputs_the_compiled_recursion_cannot_take_are_copied():
     ro = np.arange(6.0)
-    ro.setflags(write=False)
-    for arr in (ro, np.arange(12.0)[::2], np.arange(6, dtype=np.float32)):
+    ro.setflags(write=False)  # as every profile's arrays: taken as they are
+    assert sim._contiguous(ro) is ro
+    for arr in (np.arange(12.0)[::2], np.arange(6, dtype=np.float32)):
         c = sim._contiguous(arr)
-        assert c.dtype == np.float64 and c.flags.c_contiguous and c.flags.writeable and np.array_equal(c, arr)
-    ok = np.arange(6.0)
-    assert sim._contiguous(ok) is ok
+        assert c.dtype == np.float64 and c.flags.c_contiguous and np.array_equal(c, arr)
+
+
+def test_parameters_of_any_real_type_reach_the_compiled_recursion():
+    """Validation admits any real number type; the compiled signature takes Python floats."""
+    plat = Platoon.uniform(2, controller=Controller(np.longdouble(4), np.int64(2), np.float32(0.6)),
+                           vehicle=Vehicle(max_accel=np.longdouble(1.5), max_decel=3))
+    a = simulate(RAMP, plat, dt=0.01, backend="compiled")
+    b = simulate(RAMP, plat, dt=0.01, backend="numpy")
+    assert np.abs(a.a - b.a).max() < 1e-9 and a.u.max() == pytest.approx(1.5)
+
+
+def test_numba_that_cannot_compile_or_is_disabled_leaves_the_numpy_scheme(monkeypatch):
+    numba = pytest.importorskip("numba")
+    from platoon import recursion
+
+    monkeypatch.setattr(numba.config, "DISABLE_JIT", True)  # the Python source would be 30x slower
+    assert recursion.compiled.__wrapped__() is None
+    monkeypatch.setattr(numba.config, "DISABLE_JIT", False)
+
+    def broken(*args, **kw):
+        raise ValueError("no target for this CPU")
+
+    monkeypatch.setattr(numba, "njit", broken)
+    with pytest.warns(RuntimeWarning, match=r"numba cannot compile platoon.recursion \(no target for this CPU\)"):
+        assert recursion.compiled.__wrapped__() is None
