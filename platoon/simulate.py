@@ -1340,8 +1340,8 @@ THREADS_ENV = "PLATOON_THREADS"
 
 
 def _finisher():
-    """The worker for `_finish` (the copies into time order, gap and summary of vehicle i, which
-    release the GIL) while vehicle i + 1's recursion runs: the two share no array that either
+    """The worker for `_finish` (vehicle i's absolute position, gap and summary, and in the block
+    scheme its copies into time order, all releasing the GIL) while vehicle i + 1 is stepped: the two share no array that either
     writes (`simulate` double-buffers the scratch). One per process, started on first use;
     inline with one CPU or PLATOON_THREADS=1."""
     global _POOL
