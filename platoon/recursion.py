@@ -15,7 +15,7 @@ delayed by m samples, ud[k] = u[k - m] (zero before), by the exact ZOH update of
 
 w is the feedforward filter 1 / (h s + 1) of the predecessor's acceleration under ZOH,
 w[k+1] = q w[k] + (1 - q) a_p[k]. The coefficient tuples say which controller this is
-(`platoon.simulate._step_coefficients`): spacing PD with feedforward none / filtered / ideal, or
+(`platoon.simulate._input_coefficients`): spacing PD with feedforward none / filtered / ideal, or
 the cruise lead.
 
 Why compiled: the block scheme does the same arithmetic in about 350 NumPy calls per vehicle

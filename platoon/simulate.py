@@ -31,9 +31,9 @@ convoy sample by sample in Python. A vehicle is stepped in one of two ways (``ba
   is the fallback where numba is not installed.
 
 Both simulate the same discrete system and agree to rounding: 6e-11 m/s^2 over the benchmark's
-ramp (h = 0.6 s), 6e-10 over US06, at most 1.6e-9 over the packaged scenarios (whose string-
-unstable ones reach 44 m/s^2), measured; both are checked against the state-space oracle. The rest of these notes, up to
-"Two threads", describes the block scheme.
+ramp (h = 0.6 s), 6e-10 over US06, at most 1.6e-9 over the packaged scenarios (whose
+string-unstable ones reach 44 m/s^2), measured; both are checked against the state-space
+oracle. The rest of these notes, up to "Two threads", describes the block scheme.
 
 The block scheme
 ----------------
@@ -86,8 +86,8 @@ Two threads
 With the compiled recursion a vehicle's samples are in time order as they are computed, and
 its gap and summary (`_finish`) run on the worker thread while the main thread steps the
 follower (the compiled code releases the GIL). In the block scheme, what a vehicle's follower
-needs of it is ready when its block motion is: its input r and a
-guess at chunk starts (`_BlockGuess`), both read from the block layout. The rest, the copies of
+needs of it is ready when its block motion is: its input r and a guess at chunk starts
+(`_BlockGuess`), both read from the block layout. The rest, the copies of
 x, v, a, u into time order, the gap to the predecessor and the summary (`_finish`), is about
 40 % of a vehicle's work and runs on one worker thread while the main thread goes on with the
 follower (NumPy releases the GIL in those loops). Scratch arrays alternate between even and
@@ -1073,7 +1073,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             cruise = i == 0 and platoon.lead == "cruise"
             zoh = _Zoh.of(veh.lag, dt)
             m = delay_samples(veh.delay, dt, i + 1)
-            chunked = limits is None and m >= 1
+            chunked = kernel is None and limits is None and m >= 1  # the block scheme's fast path
             succ = _successor_input(platoon, i + 1, dt, m) if chunked else None
             if cruise:
                 feedback = (0.0, platoon.cruise_kp, platoon.cruise_kd)
@@ -1085,9 +1085,11 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             slot = i % 2  # scratch of vehicle i - 2 is reused: wait for its finish
             if i >= 2:
                 done[i - 2].result()
+            outs = ((X[i], V[i], A[i], U[i]) if store else
+                    tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
+            job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
+                             prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs)
             if kernel is not None:
-                outs = ((X[i], V[i], A[i], U[i]) if store else
-                        tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
                 xi = work.get(f"xi{slot}", (n,))
                 u = outs[3] if store else work.get(f"u{slot}", (n,))
                 if cruise:
@@ -1098,10 +1100,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 a_next = kernel(*(_contiguous(arr) for arr in (prev.xi, prev.v, prev.a)), _floats(cr),
                                 _floats(feedback), _floats(zoh.coefficients()), 0.0 if q is None else float(q),
                                 m, float(lo), float(hi), _TINY, xi, outs[1], outs[2], u)
-                job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
-                                 prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs, xi=xi,
-                                 a_next=a_next)
-                _submit_finish(pool, job, done, last=i == N - 1)
+                _submit_finish(pool, replace(job, xi=xi, a_next=a_next), done, last=i == N - 1)
                 prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
                 continue
             r = None
@@ -1123,10 +1122,6 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                 guess = _Guess(pxi, prev.v, prev.a, headway)
             else:
                 guess = _BlockGuess(prev.Wx, prev.L, headway)
-            outs = ((X[i], V[i], A[i], U[i]) if store else
-                    tuple(work.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a")) + (None,))
-            job = _FinishJob(index=i + 1, n=n, t=t, dt=float(dt), lead_stops=lead_stops, x0=x0,
-                             prev_x=None if cruise else prev.x, prev_length=prev.length, outs=outs)
             if chunked:
                 q = None if succ is None else succ[0]
                 Z = _chunked_blocks(r, zoh, feedback, m, guess, work, q=q, n=n, RT=prev.RT, name=f"Z{slot}")
