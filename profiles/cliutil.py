@@ -25,26 +25,54 @@ class OneLineParser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def positive(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return value
+def number(unit: str = "", low: float = 0.0, *, strict: bool = True, high: float | None = None,
+           none: str | None = None) -> Callable[[str], float | None]:
+    """An argparse type: a finite number above `low` (and at most `high`), in `unit`.
+
+    With ``none="none"`` the word itself parses as None (e.g. ``--jmax none``: no jerk limit).
+    argparse puts the flag in front of the message, so an error reads
+    ``argument --vmax: must be a finite number > 0 m/s, got 'x'``.
+    """
+    rel = ">" if strict else ">="
+    rng = f"{rel} {low:g}" + (f" and <= {high:g}" if high is not None else "") + (f" {unit}" if unit else "")
+    alt = f" (or {none})" if none else ""
+
+    def parse(text: str) -> float | None:
+        if none is not None and text.strip().lower() == none:
+            return None
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if (not math.isfinite(value) or (value <= low if strict else value < low)
+                or (high is not None and value > high)):
+            raise argparse.ArgumentTypeError(f"must be a finite number {rng}{alt}, got {text!r}")
+        return value
+
+    parse.__name__ = "number"  # argparse names the type in some messages
+    return parse
 
 
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value}")
-    return value
+def integer(low: int = 1, high: int | None = None) -> Callable[[str], int]:
+    """An argparse type: an integer in [low, high]."""
+    rng = f">= {low}" + (f" and <= {high}" if high is not None else "")
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer {rng}, got {text!r}") from None
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"must be an integer {rng}, got {value}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+#: argparse types of the common cases.
+positive = number()
+positive_int = integer(1)
 
 
 def fmt(value: Any, spec: str) -> str:
