@@ -2,14 +2,16 @@
 
 `Vehicle`, `Controller` and `Platoon` describe the convoy (paper eqs. 1-3, Table 1; see
 `platoon.model`); `simulate` runs it against a desired lead profile with an exact ZOH
-discretisation (`platoon.simulate`); `load_scenario` reads the YAML scenarios of ``scenarios/``,
+discretisation (`platoon.zoh`, `platoon.recursion`, `platoon.simulate`) and returns a
+`ConvoyResponse` (`platoon.response`); `load_scenario` reads the YAML scenarios of ``scenarios/``,
 one per paper figure (`platoon.scenario`). Depends on `profiles`, never on `evaluation`.
 """
 
 from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, NEW_GAINS, ORIGINAL_GAINS, Controller,
                     Platoon, PlatoonError, Vehicle, string_transfer)
+from .response import ConvoyResponse, VehicleTrace
 from .scenario import Scenario, ScenarioError, load_scenario
-from .simulate import ConvoyResponse, VehicleTrace, simulate
+from .simulate import simulate
 
 __all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",
            "Scenario", "ScenarioError", "load_scenario", "string_transfer", "FEEDFORWARDS", "LEADS",

@@ -35,7 +35,7 @@ from profiles.fileio import atomic_dir, atomic_write_text
 
 from .model import PlatoonError
 from .scenario import Scenario, ScenarioError, load_scenario, packaged_names
-from .simulate import ConvoyResponse
+from .response import ConvoyResponse
 
 PROG = "platoon"
 FORMATS = ("npz", "csv")

@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .simulate import ConvoyResponse
+from .response import ConvoyResponse
 
 #: Most points drawn per line; longer traces are reduced to a min/max envelope per bucket, so
 #: peaks (what the figure is read for) survive the reduction.

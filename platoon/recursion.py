@@ -1,27 +1,27 @@
-"""One vehicle of the convoy stepped sample by sample, compiled with numba: the default backend of
-`platoon.simulate` (the NumPy block scheme in `platoon.simulate` is the fallback without numba).
+"""One vehicle of the convoy stepped sample by sample: the simulator's inner loop, compiled by numba.
 
-The recursion is the sampled-data model of `platoon.simulate`'s module notes, written as it reads
-in the paper: at t_k = k dt the controller of eq. (3) forms
+The recursion is the sampled-data model of `platoon.zoh`, written as it reads in the paper: at
+t_k = k dt the controller of eq. (3) forms
 
     u[k] = clip(r[k] - c . s[k], lo, hi),   r[k] = cx xi_p[k] + cv v_p[k] + ca a_p[k] + cw w[k]
 
 from the vehicle's own state s = (xi, v, a) (xi the displacement from its start [m]) and its
 predecessor's (xi_p, v_p, a_p), and the plant of eq. (1) moves under the command held and
-delayed by m samples, ud[k] = u[k - m] (zero before), by the exact ZOH update of
-`platoon.simulate._Zoh`:
+delayed by m samples, ud[k] = u[k - m] (zero before), by the exact ZOH update of `platoon.zoh.Zoh`:
 
     a+ = p a + (1 - p) ud,   v+ = v + cva a + cvu ud,   xi+ = xi + dt v + cxa a + cxu ud.
 
 w is the feedforward filter 1 / (h s + 1) of the predecessor's acceleration under ZOH,
 w[k+1] = q w[k] + (1 - q) a_p[k]. The coefficient tuples say which controller this is
-(`platoon.simulate._input_coefficients`): spacing PD with feedforward none / filtered / ideal, or
-the cruise lead.
+(`platoon.zoh.input_coefficients`, `cruise_coefficients`): spacing PD with feedforward none,
+filtered or ideal, or the cruise lead.
 
-Why compiled: the block scheme does the same arithmetic in about 350 NumPy calls per vehicle
-over the paper's ramp, at the cost of each call and of dense block products; stepped in machine
-code the recursion costs a few nanoseconds per sample (measured by `benchmarks/bench_simulate.py`).
-Stepping also handles actuator limits, zero delay and mixed vehicles with no special case.
+Why compiled: a vehicle sees only its predecessor, so the convoy is simulated one vehicle at a
+time over the whole horizon, and the only loop left is this one over samples. Stepped in machine
+code it costs a few nanoseconds per sample (`benchmarks/bench_simulate.py` measures it against a
+loop in Python floats and python-control); actuator limits, zero delay and mixed vehicles need no
+special case. Where numba cannot be imported or compile, the same function runs as Python: the
+results are the same (tested bit for bit against the compiled code), about 100 times slower.
 """
 
 from __future__ import annotations
@@ -96,25 +96,23 @@ def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, xi, v, a, u):
 
 
 @lru_cache(maxsize=1)
-def compiled() -> Callable | None:
-    """`vehicle_steps` compiled by numba for C-contiguous float64 arrays, or None without it.
+def stepper() -> Callable:
+    """`vehicle_steps` compiled by numba for C-contiguous float64 arrays, or the Python function.
 
     Compiled once per machine: the machine code is cached beside this file (or in numba's user
-    cache), so later processes only load it. None when numba is not installed (silently), when
-    NUMBA_DISABLE_JIT is set (the Python source would run, 30x slower than the NumPy scheme),
-    or when numba fails to import or compile (with a RuntimeWarning naming the cause).
+    cache), so later processes only load it. The Python function is returned, with one
+    RuntimeWarning per process, when numba is not installed or fails to import or compile; and
+    silently when NUMBA_DISABLE_JIT is set (which asks for it).
     """
     try:
         import numba
         from numba import types
-    except ImportError:
-        return None
-    except Exception as exc:  # e.g. a numba built for another NumPy
-        warnings.warn(f"numba cannot be imported ({exc}); platoon.simulate uses its NumPy scheme",
-                      RuntimeWarning, stacklevel=2)
-        return None
+    except Exception as exc:  # not installed, or e.g. a numba built for another NumPy
+        warnings.warn(f"numba cannot be imported ({exc}); platoon.simulate steps vehicles in plain Python, "
+                      "about 100 times slower", RuntimeWarning, stacklevel=2)
+        return vehicle_steps
     if numba.config.DISABLE_JIT:
-        return None
+        return vehicle_steps
     f8 = types.float64
     read = types.Array(f8, 1, "C", readonly=True)  # takes writable arrays too: profiles' are read-only
     write = types.Array(f8, 1, "C")
@@ -126,6 +124,9 @@ def compiled() -> Callable | None:
         except RuntimeError:  # no writable cache location: compile for this process only
             return numba.njit(sig, nogil=True)(vehicle_steps)
     except Exception as exc:
-        warnings.warn(f"numba cannot compile platoon.recursion ({exc}); platoon.simulate uses its NumPy scheme",
-                      RuntimeWarning, stacklevel=2)
-        return None
+        warnings.warn(f"numba cannot compile platoon.recursion ({exc}); platoon.simulate steps vehicles in plain "
+                      "Python, about 100 times slower", RuntimeWarning, stacklevel=2)
+        return vehicle_steps
+
+
+__all__ = ["vehicle_steps", "stepper"]

@@ -60,7 +60,8 @@ from profiles.errors import ProfileError
 
 from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, Controller, Platoon, PlatoonError,
                     Vehicle)
-from .simulate import ConvoyResponse, default_duration, simulate
+from .response import ConvoyResponse
+from .simulate import default_duration, simulate
 
 PACKAGE = "platoon.paper_scenarios"
 

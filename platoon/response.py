@@ -1,0 +1,225 @@
+"""What a convoy simulation returns: trajectories, per-vehicle summaries and convoy measures.
+
+`ConvoyResponse` holds the trajectories of every vehicle, shaped (vehicles, samples), and one
+summary per vehicle (`vehicle_summary`). The summary is computed by the simulator as each
+vehicle finishes, and it is the one definition of its quantities in the toolkit: the evaluation
+rows (`evaluation.compare`), the command-line tables and the sweeps read these numbers, they do
+not compute them again. Keys carry their units (the vocabulary table in the README).
+
+Conventions
+-----------
+* jerk is the forward difference (a[k+1] - a[k]) / dt [m/s^3], the mean jerk over each step
+  (exact for the ZOH motion); the last sample uses the acceleration one step past the horizon,
+  which the simulator keeps (``a_next``), so ``j`` has as many samples as ``a``;
+* the paper's jerk figures (4e-3 "m/s^3" for the ramp convoy, ...) are of the size of jerk times
+  1 ms: ``peak_jerk_mps2_per_ms`` reports that convention, in m/s^2 per millisecond, whatever dt;
+* "at rest" and "arrival" follow `profiles.rest` (|v| <= 1 cm/s and |a| <= 0.01 m/s^2 to the end);
+* the string amplification is the last vehicle's peak |a| over the first's (`string_amplification`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import zipfile
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from profiles import VelocityProfile
+from profiles.fileio import atomic_write, atomic_write_text
+from profiles.rest import arrival_time
+
+from .model import Platoon
+
+_SIGNALS = (("x", "m"), ("v", "mps"), ("a", "mps2"), ("j", "mps3"), ("u", "mps2"), ("gap", "m"),
+            ("spacing_error", "m"))
+
+
+def string_amplification(first_peak_abs_accel: float, last_peak_abs_accel: float) -> float:
+    """Peak |a| of the last vehicle over that of the first [-].
+
+    > 1: disturbances grow along the string (string instability in the peak-acceleration sense),
+    < 1: they are attenuated. ``inf`` when the first vehicle never accelerates but the last does,
+    1 when neither does.
+    """
+    if first_peak_abs_accel == 0:
+        return math.inf if last_peak_abs_accel > 0 else 1.0
+    return float(last_peak_abs_accel / first_peak_abs_accel)
+
+
+def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float,
+                    min_gap: float | None, dt: float, scratch: np.ndarray | None = None) -> dict:
+    """Summary measures of one vehicle (keys carry units; module notes for the conventions).
+
+    ``peak_accel_mps2`` / ``peak_decel_mps2``: largest acceleration / deceleration (positive
+    numbers, 0 if there is none); ``peak_abs_accel_mps2`` = max |a|; ``peak_jerk_mps3`` = max |j|
+    and ``peak_jerk_mps2_per_ms`` the same times 1 ms (the paper's convention); ``rms_jerk_mps3``;
+    ``peak_speed_mps``; ``min_gap_m`` the smallest bumper-to-bumper gap (None without a
+    predecessor: a cruise lead); ``collided`` gap <= 0 at some sample; ``arrival_time_s``
+    (`profiles.rest.arrival_time`; None if still moving at the end).
+
+    ``scratch``, optional, a float array of at least ``a.size - 1`` elements for the differences.
+    """
+    da = np.subtract(a[1:], a[:-1], out=None if scratch is None else scratch[:a.size - 1])
+    last = float(a_next - a[-1])
+    pj = max(float(da.max()), -float(da.min()), abs(last)) / dt if da.size else abs(last) / dt
+    amax, amin = float(a.max()), float(a.min())
+    return {
+        "vehicle": int(index),
+        "peak_accel_mps2": max(amax, 0.0),
+        "peak_decel_mps2": max(-amin, 0.0),
+        "peak_abs_accel_mps2": max(amax, -amin),
+        "peak_jerk_mps3": pj,
+        "peak_jerk_mps2_per_ms": pj * 1e-3,
+        "rms_jerk_mps3": math.sqrt((float(np.einsum("i,i->", da, da)) + last * last) / a.size) / dt,
+        "peak_speed_mps": float(v.max()),
+        "min_gap_m": min_gap,
+        "collided": bool(min_gap is not None and min_gap <= 0.0),
+        "arrival_time_s": arrival_time(t, v, a),
+    }
+
+
+@dataclass(frozen=True)
+class VehicleTrace:
+    """One vehicle's trajectories: t [s], x [m], v [m/s], a [m/s^2], j [m/s^3], u [m/s^2], gap [m],
+    spacing_error [m] (gap and spacing error NaN for a cruise lead, which has no predecessor)."""
+
+    index: int
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+    u: np.ndarray
+    gap: np.ndarray
+    spacing_error: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class ConvoyResponse:
+    """Trajectories and per-vehicle summaries of a simulated convoy.
+
+    Arrays are shaped (vehicles, samples), row i-1 holding vehicle i. ``x`` is the front-bumper
+    position [m], ``v`` speed [m/s], ``a`` acceleration [m/s^2], ``u`` desired acceleration
+    (controller output, after any clipping) [m/s^2], ``j`` jerk [m/s^3] (module notes), ``gap``
+    the bumper-to-bumper gap x_{i-1} - x_i - L_{i-1} [m], ``spacing_error`` gap - r - h v [m].
+    With ``store=False`` the trajectory arrays are ``None`` and only ``min_gap``, ``collided``
+    and `summary` are kept. ``lead`` is the desired profile on the simulation grid.
+    """
+
+    t: np.ndarray
+    lead: VelocityProfile
+    platoon: Platoon
+    dt: float
+    min_gap: np.ndarray
+    collided: np.ndarray
+    summaries: tuple[dict, ...]
+    x: np.ndarray | None = None
+    v: np.ndarray | None = None
+    a: np.ndarray | None = None
+    u: np.ndarray | None = None
+    a_next: np.ndarray | None = field(default=None, repr=False)  # a one step past the horizon
+
+    @property
+    def n_vehicles(self) -> int:
+        """Number of vehicles N (lead not counted)."""
+        return self.platoon.n
+
+    @property
+    def stored(self) -> bool:
+        """True when trajectories are kept."""
+        return self.x is not None
+
+    def _need(self) -> None:
+        if not self.stored:
+            raise ValueError("trajectories were not stored (simulate(..., store=False)); only summary() is available")
+
+    @cached_property
+    def j(self) -> np.ndarray:
+        """Jerk (a[k+1] - a[k]) / dt [m/s^3], shape (vehicles, samples)."""
+        self._need()
+        return np.diff(np.concatenate((self.a, self.a_next[:, None]), axis=1), axis=1) / self.dt
+
+    @cached_property
+    def gap(self) -> np.ndarray:
+        """Bumper-to-bumper gap to the predecessor [m]; NaN for a cruise lead (no predecessor)."""
+        self._need()
+        lengths = np.array([veh.length for veh in self.platoon.vehicles])
+        prev = np.vstack((self.lead.x[None, :], self.x[:-1]))
+        prev_len = np.concatenate(([lengths[0]], lengths[:-1]))[:, None]
+        gap = prev - self.x - prev_len
+        if self.platoon.lead == "cruise":
+            gap[0] = np.nan
+        return gap
+
+    @cached_property
+    def spacing_error(self) -> np.ndarray:
+        """Spacing error e_i = gap - r - h v of eq. (3) [m]."""
+        self._need()
+        r = np.array([veh.standstill_gap for veh in self.platoon.vehicles])[:, None]
+        h = np.array([c.headway for c in self.platoon.controllers])[:, None]
+        return self.gap - r - h * self.v
+
+    def vehicle(self, i: int) -> VehicleTrace:
+        """Trajectories of vehicle i, 1 <= i <= N (paper numbering; the lead is ``lead``)."""
+        self._need()
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 1 <= i <= self.n_vehicles:
+            raise IndexError(f"vehicle: index must be an integer in 1..{self.n_vehicles}, got {i!r}")
+        k = int(i) - 1
+        return VehicleTrace(index=int(i), t=self.t, x=self.x[k], v=self.v[k], a=self.a[k], j=self.j[k],
+                            u=self.u[k], gap=self.gap[k], spacing_error=self.spacing_error[k])
+
+    def summary(self) -> list[dict]:
+        """Per-vehicle measures (JSON-ready, units in the keys): see `vehicle_summary`."""
+        return [dict(s) for s in self.summaries]
+
+    @property
+    def string_amplification(self) -> float:
+        """Peak |a| of the last vehicle over that of vehicle 1 [-] (`string_amplification`)."""
+        return string_amplification(self.summaries[0]["peak_abs_accel_mps2"],
+                                    self.summaries[-1]["peak_abs_accel_mps2"])
+
+    # ------------------------------------------------------------------ files
+    def columns(self, every: int = 1) -> dict[str, np.ndarray]:
+        """Flat named columns with units: time_s, lead_*, then x1_m, v1_mps, ... per vehicle.
+
+        every : int
+            Keep every `every`-th sample (1: all).
+        """
+        self._need()
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise ValueError(f"every: must be an integer >= 1, got {every!r}")
+        k = slice(None, None, int(every))
+        cols = {"time_s": self.t[k], "lead_x_m": self.lead.x[k], "lead_v_mps": self.lead.v[k],
+                "lead_a_mps2": self.lead.a[k]}
+        for i in range(self.n_vehicles):
+            for name, unit in _SIGNALS:
+                cols[f"{name}{i + 1}_{unit}"] = getattr(self, name)[i][k]
+        return cols
+
+    def to_csv(self, path: str | os.PathLike, every: int = 1) -> None:
+        """Write the trajectories as one CSV (columns from `columns`), atomically, 10 significant digits."""
+        cols = self.columns(every)
+        data = np.column_stack(list(cols.values()))
+        lines = [",".join(cols)]
+        lines += [",".join(f"{v:.10g}" for v in row) for row in data]
+        atomic_write_text(path, "\n".join(lines) + "\n")
+
+    def to_npz(self, path: str | os.PathLike, every: int = 1) -> None:
+        """Write the trajectories as an uncompressed NPZ (same names as `columns`), atomically and
+        reproducibly (fixed zip timestamps), full precision."""
+        cols = self.columns(every)
+
+        def write(out) -> None:
+            with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_STORED) as zf:
+                for name, arr in cols.items():
+                    info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                    with zf.open(info, "w", force_zip64=True) as fh:
+                        np.lib.format.write_array(fh, np.ascontiguousarray(arr, dtype=float), allow_pickle=False)
+
+        atomic_write(path, write)
+
+
+__all__ = ["ConvoyResponse", "VehicleTrace", "vehicle_summary", "string_amplification"]
