@@ -8,7 +8,7 @@ Tamilarasan & Guvenc (2017) state their results in the text around Figures 5-21 
   named in the ``criterion`` column (here: the string amplification of peak |a| exceeds 1);
 * an approximate number ("jerk values are closer to 4e-3 m/s^3") holds when ours lies within
   +-25 % of it (`APPROX`); the paper's jerk figures are compared in its per-sample convention
-  (m/s^2 per 1 ms sample, `evaluation.driveability.peak_jerk_per_sample`), both conventions shown;
+  (peak jerk times 1 ms, in m/s^2 per ms: ``peak_jerk_mps2_per_ms``), both conventions shown;
 * a bound ("within +2 m/s^2 and -2.5 m/s^2") holds when ours meets it exactly.
 
 A claim that cannot be evaluated (its input missing) has ``holds = None``.
@@ -22,7 +22,10 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .compare import ScenarioResult, format_value
+from profiles.output import format_value
+
+from .compare import ScenarioResult
+from .scoring import score_key
 
 #: Relative tolerance of "approximately" [-].
 APPROX = 0.25
@@ -80,15 +83,15 @@ class _Res:
         return float(np.max(self.r[name].response.lead.a))
 
     def jps(self, name: str) -> float:
-        """Worst vehicle's peak jerk, per-sample convention [m/s^2 per sample]."""
-        return max(self.col(name, "peak_jerk_per_sample_mps2"))
+        """Worst vehicle's peak jerk in the paper's convention [m/s^2 per ms] (peak jerk times 1 ms)."""
+        return max(self.col(name, "peak_jerk_mps2_per_ms"))
 
     def j(self, name: str) -> float:
         """Worst vehicle's peak jerk [m/s^3]."""
         return max(self.col(name, "peak_jerk_mps3"))
 
     def mean_score(self, name: str, measure: str) -> float:
-        return float(np.mean(self.col(name, f"score_{measure}")))
+        return float(np.mean(self.col(name, score_key(measure))))
 
     def cruise_min(self, name: str) -> float:
         """Lowest follower acceleration while the lead cruises (after its rise, before it brakes) [m/s^2]."""
@@ -109,7 +112,7 @@ class _Res:
 
 
 def _jerk_text(res: _Res, name: str) -> str:
-    return f"{res.jps(name):.3g} m/s^2/sample ({res.j(name):.3g} m/s^3)"
+    return f"{res.jps(name):.3g} m/s^2 per ms ({res.j(name):.3g} m/s^3)"
 
 
 def table2_claims(table2: Sequence[Mapping[str, Any]]) -> list[Claim]:
@@ -174,12 +177,12 @@ def scenario_claims(results: Mapping[str, ScenarioResult]) -> list[Claim]:
         f"the scenario's ramp accelerates at {R.lead_amax('fig07'):.3g} m/s^2"))
     add(("fig07",), lambda: Claim(
         "Fig. 7", "ramp, h = 0.6 s, original gains: jerk close to 4e-3 'm/s^3'", "4e-3",
-        _jerk_text(R, "fig07"), "per-sample peak within +-25 %", _approx(R.jps("fig07"), 4e-3)))
+        _jerk_text(R, "fig07"), "peak (per ms) within +-25 %", _approx(R.jps("fig07"), 4e-3)))
     add(("fig07",), lambda: Claim(
         "Fig. 8", "ramp, original gains: the bump gets poorer along the convoy",
-        "decreasing with position", "bump scores " + ", ".join(f"{x:.2f}" for x in R.col("fig07", "score_initial_bump_mps3")),
+        "decreasing with position", "bump scores " + ", ".join(f"{x:.2f}" for x in R.col("fig07", "score_initial_bump")),
         "score non-increasing from vehicle 1 to 5",
-        bool(np.all(np.diff(R.col("fig07", "score_initial_bump_mps3")) <= 1e-12))))
+        bool(np.all(np.diff(R.col("fig07", "score_initial_bump")) <= 1e-12))))
     add(("fig07",), lambda: Claim(
         "Fig. 8", "ramp, original gains: stumble highest for the first vehicle, lower further back",
         "highest for vehicle 1", "stumble " + ", ".join(f"{x:.3g}" for x in R.col("fig07", "stumble_mps2")) + " m/s^2",
@@ -191,7 +194,7 @@ def scenario_claims(results: Mapping[str, ScenarioResult]) -> list[Claim]:
         "max a < ramp's and within +-25 % of 2", R.amax("fig09") < R.amax("fig07") and _approx(R.amax("fig09"), 2.0)))
     add(("fig09",), lambda: Claim(
         "Fig. 9", "smooth, h = 0.6 s, original gains: peak jerk about 0.95e-3 'm/s^3'", "0.95e-3",
-        _jerk_text(R, "fig09"), "per-sample peak within +-25 %", _approx(R.jps("fig09"), 0.95e-3)))
+        _jerk_text(R, "fig09"), "peak (per ms) within +-25 %", _approx(R.jps("fig09"), 0.95e-3)))
     add(("fig07", "fig09"), lambda: Claim(
         "Fig. 10", "smooth vs ramp, original gains: kick and stumble improve",
         "better", f"mean kick score {R.mean_score('fig09', 'kick_mps2'):.2f} vs {R.mean_score('fig07', 'kick_mps2'):.2f}; "
@@ -220,7 +223,7 @@ def scenario_claims(results: Mapping[str, ScenarioResult]) -> list[Claim]:
         R.amax("fig14") > R.lead_amax("fig14") and R.cruise_min("fig14") < -0.05))
     add(("fig14",), lambda: Claim(
         "Fig. 14", "ramp, new gains: maximum jerk 1.685e-3 'm/s^3'", "1.685e-3", _jerk_text(R, "fig14"),
-        "per-sample peak within +-25 %", _approx(R.jps("fig14"), 1.685e-3)))
+        "peak (per ms) within +-25 %", _approx(R.jps("fig14"), 1.685e-3)))
     add(("fig07", "fig14"), lambda: Claim(
         "Fig. 14", "ramp: new gains give significantly lower jerk than the original gains",
         "1.685e-3 vs ~4e-3 (ratio 0.42)", f"{R.jps('fig14'):.3g} vs {R.jps('fig07'):.3g} (ratio {R.jps('fig14') / R.jps('fig07'):.2f})",
@@ -242,7 +245,7 @@ def scenario_claims(results: Mapping[str, ScenarioResult]) -> list[Claim]:
         "our smooth profile brakes as it accelerates (1.72 m/s^2, symmetric as Table 2 implies)"))
     add(("fig16",), lambda: Claim(
         "Fig. 16", "smooth, new gains: maximum jerk 0.5e-3 'm/s^3'", "0.5e-3", _jerk_text(R, "fig16"),
-        "per-sample peak within +-25 %", _approx(R.jps("fig16"), 0.5e-3)))
+        "peak (per ms) within +-25 %", _approx(R.jps("fig16"), 0.5e-3)))
     add(("fig09", "fig14", "fig16"), lambda: Claim(
         "Fig. 16", "smooth, new gains: jerk significantly lower than ramp (new) and than smooth (original)",
         "lower than both", f"{R.jps('fig16'):.3g} vs ramp new {R.jps('fig14'):.3g}, smooth original {R.jps('fig09'):.3g}",
@@ -267,10 +270,10 @@ def scenario_claims(results: Mapping[str, ScenarioResult]) -> list[Claim]:
         "worst peak jerk new / original < 0.8", R.jps("fig19") / R.jps("fig18") < 0.8))
     add(("fig20",), lambda: Claim(
         "Fig. 20", "US06, first 60 s, original gains: peak jerk 2.5e-3 'm/s^3'", "2.5e-3", _jerk_text(R, "fig20"),
-        "per-sample peak within +-25 %", _approx(R.jps("fig20"), 2.5e-3)))
+        "peak (per ms) within +-25 %", _approx(R.jps("fig20"), 2.5e-3)))
     add(("fig21",), lambda: Claim(
         "Fig. 21", "US06, first 60 s, new gains: peak jerk 1.01e-3 'm/s^3'", "1.01e-3", _jerk_text(R, "fig21"),
-        "per-sample peak within +-25 %", _approx(R.jps("fig21"), 1.01e-3)))
+        "peak (per ms) within +-25 %", _approx(R.jps("fig21"), 1.01e-3)))
     add(("fig20", "fig21"), lambda: Claim(
         "Figs 20-21", "US06, first 60 s: the new gains lower the peak jerk", "ratio 0.40",
         f"ratio {R.jps('fig21') / R.jps('fig20'):.2f}", "new < original", R.jps("fig21") < R.jps("fig20")))
@@ -325,9 +328,9 @@ def pareto_claims(points: Sequence[Any], base: str) -> list[Claim]:
     best = min((p.as_dict() for p in dom), key=lambda r: r["worst_peak_jerk_mps3"]) if dom else None
     ours = (f"dominated by '{best['label']}': {best['travel_time_s']:.2f} s vs {smooth['travel_time_s']:.2f} s, worst "
             f"peak jerk {best['worst_peak_jerk_mps3']:.3g} vs {smooth['worst_peak_jerk_mps3']:.3g} m/s^3, worst VDV "
-            f"{best['worst_vdv']:.3g} vs {smooth['worst_vdv']:.3g} m/s^1.75") if best else (
+            f"{best['worst_vdv_mps175']:.3g} vs {smooth['worst_vdv_mps175']:.3g} m/s^1.75") if best else (
         f"no optimised profile dominates it (smooth: worst peak jerk {smooth['worst_peak_jerk_mps3']:.3g} m/s^3, "
-        f"VDV {smooth['worst_vdv']:.3g} m/s^1.75)")
+        f"VDV {smooth['worst_vdv_mps175']:.3g} m/s^1.75)")
     return [Claim(
         "Conclusions", f"convoy of {base}: a smoother lead profile costs travel time (no profile is both as fast as the "
         "smooth one and smoother for the convoy)", "smooth: best driveability, at a travel-time cost", ours,

@@ -9,13 +9,13 @@ failure exits with status 1.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Sequence
 
 from profiles import atomic_write_text
-from profiles.cliutil import OneLineParser, console_entry, positive, positive_int
+from profiles.cliutil import OneLineParser, console_entry, number, positive, positive_int
+from profiles.output import to_json
 
 from . import compare as cmp
 from . import figures
@@ -45,10 +45,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="scenario whose convoy and dt are used (default fig16: 5 vehicles, h 0.6 s, new gains)")
     q.add_argument("--amax", type=positive, default=2.5, help="front's acceleration limit [m/s^2]")
     q.add_argument("--dmax", type=positive, default=2.5, help="front's deceleration limit [m/s^2]")
-    q.add_argument("--jmax", type=positive, default=None,
-                   help="front's jerk limit [m/s^3] (default 0.4; see evaluation.pareto); when given, "
+    q.add_argument("--jmax", type=number("m/s^3", none="none"), default=argparse.SUPPRESS, metavar="JMAX|none",
+                   help="front's jerk limit [m/s^3], or none (default 0.4; see evaluation.pareto); when given, "
                         "also the lead's limit for the convoy-aware profile (default 0.5)")
-    q.add_argument("--no-jmax", action="store_true", help="no jerk limit on the front")
     q.add_argument("--objective", choices=("jerk", "peak-jerk", "vdv"), default="jerk", help="front's comfort objective")
     q.add_argument("--limits", metavar="FILE", help="scoring limits file")
     q.add_argument("--json", action="store_true", help="print JSON with a 'points' list")
@@ -83,7 +82,7 @@ def _compare(args: argparse.Namespace) -> int:
     if args.json:
         doc = {"limits": limits.origin,
                "scenarios": [{"name": res.name, "summary": res.summary, "vehicles": list(res.rows)} for res in results]}
-        print(json.dumps(cmp.jsonable(doc), indent=1))
+        print(to_json(doc, indent=1))
     else:
         print(cmp.to_markdown(rows, cmp.MARKDOWN_COLUMNS), end="")
     return 0
@@ -92,18 +91,16 @@ def _compare(args: argparse.Namespace) -> int:
 def _pareto(args: argparse.Namespace) -> int:
     from .pareto import DEFAULT_JMAX, dominating_smooth, pareto_study
 
-    if args.no_jmax and args.jmax is not None:
-        print(f"{PROG} pareto: error: --jmax and --no-jmax exclude each other", file=sys.stderr)
-        return 2
-    jmax = None if args.no_jmax else (args.jmax if args.jmax is not None else DEFAULT_JMAX)
+    given = hasattr(args, "jmax")  # absent: the default 0.4 and the convoy-aware profile's own 0.5
+    jmax = args.jmax if given else DEFAULT_JMAX
     limits = load_limits(args.limits)
     pts = pareto_study(args.distance, args.vmax, points=args.points, base=args.scenario, max_accel=args.amax,
                        max_decel=args.dmax, max_jerk=jmax, objective=args.objective, limits=limits,
-                       convoy_max_jerk=args.jmax, progress=None if args.json else _say)
+                       convoy_max_jerk=jmax if given else None, progress=None if args.json else _say)
     recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
     dom = [p.label for p in dominating_smooth(pts)]
-    cols = ["label", "travel_time_s", "last_arrival_s", "worst_score", "worst_peak_jerk_mps3",
-            "worst_peak_jerk_per_sample_mps2", "worst_vdv", "dominated"]
+    cols = ["label", "travel_time_s", "last_arrival_time_s", "worst_driveability_score", "worst_peak_jerk_mps3",
+            "worst_peak_jerk_mps2_per_ms", "worst_vdv_mps175", "dominated"]
     table = cmp.to_markdown(recs, cols)
     if args.out:
         with atomic_dir(args.out) as tmp:
@@ -111,10 +108,9 @@ def _pareto(args: argparse.Namespace) -> int:
             atomic_write_text(Path(tmp) / "pareto.md", table)
             figures.pareto(recs, Path(tmp) / "pareto.png")
     if args.json:
-        print(json.dumps(cmp.jsonable({"distance_m": args.distance, "vmax_mps": args.vmax, "objective": args.objective,
-                                       "max_accel_mps2": args.amax, "max_decel_mps2": args.dmax, "max_jerk_mps3": jmax,
-                                       "base": args.scenario or "fig16", "points": recs,
-                                       "dominating_smooth": dom}), indent=1))
+        print(to_json({"distance_m": args.distance, "vmax_mps": args.vmax, "objective": args.objective,
+                       "max_accel_mps2": args.amax, "max_decel_mps2": args.dmax, "max_jerk_mps3": jmax,
+                       "base": args.scenario or "fig16", "points": recs, "dominating_smooth": dom}, indent=1))
     else:
         print(table, end="")
         print(f"optimised profiles dominating the smooth profile: {', '.join(dom) if dom else 'none'}")

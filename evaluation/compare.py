@@ -14,46 +14,42 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
 from profiles import atomic_write_text
+from profiles.output import format_value
 
 from . import driveability as d
 from .errors import EvaluationError
 from .scoring import Limits, default_limits
 
-#: Speed [m/s] below which a vehicle counts as standing (for its arrival time).
-REST_SPEED = 1e-3
-
 #: Columns of the compact Markdown table, in order.
 MARKDOWN_COLUMNS = ("scenario", "vehicle", "response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2",
-                    "peak_jerk_mps3", "peak_jerk_per_sample_mps2", "vdv_mps175", "peak_abs_accel_mps2",
-                    "min_gap_m", "driveability_score")
+                    "peak_jerk_mps3", "peak_jerk_mps2_per_ms", "vdv_mps175", "peak_abs_accel_mps2",
+                    "min_gap_m", "arrival_time_s", "driveability_score")
 
-
-def _arrival_time(t: np.ndarray, v: np.ndarray) -> float | None:
-    """Time [s] after which the vehicle stays at rest; None if it is still moving at the end."""
-    if v[-1] > REST_SPEED:
-        return None
-    moving = np.flatnonzero(v > REST_SPEED)
-    return float(t[min(moving[-1] + 1, t.size - 1)]) if moving.size else 0.0
+#: Keys of a row taken from the simulator's summary (`platoon.response.vehicle_summary`): one
+#: definition of each, whether printed by ``platoon simulate`` or by ``evaluation compare``.
+SUMMARY_KEYS = ("peak_accel_mps2", "peak_decel_mps2", "peak_abs_accel_mps2", "peak_jerk_mps3", "peak_jerk_mps2_per_ms",
+                "rms_jerk_mps3", "peak_speed_mps", "min_gap_m", "collided", "arrival_time_s")
 
 
 def request_time(response: Any) -> float:
-    """When the lead starts to move [s]: the sample before its speed or acceleration first leaves zero.
+    """When the lead starts to move [s]: the sample before its desired speed or acceleration first
+    departs from exactly zero.
 
     0 for the stop-to-stop profiles; for a drive cycle that starts with idling (US06: about 9 s)
-    the end of the idle, so response times measure the convoy, not the cycle's idle period.
+    the end of the idle, so response times measure the convoy, not the cycle's idle period. This
+    is the instant motion is requested, not a threshold of perception: any departure counts.
     """
     t = np.asarray(response.t, dtype=float)
     lead = getattr(response, "lead", None)
     if lead is None or np.shape(lead.v) != t.shape:
         return float(t[0])
-    moving = np.flatnonzero((np.asarray(lead.v) > 1e-9) | (np.abs(np.asarray(lead.a)) > 1e-9))
+    moving = np.flatnonzero((np.asarray(lead.v) != 0.0) | (np.asarray(lead.a) != 0.0))
     return float(t[max(int(moving[0]) - 1, 0)]) if moving.size else float(t[0])
 
 
@@ -64,7 +60,8 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     Parameters
     ----------
     response : platoon.ConvoyResponse
-        Arrays ``t`` [s] and (vehicles, samples) ``a`` [m/s^2], ``v`` [m/s], ``gap`` [m].
+        With trajectories (``store=True``): ``t`` [s], (vehicles, samples) ``a`` [m/s^2],
+        ``v`` [m/s], ``gap`` [m], and the per-vehicle summaries.
     limits : Limits, optional
         Scoring limits; default the packaged ones.
     scenario : str
@@ -75,9 +72,10 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     Returns
     -------
     list of dict
-        Keys: ``scenario``, ``vehicle`` (1-based), every key of `driveability.measure_trace`,
-        ``min_gap_m``, ``min_time_gap_s``, ``arrival_time_s``, ``score_<measure>`` [0-10] and
-        ``driveability_score`` [0-10] (mean of the six paper measures' scores).
+        Keys: ``scenario``, ``vehicle`` (1-based), the simulator summary's `SUMMARY_KEYS`,
+        every key of `driveability.driveability_measures`, ``min_time_gap_s``, the scores
+        ``score_<measure>`` [0-10] (`scoring.score_key`) and ``driveability_score`` [0-10]
+        (mean of the six paper measures' scores).
     """
     limits = limits or default_limits()
     if getattr(response, "a", None) is None:
@@ -91,14 +89,12 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     if acc.ndim != 2 or acc.shape[0] == 0:
         raise EvaluationError(f"{scenario or 'response'}: no vehicles to evaluate")
     rows = []
-    for i in range(acc.shape[0]):
-        m = d.measure_trace(t, acc[i], t_request=t_request)
-        # A cruise-controlled first vehicle has no predecessor: its gap is NaN throughout.
-        no_pred = bool(np.all(np.isnan(gap[i])))
+    for i, summary in enumerate(response.summaries):
+        m = d.driveability_measures(t, acc[i], t_request=t_request)
+        m.update({k: summary[k] for k in SUMMARY_KEYS})
+        no_pred = summary["min_gap_m"] is None  # a cruise-controlled first vehicle has no predecessor
         row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
-                               "min_gap_m": None if no_pred else d.min_gap(gap[i]),
-                               "min_time_gap_s": None if no_pred else d.min_time_gap(gap[i], vel[i]),
-                               "arrival_time_s": _arrival_time(t, vel[i])}
+                               "min_time_gap_s": None if no_pred else d.min_time_gap(gap[i], vel[i])}
         row.update(limits.score(m))
         row["driveability_score"] = limits.overall(m)
         rows.append(row)
@@ -107,23 +103,23 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
 
 def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Convoy-level numbers: string amplification, min gap, collision, worst vehicle (JSON-ready)."""
-    acc = np.asarray(response.a, dtype=float)
     worst = min(rows, key=lambda r: r["driveability_score"])
     gaps = [r["min_gap_m"] for r in rows if r["min_gap_m"] is not None]
     tgaps = [r["min_time_gap_s"] for r in rows if r["min_time_gap_s"] is not None]
     return {
-        "vehicles": int(acc.shape[0]),
-        "string_amplification": d.string_amplification(acc),
+        "n_vehicles": len(rows),
+        "string_amplification": response.string_amplification,
         "min_gap_m": min(gaps) if gaps else None,
         "min_time_gap_s": min(tgaps) if tgaps else None,
-        "collided": bool(np.any(getattr(response, "collided", bool(gaps) and min(gaps) <= 0))),
+        "collided": any(r["collided"] for r in rows),
         "worst_vehicle": worst["vehicle"],
-        "worst_score": worst["driveability_score"],
+        "worst_driveability_score": worst["driveability_score"],
+        "mean_driveability_score": float(np.mean([r["driveability_score"] for r in rows])),
         "worst_peak_jerk_mps3": max(r["peak_jerk_mps3"] for r in rows),
-        "worst_peak_jerk_per_sample_mps2": max(r["peak_jerk_per_sample_mps2"] for r in rows),
+        "worst_peak_jerk_mps2_per_ms": max(r["peak_jerk_mps2_per_ms"] for r in rows),
         "worst_vdv_mps175": max(r["vdv_mps175"] for r in rows),
         "peak_abs_accel_mps2": max(r["peak_abs_accel_mps2"] for r in rows),
-        "last_arrival_s": rows[-1]["arrival_time_s"],
+        "last_arrival_time_s": rows[-1]["arrival_time_s"],
     }
 
 
@@ -179,40 +175,6 @@ def all_rows(results: Iterable[ScenarioResult]) -> list[dict[str, Any]]:
 
 
 # ---------------------------------------------------------------------------------------- writers
-def jsonable(value: Any) -> Any:
-    """Value with non-finite floats as None and numpy scalars as Python numbers (for strict JSON)."""
-    if isinstance(value, dict):
-        return {k: jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
-
-
-def format_value(value: Any, digits: int = 4) -> str:
-    """Human-readable cell: `digits` significant figures, 'inf', '-' for None."""
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        if value == int(value) and abs(value) < 1e6:
-            return str(int(value)) if abs(value) >= 1 or value == 0 else f"{value:.{digits}g}"
-        return f"{value:.{digits}g}"
-    return str(value)
-
-
 def to_markdown(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None = None, digits: int = 4) -> str:
     """A GitHub-flavoured Markdown table of `rows` (header = the unit-suffixed keys)."""
     if not rows:
@@ -243,5 +205,5 @@ def to_csv(rows: Sequence[dict[str, Any]], path: Any) -> None:
     atomic_write_text(path, csv_text(rows))
 
 
-__all__ = ["request_time", "evaluate", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows", "jsonable",
-           "format_value", "to_markdown", "csv_text", "to_csv", "MARKDOWN_COLUMNS"]
+__all__ = ["request_time", "evaluate", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows",
+           "to_markdown", "csv_text", "to_csv", "MARKDOWN_COLUMNS", "SUMMARY_KEYS"]

@@ -301,23 +301,6 @@ def rms_jerk(t: Any, a: Any) -> float:
     return comfort.rms_jerk(a, dt)
 
 
-def peak_jerk_per_sample(t: Any, a: Any) -> float:
-    """Largest |a[k+1] - a[k]| [m/s^2 per sample]: the paper's jerk convention.
-
-    The paper's jerk figures (4e-3, 1.685e-3, 0.95e-3, 0.5e-3 "m/s^3") are of the size of
-    per-sample differences of acceleration at its 1 ms step, i.e. peak jerk [m/s^3] times dt.
-    Equal to ``peak_jerk(t, a) * dt``; compare with the paper only at dt = 1 ms.
-    """
-    check_trace(t, a)
-    return comfort.peak_jerk_per_sample(a)
-
-
-def rms_jerk_per_sample(t: Any, a: Any) -> float:
-    """RMS of a[k+1] - a[k] [m/s^2 per sample] (`rms_jerk` times dt; the paper's convention)."""
-    _, a, dt = check_trace(t, a)
-    return comfort.rms_jerk(a, dt) * dt
-
-
 def vdv(t: Any, a: Any, *, weighting: str | None = "band") -> float:
     """Vibration dose value, eq. (4) of the paper [m/s^1.75] (`profiles.comfort.vdv`).
 
@@ -385,27 +368,9 @@ def min_time_gap(gap: Any, v: Any, *, moving_speed: float = MOVING_SPEED) -> flo
     return float((g[moving] / s[moving]).min())
 
 
-def string_amplification(accel: Any) -> float:
-    """Peak |a| of the last vehicle over that of the first, from a (vehicles, samples) array.
-
-    > 1: disturbances grow along the string (string instability in the peak-acceleration sense);
-    < 1: they are attenuated. ``inf`` if the first vehicle never accelerates but the last does.
-    """
-    arr = np.asarray(accel, dtype=float)
-    if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] == 0:
-        raise EvaluationError(f"accel: needs a (vehicles, samples) array, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise EvaluationError("accel: contains NaN or infinite values")
-    first, last = float(np.abs(arr[0]).max()), float(np.abs(arr[-1]).max())
-    if first == 0:
-        return math.inf if last > 0 else 1.0
-    return last / first
-
-
 __all__ = ["RESPONSE_THRESHOLD", "COMFORT_ACCEL", "check_trace", "response_time", "first_peak", "initial_bump",
-           "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "peak_jerk_per_sample",
-           "rms_jerk_per_sample", "vdv", "rms_weighted_accel", "peak_abs_accel", "time_outside", "min_gap",
-           "min_time_gap", "string_amplification"]
+           "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "vdv", "rms_weighted_accel", "peak_abs_accel",
+           "time_outside", "min_gap", "min_time_gap"]
 
 
 # ---------------------------------------------------------------------------------------- one table row
@@ -413,13 +378,14 @@ __all__ = ["RESPONSE_THRESHOLD", "COMFORT_ACCEL", "check_trace", "response_time"
 PAPER_MEASURES = ("response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2", "peak_jerk_mps3", "vdv_mps175")
 
 
-def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float]:
-    """Every per-vehicle measure of one acceleration trace, keyed with its unit (JSON-ready).
+def driveability_measures(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float]:
+    """The measures of one acceleration trace that only driveability needs, keyed with their units.
 
-    Keys: the paper's six (`PAPER_MEASURES`), then ``rms_jerk_mps3``, the paper's per-sample
-    jerk convention ``peak_jerk_per_sample_mps2`` and ``rms_jerk_per_sample_mps2`` [m/s^2 per
-    sample], ``rms_weighted_accel_mps2`` (ISO 2631-1 Wd), ``peak_abs_accel_mps2``,
-    ``time_outside_comfort_s`` (|a| > 2.5 m/s^2) and ``sign_reversals``.
+    ``response_time_s``, ``initial_bump_mps3``, ``kick_mps2``, ``stumble_mps2``, ``vdv_mps175``
+    (the paper's six but jerk), ``rms_weighted_accel_mps2`` (ISO 2631-1 Wd),
+    ``time_outside_comfort_s`` (|a| > 2.5 m/s^2) and ``sign_reversals``. Peak jerk and the other
+    kinematic numbers of a simulated vehicle come from its `platoon.simulate` summary
+    (`evaluation.compare.evaluate`), so that one definition serves both.
     """
     t, a, _ = check_trace(t, a)
     return {
@@ -427,16 +393,24 @@ def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str
         "initial_bump_mps3": initial_bump(t, a, t_request=t_request),
         "kick_mps2": kick(t, a),
         "stumble_mps2": stumble(t, a, t_request=t_request),
-        "peak_jerk_mps3": peak_jerk(t, a),
         "vdv_mps175": vdv(t, a),
-        "rms_jerk_mps3": rms_jerk(t, a),
-        "peak_jerk_per_sample_mps2": peak_jerk_per_sample(t, a),
-        "rms_jerk_per_sample_mps2": rms_jerk_per_sample(t, a),
         "rms_weighted_accel_mps2": rms_weighted_accel(t, a),
-        "peak_abs_accel_mps2": peak_abs_accel(t, a),
         "time_outside_comfort_s": time_outside(t, a),
-        "sign_reversals": float(sign_reversals(a)),
+        "sign_reversals": sign_reversals(a),
     }
 
 
-__all__ += ["PAPER_MEASURES", "measure_trace"]
+def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float]:
+    """Every per-vehicle measure of one acceleration trace [m/s^2] on the grid t [s], keyed with its unit.
+
+    For a trace of your own (a measured vehicle): `driveability_measures` plus ``peak_jerk_mps3``,
+    ``peak_jerk_mps2_per_ms`` (the paper's convention: peak jerk times 1 ms), ``rms_jerk_mps3``
+    and ``peak_abs_accel_mps2``, from the forward differences of the trace.
+    """
+    t, a, _ = check_trace(t, a)
+    pj = peak_jerk(t, a)
+    return {**driveability_measures(t, a, t_request=t_request), "peak_jerk_mps3": pj,
+            "peak_jerk_mps2_per_ms": pj * 1e-3, "rms_jerk_mps3": rms_jerk(t, a), "peak_abs_accel_mps2": peak_abs_accel(t, a)}
+
+
+__all__ += ["PAPER_MEASURES", "measure_trace", "driveability_measures"]

@@ -10,22 +10,17 @@ reduced to a min/max envelope of `MAX_POINTS` points per line, which keeps every
 from __future__ import annotations
 
 import math
-import textwrap
 import os
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from platoon.plots import envelope  # min/max per bucket: keeps the peaks a figure is read for
-from profiles.plotting import plt, save_figure  # plt with the Agg backend selected
+from platoon.plots import MAX_POINTS, convoy_figure, envelope
+from profiles.plotting import new_figure, save_figure, vehicle_color
 
 from .driveability import PAPER_MEASURES
-from .scoring import MEASURES
+from .scoring import MEASURES, score_key
 
-#: Points per drawn line (min/max envelope): a figure is ~1000 pixels wide.
-MAX_POINTS = 3000
-
-_PANELS = (("x", "position [m]"), ("v", "speed [m/s]"), ("a", "acceleration [m/s$^2$]"), ("j", "jerk [m/s$^3$]"))
 
 
 def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLike) -> None:
@@ -40,14 +35,13 @@ def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLik
     labels = [MEASURES[m][1] for m in PAPER_MEASURES]
     n = len(labels)
     ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
-    fig = plt.figure(figsize=(7.6, 6.0))
+    fig, _ = new_figure(0, figsize=(7.6, 6.0))
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_offset(math.pi / 2)
     ax.set_theta_direction(-1)
-    cmap = plt.get_cmap("viridis")
     for k, r in enumerate(rows):
-        vals = np.array([r[f"score_{m}"] for m in PAPER_MEASURES], dtype=float)
-        colour = cmap(k / max(len(rows) - 1, 1))
+        vals = np.array([r[score_key(m)] for m in PAPER_MEASURES], dtype=float)
+        colour = vehicle_color(k)
         ax.plot(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, linewidth=1.6,
                 label=f"vehicle {r['vehicle']} (mean {r['driveability_score']:.1f})")
         ax.fill(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, alpha=0.06)
@@ -62,41 +56,9 @@ def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLik
     save_figure(fig, path)
 
 
-def _lead_series(lead: Any, key: str) -> np.ndarray | None:
-    if lead is None or not hasattr(lead, key):
-        return None
-    smooth = getattr(lead, "smoothness", None)
-    if smooth is not None and ((key == "a" and smooth < 1) or (key == "j" and smooth < 2)):
-        return None  # impulses whose height depends on the grid, not a property of the motion
-    return np.asarray(getattr(lead, key), dtype=float)
-
-
 def time_series(response: Any, title: str, path: str | os.PathLike, *, t_max: float | None = None) -> None:
-    """Four panels - position, speed, acceleration, jerk of every vehicle - against time (paper Fig. 14).
-
-    The desired profile (the virtual lead, vehicle 0) is drawn dashed where its quantity is bounded.
-    """
-    t = np.asarray(response.t, dtype=float)
-    keep = slice(None) if t_max is None else t <= t_max + 1e-12
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9.5), sharex=True)
-    lead = getattr(response, "lead", None)
-    cmap = plt.get_cmap("viridis")
-    nveh = np.asarray(response.a).shape[0]
-    for ax, (key, label) in zip(axes, _PANELS):
-        ls = _lead_series(lead, key)
-        if ls is not None and np.asarray(lead.t).shape == t.shape:
-            ax.plot(*envelope(t[keep], ls[keep], MAX_POINTS), "k--", linewidth=1.0, label="desired (vehicle 0)")
-        data = np.asarray(getattr(response, key), dtype=float)
-        for i in range(nveh):
-            ax.plot(*envelope(t[keep], data[i][keep], MAX_POINTS), color=cmap(i / max(nveh - 1, 1)), linewidth=1.0,
-                    label=f"vehicle {i + 1}")
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="lower right", fontsize=8, ncol=2)
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(textwrap.fill(title, 90), fontsize=9)  # scenario captions run long
-    fig.subplots_adjust(left=0.11, right=0.97, top=0.95, bottom=0.06, hspace=0.12)
-    save_figure(fig, path)
+    """The convoy figure (`platoon.plots.convoy_figure`: position, speed, acceleration, jerk) as a PNG."""
+    save_figure(convoy_figure(response, title, t_max=t_max), path)
 
 
 def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: str = "") -> None:
@@ -105,31 +67,33 @@ def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: 
     Parameters
     ----------
     points : dicts with ``label``, ``kind`` ('optimal' or the analytic name), ``travel_time_s``,
-        ``worst_peak_jerk_mps3``, ``worst_vdv``, ``worst_score``, ``dominated``.
+        ``worst_peak_jerk_mps3``, ``worst_vdv_mps175``, ``worst_driveability_score``, ``dominated``.
     """
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
+    fig, axes = new_figure(1, 3, figsize=(14, 4.6))
     keys = (("worst_peak_jerk_mps3", "worst-vehicle peak jerk [m/s$^3$]"),
-            ("worst_vdv", "worst-vehicle VDV [m/s$^{1.75}$]"),
-            ("worst_score", "worst-vehicle driveability score [0-10]"))
+            ("worst_vdv_mps175", "worst-vehicle VDV [m/s$^{1.75}$]"),
+            ("worst_driveability_score", "worst-vehicle driveability score [0-10]"))
     opt = sorted((p for p in points if p["kind"] == "optimal"), key=lambda p: p["travel_time_s"])
-    markers = {"step": ("s", "tab:red"), "ramp": ("^", "tab:orange"), "smooth": ("D", "tab:green")}
+    markers = {"convoy-optimal": ("*", "tab:purple"), "step": ("s", "tab:red"), "ramp": ("^", "tab:orange"),
+               "smooth": ("D", "tab:green")}
     for ax, (key, label) in zip(axes, keys):
         if opt:
             ax.plot([p["travel_time_s"] for p in opt], [p[key] for p in opt], "-o", color="tab:blue",
-                    markersize=4, linewidth=1.2, label="optimised lead profiles")
+                    markersize=4, linewidth=1.2, label="lead-optimal profiles (profiles.optimal)")
         for p in points:
             if p["kind"] in markers:
                 m, c = markers[p["kind"]]
                 y = p[key]
                 if y is None or not math.isfinite(y):
                     continue
-                ax.plot(p["travel_time_s"], y, m, color=c, markersize=9, label=p["label"])
-        nd = [p for p in points if not p["dominated"] and p[key] is not None and math.isfinite(p[key])]
-        ax.plot([p["travel_time_s"] for p in nd], [p[key] for p in nd], "o", mfc="none", mec="k",
-                markersize=11, label="non-dominated")
+                ax.plot(p["travel_time_s"], y, m, color=c, markersize=12 if m == "*" else 9, label=p["label"])
+        if key != "worst_driveability_score":  # dominance is on time, peak jerk and VDV, not the score
+            nd = [p for p in points if not p["dominated"] and p[key] is not None and math.isfinite(p[key])]
+            ax.plot([p["travel_time_s"] for p in nd], [p[key] for p in nd], "o", mfc="none", mec="k",
+                    markersize=14, label="non-dominated (time, peak jerk, VDV)")
         ax.set_xlabel("lead travel time [s]")
         ax.set_ylabel(label)
-        if key != "worst_score":
+        if key != "worst_driveability_score":
             ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -149,8 +113,7 @@ def us06_windows(responses: Mapping[str, Any], path: str | os.PathLike, title: s
         Show only t <= t_max (e.g. the first 60 s of US06, paper Figs 20-21).
     """
     labels = list(responses)
-    fig, axes = plt.subplots(2, len(labels), figsize=(6 * len(labels), 6.5), sharex=True, squeeze=False)
-    cmap = plt.get_cmap("viridis")
+    fig, axes = new_figure(2, len(labels), figsize=(6 * len(labels), 6.5), sharex=True, sharey="row", squeeze=False)
     for col, lab in enumerate(labels):
         resp = responses[lab]
         t = np.asarray(resp.t, dtype=float)
@@ -159,7 +122,7 @@ def us06_windows(responses: Mapping[str, Any], path: str | os.PathLike, title: s
             data = np.asarray(getattr(resp, key), dtype=float)
             ax = axes[row][col]
             for i in range(data.shape[0]):
-                ax.plot(*envelope(t[keep], data[i][keep], MAX_POINTS), color=cmap(i / max(data.shape[0] - 1, 1)), linewidth=0.8,
+                ax.plot(*envelope(t[keep], data[i][keep], MAX_POINTS), color=vehicle_color(i), linewidth=0.8,
                         label=f"vehicle {i + 1}")
             ax.set_ylabel(ylabel)
             ax.grid(True, alpha=0.3)

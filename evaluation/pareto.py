@@ -99,18 +99,19 @@ class ParetoPoint:
         """JSON-ready record (keys with units)."""
         s = self.summary
         return {"label": self.label, "kind": self.kind, "travel_time_s": self.profile.travel_time,
-                "last_arrival_s": s["last_arrival_s"], "lead_peak_accel_mps2": self.profile.peak_accel,
+                "last_arrival_time_s": s["last_arrival_time_s"], "lead_peak_accel_mps2": self.profile.peak_accel,
                 "lead_peak_jerk_mps3": self.profile.peak_jerk,
-                "worst_score": s["worst_score"], "worst_vehicle": s["worst_vehicle"],
+                "worst_driveability_score": s["worst_driveability_score"], "worst_vehicle": s["worst_vehicle"],
+                "mean_driveability_score": s["mean_driveability_score"],
                 "worst_peak_jerk_mps3": s["worst_peak_jerk_mps3"],
-                "worst_peak_jerk_per_sample_mps2": s["worst_peak_jerk_per_sample_mps2"],
-                "worst_vdv": s["worst_vdv_mps175"], "peak_abs_accel_mps2": s["peak_abs_accel_mps2"],
+                "worst_peak_jerk_mps2_per_ms": s["worst_peak_jerk_mps2_per_ms"],
+                "worst_vdv_mps175": s["worst_vdv_mps175"], "peak_abs_accel_mps2": s["peak_abs_accel_mps2"],
                 "string_amplification": s["string_amplification"], "min_gap_m": s["min_gap_m"],
-                "dominated": self.dominated}
+                "collided": s["collided"], "dominated": self.dominated}
 
 
 def _objectives(p: dict[str, Any]) -> tuple[float, float, float]:
-    return (p["travel_time_s"], p["worst_peak_jerk_mps3"], p["worst_vdv"])
+    return (p["travel_time_s"], p["worst_peak_jerk_mps3"], p["worst_vdv_mps175"])
 
 
 def dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
@@ -129,7 +130,7 @@ TIME_TOLERANCE = 1.5e-3
 def strictly_dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
     """The issue's test: no longer travel time (to `TIME_TOLERANCE`) and strictly lower worst peak jerk and VDV."""
     return (p["travel_time_s"] <= q["travel_time_s"] + TIME_TOLERANCE and p["worst_peak_jerk_mps3"] < q["worst_peak_jerk_mps3"]
-            and p["worst_vdv"] < q["worst_vdv"])
+            and p["worst_vdv_mps175"] < q["worst_vdv_mps175"])
 
 
 def mark_dominated(points: Sequence[dict[str, Any]]) -> list[bool]:

@@ -17,7 +17,6 @@ Nothing in the files depends on the clock or the machine, so the same inputs giv
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from dataclasses import dataclass
@@ -26,10 +25,11 @@ from typing import Any, Callable
 
 import profiles
 from profiles import atomic_write_text
+from profiles.output import format_value, to_json
 
 from . import claims as cl
 from . import figures
-from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text, format_value, jsonable
+from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text
 from .document import Document
 from .driveability import PAPER_MEASURES
 from profiles.fileio import atomic_dir
@@ -61,13 +61,8 @@ def _stderr(msg: str) -> None:
 
 
 def table2() -> list[dict[str, Any]]:
-    """Table 2 of the paper beside our travel times over 720 m at 15.4 m/s [s]."""
-    ours = {"step": profiles.step(), "ramp": profiles.ramp(), "smooth": profiles.cubic()}
-    rows = []
-    for name, paper in profiles.TABLE2_TIMES.items():
-        t = ours[name].travel_time
-        rows.append({"profile": name, "paper_time_s": paper, "ours_time_s": t, "difference_pct": 100 * (t / paper - 1)})
-    return rows
+    """Table 2 of the paper beside our travel times over 720 m at 15.4 m/s [s] (`profiles.table2`)."""
+    return profiles.table2()
 
 
 # ---------------------------------------------------------------------------------------- sections
@@ -110,8 +105,8 @@ def _claims_table(doc: Document, items: list[cl.Claim]) -> None:
 
 
 def _pareto_table(doc: Document, pts: list[ParetoPoint]) -> None:
-    cols = ["label", "travel_time_s", "last_arrival_s", "worst_score", "worst_peak_jerk_mps3",
-            "worst_peak_jerk_per_sample_mps2", "worst_vdv", "peak_abs_accel_mps2", "dominated"]
+    cols = ["label", "travel_time_s", "last_arrival_time_s", "worst_driveability_score", "worst_peak_jerk_mps3",
+            "worst_peak_jerk_mps2_per_ms", "worst_vdv_mps175", "peak_abs_accel_mps2", "dominated"]
     recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
     doc.table(cols, [[r[c] for c in cols] for r in recs])
 
@@ -146,7 +141,7 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
         say("figures: time series and spider plots")
         for name, res in results.items():
             desc = getattr(res.scenario, "description", "") or name
-            figures.time_series(res.response, f"{name}: {desc[:90]}", tmp / f"{name}_series.png")
+            figures.time_series(res.response, f"{name}: {desc}", tmp / f"{name}_series.png")
             figures.spider(list(res.rows), f"{name}: driveability scores per vehicle", tmp / f"{name}_spider.png")
         figures.us06_windows({"original gains (fig18)": results["fig18"].response,
                               "new gains (fig19)": results["fig19"].response},
@@ -194,9 +189,9 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
         doc.heading("Summary")
         doc.bullets([f"{len(all_claims)} claims checked: {n_hold} hold, {n_fail} do not, {n_na} not testable "
                      "(see the claims table).",
-                     "Jerk is reported in m/s^3 and, for comparison with the paper, in its per-sample convention "
-                     "(m/s^2 per 1 ms sample = m/s^3 x 0.001): the paper's jerk figures (4e-3, 1.685e-3, 0.95e-3, "
-                     "0.5e-3, 2.5e-3, 1.01e-3) are of that size.",
+                     "Jerk is reported in m/s^3 and, for comparison with the paper, in its convention: peak jerk "
+                     "times 1 ms, in m/s^2 per ms (= m/s^3 x 0.001): the paper's jerk figures (4e-3, 1.685e-3, "
+                     "0.95e-3, 0.5e-3, 2.5e-3, 1.01e-3) are of that size.",
                      "Scores: 0 (worst) - 10 (best), linear between the limits of the limits file, clipped; a "
                      "vehicle's driveability score is the mean over the paper's six measures."])
 
@@ -221,7 +216,7 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
             doc.para(f"string amplification (peak |a| last / first) {s['string_amplification']:.3g}; min gap "
                      f"{format_value(s['min_gap_m'])} m; min time gap {format_value(s['min_time_gap_s'])} s; collision: "
                      f"{'yes' if s['collided'] else 'no'}; worst vehicle {s['worst_vehicle']} (score "
-                     f"{s['worst_score']:.2f}).")
+                     f"{s['worst_driveability_score']:.2f}).")
             doc.image(f"{name}_series.png", f"{name}: position, speed, acceleration and jerk of every vehicle")
             ref = SPIDER_OF.get(name)
             doc.image(f"{name}_spider.png", f"{name}: spider plot of the six scores per vehicle"
@@ -234,10 +229,10 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
         us_rows = []
         for name in ("fig18", "fig19", "fig20", "fig21"):
             s = results[name].summary
-            us_rows.append([name, s["worst_peak_jerk_mps3"], s["worst_peak_jerk_per_sample_mps2"],
-                            s["worst_vdv_mps175"], s["peak_abs_accel_mps2"], s["worst_score"]])
-        doc.table(["scenario", "worst_peak_jerk_mps3", "worst_peak_jerk_per_sample_mps2", "worst_vdv_mps175",
-                   "peak_abs_accel_mps2", "worst_score"], us_rows)
+            us_rows.append([name, s["worst_peak_jerk_mps3"], s["worst_peak_jerk_mps2_per_ms"],
+                            s["worst_vdv_mps175"], s["peak_abs_accel_mps2"], s["worst_driveability_score"]])
+        doc.table(["scenario", "worst_peak_jerk_mps3", "worst_peak_jerk_mps2_per_ms", "worst_vdv_mps175",
+                   "peak_abs_accel_mps2", "worst_driveability_score"], us_rows)
 
         doc.heading("D-stability design of the gains (paper Figs 11-13)")
         if design is None:
@@ -279,7 +274,7 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
             "kick [m/s^2]: drop from the maximum acceleration to the lowest acceleration within 2 s after it.",
             "stumble [m/s^2]: drop from the first acceleration peak to the lowest acceleration within 2 s after it "
             "(equals the kick when the first peak is the maximum); sign reversals beyond +-0.1 m/s^2 count the shuffle.",
-            "peak jerk [m/s^3] and its per-sample form [m/s^2 per 1 ms sample]; VDV [m/s^1.75], eq. (4), 1-32 Hz band.",
+            "peak jerk [m/s^3] and the paper's form of it [m/s^2 per ms]; VDV [m/s^1.75], eq. (4), 1-32 Hz band.",
             "Definitions and the reasoning behind them: evaluation.driveability."])
         doc.heading("Scoring limits")
         doc.table(["measure", "unit", "best (10)", "worst (0)", "source"],
@@ -288,7 +283,7 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
 
         atomic_write_text(tmp / "index.md", doc.markdown())
         atomic_write_text(tmp / "index.html", doc.html())
-        atomic_write_text(tmp / "claims.json", json.dumps(jsonable([c.as_dict() for c in all_claims]), indent=1) + "\n")
+        atomic_write_text(tmp / "claims.json", to_json([c.as_dict() for c in all_claims], indent=1) + "\n")
         rows = [row for res in results.values() for row in res.rows]
         atomic_write_text(tmp / "driveability.csv", csv_text(rows))
         prow = [{"base": base, **p.as_dict()} for base, _, pts in pareto_runs for p in pts]

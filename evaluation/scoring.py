@@ -85,13 +85,20 @@ class Limits:
         return any(lim.measure == measure for lim in self.limits)
 
     def score(self, measures: Mapping[str, float]) -> dict[str, float]:
-        """Scores [0-10] of every scorable measure present in `measures`, keyed ``score_<measure>``."""
-        return {f"score_{lim.measure}": lim.score(float(measures[lim.measure]))
+        """Scores [0-10] of every scorable measure present in `measures`, keyed by `score_key`."""
+        return {score_key(lim.measure): lim.score(float(measures[lim.measure]))
                 for lim in self.limits if lim.measure in measures}
 
     def overall(self, measures: Mapping[str, float]) -> float:
         """Mean score [0-10] of the paper's six measures (the spider plot's axes)."""
         return float(sum(self[m].score(float(measures[m])) for m in PAPER_MEASURES) / len(PAPER_MEASURES))
+
+
+def score_key(measure: str) -> str:
+    """Key of a measure's 0-10 score: ``score_`` and the measure's name without its unit suffix
+    (``vdv_mps175`` -> ``score_vdv``): a score is dimensionless, so its key carries no unit."""
+    unit = "_" + measure.rsplit("_", 1)[1] if measure in MEASURES and "_" in measure else ""
+    return "score_" + (measure[: -len(unit)] if unit else measure)
 
 
 def _suggest(key: str, allowed: tuple[str, ...] | list[str]) -> str:
@@ -183,4 +190,4 @@ def load_limits(path: str | Path | None = None) -> Limits:
     return parse_limits(_read_yaml(text, str(path)), str(path), base)
 
 
-__all__ = ["MEASURES", "Limit", "Limits", "parse_limits", "default_limits", "load_limits"]
+__all__ = ["MEASURES", "score_key", "Limit", "Limits", "parse_limits", "default_limits", "load_limits"]

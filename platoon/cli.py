@@ -4,7 +4,7 @@ Thin layer over the library (argument parsing, printing, writing files)::
 
     platoon simulate SCENARIO [--out DIR] [--json] [--set key=value ...] [--format npz|csv] [--every K]
                      [--no-plot]
-    platoon design ...            (see `platoon.design_cli`)
+    platoon design ...            (see `platoon.design.cli`)
 
 SCENARIO is a YAML file or a packaged scenario name (``fig14``; ``platoon simulate --list``).
 ``simulate`` writes into DIR (default ``out/<scenario name>``): ``trajectories.npz`` (or .csv;
@@ -23,84 +23,22 @@ the exit status is 2.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
 from profiles.cliutil import OneLineParser, console_entry, positive_int
 from profiles.errors import ProfileError
 from profiles.fileio import atomic_dir, atomic_write_text
+from profiles.output import to_json
 
 from .model import PlatoonError
 from .scenario import Scenario, ScenarioError, load_scenario, packaged_names
 from .response import ConvoyResponse
+from .summary import summary_document, summary_markdown
 
 PROG = "platoon"
 FORMATS = ("npz", "csv")
-
-
-def _finite(value: Any) -> Any:
-    """JSON-ready: infinite or NaN floats become null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
-
-
-def summary_document(scenario: Scenario, response: ConvoyResponse) -> dict[str, Any]:
-    """The summary object printed by ``--json`` and written as summary.json (units in the keys)."""
-    lead = scenario.profile
-    ctl = [{"kp": c.kp, "kd": c.kd, "headway_s": c.headway, "feedforward": c.feedforward}
-           for c in scenario.platoon.controllers]
-    doc = {
-        "scenario": scenario.name,
-        "source": scenario.source,
-        "description": scenario.description,
-        "dt_s": scenario.dt,
-        "duration_s": scenario.duration,
-        "n_vehicles": scenario.platoon.n,
-        "lead_mode": scenario.platoon.lead,
-        "controller": ctl[0] if all(c == ctl[0] for c in ctl) else ctl,
-        "lead_profile": {"name": lead.name, "travel_time_s": lead.travel_time, "distance_m": lead.distance,
-                         "peak_speed_mps": lead.peak_speed, "peak_accel_mps2": lead.peak_accel,
-                         "peak_decel_mps2": lead.peak_decel},
-        "string_amplification_peak_accel": response.string_amplification,
-        "any_collision": bool(response.collided.any()),
-        "vehicles": response.summary(),
-    }
-    return _finite(doc)
-
-
-def _fmt(v: Any, spec: str) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    return format(v, spec)
-
-
-_TABLE = (("vehicle", "vehicle", "d"), ("peak accel [m/s^2]", "peak_accel_mps2", ".3f"),
-          ("peak decel [m/s^2]", "peak_decel_mps2", ".3f"), ("peak jerk [m/s^3]", "peak_jerk_mps3", ".3f"),
-          ("peak jerk [m/s^2 per ms]", "peak_jerk_per_ms", ".3e"), ("min gap [m]", "min_gap_m", ".3f"),
-          ("collided", "collided", ""), ("arrival [s]", "arrival_time_s", ".3f"))
-
-
-def summary_markdown(doc: dict[str, Any]) -> str:
-    """The summary as a Markdown table (what ``simulate`` prints and writes as summary.md)."""
-    lines = [f"# {doc['scenario']}", "", doc["description"] or "", "",
-             f"dt = {doc['dt_s']:g} s, duration = {doc['duration_s']:g} s, lead: {doc['lead_mode']}, "
-             f"string amplification of peak acceleration (last / first) = "
-             f"{_fmt(doc['string_amplification_peak_accel'], '.3f')}", "",
-             "| " + " | ".join(h for h, _, _ in _TABLE) + " |",
-             "|" + "|".join("---:" for _ in _TABLE) + "|"]
-    for row in doc["vehicles"]:
-        lines.append("| " + " | ".join(_fmt(row[k], spec) for _, k, spec in _TABLE) + " |")
-    return "\n".join(lines) + "\n"
 
 
 def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc: dict, fmt: str,
@@ -111,7 +49,7 @@ def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc:
             response.to_csv(tmp / "trajectories.csv", every)
         else:
             response.to_npz(tmp / "trajectories.npz", every)
-        atomic_write_text(tmp / "summary.json", json.dumps(doc, indent=2) + "\n")
+        atomic_write_text(tmp / "summary.json", to_json(doc) + "\n")
         atomic_write_text(tmp / "summary.md", summary_markdown(doc))
         if plot:
             from profiles.plotting import save_figure
@@ -146,7 +84,7 @@ def _simulate(args: argparse.Namespace) -> int:
         sys.stderr.write(f"--out {out}: cannot write ({exc.strerror or exc})\n")
         return 2
     if args.json:
-        print(json.dumps(doc, indent=2))
+        print(to_json(doc))
     else:
         sys.stdout.write(summary_markdown(doc))
         print(f"\nwrote {out}/")
@@ -172,9 +110,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--list", action="store_true", help="list the packaged scenarios and exit")
     p.set_defaults(func=_simulate)
     try:
-        from . import design_cli
+        from .design import cli as design_cli
     except ImportError as exc:  # the design subcommand is optional; simulate must work without it
-        if exc.name not in (f"{__package__}.design_cli", f"{__package__}.design", f"{__package__}.stability"):
+        if exc.name not in (f"{__package__}.design", f"{__package__}.design.cli"):
             raise
     else:
         design_cli.add_parser(sub)
@@ -188,4 +126,4 @@ def main(argv: Sequence[str] | None = None) -> int:
     return int(args.func(args) or 0)
 
 
-__all__ = ["main", "build_parser", "summary_document", "summary_markdown"]
+__all__ = ["main", "build_parser"]
