@@ -10,7 +10,8 @@ one per paper figure (`platoon.scenario`). Depends on `profiles`, never on `eval
 from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, NEW_GAINS, ORIGINAL_GAINS, Controller,
                     Platoon, PlatoonError, Vehicle, string_transfer)
 from .response import ConvoyResponse, VehicleTrace
-from .scenario import Scenario, ScenarioError, load_scenario
+from .composition import ScenarioError
+from .scenario import Scenario, load_scenario
 from .simulate import simulate
 
 __all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",

@@ -33,7 +33,8 @@ from profiles.fileio import atomic_dir, atomic_write_text
 from profiles.output import to_json
 
 from .model import PlatoonError
-from .scenario import Scenario, ScenarioError, load_scenario, packaged_names
+from .composition import ScenarioError, packaged_names
+from .scenario import Scenario, load_scenario
 from .response import ConvoyResponse
 from .summary import summary_document, summary_markdown
 

@@ -44,67 +44,16 @@ line each, naming the file that set the key::
 
 from __future__ import annotations
 
-import difflib
-import math
 import os
-import re
 from dataclasses import dataclass, field
-from importlib import resources
-from pathlib import Path
-from typing import Any
-
-import yaml
 
 from profiles import VelocityProfile
-from profiles.errors import ProfileError
 
-from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, Controller, Platoon, PlatoonError,
-                    Vehicle)
+from .composition import ScenarioError, apply_overrides, display, read, resolve
+from .model import Platoon
 from .response import ConvoyResponse
+from .schema import SIMULATION_KEYS, TOP_KEYS, Checker, show, validate_platoon, validate_profile
 from .simulate import default_duration, simulate
-
-PACKAGE = "platoon.paper_scenarios"
-
-
-class _Loader(yaml.SafeLoader):
-    """Safe YAML with YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1e-3`` as a string, not 0.001."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
-KINDS = ("step", "ramp", "smooth", "cycle", "csv", "optimal")
-_KIND_KEYS = {
-    "step": ("distance", "vmax"),
-    "ramp": ("distance", "vmax", "accel", "decel"),
-    "smooth": ("distance", "vmax", "peak_accel", "peak_decel", "rise_time", "fall_time"),
-    "cycle": ("name", "window", "method"),
-    "csv": ("file", "window", "speed_unit", "method"),
-    "optimal": ("distance", "limits", "objective", "travel_time"),
-}
-_UNITS = {"distance": "m", "vmax": "m/s", "accel": "m/s^2", "decel": "m/s^2", "peak_accel": "m/s^2",
-          "peak_decel": "m/s^2", "rise_time": "s", "fall_time": "s", "travel_time": "s", "max_speed": "m/s",
-          "max_accel": "m/s^2", "max_decel": "m/s^2", "max_jerk": "m/s^3", "length": "m", "standstill_gap": "m",
-          "lag": "s", "delay": "s", "kp": "1/s^2", "kd": "1/s", "headway": "s", "dt": "s", "duration": "s"}
-TOP_KEYS = ("description", "extends", "name", "profile", "platoon", "simulation")
-PLATOON_KEYS = ("vehicles", "vehicle", "controller", "lead", "cruise", "per_vehicle")
-VEHICLE_KEYS = ("length", "standstill_gap", "lag", "delay", "max_accel", "max_decel")
-CONTROLLER_KEYS = ("gains", "kp", "kd", "headway", "feedforward")
-CRUISE_KEYS = ("kp", "kd")
-SIMULATION_KEYS = ("dt", "duration")
-LIMIT_KEYS = ("max_speed", "max_accel", "max_decel", "max_jerk")
-OBJECTIVES = ("jerk", "peak-jerk", "vdv", "time")
-METHODS = ("smoothed", "pchip", "linear")
-SPEED_UNITS = ("mps", "kmh", "mph")
-DEFAULT_HEADWAY = 0.6
-DEFAULT_GAINS = "new"
-
-
-class ScenarioError(ValueError):
-    """A scenario file or override is invalid; ``problems`` holds one line per problem."""
-
-    def __init__(self, problems: list[str]):
-        self.problems = list(problems)
-        super().__init__("\n".join(self.problems))
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,485 +92,13 @@ class Scenario:
         return simulate(self.profile, self.platoon, dt=self.dt, duration=self.duration, store=store)
 
 
-# ------------------------------------------------------------------------------------------------
-# files, composition, provenance
-def scenario_folder() -> Path:
-    """Folder of the paper's scenario files.
-
-    Installed, they ship as the data package `platoon.paper_scenarios` (pyproject.toml maps it to
-    ``scenarios/``); imported straight from a source checkout (``python -m pytest`` in the clone,
-    where the top-level folder shadows the installed package) they are ``scenarios/`` beside it.
-    """
-    try:
-        return Path(str(resources.files(PACKAGE)))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parent.parent / "scenarios"
-
-
-def packaged_names() -> list[str]:
-    """Names of the packaged scenarios (``fig05``, ...), without the base file."""
-    folder = scenario_folder()
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml") and p.name != "base.yaml")
-
-
-def _display(path: Path) -> str:
-    try:
-        rel = os.path.relpath(path)
-    except ValueError:
-        return str(path)
-    return rel if not rel.startswith("..") else str(path)
-
-
-def resolve(path_or_name: str | os.PathLike) -> Path:
-    """The file of a scenario given by path, or by packaged name (``fig14`` or ``fig14.yaml``)."""
-    p = Path(path_or_name)
-    if p.is_file():
-        return p
-    text = str(path_or_name)
-    stem = text[:-5] if text.endswith(".yaml") else text
-    if os.sep not in text and "/" not in text:
-        packaged = scenario_folder() / f"{stem}.yaml"
-        if packaged.is_file():
-            return Path(str(packaged))
-    raise ScenarioError([f"{text}: no such scenario file, and no packaged scenario of that name "
-                         f"(packaged: {', '.join(packaged_names())})"])
-
-
-def _read(path: Path, chain: tuple[Path, ...], problems: list[str]) -> tuple[dict, dict]:
-    """(merged mapping, provenance {key path: source}) of a file and the files it extends."""
-    src = _display(path)
-    if path.resolve() in chain:
-        problems.append(f"{src}: extends: circular ({' -> '.join(_display(c) for c in (*chain, path.resolve()))})")
-        return {}, {}
-    try:
-        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_Loader)
-    except FileNotFoundError:
-        problems.append(f"{src}: no such file")
-        return {}, {}
-    except (OSError, UnicodeDecodeError) as exc:
-        problems.append(f"{src}: cannot read ({exc})")
-        return {}, {}
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}: " if mark is not None else ""
-        problems.append(f"{src}: {where}not valid YAML ({getattr(exc, 'problem', None) or exc})")
-        return {}, {}
-    if doc is None:
-        doc = {}
-    if not isinstance(doc, dict):
-        problems.append(f"{src}: must be a mapping of keys (description, profile, platoon, simulation), "
-                        f"got {type(doc).__name__}")
-        return {}, {}
-    base, prov = {}, {}
-    ext = doc.pop("extends", None)
-    if ext is not None:
-        if not isinstance(ext, str):
-            problems.append(f"{src}: extends: must be a file name, got {ext!r}")
-        else:
-            target = (path.parent / ext)
-            if not target.is_file():
-                problems.append(f"{src}: extends: no such file {_display(target)}")
-            else:
-                base, prov = _read(target, (*chain, path.resolve()), problems)
-    _merge(base, doc, prov, src, ())
-    return base, prov
-
-
-def _merge(base: dict, over: dict, prov: dict, src: str, prefix: tuple) -> None:
-    """Merge `over` into `base` in place; a None value removes the key."""
-    for key, val in over.items():
-        path = (*prefix, key)
-        if val is None:
-            base.pop(key, None)
-            for p in [p for p in prov if p[: len(path)] == path]:
-                del prov[p]
-            continue
-        if isinstance(val, dict) and isinstance(base.get(key), dict):
-            _merge(base[key], val, prov, src, path)
-        else:
-            base[key] = _copy(val)
-            for p in [p for p in prov if p[: len(path)] == path]:
-                del prov[p]
-            prov[path] = src
-            if isinstance(val, dict):
-                for sub in _leaves(val, path):
-                    prov[sub] = src
-
-
-def _copy(val: Any) -> Any:
-    if isinstance(val, dict):
-        return {k: _copy(v) for k, v in val.items()}
-    if isinstance(val, list):
-        return [_copy(v) for v in val]
-    return val
-
-
-def _leaves(d: dict, prefix: tuple) -> list[tuple]:
-    out = []
-    for k, v in d.items():
-        out.append((*prefix, k))
-        if isinstance(v, dict):
-            out += _leaves(v, (*prefix, k))
-    return out
-
-
-def _apply_overrides(cfg: dict, prov: dict, overrides: list[str], problems: list[str]) -> None:
-    for item in overrides:
-        if not isinstance(item, str) or "=" not in item:
-            problems.append(f"--set {item}: expected key=value, e.g. platoon.controller.headway=0.6")
-            continue
-        key, text = item.split("=", 1)
-        parts = tuple(p for p in key.strip().split("."))
-        if not all(parts):
-            problems.append(f"--set {item}: key must be dotted names, e.g. platoon.vehicles")
-            continue
-        try:
-            value = yaml.load(text, Loader=_Loader) if text.strip() else None
-        except yaml.YAMLError:
-            problems.append(f"--set {key}: value {text!r} is not valid YAML")
-            continue
-        node = cfg
-        for k, p in enumerate(parts[:-1]):
-            nxt = node.get(p)
-            if not isinstance(nxt, dict):
-                nxt = {}
-                node[p] = nxt
-                prov[parts[: k + 1]] = "--set"
-            node = nxt
-        _merge(node, {parts[-1]: value}, prov, "--set", parts[:-1])
-
-
-# ------------------------------------------------------------------------------------------------
-# validation
-class _Checker:
-    def __init__(self, prov: dict, default_src: str):
-        self.prov = prov
-        self.default_src = default_src
-        self.problems: list[str] = []
-        self.delays: list[tuple[tuple, float]] = []
-
-    def src(self, path: tuple) -> str:
-        for k in range(len(path), 0, -1):
-            if path[:k] in self.prov:
-                return self.prov[path[:k]]
-        return self.default_src
-
-    def add(self, path: tuple, msg: str, src: str | None = None) -> None:
-        key = ".".join(str(p) for p in path)
-        self.problems.append(f"{src or self.src(path)}: {key + ': ' if key else ''}{msg}")
-
-    def keys(self, node: Any, path: tuple, allowed: tuple, other: dict | None = None) -> dict:
-        """The mapping at path (or {}), reporting unknown keys with a suggestion."""
-        if node is None:
-            return {}
-        if not isinstance(node, dict):
-            self.add(path, f"must be a mapping with keys {', '.join(allowed)}, got {_show(node)}")
-            return {}
-        for key in node:
-            if key in allowed:
-                continue
-            if not isinstance(key, str):
-                self.add((*path, key), "unknown key")
-                continue
-            users = [k for k, ks in (other or {}).items() if key in ks]
-            if users:
-                self.add((*path, key), f"not used by this kind (used by kind {', '.join(users)})")
-                continue
-            close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
-            hint = f"did you mean {close[0]}?" if close else f"allowed: {', '.join(allowed)}"
-            self.add((*path, key), f"unknown key ({hint})")
-        return {k: v for k, v in node.items() if k in allowed}
-
-    def number(self, node: dict, path: tuple, key: str, *, low: float | None = 0.0, strict: bool = True,
-               required: bool = False) -> float | None:
-        if key not in node:
-            if required:
-                self.add((*path, key), "missing")
-            return None
-        val = node[key]
-        unit = _UNITS.get(key, "")
-        if low is None:
-            limit = ""
-        else:
-            limit = f" {'>' if strict else '>='} {low:g}{' ' + unit if unit else ''}"
-        if isinstance(val, bool) or not isinstance(val, (int, float)):
-            self.add((*path, key), f"must be a number{limit}, got {_show(val)}")
-            return None
-        if not math.isfinite(val) or (low is not None and (val <= low if strict else val < low)):
-            self.add((*path, key), f"must be{limit or ' finite'}, got {val:g}")
-            return None
-        return float(val)
-
-    def choice(self, node: dict, path: tuple, key: str, choices: tuple, default: str | None = None) -> str | None:
-        if key not in node:
-            return default
-        val = node[key]
-        if val not in choices:
-            close = difflib.get_close_matches(str(val), choices, n=1, cutoff=0.6)
-            hint = f" (did you mean {close[0]}?)" if close else ""
-            self.add((*path, key), f"must be one of {', '.join(choices)}, got {_show(val)}{hint}")
-            return None
-        return val
-
-    def string(self, node: dict, path: tuple, key: str) -> str | None:
-        if key not in node:
-            return None
-        val = node[key]
-        if not isinstance(val, str) or not val.strip():
-            self.add((*path, key), f"must be a non-empty string, got {_show(val)}")
-            return None
-        return val
-
-
-def _show(val: Any) -> str:
-    if isinstance(val, str):
-        return repr(val)
-    if isinstance(val, (dict, list)):
-        return f"a {'mapping' if isinstance(val, dict) else 'list'}"
-    return repr(val)
-
-
-def _vehicle(ck: _Checker, node: Any, path: tuple, base: dict) -> dict | None:
-    node = ck.keys(node, path, VEHICLE_KEYS)
-    out = dict(base)
-    ok = True
-    for key in VEHICLE_KEYS:
-        if key in node:
-            strict = key not in ("length", "delay")
-            val = ck.number(node, path, key, strict=strict)
-            ok &= val is not None
-            out[key] = val
-    return out if ok else None
-
-
-def _controller(ck: _Checker, node: Any, path: tuple, base: dict) -> dict | None:
-    node = ck.keys(node, path, CONTROLLER_KEYS)
-    out = dict(base)
-    ok = True
-    if "gains" in node:
-        g = ck.choice(node, path, "gains", tuple(GAIN_SETS))
-        if g is None:
-            ok = False
-        else:
-            out.update(GAIN_SETS[g])
-    for key, strict in (("kp", True), ("kd", False), ("headway", False)):
-        if key in node:
-            val = ck.number(node, path, key, strict=strict)
-            ok &= val is not None
-            out[key] = val
-    if "feedforward" in node:
-        ff = ck.choice(node, path, "feedforward", FEEDFORWARDS)
-        ok &= ff is not None
-        out["feedforward"] = ff
-    return out if ok else None
-
-
-def _platoon(ck: _Checker, cfg: dict) -> Platoon | None:
-    path = ("platoon",)
-    node = ck.keys(cfg.get("platoon"), path, PLATOON_KEYS)
-    n = node.get("vehicles", 5)
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        ck.add((*path, "vehicles"), f"must be an integer >= 1, got {_show(n)}")
-        n = None
-    lead = ck.choice(node, path, "lead", LEADS, default="virtual")
-    veh = _vehicle(ck, node.get("vehicle"), (*path, "vehicle"), {})
-    ctl = _controller(ck, node.get("controller"), (*path, "controller"),
-                      {**GAIN_SETS[DEFAULT_GAINS], "headway": DEFAULT_HEADWAY, "feedforward": DEFAULT_FEEDFORWARD})
-    cruise = ck.keys(node.get("cruise"), (*path, "cruise"), CRUISE_KEYS)
-    ckw = {}
-    if "kp" in cruise:
-        ckw["cruise_kp"] = ck.number(cruise, (*path, "cruise"), "kp")
-    if "kd" in cruise:
-        ckw["cruise_kd"] = ck.number(cruise, (*path, "cruise"), "kd", strict=False)
-    if cruise and lead != "cruise" and lead is not None:
-        ck.add((*path, "cruise"), "only used with platoon.lead: cruise")
-    per = node.get("per_vehicle") or {}
-    specs: dict[int, tuple[dict | None, dict | None]] = {}
-    if not isinstance(per, dict):
-        ck.add((*path, "per_vehicle"), f"must be a mapping from vehicle number to settings, got {_show(per)}")
-        per = {}
-    for idx, sub in per.items():
-        ppath = (*path, "per_vehicle", idx)
-        if isinstance(idx, str) and idx.strip().isdigit():  # from --set, keys are text
-            idx = int(idx)
-        if isinstance(idx, bool) or not isinstance(idx, int) or (n is not None and not 1 <= idx <= n):
-            ck.add(ppath, f"vehicle number must be an integer in 1..{n if n is not None else 'N'}")
-            continue
-        sub = ck.keys(sub, ppath, ("vehicle", "controller"))
-        specs[idx] = (_vehicle(ck, sub.get("vehicle"), (*ppath, "vehicle"), veh or {}) if "vehicle" in sub else veh,
-                      _controller(ck, sub.get("controller"), (*ppath, "controller"), ctl or {})
-                      if "controller" in sub else ctl)
-    raw_vehicle = node.get("vehicle") if isinstance(node.get("vehicle"), dict) else {}
-    ck.delays = [((*path, "vehicle"), raw_vehicle.get("delay", Vehicle().delay))]
-    for i, sub in (per.items() if isinstance(per, dict) else ()):
-        i = int(i) if isinstance(i, str) and i.strip().isdigit() else i
-        if isinstance(sub, dict) and isinstance(sub.get("vehicle"), dict) and "delay" in sub["vehicle"]:
-            ck.delays.append(((*path, "per_vehicle", i, "vehicle"), sub["vehicle"]["delay"]))
-    if n is None or veh is None or ctl is None or lead is None or None in ckw.values():
-        return None
-    vehicles, controllers = [], []
-    ok = True
-    for i in range(1, n + 1):
-        vspec, cspec = specs.get(i, (veh, ctl))
-        vpath = (*path, "per_vehicle", i, "vehicle") if i in specs and vspec is not veh else (*path, "vehicle")
-        cpath = (*path, "per_vehicle", i, "controller") if i in specs and cspec is not ctl else (*path, "controller")
-        if vspec is None or cspec is None:
-            ok = False
-            continue
-        try:
-            vehicles.append(Vehicle(**vspec))
-        except PlatoonError as exc:
-            ok = False
-            if i == 1 or vpath != (*path, "vehicle"):
-                for f, msg in exc.problems:
-                    ck.add((*vpath, f), msg)
-        try:
-            controllers.append(Controller(**cspec))
-        except PlatoonError as exc:
-            ok = False
-            if i == 1 or cpath != (*path, "controller"):
-                for f, msg in exc.problems:
-                    ck.add((*cpath, f), msg)
-    if not ok:
-        return None
-    try:
-        return Platoon(vehicles=tuple(vehicles), controllers=tuple(controllers), lead=lead, **ckw)
-    except PlatoonError as exc:
-        for f, msg in exc.problems:
-            ck.add((*path, f), msg)
-        return None
-
-
-def _window(ck: _Checker, node: dict, path: tuple) -> tuple[float, float] | None:
-    if "window" not in node:
-        return None
-    w = node["window"]
-    if (not isinstance(w, list) or len(w) != 2
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in w)
-            or not 0 <= w[0] < w[1]):
-        ck.add((*path, "window"), f"must be [t_start, t_end] in seconds with 0 <= t_start < t_end, got {_show(w)}")
-        return None
-    return float(w[0]), float(w[1])
-
-
-def _profile(ck: _Checker, cfg: dict, dt: float | None, base_dir: Path) -> VelocityProfile | None:
-    path = ("profile",)
-    raw = cfg.get("profile")
-    if raw is None:
-        ck.add(path, f"missing: give a profile with kind one of {', '.join(KINDS)}")
-        return None
-    if not isinstance(raw, dict):
-        ck.add(path, f"must be a mapping with a kind ({', '.join(KINDS)}), got {_show(raw)}")
-        return None
-    kind = raw.get("kind")
-    if kind not in KINDS:
-        close = difflib.get_close_matches(str(kind), KINDS, n=1, cutoff=0.6)
-        hint = f" (did you mean {close[0]}?)" if close else ""
-        ck.add((*path, "kind"), f"{'missing' if kind is None else 'unknown kind ' + _show(kind)}: must be one of "
-                                f"{', '.join(KINDS)}{hint}")
-        return None
-    allowed = ("kind", *_KIND_KEYS[kind])
-    other = {k: v for k, v in _KIND_KEYS.items() if k != kind}
-    node = ck.keys(raw, path, allowed, other)
-    n0 = len(ck.problems)
-    kw: dict[str, Any] = {}
-    for key in _KIND_KEYS[kind]:
-        if key in ("name", "window", "method", "file", "speed_unit", "limits", "objective"):
-            continue
-        val = ck.number(node, path, key)
-        if val is not None:
-            kw[key] = val
-    window = _window(ck, node, path)
-    method = ck.choice(node, path, "method", METHODS, default="smoothed")
-    if dt is None or len(ck.problems) > n0:
-        return None
-    import profiles  # the analytic profiles; cycles and the optimiser are imported when used
-
-    def fail(key: str, exc: Exception) -> None:
-        msg = str(exc)
-        ck.add((*path, key) if key else path, msg)
-
-    try:
-        if kind in ("step", "ramp", "smooth"):
-            fn = {"step": profiles.step, "ramp": profiles.ramp, "smooth": profiles.cubic}[kind]
-            return fn(dt=dt, **kw)
-        if kind in ("cycle", "csv"):
-            from profiles import cycles
-            if kind == "cycle":
-                name = ck.string(node, path, "name")
-                if name is None:
-                    if "name" not in node:
-                        ck.add((*path, "name"), f"missing: one of {', '.join(cycles.names())}")
-                    return None
-                if name.lower() not in cycles.names():
-                    close = difflib.get_close_matches(name.lower(), cycles.names(), n=1, cutoff=0.6)
-                    hint = f" (did you mean {close[0]}?)" if close else ""
-                    ck.add((*path, "name"), f"unknown cycle {name!r}: must be one of {', '.join(cycles.names())}{hint}")
-                    return None
-                prof = cycles.load(name, dt, method=method)
-            else:
-                file = ck.string(node, path, "file")
-                unit = ck.choice(node, path, "speed_unit", SPEED_UNITS)
-                if file is None:
-                    if "file" not in node:
-                        ck.add((*path, "file"), "missing: a CSV file with time and speed columns")
-                    return None
-                target = base_dir / file
-                if not target.is_file():
-                    ck.add((*path, "file"), f"no such file {_display(target)} (paths are relative to the scenario file)")
-                    return None
-                try:
-                    prof = cycles.load(str(target), dt, speed_unit=unit, method=method)
-                except ProfileError as exc:
-                    fail("file", exc)
-                    return None
-            if window is not None:
-                if window[1] > prof.duration + 1e-9:
-                    ck.add((*path, "window"), f"end {window[1]:g} s is past the trace's end {prof.duration:g} s")
-                    return None
-                prof = prof.window(*window)
-            return prof
-        # optimal
-        return _optimal(ck, node, path, kw, dt)
-    except ProfileError as exc:
-        fail("", exc)
-        return None
-
-
-def _optimal(ck: _Checker, node: dict, path: tuple, kw: dict, dt: float) -> VelocityProfile | None:
-    lpath = (*path, "limits")
-    lim = ck.keys(node.get("limits"), lpath, LIMIT_KEYS)
-    if "limits" not in node:
-        ck.add(lpath, f"missing: a mapping with {', '.join(LIMIT_KEYS)}")
-    vals = {k: ck.number(lim, lpath, k, required=k != "max_jerk") for k in LIMIT_KEYS}
-    objective = ck.choice(node, path, "objective", OBJECTIVES, default="jerk")
-    if "distance" not in kw:
-        ck.add((*path, "distance"), "missing: distance between the stops [m]")
-    if objective is None or any(vals[k] is None for k in LIMIT_KEYS[:3]) or "distance" not in kw:
-        return None
-    try:
-        from profiles.limits import ProfileLimits
-        from profiles.optimal import solve_profile
-    except ImportError:
-        ck.add((*path, "kind"), "optimal needs profiles.optimal, which is not installed")
-        return None
-    limits = ProfileLimits(**vals)
-    try:
-        return solve_profile(kw["distance"], limits, objective, kw.get("travel_time"), dt=dt)
-    except ProfileError as exc:
-        ck.add(path, str(exc))
-    except RuntimeError as exc:  # profiles.ocp.OptimisationError: the solver failed
-        ck.add(path, f"optimisation failed ({exc})")
-    return None
-
-
 def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
     """Load, compose and validate a scenario (module notes).
 
     Parameters
     ----------
     path_or_name : path or str
-        A YAML file, or the name of a packaged scenario (``"fig14"``; see `packaged_names`).
+        A YAML file, or the name of a packaged scenario (``"fig14"``; see `platoon.composition.packaged_names`).
     overrides : list of str
         ``key=value`` items (the CLI's ``--set``), dotted keys, values parsed as YAML, applied last.
 
@@ -632,25 +109,25 @@ def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[
     """
     path = resolve(path_or_name)
     problems: list[str] = []
-    cfg, prov = _read(path, (), problems)
+    cfg, prov = read(path, (), problems)
     if problems:  # unreadable files: checking the keys would only add noise
         raise ScenarioError(problems)
-    _apply_overrides(cfg, prov, list(overrides), problems)
-    src = _display(path)
-    ck = _Checker(prov, src)
+    apply_overrides(cfg, prov, list(overrides), problems)
+    src = display(path)
+    ck = Checker(prov, src)
     ck.problems = problems
     top = ck.keys(cfg, (), TOP_KEYS)
     description = top.get("description", "")
     if not isinstance(description, str):
-        ck.add(("description",), f"must be a string, got {_show(description)}")
+        ck.add(("description",), f"must be a string, got {show(description)}")
     name = top.get("name", path.stem)
     if not isinstance(name, str) or not name:
-        ck.add(("name",), f"must be a non-empty string, got {_show(name)}")
+        ck.add(("name",), f"must be a non-empty string, got {show(name)}")
     sim = ck.keys(top.get("simulation"), ("simulation",), SIMULATION_KEYS)
     dt = ck.number(sim, ("simulation",), "dt") if "dt" in sim else 1e-3
     duration = ck.number(sim, ("simulation",), "duration") if "duration" in sim else None
-    plat = _platoon(ck, top)
-    prof = _profile(ck, top, dt, path.parent)
+    plat = validate_platoon(ck, top)
+    prof = validate_profile(ck, top, dt, path.parent)
     if dt is not None:
         for key, delay in ck.delays:
             if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not delay >= 0:
@@ -672,4 +149,4 @@ def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[
                     duration=float(duration), config=cfg)
 
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "packaged_names", "resolve", "KINDS"]
+__all__ = ["Scenario", "load_scenario"]
