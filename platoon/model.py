@@ -21,8 +21,8 @@ Vehicle i = 1..N follows vehicle i-1; vehicle 0 is the lead.
                                                 without its delay, H = 1 + h s)
 
   Hence, with H(s) = 1 + h s, ``X_i = Gamma(s) X_{i-1}`` and
-  ``Gamma(s) = G (K + s^2 F) / (1 + H K G)`` (`string_transfer`): the same Gamma
-  `platoon.stability` uses for string stability.
+  ``Gamma(s) = G (K + s^2 F) / (1 + H K G)`` (`string_transfer`, one formula in
+  `string_transfer_values`): the Gamma `platoon.design.stability` uses for string stability.
 
 Which feedforward the paper used (the default)
 -----------------------------------------------
@@ -294,15 +294,54 @@ class Platoon:
         return replace(self, vehicles=tuple(replace(v, **changes) for v in self.vehicles))
 
 
+def _feedforward_values(s: np.ndarray, lag: Any, headway: Any, feedforward: str) -> np.ndarray:
+    """F(s) of a feedforward option (module notes); lag tau [s] and headway h [s] broadcast with s."""
+    if feedforward == "none":
+        return np.zeros(np.broadcast(s, lag, headway).shape, dtype=complex)
+    if feedforward == "filtered":
+        return 1.0 / (headway * s + 1.0)
+    if feedforward == "ideal":
+        return (lag * s + 1.0) / (headway * s + 1.0)
+    raise PlatoonError([("feedforward", f"must be one of {', '.join(FEEDFORWARDS)}, got {feedforward!r}")])
+
+
 def feedforward_response(s: Any, vehicle: Vehicle, controller: Controller) -> np.ndarray:
     """F(s) of the controller's feedforward option at complex frequencies s [rad/s] (module notes)."""
     s = np.asarray(s, dtype=complex)
-    h, tau = controller.headway, vehicle.lag
-    if controller.feedforward == "none":
-        return np.zeros_like(s)
-    if controller.feedforward == "filtered":
-        return 1.0 / (h * s + 1.0)
-    return (tau * s + 1.0) / (h * s + 1.0)
+    return _feedforward_values(s, vehicle.lag, controller.headway, controller.feedforward)
+
+
+def string_transfer_values(s: Any, lag: Any, delay: Any, kp: Any, kd: Any, headway: Any,
+                           feedforward: str = DEFAULT_FEEDFORWARD) -> np.ndarray:
+    """Gamma(s) of `string_transfer` for parameter arrays (NumPy broadcasting over all of them).
+
+    The one formula of Gamma in the toolkit, evaluated cleared of the vehicle's poles,
+
+        Gamma(s) = e^(-phi s) (K + s^2 F) / (s^2 (tau s + 1) + H K e^(-phi s)),
+
+    which is finite at s = 0 (Gamma(0) = 1 for every feedforward option). Vectorised analyses
+    (sup |Gamma| over a grid of gains) call it directly; `string_transfer` is its scalar-parameter
+    form for one vehicle and controller.
+
+    Parameters
+    ----------
+    s : complex array [rad/s]
+        Frequencies, e.g. ``1j * w``.
+    lag, delay : float or array [s]
+        tau and phi of eq. (1).
+    kp, kd : float or array [1/s^2], [1/s]
+        PD gains of eq. (2).
+    headway : float or array [s]
+        h of eq. (3).
+    feedforward : {"none", "filtered", "ideal"}
+        F(s) (module notes).
+    """
+    s = np.asarray(s, dtype=complex)
+    e = np.exp(-np.multiply(delay, s))
+    k = kp + np.multiply(kd, s)
+    hs = 1.0 + np.multiply(headway, s)
+    f = _feedforward_values(s, lag, headway, feedforward)
+    return e * (k + s * s * f) / (s * s * (np.multiply(lag, s) + 1.0) + hs * k * e)
 
 
 def string_transfer(s: Any, vehicle: Vehicle, controller: Controller) -> np.ndarray:
@@ -315,12 +354,10 @@ def string_transfer(s: Any, vehicle: Vehicle, controller: Controller) -> np.ndar
     vehicle, controller : Vehicle, Controller
         Vehicle i and its controller.
     """
-    s = np.asarray(s, dtype=complex)
-    g = np.exp(-vehicle.delay * s) / (s**2 * (vehicle.lag * s + 1.0))
-    k = controller.kp + controller.kd * s
-    hs = 1.0 + controller.headway * s
-    return g * (k + s**2 * feedforward_response(s, vehicle, controller)) / (1.0 + hs * k * g)
+    return string_transfer_values(s, vehicle.lag, vehicle.delay, controller.kp, controller.kd, controller.headway,
+                                  controller.feedforward)
 
 
 __all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "FEEDFORWARDS", "LEADS", "ORIGINAL_GAINS",
-           "NEW_GAINS", "GAIN_SETS", "DEFAULT_FEEDFORWARD", "feedforward_response", "string_transfer"]
+           "NEW_GAINS", "GAIN_SETS", "DEFAULT_FEEDFORWARD", "feedforward_response", "string_transfer",
+           "string_transfer_values"]

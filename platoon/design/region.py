@@ -1,6 +1,6 @@
 """The parameter-space D-stable region of the PD gains (kP, kD), its boundary curves and recommended gains.
 
-The closed-loop characteristic polynomial (``platoon.stability.characteristic_polynomial``)
+The closed-loop characteristic polynomial (`platoon.design.stability.characteristic_polynomial`)
 
     p(s; kP, kD) = A(s) + kP B(s) + kD C(s)
 
@@ -40,8 +40,9 @@ scaled by the region's extent along each axis (so kP [1/s^2] and kD [1/s] count 
 gain pair that tolerates the largest relative perturbation of both gains before any pole leaves
 D -- "the largest margin to every boundary" in parameter space.
 
-The design study built on it (the paper's gains, fallback gains, string stability, figures) is
-`platoon.design`.
+The planar geometry (splitting curves at their crossings, chaining boundary edges into loops,
+point-in-region) is `platoon.design.arrangement`; the design study built on the region (the
+paper's gains, fallback gains, string stability) is `platoon.design.study`.
 
 References
 ----------
@@ -57,7 +58,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from platoon.stability import CharacteristicPolynomial, StabilityError
+from .arrangement import Edge, chain, clip_line, in_box, loops_contain, midpoint, runs, split_at_crossings
+from .stability import CharacteristicPolynomial, DesignError, check_integer
 
 PAPER_SIGMA = 0.5  # settling-time bound sigma [1/s], [3]
 PAPER_ZETA = 0.866  # damping bound zeta [-] (theta = 30 deg), [3]
@@ -71,10 +73,6 @@ CURVE_LABELS = {
     "real_omega": "real root at s = -omega_max",
     "infinite": "infinite root (leading coefficient 0)",
 }
-
-
-class DesignError(StabilityError):
-    """Invalid D-region or design parameter (the message names it and the allowed range)."""
 
 
 @dataclass(frozen=True)
@@ -97,12 +95,12 @@ class DSpec:
     omega_max: float = PAPER_OMEGA_MAX
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.sigma) and self.sigma >= 0.0):
-            raise DesignError(f"sigma must be >= 0 [1/s], got {self.sigma!r}")
-        if not (math.isfinite(self.zeta) and 0.0 < self.zeta <= 1.0):
-            raise DesignError(f"zeta must be in (0, 1] [-], got {self.zeta!r}")
-        if not (math.isfinite(self.omega_max) and self.omega_max > self.sigma):
-            raise DesignError(f"omega_max (bandwidth) must be > sigma = {self.sigma} [rad/s], "
+        if not (_finite(self.sigma) and self.sigma >= 0.0):
+            raise DesignError(f"sigma: must be a finite number >= 0 1/s, got {self.sigma!r}")
+        if not (_finite(self.zeta) and 0.0 < self.zeta <= 1.0):
+            raise DesignError(f"zeta: must be a finite number > 0 and <= 1, got {self.zeta!r}")
+        if not (_finite(self.omega_max) and self.omega_max > self.sigma):
+            raise DesignError(f"omega_max: must be a finite number > sigma = {self.sigma:g} rad/s, "
                               f"got {self.omega_max!r}")
 
     @property
@@ -110,13 +108,13 @@ class DSpec:
         """Sector half-angle theta = acos(zeta) [rad]."""
         return math.acos(min(self.zeta, 1.0))
 
-    def contains(self, roots, tol: float = 0.0) -> np.ndarray:
-        """True where every root (last axis) lies in D (NaN roots -- at infinity -- do not).
+    def inside(self, roots, tol: float = 0.0) -> np.ndarray:
+        """True for each root (elementwise) that lies in D; NaN roots (at infinity) do not.
 
         Parameters
         ----------
         roots : array_like
-            Complex poles [1/s], shape (..., n).
+            Complex poles [1/s].
         tol : float
             Slack on each bound [1/s]; positive tolerates roots just outside.
         """
@@ -124,8 +122,16 @@ class DSpec:
         x, y = r.real, np.abs(r.imag)
         with np.errstate(invalid="ignore"):
             ok = (x <= -self.sigma + tol) & (y <= -x * math.tan(self.theta) + tol) & (np.abs(r) <= self.omega_max + tol)
-        ok &= np.isfinite(r)
-        return ok.all(axis=-1)
+        return ok & np.isfinite(r)
+
+    def contains(self, roots, tol: float = 0.0) -> np.ndarray:
+        """True where every root (last axis, shape (..., n)) lies in D (see `inside`)."""
+        return self.inside(roots, tol).all(axis=-1)
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
+        and math.isfinite(value)
 
 
 def pole_margins(roots, spec: DSpec) -> dict[str, float]:
@@ -260,27 +266,6 @@ def _split_finite(pts: np.ndarray, s: np.ndarray, limit: float):
     return pieces, ss
 
 
-def _clip_line(line, box):
-    """Segment of the line a0 + b kP + c kD = 0 inside box (kp0, kp1, kd0, kd1), or None."""
-    a0, b, c = line
-    nrm = b * b + c * c
-    if nrm == 0.0:
-        return None
-    p0 = np.array([-a0 * b / nrm, -a0 * c / nrm])
-    d = np.array([-c, b]) / math.sqrt(nrm)
-    lo, hi = -np.inf, np.inf
-    for axis, (mn, mx) in enumerate(((box[0], box[1]), (box[2], box[3]))):
-        if abs(d[axis]) < 1e-300:
-            if not (mn <= p0[axis] <= mx):
-                return None
-            continue
-        t1, t2 = (mn - p0[axis]) / d[axis], (mx - p0[axis]) / d[axis]
-        lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
-    if not lo < hi:
-        return None
-    return np.array([p0 + lo * d, p0 + hi * d])
-
-
 def _raw_curves(poly, spec, n_points, u_ranges=None):
     """Complex curves sampled in u (n_points each) and the real / infinite lines."""
     out = {}
@@ -296,140 +281,6 @@ def _raw_curves(poly, spec, n_points, u_ranges=None):
     for name, ln in lines.items():
         out[name] = ("line", None, None, ln)
     return out
-
-
-# --------------------------------------------------------------------------------------------------
-# arrangement of the curves and classification of its cells
-# --------------------------------------------------------------------------------------------------
-
-def _seg_intersections(P, Q, same: bool, eps: float = 1e-9):
-    """All crossings of polylines P and Q: arrays (i, t, j, u) with point P[i] + t (P[i+1] - P[i])."""
-    p, r = P[:-1], np.diff(P, axis=0)
-    q, sv = Q[:-1], np.diff(Q, axis=0)
-    rxs = r[:, None, 0] * sv[None, :, 1] - r[:, None, 1] * sv[None, :, 0]
-    qp = q[None, :, :] - p[:, None, :]
-    with np.errstate(all="ignore"):
-        t = (qp[..., 0] * sv[None, :, 1] - qp[..., 1] * sv[None, :, 0]) / rxs
-        u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / rxs
-    hit = (np.abs(rxs) > 0) & (t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)
-    if same:
-        ii, jj = np.meshgrid(np.arange(len(p)), np.arange(len(q)), indexing="ij")
-        hit &= jj > ii + 1
-    i, j = np.nonzero(hit)
-    return i, np.clip(t[i, j], 0, 1), j, np.clip(u[i, j], 0, 1)
-
-
-class _Nodes:
-    """Arrangement vertices, merged when they coincide to ~1e-10 of their own magnitude.
-
-    Tolerances are local (relative to the point, plus a tiny share of the window) because the
-    first-pass window can be 1e6 times larger than the D-stable set it has to resolve.
-    """
-
-    def __init__(self, floor: float):
-        self.pts: list[np.ndarray] = []
-        self.floor = floor
-
-    def add(self, pt) -> int:
-        pt = np.asarray(pt, dtype=float)
-        tol = 1e-10 * np.abs(pt).max() + self.floor
-        for k, q in enumerate(self.pts):
-            if abs(q[0] - pt[0]) <= tol and abs(q[1] - pt[1]) <= tol:
-                return k
-        self.pts.append(pt)
-        return len(self.pts) - 1
-
-
-@dataclass(frozen=True)
-class _Edge:
-    pts: np.ndarray
-    a: int
-    b: int
-    owner: str
-
-
-def _arrangement(polys: list[tuple[str, np.ndarray]], box):
-    """Split every polyline at every crossing; returns edges between shared node ids."""
-    span = np.array([box[1] - box[0], box[3] - box[2]])
-    nodes = _Nodes(1e-14 * float(span.max()))
-    marks: list[list[tuple[float, int]]] = [[] for _ in polys]
-    for a in range(len(polys)):
-        for b in range(a, len(polys)):
-            i, t, j, u = _seg_intersections(polys[a][1], polys[b][1], a == b)
-            P = polys[a][1]
-            for ii, tt, jj, uu in zip(i, t, j, u):
-                pt = P[ii] + tt * (P[ii + 1] - P[ii])
-                k = nodes.add(pt)
-                marks[a].append((ii + tt, k))
-                marks[b].append((jj + uu, k))
-    # Snap dangling ends that lie on another curve (the complex curves end on the real-root lines
-    # at the double-root point, which floating-point crossing tests can just miss).
-    for a, (_, P) in enumerate(polys):
-        for end, par in ((P[0], 0.0), (P[-1], len(P) - 1.0)):
-            for b, (_, Q) in enumerate(polys):
-                if b == a:
-                    continue
-                d = np.diff(Q, axis=0)
-                L2 = (d ** 2).sum(axis=1)
-                w = np.clip(((end - Q[:-1]) * d).sum(axis=1) / np.where(L2 > 0, L2, 1), 0, 1)
-                proj = Q[:-1] + w[:, None] * d
-                gap = np.abs(proj - end).max(axis=1) / (np.abs(end).max() + 1e-12 * float(span.max()))
-                m = int(np.argmin(gap))
-                if gap[m] < 1e-8:
-                    k = nodes.add(proj[m])
-                    marks[a].append((par, k))
-                    marks[b].append((m + w[m], k))
-    edges: list[_Edge] = []
-    for a, (owner, P) in enumerate(polys):
-        ms = marks[a] + [(0.0, nodes.add(P[0])), (len(P) - 1.0, nodes.add(P[-1]))]
-        ms.sort()
-        for (p0, k0), (p1, k1) in zip(ms[:-1], ms[1:]):
-            if p1 - p0 < 1e-12:
-                continue
-            i0, i1 = int(math.floor(p0)), int(math.ceil(p1))
-            inner = [P[i] for i in range(i0 + 1, i1) if p0 < i < p1]
-            pts = np.array([nodes.pts[k0]] + inner + [nodes.pts[k1]])
-            if k0 == k1 and len(pts) < 3:
-                continue
-            edges.append(_Edge(pts, k0, k1, owner))
-    return edges, nodes
-
-
-def _midpoint(pts: np.ndarray):
-    seg = np.diff(pts, axis=0)
-    L = np.hypot(seg[:, 0], seg[:, 1])
-    tot = L.sum()
-    c = np.cumsum(L)
-    i = int(np.searchsorted(c, 0.5 * tot))
-    i = min(i, len(L) - 1)
-    f = (0.5 * tot - (c[i] - L[i])) / L[i] if L[i] > 0 else 0.0
-    return pts[i] + f * seg[i], seg[i] / (L[i] if L[i] > 0 else 1.0), tot
-
-
-def _in_box(pts, box, rel=1e-9):
-    sx, sy = rel * (box[1] - box[0]), rel * (box[3] - box[2])
-    return ((pts[..., 0] >= box[0] - sx) & (pts[..., 0] <= box[1] + sx)
-            & (pts[..., 1] >= box[2] - sy) & (pts[..., 1] <= box[3] + sy))
-
-
-def _loops_contain(loops, kp, kd) -> np.ndarray:
-    """Even-odd point-in-region test against all boundary loops (vectorised over edges)."""
-    x, y = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(kd, dtype=float))
-    shape = x.shape
-    x, y = x.ravel(), y.ravel()
-    inside = np.zeros(x.shape, dtype=bool)
-    if not loops:
-        return inside.reshape(shape)
-    segs = np.concatenate([np.stack([L[:-1], L[1:]], axis=1) for L in loops])
-    x0, y0, x1, y1 = segs[:, 0, 0], segs[:, 0, 1], segs[:, 1, 0], segs[:, 1, 1]
-    dy = np.where(y1 != y0, y1 - y0, 1.0)
-    step = max(1, 2_000_000 // len(segs))
-    for i0 in range(0, len(x), step):
-        xs, ys = x[i0:i0 + step, None], y[i0:i0 + step, None]
-        cond = (y0 > ys) != (y1 > ys)
-        xc = x0 + (ys - y0) * (x1 - x0) / dy
-        inside[i0:i0 + step] = (np.count_nonzero(cond & (xs < xc), axis=1) % 2) == 1
-    return inside.reshape(shape)
 
 
 @dataclass(frozen=True)
@@ -486,7 +337,7 @@ class DRegion:
 
     def contains(self, kp, kd) -> np.ndarray:
         """True where (kP, kD) lies inside the region's boundary polygons."""
-        return _loops_contain(self.loops, kp, kd)
+        return loops_contain(self.loops, kp, kd)
 
     def classify(self, kp, kd) -> np.ndarray:
         """True where all closed-loop roots at (kP, kD) lie in D (direct root computation)."""
@@ -519,26 +370,26 @@ def _build(poly, spec, n_points, box, u_ranges):
             pieces, ss = _split_finite(data, s, limit)
             curves.append(BoundaryCurve(name, "complex", tuple(pieces), tuple(ss)))
         else:
-            seg = _clip_line(data, box)
+            seg = clip_line(data, box)
             pieces = () if seg is None else (seg,)
             curves.append(BoundaryCurve(name, "infinite" if name == "infinite" else "real", pieces,
                                         (complex(-spec.sigma if name == "real_sigma" else -spec.omega_max),)))
         polys.extend((name, P) for P in curves[-1].pieces)
     bx = np.array([[box[0], box[2]], [box[1], box[2]], [box[1], box[3]], [box[0], box[3]], [box[0], box[2]]])
     polys.append(("box", bx))  # counter-clockwise, so its left side is the inside
-    edges, nodes = _arrangement(polys, box)
-    edges = [e for e in edges if _in_box(_midpoint(e.pts)[0], box)]
+    edges, nodes = split_at_crossings(polys, box)
+    edges = [e for e in edges if in_box(midpoint(e.pts)[0], box)]
     # Two test points per edge, just either side of its midpoint.
     tests = []
     for e in edges:
-        m, d, length = _midpoint(e.pts)
+        m, d, length = midpoint(e.pts)
         n = np.array([-d[1], d[0]])
         eps = max(1e-4 * length, 1e-10 * (abs(m[0]) + abs(m[1])) + 1e-14 * span)
         tests += [m + eps * n, m - eps * n]
     tests = np.array(tests).reshape(-1, 2)
     stable = np.zeros(len(tests), dtype=bool)
     if len(tests):
-        inbox = _in_box(tests, box, rel=0.0)
+        inbox = in_box(tests, box, rel=0.0)
         r = poly.roots_batch(tests[inbox, 0], tests[inbox, 1])
         stable[inbox] = spec.contains(r)
     left, right = stable[0::2], stable[1::2]
@@ -547,56 +398,20 @@ def _build(poly, spec, n_points, box, u_ranges):
         if e.owner == "box":
             rgt = False
         if lft != rgt:
-            bnd.append(e if lft else _Edge(e.pts[::-1], e.b, e.a, e.owner))
-    loops, closed = _chain(bnd)
+            bnd.append(e if lft else Edge(e.pts[::-1], e.b, e.a, e.owner))
+    loops, closed = chain(bnd)
     owners = tuple(sorted({e.owner for e in bnd}))
     clipped_curves = []
     for c in curves:
         pieces = []
         for P in c.pieces:
-            inside = _in_box(P, box, rel=1e-3)
-            for part in _runs(inside):
+            inside = in_box(P, box, rel=1e-3)
+            for part in runs(inside):
                 if len(part) >= 2:
                     pieces.append(P[part])
         clipped_curves.append(BoundaryCurve(c.name, c.kind, tuple(pieces), c.s))
     return DRegion(spec, poly, tuple(box), tuple(clipped_curves), tuple(loops), len(tests), closed,
                    "box" in owners, owners), raw
-
-
-def _runs(mask):
-    idx = np.flatnonzero(mask)
-    if len(idx) == 0:
-        return []
-    return np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
-
-
-def _chain(edges: list[_Edge]):
-    out_by_node: dict[int, list[int]] = {}
-    for k, e in enumerate(edges):
-        out_by_node.setdefault(e.a, []).append(k)
-    used = [False] * len(edges)
-    loops, closed = [], True
-    for k0 in range(len(edges)):
-        if used[k0]:
-            continue
-        used[k0] = True
-        parts = [edges[k0].pts]
-        start, cur = edges[k0].a, edges[k0].b
-        while cur != start:
-            nxt = [k for k in out_by_node.get(cur, []) if not used[k]]
-            if not nxt:
-                closed = False
-                break
-            used[nxt[0]] = True
-            parts.append(edges[nxt[0]].pts[1:])
-            cur = edges[nxt[0]].b
-        loop = np.concatenate(parts)
-        if cur == start:
-            loop[-1] = loop[0]
-        area = 0.5 * float(np.sum(loop[:-1, 0] * loop[1:, 1] - loop[1:, 0] * loop[:-1, 1]))
-        if len(loop) >= 4 and abs(area) > 0:
-            loops.append(loop)
-    return loops, closed
 
 
 def _auto_box(raw, spec):
@@ -630,7 +445,7 @@ def d_stable_region(poly: CharacteristicPolynomial, spec: DSpec = DSpec(), *, n_
     Parameters
     ----------
     poly : CharacteristicPolynomial
-        From ``platoon.stability.characteristic_polynomial``.
+        From `platoon.design.stability.characteristic_polynomial`.
     spec : DSpec
         sigma [1/s], zeta [-], omega_max [rad/s].
     n_points : int
@@ -642,14 +457,12 @@ def d_stable_region(poly: CharacteristicPolynomial, spec: DSpec = DSpec(), *, n_
     margin : float
         Relative widening of the automatic window [-].
     """
-    if int(n_points) != n_points or n_points < 8:
-        raise DesignError(f"n_points must be an integer >= 8, got {n_points!r}")
-    n_points = int(n_points)
+    n_points = check_integer("n_points", n_points, 8)
     raw = _raw_curves(poly, spec, n_points)
     if box is not None:
         box = tuple(float(b) for b in box)
         if not (box[0] < box[1] and box[2] < box[3]):
-            raise DesignError(f"box must be (kp_min < kp_max, kd_min < kd_max), got {box!r}")
+            raise DesignError(f"box: must be (kp_min < kp_max, kd_min < kd_max), got {box!r}")
     else:
         box1 = _auto_box(raw, spec)
         region1, _ = _build(poly, spec, n_points, box1, None)
@@ -674,7 +487,7 @@ def _u_ranges(raw, box) -> dict:
     for name, (kind, u, _s, data) in raw.items():
         if kind != "complex":
             continue
-        inside = np.flatnonzero(_in_box(data, box, rel=0.05) & np.isfinite(data).all(axis=1))
+        inside = np.flatnonzero(in_box(data, box, rel=0.05) & np.isfinite(data).all(axis=1))
         if len(inside):
             i0, i1 = max(inside[0] - 1, 0), min(inside[-1] + 1, len(u) - 1)
             u_ranges[name] = (float(u[i0]), float(u[i1]))
@@ -734,5 +547,5 @@ def recommended_gains(region: DRegion, grid: int = 60) -> tuple[float, float, fl
     return float(p[0]), float(p[1]), float(-obj(z))
 
 
-__all__ = ["PAPER_SIGMA", "PAPER_ZETA", "PAPER_OMEGA_MAX", "CURVE_LABELS", "DesignError", "DSpec", "pole_margins",
+__all__ = ["PAPER_SIGMA", "PAPER_ZETA", "PAPER_OMEGA_MAX", "CURVE_LABELS", "DSpec", "pole_margins",
            "BoundaryCurve", "complex_boundary", "real_boundary", "DRegion", "d_stable_region", "recommended_gains"]

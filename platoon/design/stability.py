@@ -1,6 +1,7 @@
 """Closed-loop characteristic polynomials, exact quasi-polynomial roots and string stability.
 
-The model is the paper's (Tamilarasan & Guvenc 2017 [1]) with the CACC structure of Naus et al. [2]:
+The model is the paper's (Tamilarasan & Guvenc 2017 [1]) with the CACC structure of Naus et al. [2]
+(`platoon.model`, whose `Vehicle` and `Controller` the functions here take):
 
 * vehicle, eq. (1) of [1]:     G(s) = exp(-phi s) / (s^2 (tau s + 1)),  Table 1: tau = 0.5 s, phi = 0.1 s
 * PD controller, eq. (2):      K(s) = kP + kD s
@@ -11,7 +12,7 @@ The model is the paper's (Tamilarasan & Guvenc 2017 [1]) with the CACC structure
 
 Vehicle i follows vehicle i - 1 through X_i = Gamma(s) X_{i-1} with
 
-    Gamma(s) = G (K + s^2 F) / (1 + H K G).
+    Gamma(s) = G (K + s^2 F) / (1 + H K G)      (`platoon.model.string_transfer`, the one formula).
 
 Two closed loops are offered for the D-stability design (``loop``):
 
@@ -29,7 +30,8 @@ Pade pole near -2/phi = -20, which is why the bandwidth bound 20 = 2/phi is acti
 ``loop='hkg'`` and the paper's h = 0.6 s the pair is at -0.327 +/- 0.227j (damping 0.82,
 Re s > -0.5: outside the settling-time boundary, not "close to the damping boundary"), and the
 real poles are at -2.22 and -18.3 (neither near its boundary). So the paper's Fig. 13 fits
-1 + K G; ``tests/test_stability.py::test_paper_fig13_fits_kg_loop`` asserts this evidence.
+1 + K G; ``tests/platoon/design/test_stability.py::test_paper_fig13_fits_kg_loop`` asserts this
+evidence.
 
 References
 ----------
@@ -47,13 +49,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-PAPER_LAG = 0.5  # tau [s], Table 1 of [1]
-PAPER_DELAY = 0.1  # phi [s], Table 1 of [1]
-PAPER_HEADWAY = 0.6  # h [s], the paper's chosen headway
-ORIGINAL_GAINS = (4.0, 2.0)  # (kP [1/s^2], kD [1/s]), "original" controller of [1]
-NEW_GAINS = (0.1609, 0.6575)  # (kP [1/s^2], kD [1/s]), D-stability design of [1]
+from ..model import Controller, Vehicle, string_transfer_values
 
-FEEDFORWARDS = ("none", "filtered", "ideal")
 LOOPS = ("kg", "hkg")
 
 #: tolerance on sup|Gamma| - 1 below which a convoy counts as string stable [-]; sup|Gamma| tends
@@ -61,24 +58,38 @@ LOOPS = ("kg", "hkg")
 STRING_TOL = 1e-10
 
 
-class StabilityError(ValueError):
-    """Invalid model or analysis parameter (the message names it and the allowed range)."""
+class DesignError(ValueError):
+    """Invalid design or analysis parameter; the message is ``name: must be <range>, got <value>``."""
 
 
-def _check_nonneg(name: str, value: float, unit: str) -> float:
-    value = float(value)
-    if not math.isfinite(value) or value < 0.0:
-        raise StabilityError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
-    return value
-
-
-def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+def check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+    """`value` if it is one of `choices`, else a `DesignError` naming `name`."""
     if value not in choices:
-        raise StabilityError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
+        raise DesignError(f"{name}: must be one of {', '.join(choices)}, got {value!r}")
     return value
 
 
-def pade_coefficients(delay: float, order: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def check_integer(name: str, value, low: int, high: int | None = None) -> int:
+    """`value` as an int if it is an integer in [low, high], else a `DesignError` naming `name`."""
+    ok = not isinstance(value, bool) and isinstance(value, (int, np.integer, float)) and float(value).is_integer()
+    if not ok or value < low or (high is not None and value > high):
+        rng = f">= {low}" + (f" and <= {high}" if high is not None else "")
+        raise DesignError(f"{name}: must be an integer {rng}, got {value!r}")
+    return int(value)
+
+
+def check_number(name: str, value, unit: str, low: float = 0.0, *, strict: bool = False) -> float:
+    """`value` as a float if finite and above `low`, else a `DesignError` naming `name`."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not math.isfinite(v) or (v <= low if strict else v < low):
+        raise DesignError(f"{name}: must be a finite number {'>' if strict else '>='} {low:g} {unit}, got {value!r}")
+    return v
+
+
+def pade_coefficients(delay: float, pade_order: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Diagonal Pade approximant of exp(-delay s), numerator and denominator.
 
     exp(-phi s) ~ P(s)/Q(s) with Q(s) = sum_k c_k (phi s)^k, P(s) = Q(-s) and
@@ -88,7 +99,7 @@ def pade_coefficients(delay: float, order: int = 1) -> tuple[np.ndarray, np.ndar
     ----------
     delay : float
         Dead time phi [s], >= 0.
-    order : int
+    pade_order : int
         Approximant order N >= 1 [-].
 
     Returns
@@ -97,10 +108,8 @@ def pade_coefficients(delay: float, order: int = 1) -> tuple[np.ndarray, np.ndar
         Polynomial coefficients, highest power first (``numpy.polyval`` order), both of length
         N + 1; for ``delay == 0`` they reduce to the constant 1 (leading zeros are kept).
     """
-    delay = _check_nonneg("delay", delay, "[s]")
-    if int(order) != order or order < 1:
-        raise StabilityError(f"pade order must be an integer >= 1, got {order!r}")
-    n = int(order)
+    delay = check_number("delay", delay, "s")
+    n = check_integer("pade_order", pade_order, 1)
     c = [math.factorial(2 * n - k) * math.factorial(n)
          / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k)) for k in range(n + 1)]
     den = np.array([c[k] * delay ** k for k in range(n + 1)])[::-1]
@@ -113,14 +122,16 @@ class CharacteristicPolynomial:
     """p(s; kP, kD) = base(s) + kP kp_coeff(s) + kD kd_coeff(s), affine in the PD gains.
 
     Coefficient arrays are highest power first and of equal length (degree + 1); the
-    parameter-space method of ``platoon.design`` relies on this affine structure.
+    parameter-space method of `platoon.design.region` relies on this affine structure.
 
     Attributes
     ----------
     base, kp_coeff, kd_coeff : ndarray
         Coefficients of the gain-free part, of kP and of kD.
-    lag, delay, headway : float
-        tau [s], phi [s], h [s] used to build it (headway only enters ``loop='hkg'``).
+    vehicle : Vehicle
+        Lag tau [s] and delay phi [s] used to build it.
+    headway : float
+        h [s] (enters ``loop='hkg'`` only; 0 for ``'kg'``).
     loop : str
         ``'kg'`` (1 + K G = 0) or ``'hkg'`` (1 + H K G = 0).
     pade_order : int
@@ -130,8 +141,7 @@ class CharacteristicPolynomial:
     base: np.ndarray
     kp_coeff: np.ndarray
     kd_coeff: np.ndarray
-    lag: float
-    delay: float
+    vehicle: Vehicle
     headway: float
     loop: str
     pade_order: int
@@ -174,11 +184,27 @@ class CharacteristicPolynomial:
         return out
 
 
-def characteristic_polynomial(lag: float = PAPER_LAG, delay: float = PAPER_DELAY, *, loop: str = "kg",
-                              headway: float = 0.0, pade_order: int = 1) -> CharacteristicPolynomial:
+def _polynomial_parts(lag: float, delay: float, hc_h: float, pade_order: int) -> tuple[np.ndarray, ...]:
+    """(M, base, kp_coeff, kd_coeff): the coefficient columns of p and the three arrays."""
+    num, den = pade_coefficients(delay, pade_order)
+    base = np.polymul([lag, 1.0, 0.0, 0.0], den)
+    hc = np.array([hc_h, 1.0])
+    kp_c = np.polymul(hc, num)
+    kd_c = np.polymul(np.polymul(hc, [1.0, 0.0]), num)
+    n = max(len(base), len(kp_c), len(kd_c))
+    pad = lambda c: np.concatenate([np.zeros(n - len(c)), c])  # noqa: E731
+    base, kp_c, kd_c = pad(base), pad(kp_c), pad(kd_c)
+    # Trim leading powers that vanish for every gain pair (phi = 0 or tau = 0), so the degree is real.
+    while len(base) > 1 and base[0] == 0.0 and kp_c[0] == 0.0 and kd_c[0] == 0.0:
+        base, kp_c, kd_c = base[1:], kp_c[1:], kd_c[1:]
+    return np.column_stack([base, kp_c, kd_c]), base, kp_c, kd_c
+
+
+def characteristic_polynomial(vehicle: Vehicle = Vehicle(), *, loop: str = "kg", headway: float = 0.0,
+                              pade_order: int = 1) -> CharacteristicPolynomial:
     """Characteristic polynomial of 1 + K G (``'kg'``) or 1 + H K G (``'hkg'``) with a Pade delay.
 
-    With exp(-phi s) ~ P/Q (``pade_coefficients``), clearing denominators gives
+    With exp(-phi s) ~ P/Q (`pade_coefficients`), clearing denominators gives
 
         p(s) = s^2 (tau s + 1) Q(s) + Hc(s) (kP + kD s) P(s),   Hc = 1 ('kg') or 1 + h s ('hkg').
 
@@ -190,10 +216,8 @@ def characteristic_polynomial(lag: float = PAPER_LAG, delay: float = PAPER_DELAY
 
     Parameters
     ----------
-    lag : float
-        Low-level lag tau [s], >= 0 (eq. 1).
-    delay : float
-        Lumped actuator and communication delay phi [s], >= 0 (eq. 1).
+    vehicle : Vehicle
+        Low-level lag tau [s] and lumped delay phi [s] (eq. 1); default Table 1.
     loop : str
         ``'kg'`` or ``'hkg'``.
     headway : float
@@ -201,22 +225,11 @@ def characteristic_polynomial(lag: float = PAPER_LAG, delay: float = PAPER_DELAY
     pade_order : int
         Order N >= 1 of the Pade approximant of exp(-phi s).
     """
-    lag = _check_nonneg("lag", lag, "[s]")
-    delay = _check_nonneg("delay", delay, "[s]")
-    headway = _check_nonneg("headway", headway, "[s]")
-    _check_choice("loop", loop, LOOPS)
-    num, den = pade_coefficients(delay, pade_order)
-    base = np.polymul([lag, 1.0, 0.0, 0.0], den)
-    hc = np.array([headway, 1.0]) if loop == "hkg" else np.array([1.0])
-    kp_c = np.polymul(hc, num)
-    kd_c = np.polymul(np.polymul(hc, [1.0, 0.0]), num)
-    n = max(len(base), len(kp_c), len(kd_c))
-    pad = lambda c: np.concatenate([np.zeros(n - len(c)), c])  # noqa: E731
-    base, kp_c, kd_c = pad(base), pad(kp_c), pad(kd_c)
-    # Trim leading powers that vanish for every gain pair (phi = 0 or tau = 0), so the degree is real.
-    while len(base) > 1 and base[0] == 0.0 and kp_c[0] == 0.0 and kd_c[0] == 0.0:
-        base, kp_c, kd_c = base[1:], kp_c[1:], kd_c[1:]
-    return CharacteristicPolynomial(base, kp_c, kd_c, lag, delay, headway, loop, int(pade_order))
+    check_choice("loop", loop, LOOPS)
+    headway = check_number("headway", headway, "s")
+    hc_h = headway if loop == "hkg" else 0.0
+    _, base, kp_c, kd_c = _polynomial_parts(vehicle.lag, vehicle.delay, hc_h, pade_order)
+    return CharacteristicPolynomial(base, kp_c, kd_c, vehicle, hc_h, loop, int(pade_order))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -250,7 +263,7 @@ def _winding(kp, kd, lag, delay, hc_h, re_min, re_max, im_max) -> int:
         if np.all(np.abs(dphi) < 0.5) and np.all(np.abs(f) > 0):
             return int(round(dphi.sum() / (2.0 * np.pi)))
         n *= 2
-    raise StabilityError("argument-principle count did not resolve; a root lies on the search rectangle")
+    raise DesignError("argument-principle count did not resolve; a root lies on the search rectangle")
 
 
 def _unstable_root_bound(kp, kd, lag, hc_h) -> float:
@@ -277,8 +290,7 @@ def _winding_circle(kp, kd, lag, delay, hc_h, centre, radius) -> int:
     return 1
 
 
-def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAPER_DELAY, *,
-                loop: str = "kg", headway: float = 0.0, re_min: float = -30.0,
+def exact_roots(vehicle: Vehicle, controller: Controller, *, loop: str = "kg", re_min: float = -30.0,
                 im_max: float = 150.0) -> np.ndarray:
     """All roots of the exact quasi-polynomial 1 + Hc K G = 0 in a rectangle, verified.
 
@@ -287,16 +299,17 @@ def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAP
     |Im s| <= im_max. Newton's method on f(s) = s^2 (tau s + 1) e^(phi s) + Hc K, started from the
     roots of Pade approximants of orders 1-8 and from a seed grid, gives the candidates; the
     argument principle on the rectangle must count the same number, else the seed grid is
-    refined (and a ``StabilityError`` raised if it never agrees).
+    refined (and a `DesignError` raised if it never agrees).
 
     Parameters
     ----------
-    kp, kd : float
-        PD gains kP [1/s^2], kD [1/s].
-    lag, delay, headway : float
-        tau [s], phi [s], h [s] (h used by ``loop='hkg'``).
+    vehicle : Vehicle
+        tau [s], phi [s].
+    controller : Controller
+        kP [1/s^2], kD [1/s] and, for ``loop='hkg'``, the headway h [s] (feedforward unused:
+        it does not enter the loop).
     loop : str
-        ``'kg'`` or ``'hkg'``.
+        ``'kg'`` (1 + K G) or ``'hkg'`` (1 + H K G).
     re_min, im_max : float
         Rectangle Re s >= re_min [1/s], |Im s| <= im_max [rad/s].
 
@@ -305,14 +318,19 @@ def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAP
     ndarray
         Complex roots [1/s] sorted by decreasing real part.
     """
-    _check_choice("loop", loop, LOOPS)
-    hc_h = float(headway) if loop == "hkg" else 0.0
-    kp, kd, lag, delay = float(kp), float(kd), float(lag), float(delay)
+    check_choice("loop", loop, LOOPS)
+    hc_h = controller.headway if loop == "hkg" else 0.0
+    return _exact_roots(controller.kp, controller.kd, vehicle.lag, vehicle.delay, hc_h, re_min, im_max)
+
+
+def _exact_roots(kp: float, kd: float, lag: float, delay: float, hc_h: float, re_min: float,
+                 im_max: float) -> np.ndarray:
+    """`exact_roots` on plain numbers (any gains, including kP = kD = 0)."""
+    kp, kd, lag, delay, hc_h = float(kp), float(kd), float(lag), float(delay), float(hc_h)
     re_max = _unstable_root_bound(kp, kd, lag, hc_h)
     seeds = []
     for n in range(1, 9):
-        p = characteristic_polynomial(lag, delay, loop=loop, headway=hc_h, pade_order=n)
-        seeds.append(np.roots(p.coefficients(kp, kd)))
+        seeds.append(np.roots(_polynomial_parts(lag, delay, hc_h, n)[0] @ np.array([1.0, kp, kd])))
     seeds = np.concatenate(seeds)
     grid_n = 12
     for _ in range(4):
@@ -350,46 +368,12 @@ def exact_roots(kp: float, kd: float, lag: float = PAPER_LAG, delay: float = PAP
         if len(r) == count:
             return r[np.lexsort((-r.imag, -r.real))]
         grid_n *= 2
-    raise StabilityError(f"found {len(r)} roots but the argument principle counts {count}")
+    raise DesignError(f"found {len(r)} roots but the argument principle counts {count}")
 
 
 # --------------------------------------------------------------------------------------------------
 # string stability
 # --------------------------------------------------------------------------------------------------
-
-def string_transfer(omega, kp: float, kd: float, headway: float, feedforward: str = "ideal",
-                    lag: float = PAPER_LAG, delay: float = PAPER_DELAY) -> np.ndarray:
-    """Gamma(j w) = G (K + s^2 F) / (1 + H K G) with the exact delay, at s = j w.
-
-    Evaluated as e^(-phi s) (K + s^2 F) / (s^2 (tau s + 1) + H K e^(-phi s)), which is finite at
-    w -> 0 where Gamma -> 1 for every feedforward option.
-
-    Parameters
-    ----------
-    omega : array_like
-        Angular frequencies w [rad/s].
-    kp, kd : float
-        kP [1/s^2], kD [1/s].
-    headway : float
-        h [s].
-    feedforward : str
-        ``'none'``, ``'filtered'`` or ``'ideal'``.
-    lag, delay : float
-        tau [s], phi [s].
-    """
-    _check_choice("feedforward", feedforward, FEEDFORWARDS)
-    s = 1j * np.asarray(omega, dtype=float)
-    e = np.exp(-delay * s)
-    k = kp + kd * s
-    hs = 1.0 + headway * s
-    if feedforward == "none":
-        f = 0.0
-    elif feedforward == "filtered":
-        f = 1.0 / hs
-    else:
-        f = (lag * s + 1.0) / hs
-    return e * (k + s * s * f) / (s * s * (lag * s + 1.0) + hs * k * e)
-
 
 @dataclass(frozen=True)
 class StringStability:
@@ -399,7 +383,7 @@ class StringStability:
     ----------
     peak_gain : float
         sup over w > 0 of |Gamma(j w)| [-] (>= 1: |Gamma| -> 1 as w -> 0).
-    peak_freq_rad_s : float
+    peak_freq : float
         Where it is reached [rad/s]; 0.0 when the supremum is the w -> 0 limit.
     internally_stable : bool
         The follower loop 1 + H K G = 0 (exact delay) has all its poles in Re s < 0.
@@ -408,7 +392,7 @@ class StringStability:
     """
 
     peak_gain: float
-    peak_freq_rad_s: float
+    peak_freq: float
     internally_stable: bool
     string_stable: bool
 
@@ -416,31 +400,43 @@ class StringStability:
 _OMEGA = np.logspace(-4, 3, 2801)
 
 
+def _gain(w, kp, kd, headway, feedforward, lag, delay):
+    return np.abs(string_transfer_values(1j * np.asarray(w, float), lag, delay, kp, kd, headway, feedforward))
+
+
 def _peak(kp, kd, headway, feedforward, lag, delay) -> tuple[float, float]:
     from scipy.optimize import minimize_scalar
 
-    g = np.abs(string_transfer(_OMEGA, kp, kd, headway, feedforward, lag, delay))
+    g = _gain(_OMEGA, kp, kd, headway, feedforward, lag, delay)
     i = int(np.argmax(g))
     if g[i] <= 1.0:
         return 1.0, 0.0
     lo, hi = np.log(_OMEGA[max(i - 1, 0)]), np.log(_OMEGA[min(i + 1, len(_OMEGA) - 1)])
-    res = minimize_scalar(lambda lw: -abs(string_transfer(np.exp(lw), kp, kd, headway, feedforward, lag, delay)),
+    res = minimize_scalar(lambda lw: -float(_gain(np.exp(lw), kp, kd, headway, feedforward, lag, delay)),
                           bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
     if -res.fun >= g[i]:
         return float(-res.fun), float(np.exp(res.x))
     return float(g[i]), float(_OMEGA[i])
 
 
-def follower_stable(kp: float, kd: float, headway: float, lag: float = PAPER_LAG,
-                    delay: float = PAPER_DELAY) -> bool:
-    """True when every pole of the follower loop 1 + H K G = 0 (exact delay) has Re s < 0."""
+def _follower_stable(kp, kd, headway, lag, delay) -> bool:
     bound = _unstable_root_bound(kp, kd, lag, headway)  # a rectangle that tall holds every unstable root
-    r = exact_roots(kp, kd, lag, delay, loop="hkg", headway=headway, re_min=-5.0, im_max=max(60.0, bound))
+    r = _exact_roots(kp, kd, lag, delay, headway, -5.0, max(60.0, bound))
     return bool(len(r) == 0 or r.real.max() < 0.0)
 
 
-def string_stability(kp: float, kd: float, headway: float, feedforward: str = "ideal",
-                     lag: float = PAPER_LAG, delay: float = PAPER_DELAY) -> StringStability:
+def _string_stability(kp, kd, headway, feedforward, lag, delay) -> StringStability:
+    peak, w = _peak(kp, kd, headway, feedforward, lag, delay)
+    stable = _follower_stable(kp, kd, headway, lag, delay)
+    return StringStability(peak, w, stable, bool(stable and peak <= 1.0 + STRING_TOL))
+
+
+def follower_stable(vehicle: Vehicle, controller: Controller) -> bool:
+    """True when every pole of the follower loop 1 + H K G = 0 (exact delay) has Re s < 0."""
+    return _follower_stable(controller.kp, controller.kd, controller.headway, vehicle.lag, vehicle.delay)
+
+
+def string_stability(vehicle: Vehicle, controller: Controller) -> StringStability:
     """Peak of |Gamma(j w)| (exact delay) and the string-stability verdict.
 
     The supremum is taken on a log grid 1e-4..1e3 rad/s (2801 points) refined by a bounded
@@ -449,53 +445,45 @@ def string_stability(kp: float, kd: float, headway: float, feedforward: str = "i
 
     Parameters
     ----------
-    kp, kd : float
-        kP [1/s^2], kD [1/s], >= 0.
-    headway : float
-        h [s], >= 0.
-    feedforward : str
-        ``'none'``, ``'filtered'`` or ``'ideal'``.
-    lag, delay : float
+    vehicle : Vehicle
         tau [s], phi [s].
+    controller : Controller
+        kP [1/s^2], kD [1/s], headway h [s] and feedforward.
     """
-    for name, v, unit in (("kp", kp, "[1/s^2]"), ("kd", kd, "[1/s]"), ("headway", headway, "[s]"),
-                          ("lag", lag, "[s]"), ("delay", delay, "[s]")):
-        _check_nonneg(name, v, unit)
-    _check_choice("feedforward", feedforward, FEEDFORWARDS)
-    peak, w = _peak(kp, kd, headway, feedforward, lag, delay)
-    stable = follower_stable(kp, kd, headway, lag, delay)
-    return StringStability(peak, w, stable, bool(stable and peak <= 1.0 + STRING_TOL))
+    return _string_stability(controller.kp, controller.kd, controller.headway, controller.feedforward,
+                             vehicle.lag, vehicle.delay)
 
 
-def min_string_stable_headway(kp: float, kd: float, feedforward: str = "ideal", lag: float = PAPER_LAG,
-                              delay: float = PAPER_DELAY, *, h_max: float = 20.0,
+def min_string_stable_headway(vehicle: Vehicle, controller: Controller, *, h_max: float = 20.0,
                               tol: float = 1e-4) -> float:
     """Smallest headway h [s] for which the convoy is string stable (``math.inf`` if none <= h_max).
 
-    Bisection on h between the largest headway found string unstable and the smallest found
-    stable (starting at 0 and doubling from 0.05 s). Assumption: the string-stable headways form
-    one interval [h_min, h_max] and the doubling lands in it. Above h_min a longer headway adds
-    phase lead (1 + h s) and, for 'filtered' and 'ideal', low-pass filters the feedforward, so
-    sup|Gamma| falls with h (Ploeg et al. 2011, Naus et al. 2010). The interval is bounded above
-    because H K G has the high-frequency gain h kD / (tau s) and, with the delay, the follower
-    loop itself goes unstable for large h kD (the original gains kP = 4, kD = 2 at h ~ 3.7 s).
-    ``tests/test_stability.py`` checks the single-interval shape on a headway scan for the
-    paper's gains; it is not proven for every gain pair.
+    The controller's gains and feedforward are kept and its headway varied. Bisection on h between
+    the largest headway found string unstable and the smallest found stable (starting at 0 and
+    doubling from 0.05 s). Assumption: the string-stable headways form one interval
+    [h_min, h_upper] and the doubling lands in it. Above h_min a longer headway adds phase lead
+    (1 + h s) and, for 'filtered' and 'ideal', low-pass filters the feedforward, so sup|Gamma|
+    falls with h (Ploeg et al. 2011, Naus et al. 2010). The interval is bounded above because
+    H K G has the high-frequency gain h kD / (tau s) and, with the delay, the follower loop itself
+    goes unstable for large h kD (the original gains kP = 4, kD = 2 at h ~ 3.7 s).
+    ``tests/platoon/design/test_stability.py`` checks the single-interval shape on a headway scan
+    for the paper's gains; it is not proven for every gain pair.
 
     Parameters
     ----------
-    kp, kd : float
-        kP [1/s^2], kD [1/s].
-    feedforward : str
-        ``'none'``, ``'filtered'`` or ``'ideal'``.
-    lag, delay : float
+    vehicle : Vehicle
         tau [s], phi [s].
+    controller : Controller
+        kP [1/s^2], kD [1/s] and feedforward (its headway is not used).
     h_max : float
-        Largest headway searched [s].
+        Largest headway searched [s], > 0.
     tol : float
-        Bisection tolerance on h [s].
+        Bisection tolerance on h [s], > 0.
     """
-    ok = lambda h: string_stability(kp, kd, h, feedforward, lag, delay).string_stable  # noqa: E731
+    h_max = check_number("h_max", h_max, "s", strict=True)
+    tol = check_number("tol", tol, "s", strict=True)
+    kp, kd, ff, lag, delay = controller.kp, controller.kd, controller.feedforward, vehicle.lag, vehicle.delay
+    ok = lambda h: _string_stability(kp, kd, h, ff, lag, delay).string_stable  # noqa: E731
     if ok(0.0):
         return 0.0
     lo, hi = 0.0, 0.05
@@ -510,3 +498,8 @@ def min_string_stable_headway(kp: float, kd: float, feedforward: str = "ideal", 
         else:
             lo = mid
     return float(hi)
+
+
+__all__ = ["LOOPS", "STRING_TOL", "DesignError", "pade_coefficients", "CharacteristicPolynomial",
+           "characteristic_polynomial", "exact_roots", "StringStability", "follower_stable", "string_stability",
+           "min_string_stable_headway"]

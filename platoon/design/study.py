@@ -1,16 +1,18 @@
-"""D-stability design of the PD gains (kP, kD): the paper's gains against the D-region, recommended
-or least-violating gains, the smallest feasible bandwidth, and string stability over the gain plane.
+"""The D-stability design study of the PD gains (kP, kD): the paper's gains against the D-region,
+recommended or least-violating gains, the smallest feasible bandwidth bound, and string stability
+over the gain plane; `run_design` is the orchestrator behind ``platoon design``.
 
 The region itself (the parameter-space approach, boundary curves, recommended gains) is
-`platoon.dregion`; the figures are `platoon.design_plots`. Their names are re-exported here.
+`platoon.design.region`; the figures are `platoon.design.plots`.
 
-Findings for the paper's design (asserted in ``tests/test_design.py``)
--------------------------------------------------------------------
-* ``loop='kg'`` (the loop the paper's Fig. 13 fits, see ``platoon.stability``), first-order Pade,
-  sigma = 0.5, zeta = 0.866, omega_max = 20: the D-stable set is **empty**. The Pade denominator
-  vanishes at s = -2/phi = -20 = -omega_max, so p(-20) = 2 (kP - 20 kD): the fast real pole lies
-  inside |s| <= 20 only when kD <= kP/20, which no gain pair meeting the damping bound satisfies.
-  The set opens at omega_max = 20.126 rad/s (at 20.5: kP in [0.110, 0.159], kD in [0.577, 0.665]).
+Findings for the paper's design (asserted in ``tests/platoon/design/test_study.py``)
+-----------------------------------------------------------------------------------
+* ``loop='kg'`` (the loop the paper's Fig. 13 fits, see `platoon.design.stability`), first-order
+  Pade, sigma = 0.5, zeta = 0.866, omega_max = 20: the D-stable set is **empty**. The Pade
+  denominator vanishes at s = -2/phi = -20 = -omega_max, so p(-20) = 2 (kP - 20 kD): the fast
+  real pole lies inside |s| <= 20 only when kD <= kP/20, which no gain pair meeting the damping
+  bound satisfies. The set opens at omega_max = 20.126 rad/s (at 20.5: kP in [0.110, 0.159],
+  kD in [0.577, 0.665]).
 * The paper's gains kP = 0.1609, kD = 0.6575: poles -0.5974 +/- 0.3541j, -0.6625, -20.143 --
   just outside the damping boundary (damping 0.8602 < 0.866, 30.66 deg against 30; 0.0016 from
   the damping curve in the (kP, kD) plane) and just outside the bandwidth boundary (|s| = 20.143),
@@ -22,46 +24,58 @@ Findings for the paper's design (asserted in ``tests/test_design.py``)
 * ``loop='hkg'`` with h = 0.6 s: kP in [0.266, 8.52], kD in [1.02, 3.97]; neither of the
   paper's gain sets is inside; the recommended pair is kP = 2.638, kD = 3.105.
 
-Reference: [3] S. Tamilarasan, L. Guvenc, SAE 2017-01-0111, section "D-Stability design for
-controller gains" ([1], [2]: the parameter-space method, in `platoon.dregion`).
+Reference: S. Tamilarasan, L. Guvenc, SAE 2017-01-0111, section "D-Stability design for
+controller gains" (the parameter-space method and its references: `platoon.design.region`).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from platoon.design_plots import plot_pole_map, plot_region, plot_string_gain
-from platoon.dregion import (CURVE_LABELS, PAPER_OMEGA_MAX, PAPER_SIGMA, PAPER_ZETA, BoundaryCurve, DesignError,
-                             DRegion, DSpec, complex_boundary, d_stable_region, pole_margins, real_boundary,
-                             recommended_gains)
-from platoon.stability import (PAPER_DELAY, PAPER_LAG, CharacteristicPolynomial, StabilityError,
-                               characteristic_polynomial, string_transfer)
-
+from ..model import NEW_GAINS, Controller, Vehicle, string_transfer_values
+from .region import DRegion, DSpec, d_stable_region, pole_margins, recommended_gains
+from .stability import (CharacteristicPolynomial, DesignError, StringStability, _exact_roots,
+                        characteristic_polynomial, check_integer, min_string_stable_headway, string_stability)
 
 # --------------------------------------------------------------------------------------------------
 # string stability over the (kP, kD) plane
 # --------------------------------------------------------------------------------------------------
 
-def string_peak_grid(kp, kd, headway: float, feedforward: str = "ideal", lag: float = PAPER_LAG,
-                     delay: float = PAPER_DELAY, *, pade_order: int = 6) -> np.ndarray:
+
+def string_peak_grid(vehicle: Vehicle, kp, kd, headway: float, feedforward: str, *,
+                     pade_order: int = 6) -> np.ndarray:
     """sup_w |Gamma(j w)| [-] on a grid of gains; +inf where the follower loop is unstable.
 
     The supremum is over the log grid 1e-3..1e2 rad/s (600 points, exact delay); the internal
     stability of 1 + H K G uses the Pade approximant of ``pade_order`` (its dominant roots agree
     with the exact quasi-polynomial to ~1e-6 for the paper's model, see the tests). Meant for
-    drawing the string-stable set; ``platoon.stability.string_stability`` is the precise one.
+    drawing the string-stable set; `platoon.design.stability.string_stability` is the precise one.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        tau [s], phi [s].
+    kp, kd : array_like
+        Gains kP [1/s^2], kD [1/s] (broadcast together).
+    headway : float
+        h [s].
+    feedforward : {"none", "filtered", "ideal"}
+        F(s) (`platoon.model`).
+    pade_order : int
+        Order of the delay approximant of the internal-stability check.
     """
     kp, kd = np.broadcast_arrays(np.asarray(kp, float), np.asarray(kd, float))
-    w = np.logspace(-3, 2, 600)
+    w = 1j * np.logspace(-3, 2, 600)
     flat_p, flat_d = kp.ravel(), kd.ravel()
     peak = np.empty(flat_p.shape)
     for i0 in range(0, len(flat_p), 256):
         sl = slice(i0, i0 + 256)
-        g = np.abs(string_transfer(w[None, :], flat_p[sl, None], flat_d[sl, None], headway, feedforward, lag, delay))
+        g = np.abs(string_transfer_values(w[None, :], vehicle.lag, vehicle.delay, flat_p[sl, None],
+                                          flat_d[sl, None], headway, feedforward))
         peak[sl] = np.maximum(g.max(axis=1), 1.0)
-    poly = characteristic_polynomial(lag, delay, loop="hkg", headway=headway, pade_order=pade_order)
+    poly = characteristic_polynomial(vehicle, loop="hkg", headway=headway, pade_order=pade_order)
     r = poly.roots_batch(flat_p, flat_d)
     unstable = ~(np.nan_to_num(r.real, nan=1.0).max(axis=1) < 0)
     peak[unstable] = np.inf
@@ -80,11 +94,13 @@ def _normalized_margin(poly, spec, kp, kd) -> float:
                m["bandwidth_margin_radps"] / spec.omega_max)
 
 
-def least_violating_gains(poly: CharacteristicPolynomial, spec: DSpec, start: tuple[float, float]) -> tuple[float, float, float]:
+def least_violating_gains(poly: CharacteristicPolynomial, spec: DSpec,
+                          start: tuple[float, float]) -> tuple[float, float, float]:
     """Gains maximising the smallest normalised pole margin (negative: no gains meet every bound).
 
     The margins are settling / sigma, damping angle / theta and bandwidth / omega_max
-    (``pole_margins``); Nelder-Mead from ``start``. Used when the D-stable set is empty.
+    (`pole_margins`); Nelder-Mead from ``start`` = (kP [1/s^2], kD [1/s]). Used when the
+    D-stable set is empty.
 
     Returns
     -------
@@ -102,12 +118,13 @@ def least_violating_gains(poly: CharacteristicPolynomial, spec: DSpec, start: tu
     return float(kp), float(kd), float(-res.fun)
 
 
-def min_feasible_bandwidth(poly: CharacteristicPolynomial, spec: DSpec, *, n_points: int = 400) -> tuple[float, float, float]:
+def min_feasible_omega_max(poly: CharacteristicPolynomial, spec: DSpec, *,
+                           n_points: int = 400) -> tuple[float, float, float]:
     """Smallest bandwidth bound omega_max [rad/s] for which the D-stable set is not empty.
 
     The set for (sigma, zeta) alone (omega_max very large) is found by the parameter-space
     method; inside it max |s| over the poles is minimised (a grid over the set, then Nelder-Mead
-    kept inside). Returns (omega_min [rad/s], kP [1/s^2], kD [1/s]) of the minimiser, or
+    kept inside). Returns (omega_max [rad/s], kP [1/s^2], kD [1/s]) of the minimiser, or
     (inf, nan, nan) when even the unbounded-bandwidth set is empty.
     """
     from scipy.optimize import minimize
@@ -158,9 +175,9 @@ class GainReport:
     inside : bool
         All ``poles`` lie in D.
     margins : dict
-        s-plane margins (``pole_margins``).
+        s-plane margins (`pole_margins`).
     distances : dict
-        Distance in the (kP, kD) plane to each boundary curve (``DRegion.distance_to_boundaries``).
+        Distance in the (kP, kD) plane to each boundary curve (`DRegion.distance_to_boundaries`).
     """
 
     kp: float
@@ -172,21 +189,19 @@ class GainReport:
     distances: dict
 
     def to_dict(self) -> dict:
-        return {"kp": self.kp, "kd": self.kd, "poles": _pairs(self.poles), "inside": self.inside,
-                "exact_delay_poles": _pairs(self.exact_poles), "margins": self.margins,
+        return {"kp_1ps2": self.kp, "kd_1ps": self.kd, "poles_1ps": _pairs(self.poles), "inside": self.inside,
+                "exact_delay_poles_1ps": _pairs(self.exact_poles), "margins": self.margins,
                 "distance_to_boundaries": self.distances}
 
 
 def analyse_gains(region: DRegion, kp: float, kd: float) -> GainReport:
-    """Poles (Pade and exact delay), D-membership and margins of one gain pair."""
-    from platoon.stability import exact_roots
-
+    """Poles (Pade and exact delay), D-membership and margins of one gain pair kP [1/s^2], kD [1/s]."""
     poly = region.polynomial
     poles = poly.roots(kp, kd)
     try:
-        exact = exact_roots(kp, kd, poly.lag, poly.delay, loop=poly.loop, headway=poly.headway,
-                            re_min=-(region.spec.omega_max + 10.0), im_max=max(60.0, 3 * region.spec.omega_max))
-    except StabilityError:
+        exact = _exact_roots(kp, kd, poly.vehicle.lag, poly.vehicle.delay, poly.headway,
+                             -(region.spec.omega_max + 10.0), max(60.0, 3 * region.spec.omega_max))
+    except DesignError:
         exact = np.array([], dtype=complex)
     return GainReport(float(kp), float(kd), poles, exact, bool(region.spec.contains(poles)),
                       pole_margins(poles, region.spec), region.distance_to_boundaries(kp, kd))
@@ -194,7 +209,30 @@ def analyse_gains(region: DRegion, kp: float, kd: float) -> GainReport:
 
 @dataclass(frozen=True)
 class DesignResult:
-    """Everything ``platoon design`` reports (see ``run_design``)."""
+    """Everything ``platoon design`` reports (see `run_design`).
+
+    Attributes
+    ----------
+    region : DRegion
+        The D-stable set (when empty: the boundaries in a window around the gains of interest).
+    paper, gains : GainReport
+        The paper's new gains; the controller's gains (the same by default).
+    recommended : GainReport or None
+        Recommended gains (inscribed circle), or least-violating ones when the set is empty.
+    recommended_criterion : str
+        How ``recommended`` was chosen (``CRITERION_INSCRIBED`` or ``CRITERION_FALLBACK``).
+    recommended_score : float
+        Inscribed radius [-] (fraction of the extent), or the smallest normalised margin [-].
+    min_omega_max : tuple
+        (omega_max [rad/s], kP [1/s^2], kD [1/s]) of `min_feasible_omega_max` when the set is
+        empty, else NaNs.
+    string : StringStability
+        sup|Gamma| of the controller on the vehicle.
+    min_headway : float
+        Smallest string-stable headway [s] for the controller's gains and feedforward (inf: none).
+    vehicle, controller : Vehicle, Controller
+        The analysed model.
+    """
 
     region: DRegion
     paper: GainReport
@@ -202,20 +240,21 @@ class DesignResult:
     recommended: GainReport | None
     recommended_criterion: str
     recommended_score: float
-    min_bandwidth: tuple
-    string: object
-    min_headway_s: float
-    headway: float
-    feedforward: str
+    min_omega_max: tuple
+    string: StringStability
+    min_headway: float
+    vehicle: Vehicle
+    controller: Controller
 
     def to_dict(self) -> dict:
-        reg, sp, poly = self.region, self.region.spec, self.region.polynomial
+        """The JSON document of ``platoon design --json`` (dimensional keys carry their unit)."""
+        reg, sp, poly, ctl = self.region, self.region.spec, self.region.polynomial, self.controller
         e = reg.extent
-        d = {
+        return {
             "spec": {"sigma_1ps": sp.sigma, "zeta": sp.zeta, "theta_deg": math.degrees(sp.theta),
                      "omega_max_radps": sp.omega_max},
-            "model": {"lag_s": poly.lag, "delay_s": poly.delay, "pade_order": poly.pade_order, "loop": poly.loop,
-                      "headway_s": self.headway, "feedforward": self.feedforward,
+            "model": {"lag_s": self.vehicle.lag, "delay_s": self.vehicle.delay, "pade_order": poly.pade_order,
+                      "loop": poly.loop, "headway_s": ctl.headway, "feedforward": ctl.feedforward,
                       "polynomial_degree": poly.degree,
                       "coefficients": {"base": poly.base.tolist(), "kp": poly.kp_coeff.tolist(),
                                        "kd": poly.kd_coeff.tolist()}},
@@ -228,20 +267,19 @@ class DesignResult:
                        "active_boundaries": [o for o in reg.boundary_owners if o != "box"],
                        "n_loops": len(reg.loops), "n_test_points": reg.n_cells_tested, "closed": reg.closed,
                        "clipped_by_window": reg.clipped,
-                       "min_feasible_omega_max_radps": self.min_bandwidth[0]},
+                       "min_feasible_omega_max_radps": self.min_omega_max[0]},
             "paper_gains": self.paper.to_dict(),
             "gains": self.gains.to_dict(),
             "recommended": None if self.recommended is None else {**self.recommended.to_dict(),
                                                                     "criterion": self.recommended_criterion,
                                                                     "score": self.recommended_score},
-            "string_stability": {"kp": self.gains.kp, "kd": self.gains.kd, "headway_s": self.headway,
-                                 "feedforward": self.feedforward, "peak_gain": self.string.peak_gain,
-                                 "peak_freq_rad_s": self.string.peak_freq_rad_s,
+            "string_stability": {"kp_1ps2": ctl.kp, "kd_1ps": ctl.kd, "headway_s": ctl.headway,
+                                 "feedforward": ctl.feedforward, "peak_gain": self.string.peak_gain,
+                                 "peak_freq_radps": self.string.peak_freq,
                                  "internally_stable": self.string.internally_stable,
                                  "string_stable": self.string.string_stable,
-                                 "min_headway_s": None if math.isinf(self.min_headway_s) else self.min_headway_s},
+                                 "min_headway_s": None if math.isinf(self.min_headway) else self.min_headway},
         }
-        return d
 
 
 CRITERION_INSCRIBED = ("centre of the largest circle inscribed in the D-stable set, axes scaled by the "
@@ -250,68 +288,65 @@ CRITERION_FALLBACK = ("D-stable set empty: gains maximising the smallest normali
                       "(settling/sigma, damping angle/theta, bandwidth/omega_max; score < 0 = still outside)")
 
 
-def run_design(spec: DSpec = DSpec(), *, lag: float = PAPER_LAG, delay: float = PAPER_DELAY, loop: str = "kg",
-               headway: float = 0.6, pade_order: int = 1, feedforward: str | None = None,
-               kp: float | None = None, kd: float | None = None, n_points: int = 400) -> DesignResult:
+def run_design(spec: DSpec = DSpec(), vehicle: Vehicle = Vehicle(), controller: Controller = Controller.new(), *,
+               loop: str = "kg", pade_order: int = 1, n_points: int = 400) -> DesignResult:
     """The whole ``platoon design`` analysis for one model and D-region.
 
     Parameters
     ----------
     spec : DSpec
         sigma [1/s], zeta [-], omega_max [rad/s].
-    lag, delay : float
-        tau [s], phi [s].
+    vehicle : Vehicle
+        tau [s], phi [s] (default Table 1).
+    controller : Controller
+        Gains kP [1/s^2], kD [1/s] to analyse, headway h [s] (in the ``'hkg'`` polynomial and the
+        string stability) and feedforward (string stability); default the paper's new gains,
+        h = 0.6 s and the simulator's default feedforward.
     loop : str
         Design loop ``'kg'`` (1 + K G, fits the paper's Fig. 13) or ``'hkg'`` (1 + H K G).
-    headway : float
-        h [s]: in the ``'hkg'`` polynomial and in the string-stability analysis.
     pade_order : int
         Order of the delay's Pade approximant in the design polynomial.
-    feedforward : str, optional
-        ``'none'``, ``'filtered'`` or ``'ideal'`` (string stability); default the simulator's
-        ``platoon.model.DEFAULT_FEEDFORWARD``.
-    kp, kd : float, optional
-        Gains to analyse [1/s^2], [1/s]; default the paper's new gains.
     n_points : int
-        Samples per complex-root boundary curve.
+        Samples per complex-root boundary curve, >= 8.
     """
-    from platoon.stability import NEW_GAINS, min_string_stable_headway, string_stability
-
-    for name, v, unit in (("kp", kp, "[1/s^2]"), ("kd", kd, "[1/s]")):
-        if v is not None and not (math.isfinite(v) and v >= 0):
-            raise DesignError(f"{name} must be >= 0 {unit}, got {v!r}")
-    if feedforward is None:
-        from platoon.model import DEFAULT_FEEDFORWARD as feedforward
-    kp = NEW_GAINS[0] if kp is None else float(kp)
-    kd = NEW_GAINS[1] if kd is None else float(kd)
-    poly = characteristic_polynomial(lag, delay, loop=loop, headway=headway, pade_order=pade_order)
+    n_points = check_integer("n_points", n_points, 8)
+    kp, kd = controller.kp, controller.kd
+    new = (NEW_GAINS["kp"], NEW_GAINS["kd"])
+    poly = characteristic_polynomial(vehicle, loop=loop, headway=controller.headway, pade_order=pade_order)
     region = d_stable_region(poly, spec, n_points=n_points)
     wmin = (math.nan, math.nan, math.nan)
     if not region.empty:
         rkp, rkd, score = recommended_gains(region)
         crit = CRITERION_INSCRIBED
     else:
-        wmin = min_feasible_bandwidth(poly, spec, n_points=n_points)
-        starts = [(kp, kd), NEW_GAINS] + ([wmin[1:]] if math.isfinite(wmin[0]) else [])
+        wmin = min_feasible_omega_max(poly, spec, n_points=n_points)
+        starts = [(kp, kd), new] + ([wmin[1:]] if math.isfinite(wmin[0]) else [])
         rkp, rkd, score = max((least_violating_gains(poly, spec, s) for s in starts), key=lambda t: t[2])
         crit = CRITERION_FALLBACK
         # Nothing to zoom on: show (and measure distances in) a window around the gains of interest.
-        pts = np.array([NEW_GAINS, (kp, kd), (rkp, rkd)] + ([wmin[1:]] if math.isfinite(wmin[0]) else []))
+        pts = np.array([new, (kp, kd), (rkp, rkd)] + ([wmin[1:]] if math.isfinite(wmin[0]) else []))
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         pad = 0.5 * (hi - lo) + 0.05 * np.abs(hi) + 1e-3
         region = d_stable_region(poly, spec, n_points=n_points,
                                  box=(lo[0] - pad[0], hi[0] + pad[0], lo[1] - pad[1], hi[1] + pad[1]))
-    paper = analyse_gains(region, *NEW_GAINS)
+    paper = analyse_gains(region, *new)
     gains = analyse_gains(region, kp, kd)
     rec = analyse_gains(region, rkp, rkd) if math.isfinite(rkp) else None
-    ss = string_stability(kp, kd, headway, feedforward, lag, delay)
-    hmin = min_string_stable_headway(kp, kd, feedforward, lag, delay)
-    return DesignResult(region, paper, gains, rec, crit, score, wmin, ss, hmin, float(headway), feedforward)
+    ss = string_stability(vehicle, controller)
+    hmin = min_string_stable_headway(vehicle, controller)
+    return DesignResult(region, paper, gains, rec, crit, score, wmin, ss, hmin, vehicle, controller)
 
 
-__all__ = ["string_peak_grid", "least_violating_gains", "min_feasible_bandwidth", "GainReport", "analyse_gains",
-           "DesignResult", "CRITERION_INSCRIBED", "CRITERION_FALLBACK", "run_design",
-           # re-exported from platoon.dregion and platoon.design_plots
-           "PAPER_SIGMA", "PAPER_ZETA", "PAPER_OMEGA_MAX", "CURVE_LABELS", "DesignError", "DSpec", "pole_margins",
-           "BoundaryCurve", "complex_boundary", "real_boundary", "DRegion", "d_stable_region", "recommended_gains",
-           "plot_region", "plot_pole_map", "plot_string_gain"]
+def relaxed_region(result: DesignResult) -> DRegion | None:
+    """When the D-stable set is empty but a larger omega_max opens it: the set in the same window
+    with omega_max 2 % above its minimum (rounded up to 0.1 rad/s), to show where it appears."""
+    w = result.min_omega_max[0]
+    if not result.region.empty or not math.isfinite(w):
+        return None
+    sp = result.region.spec
+    w_relax = math.ceil(w * 1.02 * 10) / 10
+    return d_stable_region(result.region.polynomial, replace(sp, omega_max=w_relax), box=result.region.box)
+
+
+__all__ = ["string_peak_grid", "least_violating_gains", "min_feasible_omega_max", "GainReport", "analyse_gains",
+           "DesignResult", "CRITERION_INSCRIBED", "CRITERION_FALLBACK", "run_design", "relaxed_region"]
