@@ -77,7 +77,7 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
         "peak_speed_mps": float(v.max()),
         "min_gap_m": min_gap,
         "collided": bool(min_gap is not None and min_gap <= 0.0),
-        "arrival_time_s": arrival_time(t, v, a),
+        "arrival_time_s": arrival_time(t, v, a, a_next),
     }
 
 

@@ -1,18 +1,23 @@
 """When a vehicle is at rest, and so when it arrives: one definition for the whole toolkit.
 
-A vehicle is **at rest** at a sample when its speed and its acceleration are both negligible:
-|v| <= `REST_SPEED` (1 cm/s, 0.036 km/h) and |a| <= `REST_ACCEL` (0.01 m/s^2, a tenth of
-what an occupant perceives). It **arrives** at the first sample after which it stays at rest to
-the end of the trace (`arrival_time`); the travel time of a lead profile
+A vehicle is **at rest** at a sample when its motion has settled: its speed, acceleration and
+jerk are all negligible, |v| <= `REST_SPEED` (1 cm/s, 0.036 km/h), |a| <= `REST_ACCEL`
+(0.01 m/s^2, a tenth of what an occupant perceives) and |j| <= `REST_JERK` (0.01 m/s^3), jerk
+being the forward difference of acceleration. It **arrives** at the first sample after which it
+stays at rest to the end of the trace (`arrival_time`). The travel time of a lead profile
 (`VelocityProfile.travel_time`), the arrival of every simulated vehicle (`platoon.simulate`
-summaries) and the evaluation rows all use this function.
+summaries) and so the evaluation rows all use this function.
 
-Why two numbers: the linear convoy model brings a follower to rest asymptotically (it creeps at
-millimetres per second for tens of seconds), so a speed threshold must be well above numerical
-zero; a smooth lead profile such as the paper's cubic reaches rest with its speed falling as the
-square of the time left (below 1 cm/s for its last 0.2 s), so speed alone would end it early.
-Requiring the acceleration to be small as well moves the cubic's arrival by 19 ms only, and
-leaves the ramp's and step's, which stop with an acceleration jump, exact.
+Why three numbers: the linear convoy model brings a follower to rest asymptotically (it creeps
+at millimetres per second for tens of seconds, its acceleration and jerk smaller still), so the
+thresholds must be well above numerical zero, or the arrival would measure the creep. A planned
+stop, on the other hand, ends with a deliberate braking phase: the paper's cubic profile reaches
+rest with its speed falling as the square of the time left (below 1 cm/s for its last 0.2 s) and
+its acceleration linearly, but its jerk stays at 6 v / T_f^2 (0.51 m/s^3) until the stop, and a
+jerk-limited optimal profile brakes at its jerk limit to the end. A vehicle still braking that
+hard is not at rest: with the jerk condition every planned stop (step, ramp, cubic, optimal)
+arrives at its exact stop, to the sample, while the followers' creep is cut off by the speed and
+acceleration conditions.
 """
 
 from __future__ import annotations
@@ -23,34 +28,51 @@ import numpy as np
 REST_SPEED = 1e-2
 #: Largest |acceleration| [m/s^2] of a vehicle at rest.
 REST_ACCEL = 1e-2
+#: Largest |jerk| [m/s^3] of a vehicle at rest.
+REST_JERK = 1e-2
 
 #: Samples examined per step of the backward search (a stopped convoy rests over a long tail).
 _CHUNK = 1 << 14
 
 
-def last_moving(v: np.ndarray, a: np.ndarray) -> int:
-    """Index of the last sample that is not at rest (module notes), -1 if every sample is."""
-    hi = v.size
+def last_moving(v: np.ndarray, a: np.ndarray, dt: float, a_next: float | None = None) -> int:
+    """Index of the last sample that is not at rest (module notes), -1 if every sample is.
+
+    v [m/s] and a [m/s^2] on a uniform grid of step dt [s]; ``a_next`` [m/s^2], the acceleration
+    one step past the last sample, gives the last sample's jerk (without it, that sample's jerk
+    is taken as 0).
+    """
+    n = v.size
+    jump = REST_JERK * dt  # |a[k+1] - a[k]| of a vehicle at rest
+    if a_next is not None and n and (abs(v[-1]) > REST_SPEED or abs(a[-1]) > REST_ACCEL
+                                     or abs(a_next - a[-1]) > jump):
+        return n - 1
+    hi = n
     while hi > 0:
         lo = max(0, hi - _CHUNK)
-        vs, acc = v[lo:hi], a[lo:hi]
-        idx = np.flatnonzero((np.abs(vs) > REST_SPEED) | (np.abs(acc) > REST_ACCEL))
+        vs, acc = v[lo:hi], a[lo:min(hi + 1, n)]
+        moving = (np.abs(vs) > REST_SPEED) | (np.abs(acc[:hi - lo]) > REST_ACCEL)
+        moving[:acc.size - 1] |= np.abs(np.diff(acc)) > jump
+        idx = np.flatnonzero(moving)
         if idx.size:
             return lo + int(idx[-1])
         hi = lo
     return -1
 
 
-def arrival_time(t: np.ndarray, v: np.ndarray, a: np.ndarray) -> float | None:
+def arrival_time(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float | None = None) -> float | None:
     """Time [s] of the first sample after which the vehicle stays at rest to the end.
 
-    0.0 when it never moves; None when it is not at rest at the last sample (still moving, or a
-    trace that ends in motion such as a drive-cycle window).
+    t [s] uniform, v [m/s], a [m/s^2]; ``a_next`` as in `last_moving`. 0.0 when it never moves;
+    None when it is not at rest at the last sample (still moving, or a trace that ends in motion
+    such as a drive-cycle window).
     """
-    last = last_moving(np.asarray(v), np.asarray(a))
+    t, v, a = np.asarray(t), np.asarray(v), np.asarray(a)
+    dt = float(t[-1] - t[0]) / (t.size - 1) if t.size > 1 else 1.0
+    last = last_moving(v, a, dt, a_next)
     if last == v.size - 1:
         return None
     return 0.0 if last < 0 else float(t[last + 1])
 
 
-__all__ = ["REST_SPEED", "REST_ACCEL", "last_moving", "arrival_time"]
+__all__ = ["REST_SPEED", "REST_ACCEL", "REST_JERK", "last_moving", "arrival_time"]

@@ -15,7 +15,7 @@ POINTS = 4  # a short front: the claim rests on the point solved at the smooth p
 
 
 def pt(t, j, v, label="p"):
-    return {"label": label, "travel_time_s": t, "worst_peak_jerk_mps3": j, "worst_vdv": v}
+    return {"label": label, "travel_time_s": t, "worst_peak_jerk_mps3": j, "worst_vdv_mps175": v}
 
 
 def test_dominance_by_hand():
@@ -44,7 +44,7 @@ def test_structure(new):
     assert kinds.count("convoy-optimal") == 1
     recs = [p.as_dict() for p in new]
     for r in recs:
-        assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv", "worst_score", "dominated"} <= set(r)
+        assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv_mps175", "worst_driveability_score", "dominated"} <= set(r)
     # Step is the fastest possible and therefore never dominated; the front's every member respects its limits.
     assert not next(r for r in recs if r["label"] == "step")["dominated"]
     for p in new:
@@ -64,7 +64,7 @@ def test_an_optimised_profile_dominates_smooth_behind_the_original_gains(origina
     assert best["travel_time_s"] <= smooth["travel_time_s"] + P.TIME_TOLERANCE
     # Measured: 0.485 vs 0.539 m/s^3 and 0.0139 vs 0.0199 m/s^1.75 (jerk^2 optimum, |j| <= 0.4, at 60.18 s).
     assert best["worst_peak_jerk_mps3"] < 0.95 * smooth["worst_peak_jerk_mps3"]
-    assert best["worst_vdv"] < 0.8 * smooth["worst_vdv"]
+    assert best["worst_vdv_mps175"] < 0.8 * smooth["worst_vdv_mps175"]
 
 
 def test_lead_only_gap_behind_the_new_gains_is_documented(new):
@@ -74,7 +74,7 @@ def test_lead_only_gap_behind_the_new_gains_is_documented(new):
     smooth = next(p for p in new if p.kind == "smooth").as_dict()
     at = next(p for p in new if "at smooth" in p.label and p.kind == "optimal").as_dict()
     assert abs(at["travel_time_s"] - smooth["travel_time_s"]) <= P.TIME_TOLERANCE
-    assert at["worst_vdv"] < smooth["worst_vdv"]                       # measured 0.0118 vs 0.0136
+    assert at["worst_vdv_mps175"] < smooth["worst_vdv_mps175"]                       # measured 0.0118 vs 0.0136
     assert at["worst_peak_jerk_mps3"] > smooth["worst_peak_jerk_mps3"]  # measured 0.626 vs 0.589 m/s^3
     # The cause: the new-gain convoy amplifies the optimised profile's sustained jerk along the string.
     rows = next(p for p in new if "at smooth" in p.label and p.kind == "optimal").rows
@@ -92,7 +92,7 @@ def test_convoy_aware_optimum_dominates_smooth_behind_the_new_gains(new):
     # measured: 60.00 vs 60.18 s, worst peak jerk 0.497 vs 0.589 m/s^3, worst VDV 0.0127 vs 0.0136 m/s^1.75
     assert best["travel_time_s"] <= smooth.as_dict()["travel_time_s"]
     assert best["worst_peak_jerk_mps3"] < 0.9 * smooth.as_dict()["worst_peak_jerk_mps3"]
-    assert best["worst_vdv"] < smooth.as_dict()["worst_vdv"]
+    assert best["worst_vdv_mps175"] < smooth.as_dict()["worst_vdv_mps175"]
     assert smooth.dominated and not dom[0].dominated
 
 

@@ -52,8 +52,8 @@ def test_score_and_overall_of_a_row():
     row = {"response_time_s": 0.0, "initial_bump_mps3": 2.0, "kick_mps2": 0.0, "stumble_mps2": 0.0,
            "peak_jerk_mps3": 4.0, "vdv_mps175": 0.0, "min_gap_m": 3.0}
     scores = lims.score(row)
-    assert scores["score_peak_jerk_mps3"] == 0.0 and scores["score_kick_mps2"] == 10.0
-    assert "score_min_gap_m" not in scores
+    assert scores["score_peak_jerk"] == 0.0 and scores["score_kick"] == 10.0
+    assert "score_min_gap" not in scores
     assert lims.overall(row) == pytest.approx(50.0 / 6)
     assert len(PAPER_MEASURES) == 6
 

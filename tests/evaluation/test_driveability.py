@@ -139,13 +139,11 @@ def test_sign_reversals_counts_beyond_dead_band():
 
 
 # ------------------------------------------------------------------ jerk, VDV, comfort band
-def test_jerk_in_both_conventions():
+def test_peak_and_rms_jerk_of_a_ramp():
     t = grid(2.0)
     a = 3.0 * t
     assert d.peak_jerk(t, a) == pytest.approx(3.0)
     assert d.rms_jerk(t, a) == pytest.approx(3.0)
-    assert d.peak_jerk_per_sample(t, a) == pytest.approx(3.0e-3)
-    assert d.rms_jerk_per_sample(t, a) == pytest.approx(3.0e-3)
 
 
 def test_vdv_of_constant_unweighted_acceleration():
@@ -187,8 +185,11 @@ def test_min_gap_and_time_gap():
 
 
 def test_string_amplification():
-    assert d.string_amplification(np.array([[1.0, -2.0], [0.5, 3.0]])) == pytest.approx(1.5)
-    assert d.string_amplification(np.array([[0.0, 0.0], [0.0, 0.0]])) == 1.0
+    from platoon.response import string_amplification
+
+    assert string_amplification(2.0, 3.0) == pytest.approx(1.5)
+    assert string_amplification(0.0, 0.0) == 1.0
+    assert string_amplification(0.0, 1.0) == math.inf
 
 
 def test_measure_trace_keys_and_units():
@@ -196,7 +197,7 @@ def test_measure_trace_keys_and_units():
     row = d.measure_trace(t, overshoot_trace(t))
     assert set(d.PAPER_MEASURES) <= set(row)
     assert row["kick_mps2"] == pytest.approx(2.0)
-    assert row["peak_jerk_per_sample_mps2"] == pytest.approx(row["peak_jerk_mps3"] * DT)
+    assert row["peak_jerk_mps2_per_ms"] == pytest.approx(row["peak_jerk_mps3"] * 1e-3)
 
 
 # ------------------------------------------------------------------ bad input

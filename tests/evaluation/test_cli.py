@@ -30,7 +30,7 @@ def test_compare_markdown_and_json(capsys):
     doc = json.loads(out)
     (sc,) = doc["scenarios"]
     assert sc["name"] == "fig09" and len(sc["vehicles"]) == 5
-    assert {"peak_jerk_mps3", "peak_jerk_per_sample_mps2", "vdv_mps175", "driveability_score"} <= set(sc["vehicles"][0])
+    assert {"peak_jerk_mps3", "peak_jerk_mps2_per_ms", "vdv_mps175", "driveability_score"} <= set(sc["vehicles"][0])
     assert sc["summary"]["collided"] is False
 
 
@@ -90,7 +90,7 @@ def test_pareto_json(capsys, tmp_path):
     labels = [p["label"] for p in doc["points"]]
     assert {"step", "ramp", "smooth"} <= set(labels) and len(labels) == 4 + 1 + 1 + 3  # front, lead-only and convoy-aware at smooth's T, step/ramp/smooth
     for p in doc["points"]:
-        assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv", "worst_score", "dominated"} <= set(p)
+        assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv_mps175", "worst_driveability_score", "dominated"} <= set(p)
     assert doc["max_jerk_mps3"] == 0.4 and doc["base"] == "fig16"
     assert sorted(p.name for p in (tmp_path / "p").iterdir()) == ["pareto.csv", "pareto.md", "pareto.png"]
 

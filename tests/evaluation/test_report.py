@@ -7,6 +7,7 @@ import re
 import pytest
 
 from evaluation import figures, report
+from evaluation.scoring import score_key
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +52,7 @@ def test_report_tables(built):
 
 
 def test_figures_have_no_metadata_and_repeat_bit_for_bit(tmp_path):
-    rows = [{"vehicle": i, "driveability_score": 5.0, **{f"score_{m}": float(i + k) % 10
+    rows = [{"vehicle": i, "driveability_score": 5.0, **{score_key(m): float(i + k) % 10
                                                          for k, m in enumerate(report.PAPER_MEASURES)}}
             for i in range(1, 4)]
     figures.spider(rows, "t", tmp_path / "a.png")

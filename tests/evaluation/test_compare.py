@@ -11,6 +11,8 @@ import pytest
 
 from evaluation import compare as c
 from evaluation.errors import EvaluationError
+from platoon.response import string_amplification, vehicle_summary
+from profiles.output import jsonable
 
 DT = 1e-3
 
@@ -24,7 +26,12 @@ def fake_response():
     v[:, -2000:] = 0.0                       # at rest from t = 12 s
     gap = np.vstack([np.full_like(t, 20.0), np.linspace(20.0, 8.0, t.size)])
     lead = SimpleNamespace(t=t, v=np.r_[0.0, np.ones(t.size - 1)], a=np.r_[0.0, np.ones(t.size - 1)])
-    return SimpleNamespace(t=t, a=np.vstack([a1, a2]), v=v, gap=gap, lead=lead, collided=np.array([False, False]))
+    a = np.vstack([a1, a2])
+    # the simulator's summaries of these traces (the acceleration held one step past the horizon)
+    summaries = tuple(vehicle_summary(i + 1, t, v[i], a[i], a[i][-1], float(gap[i].min()), DT) for i in range(2))
+    amp = string_amplification(summaries[0]["peak_abs_accel_mps2"], summaries[-1]["peak_abs_accel_mps2"])
+    return SimpleNamespace(t=t, a=a, v=v, gap=gap, lead=lead, collided=np.array([False, False]), summaries=summaries,
+                           string_amplification=amp)
 
 
 def test_rows_carry_hand_computed_measures():
@@ -38,7 +45,7 @@ def test_rows_carry_hand_computed_measures():
     assert r2["initial_bump_mps3"] == pytest.approx(1.8 / 1.4, rel=1e-9)  # 0.9 * 2 reached at 1.4 s
     assert r1["min_gap_m"] == 20.0 and r2["min_gap_m"] == pytest.approx(8.0)
     assert r1["arrival_time_s"] == pytest.approx(12.0, abs=2 * DT)
-    assert r1["peak_jerk_per_sample_mps2"] == pytest.approx(r1["peak_jerk_mps3"] * DT)
+    assert r1["peak_jerk_mps2_per_ms"] == pytest.approx(r1["peak_jerk_mps3"] * 1e-3)
     for r in rows:
         assert all(0.0 <= r[k] <= 10.0 for k in r if k.startswith("score_"))
         assert 0.0 <= r["driveability_score"] <= 10.0
@@ -73,6 +80,22 @@ def test_empty_and_nan_traces_are_errors():
         c.evaluate(resp)
 
 
+def test_rows_take_the_simulator_summary_and_agree_with_platoon_simulate():
+    """One definition per quantity: the kinematic numbers and the arrival of a row are the
+    simulator's (fig16: vehicle 5 arrives at the same time in both, 79.779 s)."""
+    import platoon
+
+    (res,) = c.compare(["fig16"])
+    for row, summary in zip(res.rows, res.response.summary()):
+        for key in c.SUMMARY_KEYS:
+            assert row[key] == summary[key], key
+    assert res.rows[-1]["arrival_time_s"] == pytest.approx(79.779, abs=1e-9)
+    assert res.summary["last_arrival_time_s"] == res.rows[-1]["arrival_time_s"]
+    assert res.summary["string_amplification"] == res.response.string_amplification
+    sc = platoon.load_scenario("fig16")
+    assert [s["arrival_time_s"] for s in sc.simulate(store=False).summary()] == [r["arrival_time_s"] for r in res.rows]
+
+
 def test_markdown_csv_and_json_writers(tmp_path):
     rows = [{"scenario": "s", "vehicle": 1, "x_m": 1.0 / 3.0, "y_s": math.inf, "z": None},
             {"scenario": "s", "vehicle": 2, "x_m": 2.5e-4, "y_s": 2.0, "z": True}]
@@ -84,7 +107,7 @@ def test_markdown_csv_and_json_writers(tmp_path):
     back = list(csv.DictReader(io.StringIO((tmp_path / "t.csv").read_text())))
     assert float(back[0]["x_m"]) == 1.0 / 3.0            # full precision
     assert back[0]["y_s"] == "inf" and back[0]["z"] == ""
-    doc = json.dumps(c.jsonable({"rows": rows, "n": np.int64(3), "f": np.float64(np.nan)}), allow_nan=False)
+    doc = json.dumps(jsonable({"rows": rows, "n": np.int64(3), "f": np.float64(np.nan)}), allow_nan=False)
     assert json.loads(doc)["rows"][0]["y_s"] is None
 
 
@@ -98,6 +121,7 @@ def test_compare_packaged_scenarios():
         assert all(b > a for a, b in zip(rt, rt[1:]))
         # measures of the real simulation agree with a direct computation on its arrays
         a = res.response.a
+        assert [r["peak_jerk_mps3"] for r in res.rows] == pytest.approx(list(np.abs(res.response.j).max(axis=1)))
         assert [r["peak_jerk_mps3"] for r in res.rows] == pytest.approx(list(np.abs(np.diff(a, axis=1)).max(axis=1) / DT))
         assert [r["peak_abs_accel_mps2"] for r in res.rows] == pytest.approx(list(np.abs(a).max(axis=1)))
 
