@@ -100,7 +100,7 @@ def test_fig07_ramp_h06_original_slightly_above_lead_accel():
     pa = peaks("fig07", "peak_accel_mps2")
     assert np.all(pa > lead) and np.all(pa < 1.25 * lead)
     # "jerk values closer to 4x10^-3": ours 4.51e-3 m/s^2 per ms (vehicle 1), 13 % above
-    pj = peaks("fig07", "peak_jerk_per_ms")
+    pj = peaks("fig07", "peak_jerk_mps2_per_ms")
     assert pj.max() == pytest.approx(4.0e-3, rel=0.15)
     assert pj.max() == pytest.approx(4.51e-3, rel=0.01)
     np.testing.assert_allclose(peaks("fig07", "peak_jerk_mps3"), pj * 1e3)
@@ -114,7 +114,7 @@ def test_fig09_smooth_h06_original():
     # lead's own cubic jerk 6 vmax / T_r^2 = 0.51 m/s^3 (T_r = 1.5 vmax / 1.72 = 13.4 s) barely
     # amplified; 0.95e-3 would need a rise of 10 s (peak 2.3 m/s^2), which Table 2's 60.26 s excludes.
     lead_jerk = 6 * 15.4 / (1.5 * 15.4 / 1.72) ** 2
-    pj = peaks("fig09", "peak_jerk_per_ms")
+    pj = peaks("fig09", "peak_jerk_mps2_per_ms")
     assert pj.max() == pytest.approx(0.54e-3, rel=0.02)
     assert np.all(pj >= 0.98 * lead_jerk * 1e-3) and np.all(pj < 1.1 * lead_jerk * 1e-3)
 
@@ -134,7 +134,7 @@ def test_fig14_ramp_h06_new_overshoot_then_undershoot():
     # Peak jerk: paper 1.685e-3, ours 2.85e-3 per ms (vehicle 1). The filtered feedforward's
     # response to the ramp's acceleration step (3 m/s^2 / h through 1/(h s + 1)) sets it and does
     # not depend on the gains, so the D-stability gains lower it less than the paper found.
-    pj = peaks("fig14", "peak_jerk_per_ms")
+    pj = peaks("fig14", "peak_jerk_mps2_per_ms")
     assert pj.max() == pytest.approx(2.85e-3, rel=0.01)
 
 
@@ -146,31 +146,31 @@ def test_fig16_smooth_h06_new():
     # accelerates: -1.78 .. -2.18 m/s^2.
     pd = peaks("fig16", "peak_decel_mps2")
     np.testing.assert_allclose(pd, pa, rtol=0.01)
-    pj = peaks("fig16", "peak_jerk_per_ms")
+    pj = peaks("fig16", "peak_jerk_mps2_per_ms")
     assert pj.max() == pytest.approx(0.5e-3, rel=0.2)  # paper 0.5e-3: ours 0.59e-3
 
 
 def test_new_gains_lower_peak_jerk_than_original():
-    assert peaks("fig14", "peak_jerk_per_ms").max() < peaks("fig07", "peak_jerk_per_ms").max()   # ramp
-    assert peaks("fig19", "peak_jerk_per_ms").max() < peaks("fig18", "peak_jerk_per_ms").max()   # US06
-    assert peaks("fig21", "peak_jerk_per_ms").max() < peaks("fig20", "peak_jerk_per_ms").max()   # US06 0-60 s
+    assert peaks("fig14", "peak_jerk_mps2_per_ms").max() < peaks("fig07", "peak_jerk_mps2_per_ms").max()   # ramp
+    assert peaks("fig19", "peak_jerk_mps2_per_ms").max() < peaks("fig18", "peak_jerk_mps2_per_ms").max()   # US06
+    assert peaks("fig21", "peak_jerk_mps2_per_ms").max() < peaks("fig20", "peak_jerk_mps2_per_ms").max()   # US06 0-60 s
     # Gap, smooth profile: ours is 9 % HIGHER with the new gains (0.59e-3 vs 0.54e-3 per ms); the
     # paper reports 0.5e-3 vs 0.95e-3. On this gentle profile both convoys follow the lead's own
     # jerk and the new gains' weaker damping of spacing errors amplifies it slightly.
-    new, orig = peaks("fig16", "peak_jerk_per_ms").max(), peaks("fig09", "peak_jerk_per_ms").max()
+    new, orig = peaks("fig16", "peak_jerk_mps2_per_ms").max(), peaks("fig09", "peak_jerk_mps2_per_ms").max()
     assert new > orig and new / orig == pytest.approx(1.09, abs=0.02)
 
 
 def test_fig20_21_us06_first_60s():
-    orig = peaks("fig20", "peak_jerk_per_ms").max()
-    new = peaks("fig21", "peak_jerk_per_ms").max()
+    orig = peaks("fig20", "peak_jerk_mps2_per_ms").max()
+    new = peaks("fig21", "peak_jerk_mps2_per_ms").max()
     assert run("fig20")[0].profile.duration == pytest.approx(60.0)
     # paper: 2.5e-3 (original) vs 1.01e-3 (new), ratio 2.48; ours 3.54e-3 vs 2.74e-3, ratio 1.29.
     # Our US06 lead itself has a peak jerk of 3.40 m/s^3 (profiles.cycles' smoothed 1 ms grid), so
     # followers' jerk is bounded below by the cycle; the paper's own interpolation of US06 is unknown.
     assert orig == pytest.approx(3.54e-3, rel=0.02) and new == pytest.approx(2.74e-3, rel=0.02)
     assert orig / new > 1.2
-    np.testing.assert_allclose(peaks("fig20", "peak_jerk_per_ms"), peaks("fig18", "peak_jerk_per_ms")[:5], rtol=0.2)
+    np.testing.assert_allclose(peaks("fig20", "peak_jerk_mps2_per_ms"), peaks("fig18", "peak_jerk_mps2_per_ms")[:5], rtol=0.2)
 
 
 def test_smooth_lower_peak_jerk_than_ramp_for_every_vehicle():

@@ -9,7 +9,7 @@ import pytest
 
 import profiles
 from platoon import Controller, ScenarioError, load_scenario
-from platoon.scenario import packaged_names
+from platoon.composition import packaged_names, scenario_folder
 
 FIGURES = ["fig05", "fig06", "fig07", "fig09", "fig14", "fig16", "fig18", "fig19", "fig20", "fig21"]
 EXPECT = {  # figure: (profile, gains, headway) as the issue lists them
@@ -187,8 +187,6 @@ def test_optimal_profile_kind(tmp_path):
 
 def test_exponent_floats_read_as_numbers(tmp_path):
     # YAML 1.1 (PyYAML's default) reads 1e-3 as a string; scenarios take it as 0.001 s.
-    from platoon.scenario import scenario_folder
-
     (tmp_path / "s.yaml").write_text(f"extends: {scenario_folder() / 'fig14.yaml'}\nsimulation: {{dt: 1e-3}}\n")
     sc = load_scenario(tmp_path / "s.yaml")
     assert sc.dt == 0.001
