@@ -79,7 +79,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from profiles import VelocityProfile
+from profiles import VelocityProfile, kinematics
 from profiles.errors import InfeasibleProfileError, ProfileError
 from profiles.limits import ProfileLimits
 
@@ -144,14 +144,7 @@ def _flush_c_stdio() -> None:
 
 def _exact_kinematics(jerk: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """x, v, a on the dt grid from rest at 0 for jerk held constant over each step (exact)."""
-    n = jerk.size
-    a = np.zeros(n)
-    v = np.zeros(n)
-    x = np.zeros(n)
-    a[1:] = np.cumsum(jerk[:-1] * dt)
-    v[1:] = np.cumsum(a[:-1] * dt + jerk[:-1] * dt**2 / 2)
-    x[1:] = np.cumsum(v[:-1] * dt + a[:-1] * dt**2 / 2 + jerk[:-1] * dt**3 / 6)
-    return x, v, a
+    return kinematics.node_states(jerk[:-1], dt)
 
 
 def _steps(mesh_step: float, dt: float) -> int:
@@ -215,12 +208,8 @@ def convoy_kernel(platoon: Any, dt: float, mesh_step: float, horizon: float) -> 
 
 def node_matrices(n: int, mesh_step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Matrices mapping the N mesh jerks to a, v, x at nodes 1..N (exact; module notes)."""
-    m = np.arange(1, n + 1)[:, None] - np.arange(n)[None, :]
-    past = m > 0
     h = float(mesh_step)
-    a_n = np.where(past, h, 0.0)
-    v_n = np.where(past, h**2 * (m - 0.5), 0.0)
-    x_n = np.where(past, h**3 * (m**2 / 2 - m / 2 + 1 / 6), 0.0)
+    x_n, v_n, a_n = kinematics.jerk_maps(h * np.arange(1, n + 1), n, h)
     return a_n, v_n, x_n
 
 
@@ -228,11 +217,7 @@ def speed_matrix(n: int, mesh_step: float, points: int) -> np.ndarray:
     """Matrix mapping the mesh jerks to v at t = (n + p / points) Dl, p = 1..points, n = 0..N-1 (exact)."""
     h = float(mesh_step)
     tau = (np.arange(n)[:, None] + np.arange(1, points + 1)[None, :] / points).ravel()  # [mesh steps]
-    k = np.arange(n)[None, :]
-    done = np.clip(tau[:, None] - k, 0.0, 1.0)  # part of interval k elapsed
-    after = np.clip(tau[:, None] - k - 1.0, 0.0, None)  # time since interval k ended
-    # v contribution of jerk 1 on [k, k + done]: done^2 / 2 while inside, then + done * after
-    return h**2 * (done**2 / 2 + done * after)
+    return kinematics.jerk_maps(h * tau, n, h)[1]
 
 
 def toeplitz_rows(kernel: np.ndarray, n: int, shift: int, sub: int, rows: int) -> np.ndarray:

@@ -13,7 +13,7 @@ an epigraph variable s with -s <= j <= s) and ``"vdv"`` (a smooth surrogate of t
 value, eq. (4) of Tamilarasan & Guvenc 2017; see `ComfortTranscription`).
 
 Transcription: multiple shooting with the exact flow of the triple integrator over each interval
-of length h (jerk u held constant)::
+of length h (jerk u held constant; `profiles.kinematics.flow`, applied to CasADi symbols)::
 
     x+ = x + v h + a h^2/2 + u h^3/6,   v+ = v + a h + u h^2/2,   a+ = a + u h.
 
@@ -67,6 +67,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from .errors import ProfileError, positive_number
+from .kinematics import flow
 from .limits import ProfileLimits
 
 #: Objectives of `build_ocp`.
@@ -161,11 +162,6 @@ class MeshSolution:
                             {k: v for k, v in self.extra.items() if k in ("z",)})
 
 
-def _flow(x, v, a, u, h):
-    """Exact flow of the triple integrator over one interval of length h with constant jerk u."""
-    return (x + v * h + a * h**2 / 2 + u * h**3 / 6, v + a * h + u * h**2 / 2, a + u * h)
-
-
 def _stats(solver: ca.Function, t0: float) -> tuple[str, int, float]:
     st = solver.stats()
     return str(st.get("return_status", "unknown")), int(st.get("iter_count", -1)), time.perf_counter() - t0
@@ -215,7 +211,7 @@ class TimeTranscription:
         n = self.n = int(n_intervals)
         X, V, A = (ca.SX.sym(s, n + 1) for s in "xva")
         U, H = ca.SX.sym("u", n), ca.SX.sym("h", n)
-        xn, vn, an = _flow(X[:-1], V[:-1], A[:-1], U, H)
+        xn, vn, an = flow(X[:-1], V[:-1], A[:-1], U, H)
         g = [X[1:] - xn, V[1:] - vn, A[1:] - an, V[:-1] + A[:-1] * H / 2, H[1:] - H[:-1]]
         nlp = {"x": ca.vertcat(X, V, A, U, H), "f": ca.sum1(H), "g": ca.vertcat(*g)}
         self._solvers = {w: ca.nlpsol(f"mintime{n}_{w}", "ipopt", nlp, _ipopt_options(w, max_iter))
@@ -294,7 +290,7 @@ class ComfortTranscription:
         X, V, A = (ca.SX.sym(s, n + 1) for s in "xva")
         U = ca.SX.sym("u", n)
         H, scale = ca.SX.sym("h", n), ca.SX.sym("scale")
-        xn, vn, an = _flow(X[:-1], V[:-1], A[:-1], U, H)
+        xn, vn, an = flow(X[:-1], V[:-1], A[:-1], U, H)
         g = [X[1:] - xn, V[1:] - vn, A[1:] - an, V[:-1] + A[:-1] * H / 2]
         variables, params = [X, V, A, U], [H, scale]
         energy = ca.sum1(U**2 * H)

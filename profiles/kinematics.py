@@ -1,0 +1,161 @@
+"""Exact kinematics of piecewise-constant jerk: the one implementation of the toolkit.
+
+Model
+-----
+Every optimised lead motion of the toolkit (`profiles.ocp`, `profiles.optimal`,
+`evaluation.convoy_optimal`) is a triple integrator x''' = j driven by a jerk j [m/s^3] held
+constant over each interval of a mesh 0 = t_0 < t_1 < ... < t_N = T. Over an interval of length
+h [s] the state (x [m], v [m/s], a [m/s^2]) moves by the exact flow (`flow`)::
+
+    x+ = x + v h + a h^2/2 + j h^3/6,   v+ = v + a h + j h^2/2,   a+ = a + j h.
+
+There is no integration error: a motion built from these formulas is a true motion, sampled
+exactly. The flow is written once, with plain arithmetic, so the same function serves floats,
+numpy arrays (one interval per element) and CasADi symbols (the optimiser's constraints).
+
+What is built on it
+-------------------
+* `node_states`: the states at the nodes, from a start state and the interval jerks, by
+  accumulating the flow's increments (a cumulative sum per component: vectorised, and on a
+  uniform grid of jerk held per step it is the exact integration of a sampled jerk).
+* `sample` / `sample_uniform`: x, v, a, j of the motion at any times, or on a uniform grid, by
+  the flow from the node that starts each sample's interval (exact, not interpolated). After the
+  last node a rest-to-rest motion stays at rest: x holds x_N and v = a = j = 0.
+* `pulse_response` and `jerk_maps`: the state a time t after the start of a unit jerk pulse of
+  length h (the flow over the part of the pulse elapsed, then the flow with zero jerk), and from
+  it the matrices that map the N interval jerks of a uniform mesh to the states at chosen times,
+  from rest. The state is linear in the jerks, so these matrices are exact; the convoy-aware
+  optimiser writes its QP with them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .profile import grid_size
+
+
+def flow(x: Any, v: Any, a: Any, j: Any, h: Any) -> tuple[Any, Any, Any]:
+    """State after an interval of length h [s] with constant jerk j [m/s^3] (module notes).
+
+    Parameters
+    ----------
+    x, v, a : float, array or CasADi expression
+        Position [m], speed [m/s] and acceleration [m/s^2] at the start of the interval.
+    j : same
+        Jerk [m/s^3] held over the interval.
+    h : same
+        Interval length [s] (>= 0).
+
+    Returns
+    -------
+    (x+, v+, a+)
+        The state at the end of the interval, of the arguments' type (element-wise for arrays).
+    """
+    return (x + v * h + a * h**2 / 2 + j * h**3 / 6, v + a * h + j * h**2 / 2, a + j * h)
+
+
+def node_times(h: Any) -> np.ndarray:
+    """Times [s] of the N + 1 nodes of a mesh of interval lengths h [s], from 0."""
+    return np.concatenate(([0.0], np.cumsum(np.asarray(h, dtype=float))))
+
+
+def node_states(j: Any, h: Any, x0: float = 0.0, v0: float = 0.0,
+                a0: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """x [m], v [m/s], a [m/s^2] at the N + 1 nodes of a motion with interval jerks j [m/s^3].
+
+    Parameters
+    ----------
+    j : array (N) [m/s^3]
+        Jerk of each interval.
+    h : float or array (N) [s]
+        Interval lengths (one number for a uniform mesh).
+    x0, v0, a0 : float
+        State at the first node [m, m/s, m/s^2]; default at rest at 0.
+
+    Notes
+    -----
+    Each component is the start value plus the cumulative sum of its increment over the
+    intervals, the increment being `flow` from zero in that component (acceleration first, then
+    speed, then position, each using the nodes of the one before).
+    """
+    j = np.asarray(j, dtype=float)
+    h = np.broadcast_to(np.asarray(h, dtype=float), j.shape)
+    a = np.cumsum(np.concatenate(([a0], flow(0.0, 0.0, 0.0, j, h)[2])))
+    v = np.cumsum(np.concatenate(([v0], flow(0.0, 0.0, a[:-1], j, h)[1])))
+    x = np.cumsum(np.concatenate(([x0], flow(0.0, v[:-1], a[:-1], j, h)[0])))
+    return x, v, a
+
+
+def sample(t: Any, h: Any, j: Any, x: Any = None, v: Any = None,
+           a: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """x, v, a, j of a piecewise-constant-jerk motion at times t [s] (exact).
+
+    Parameters
+    ----------
+    t : array [s]
+        Times, >= 0.
+    h : array (N) [s]
+        Interval lengths.
+    j : array (N) [m/s^3]
+        Jerk of each interval.
+    x, v, a : arrays (N + 1), optional
+        Node states [m, m/s, m/s^2], e.g. a solver's (kept as given, so its end conditions hold
+        exactly at the last node); default `node_states` from rest.
+
+    Returns
+    -------
+    x [m], v [m/s], a [m/s^2], j [m/s^3] at t; from the last node on, x = x_N and v = a = j = 0
+    (the motion is at rest at its end stop).
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    h = np.asarray(h, dtype=float)
+    j = np.asarray(j, dtype=float)
+    if x is None or v is None or a is None:
+        x, v, a = node_states(j, h)
+    x, v, a = (np.asarray(q, dtype=float) for q in (x, v, a))
+    nodes = node_times(h)
+    k = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, h.size - 1)
+    jk = j[k]
+    xs, vs, as_ = flow(x[k], v[k], a[k], jk, t - nodes[k])
+    after = t >= nodes[-1]
+    xs[after], vs[after], as_[after], jk[after] = x[-1], 0.0, 0.0, 0.0
+    return xs, vs, as_, jk
+
+
+def sample_uniform(h: Any, j: Any, dt: float, x: Any = None, v: Any = None,
+                   a: Any = None) -> tuple[np.ndarray, ...]:
+    """t, x, v, a, j of the motion of `sample` on a uniform grid of step dt [s] covering it.
+
+    The grid runs from 0 to the first multiple of dt at or after the last node
+    (`profiles.profile.grid_size`, which refuses absurd sizes).
+    """
+    t = np.arange(grid_size(float(np.sum(h)), dt)) * dt
+    return (t, *sample(t, h, j, x, v, a))
+
+
+def pulse_response(t: Any, h: float) -> tuple[Any, Any, Any]:
+    """x, v, a at time t [s] after the start of a unit jerk pulse (1 m/s^3 on [0, h)), from rest.
+
+    Zero for t <= 0; for t >= h the pulse has ended and the motion coasts with a = h.
+    """
+    t = np.asarray(t, dtype=float)
+    during = np.clip(t, 0.0, h)
+    coast = np.clip(t - h, 0.0, None)
+    return flow(*flow(0.0, 0.0, 0.0, 1.0, during), 0.0, coast)
+
+
+def jerk_maps(times: Any, n: int, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Matrices X, V, A with (X J)_p = x(times_p) etc. for the N jerks J of a uniform mesh of step h.
+
+    The motion starts at rest at 0; interval k is [k h, (k + 1) h). Row p, column k is
+    `pulse_response` at times_p - k h. Shape (len(times), n) each.
+    """
+    times = np.asarray(times, dtype=float).ravel()
+    return pulse_response(times[:, None] - h * np.arange(n)[None, :], h)
+
+
+__all__ = ["flow", "node_times", "node_states", "sample", "sample_uniform", "pulse_response",
+           "jerk_maps"]
