@@ -14,11 +14,13 @@ j^2 on 200 intervals):
 * how the cost grows with the number of intervals N (front and per-solve medians, and the fitted
   exponent of time ~ N^p).
 
-Prints absolute medians and ratios. Run by hand: ``python benchmarks/bench_optimise.py``.
+Prints absolute medians and ratios. Run by hand: ``python benchmarks/bench_optimise.py``
+(``--quick``: a 5-point front and N up to 200, a smoke run of a minute or less).
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import statistics
 import time
@@ -27,8 +29,8 @@ import casadi as ca
 import numpy as np
 from _timing import median_time  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
+from profiles import kinematics, optimal
 from profiles import ocp as ocp_mod
-from profiles import optimal
 from profiles.limits import ProfileLimits
 
 D, LIM, POINTS = 720.0, ProfileLimits(15.4, 2.5, 2.5), 20
@@ -43,9 +45,10 @@ def naive_point(T: float, n: int, split: list | None = None) -> float:
     U = opti.variable(1, n)
     h = T / n
     x, v, a = X[0, :], X[1, :], X[2, :]
-    opti.subject_to(x[1:] == x[:-1] + v[:-1] * h + a[:-1] * h**2 / 2 + U * h**3 / 6)
-    opti.subject_to(v[1:] == v[:-1] + a[:-1] * h + U * h**2 / 2)
-    opti.subject_to(a[1:] == a[:-1] + U * h)
+    xn, vn, an = kinematics.flow(x[:-1], v[:-1], a[:-1], U, h)  # the same exact flow as ours
+    opti.subject_to(x[1:] == xn)
+    opti.subject_to(v[1:] == vn)
+    opti.subject_to(a[1:] == an)
     opti.subject_to(opti.bounded(0, v, LIM.max_speed))
     opti.subject_to(opti.bounded(0, v[:-1] + a[:-1] * h / 2, LIM.max_speed))
     opti.subject_to(opti.bounded(-LIM.max_decel, a, LIM.max_accel))
@@ -76,6 +79,12 @@ def front_times(n: int) -> tuple[float, float, list[float]]:
 
 
 def main() -> None:
+    global POINTS
+    parser = argparse.ArgumentParser(description="Time profiles.optimise against a naive CasADi Opti baseline.")
+    parser.add_argument("--quick", action="store_true", help="5 points and N <= 200 (a smoke run)")
+    args = parser.parse_args()
+    if args.quick:
+        POINTS = 5
     n = optimal.DEFAULT_INTERVALS
     ocp_mod.comfort_transcription.cache_clear()
     t0 = time.perf_counter()
@@ -96,7 +105,7 @@ def main() -> None:
         naive_values.append(naive_point(T, n, split))
         t_naive.append(time.perf_counter() - t1)
     naive_front = time.perf_counter() - t0
-    ours_values = np.array([p.jerk_sq_integral for p in front.points])
+    ours_values = np.array([p.jerk_sq_integral_m2ps5 for p in front.points])
     cold_wall = median_time(lambda: optimal.optimise(D, LIM, "jerk", POINTS, n_intervals=n, warm_start=False))
     cold = optimal.optimise(D, LIM, "jerk", POINTS, n_intervals=n, warm_start=False)
     cold_solves = [p.solve_time_s for p in cold.points[1:]]
@@ -111,11 +120,11 @@ def main() -> None:
     print(f"  warm-started solve, IPOPT (median)        {1e3 * statistics.median(warm):9.1f} ms   "
           f"(max {1e3 * max(warm):.1f} ms; target <= 300 ms)")
     print(f"  per point incl. resampling and measures   {1e3 * per_point_total:9.1f} ms")
-    print(f"  20-point front, ours (median of 3)        {1e3 * wall:9.1f} ms   (target <= 4000 ms)")
+    print(f"  {POINTS:2d}-point front, ours (median of 3)        {1e3 * wall:9.1f} ms   (target <= 4000 ms)")
     print(f"  naive: new Opti problem per point (median){1e3 * statistics.median(t_naive):9.1f} ms")
     print(f"    of which declaring the problem / solving {1e3 * statistics.median(s[0] for s in split):9.1f} ms / "
           f"{1e3 * statistics.median(s[1] for s in split):.1f} ms")
-    print(f"  20-point front, naive                     {1e3 * naive_front:9.1f} ms")
+    print(f"  {POINTS:2d}-point front, naive                     {1e3 * naive_front:9.1f} ms")
     print(f"  ours, compiled once but cold starts: solve {1e3 * statistics.median(cold_solves):9.1f} ms, "
           f"front {1e3 * cold_wall:.1f} ms; median iterations warm {warm_iters:g} / cold {cold_iters:g}")
     print(f"  ratio naive / ours: per solve {statistics.median(t_naive) / statistics.median(warm):.1f} x, "
@@ -125,7 +134,7 @@ def main() -> None:
     print("cost against the number of intervals N (same front):")
     print(f"  {'N':>5} {'front [ms]':>11} {'warm solve median [ms]':>23} {'per interval [us]':>18}")
     rows = []
-    for nn in (50, 100, 200, 400, 800):
+    for nn in (50, 100, 200) if args.quick else (50, 100, 200, 400, 800):
         _, w, s = front_times(nn)
         med = statistics.median(s[1:])
         rows.append((nn, w, med))

@@ -2,25 +2,27 @@
 
 The first package of the toolkit (Tamilarasan & Guvenc, SAE 2017-01-0111): `VelocityProfile`,
 the paper's analytic profiles (`step`, `ramp`, `cubic`), EPA drive cycles (`profiles.cycles`),
-comfort measures (`profiles.comfort`), and CasADi/IPOPT-optimised profiles and Pareto fronts
-(`optimise`, `solve_profile`, `minimum_time` under `ProfileLimits`). It depends on neither
+comfort measures (`profiles.comfort`), Table 2 (`table2`), the exact kinematics of
+piecewise-constant jerk (`profiles.kinematics`), and CasADi/IPOPT-optimised profiles and Pareto
+fronts (`optimise`, `solve_profile`, `minimum_time` under `ProfileLimits`; fronts in `profiles.front`). It depends on neither
 `platoon` nor `evaluation`.
 """
 
 from importlib import import_module
 from typing import Any
 
-from . import comfort, cycles
+from . import comfort, cycles, kinematics
 from .analytic import (ANALYTIC, PAPER_DISTANCE, PAPER_PEAK_ACCEL, PAPER_TEXT_RAMP_ACCEL, PAPER_VMAX,
-                       TABLE2_TIMES, cubic, ramp, step)
+                       TABLE2_TIMES, cubic, ramp, step, table2)
 from .errors import InfeasibleProfileError, ProfileError
 from .limits import COMFORT_ACCEL, ProfileLimits
 from .fileio import atomic_dir, atomic_write_text
+from .front import Front, FrontPoint
 from .profile import VelocityProfile
 
 # The optimiser imports casadi (about 0.2 s); load it on first use, not with every `import profiles`.
-_LAZY = {"optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal", "Front": "optimal",
-         "FrontPoint": "optimal", "OptimisationError": "ocp", "build_ocp": "ocp", "OCP": "ocp"}
+_LAZY = {"optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal",
+         "OptimisationError": "ocp", "build_ocp": "ocp", "OCP": "ocp"}
 
 
 def __getattr__(name: str) -> Any:
@@ -30,5 +32,5 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = ["VelocityProfile", "step", "ramp", "cubic", "ANALYTIC", "comfort", "cycles", "ProfileError",
-           "InfeasibleProfileError", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX", "PAPER_PEAK_ACCEL",
+           "InfeasibleProfileError", "TABLE2_TIMES", "table2", "kinematics", "Front", "FrontPoint", "PAPER_DISTANCE", "PAPER_VMAX", "PAPER_PEAK_ACCEL",
            "PAPER_TEXT_RAMP_ACCEL", "atomic_write_text", "atomic_dir", "ProfileLimits", "COMFORT_ACCEL", *_LAZY]

@@ -19,9 +19,11 @@ other:
   peak acceleration as the ramp this predicts 60.17 s: within 0.14 % of the table's smooth time.
 
 So one number, a peak acceleration and deceleration of ``PAPER_PEAK_ACCEL`` = 1.72 m/s^2, shared
-by ramp and cubic, reproduces both of the table's realisable times (55.706 s, 60.183 s); the
-second agreement is a check, not a fit. The text's 3 m/s^2 ramp stays one keyword away:
-``ramp(accel=3.0)``.
+by ramp and cubic, reproduces both of the table's realisable times (the motions end at 55.706 s
+and 60.183 s); the second agreement is a check, not a fit. The text's 3 m/s^2 ramp stays one
+keyword away: ``ramp(accel=3.0)``. `table2` sets the table beside our travel times, which use
+the toolkit's one at-rest definition (`profiles.rest`): each profile arrives at the first grid
+sample at or after the exact end of its motion.
 
 Short distances
 ---------------
@@ -242,10 +244,46 @@ def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_ac
 ANALYTIC = {"step": step, "ramp": ramp, "smooth": cubic, "cubic": cubic}
 
 
+def table2(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: float = DEFAULT_DT) -> list[dict]:
+    """Table 2 of the paper beside this toolkit's step, ramp and smooth profiles at their defaults.
+
+    Parameters
+    ----------
+    distance : float [m]
+        Distance between the stop signs (the paper's 720 m by default).
+    vmax : float [m/s]
+        Speed limit (the paper's 15.4 m/s by default).
+    dt : float [s]
+        Grid step of the profiles.
+
+    Returns
+    -------
+    list of dict, one per profile (step, ramp, smooth), keyed with units:
+        ``profile``; ``paper_time_s`` [s], Table 2's travel time (None unless `distance` and
+        `vmax` are the paper's); ``ours_time_s`` [s], `VelocityProfile.travel_time` (at rest by
+        `profiles.rest`, on the grid); ``difference_pct`` [%], 100 (ours / paper - 1) (None without
+        a paper time); ``peak_speed_mps`` [m/s]; ``peak_accel_mps2``, ``peak_decel_mps2``
+        [m/s^2]; ``peak_jerk_mps3`` [m/s^3] (``inf`` where unbounded).
+    """
+    distance = positive_number("distance", distance, "m")
+    vmax = positive_number("vmax", vmax, "m/s")
+    paper = distance == PAPER_DISTANCE and vmax == PAPER_VMAX
+    rows = []
+    for key, make in (("step", step), ("ramp", ramp), ("smooth", cubic)):
+        prof = make(distance, vmax, dt=dt)
+        ours = prof.travel_time
+        ref = TABLE2_TIMES[key] if paper else None
+        rows.append({"profile": key, "paper_time_s": ref, "ours_time_s": ours,
+                     "difference_pct": None if ref is None else 100 * (ours / ref - 1),
+                     "peak_speed_mps": prof.peak_speed, "peak_accel_mps2": prof.peak_accel,
+                     "peak_decel_mps2": prof.peak_decel, "peak_jerk_mps3": prof.peak_jerk})
+    return rows
+
+
 def minimum_time_bound(distance: float, vmax: float) -> float:
     """D / vmax [s]: no motion under the speed limit covers the distance faster."""
     return positive_number("distance", distance, "m") / positive_number("vmax", vmax, "m/s")
 
 
-__all__ = ["step", "ramp", "cubic", "ANALYTIC", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX",
+__all__ = ["step", "ramp", "cubic", "table2", "ANALYTIC", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX",
            "PAPER_PEAK_ACCEL", "PAPER_TEXT_RAMP_ACCEL", "InfeasibleProfileError", "minimum_time_bound"]

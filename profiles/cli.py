@@ -7,32 +7,17 @@ on stderr naming the flag or file and the allowed range, with exit status 2.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from pathlib import Path
 from typing import Any, Sequence
 
 from . import analytic, cycles
-from .cliutil import OneLineParser, console_entry, fmt, positive
+from .cliutil import OneLineParser, console_entry, positive
 from .errors import ProfileError
+from .output import format_value, to_json, unbounded_keys
 from .profile import VelocityProfile
 
 PROG = "profiles"
-
-
-def json_ready(values: dict[str, Any]) -> dict[str, Any]:
-    """Replace infinite floats by null and list their keys under ``unbounded`` (strict JSON)."""
-    out: dict[str, Any] = {}
-    unbounded = []
-    for key, val in values.items():
-        if isinstance(val, float) and math.isinf(val):
-            out[key] = None
-            unbounded.append(key)
-        else:
-            out[key] = val
-    out["unbounded"] = unbounded
-    return out
 
 
 def _add_profile_options(p: argparse.ArgumentParser) -> None:
@@ -83,17 +68,18 @@ def build_profile(args: argparse.Namespace) -> VelocityProfile:
 
 def _show_lines(prof: VelocityProfile) -> list[str]:
     s = prof.summary()
+    travel = s["travel_time_s"]
     rows = [
-        ("travel time", fmt(s["travel_time_s"], ".3f") if s["travel_time_s"] is not None else "does not stop", "s"),
-        ("duration", fmt(s["duration_s"], ".3f"), "s"),
-        ("distance", fmt(s["distance_m"], ".3f"), "m"),
-        ("peak speed", fmt(s["peak_speed_mps"], ".3f"), "m/s"),
-        ("peak acceleration", fmt(s["peak_accel_mps2"], ".4f"), "m/s^2"),
-        ("peak deceleration", fmt(s["peak_decel_mps2"], ".4f"), "m/s^2"),
-        ("peak jerk", fmt(s["peak_jerk_mps3"], ".4f"), "m/s^3"),
-        ("RMS jerk", fmt(s["rms_jerk_mps3"], ".4f"), "m/s^3"),
-        ("integral of jerk^2", fmt(s["jerk_sq_integral"], ".4f"), "m^2/s^5"),
-        ("VDV (1-32 Hz band)", fmt(s["vdv"], ".4f"), "m/s^1.75"),
+        ("travel time", "does not stop" if travel is None else format_value(travel, spec=".3f"), "s"),
+        ("duration", format_value(s["duration_s"], spec=".3f"), "s"),
+        ("distance", format_value(s["distance_m"], spec=".3f"), "m"),
+        ("peak speed", format_value(s["peak_speed_mps"], spec=".3f"), "m/s"),
+        ("peak acceleration", format_value(s["peak_accel_mps2"], spec=".4f"), "m/s^2"),
+        ("peak deceleration", format_value(s["peak_decel_mps2"], spec=".4f"), "m/s^2"),
+        ("peak jerk", format_value(s["peak_jerk_mps3"], spec=".4f"), "m/s^3"),
+        ("RMS jerk", format_value(s["rms_jerk_mps3"], spec=".4f"), "m/s^3"),
+        ("integral of jerk^2", format_value(s["jerk_sq_integral_m2ps5"], spec=".4f"), "m^2/s^5"),
+        ("VDV (1-32 Hz band)", format_value(s["vdv_mps175"], spec=".4f"), "m/s^1.75"),
     ]
     lines = [f"{prof.name} profile"]
     lines += [f"  {label:<20} {value:>12} {unit}" for label, value, unit in rows]
@@ -127,7 +113,8 @@ def cmd_show(args: argparse.Namespace) -> int:
 
         save_figure(profile_figure([prof], title=f"{prof.name} profile"), args.plot)
     if args.json:
-        print(json.dumps(json_ready(prof.summary()), indent=2))
+        s = prof.summary()
+        print(to_json({**s, "unbounded": unbounded_keys(s)}))
     else:
         print("\n".join(_show_lines(prof)))
         if args.plot:
@@ -148,29 +135,18 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def table2_rows(distance: float = analytic.PAPER_DISTANCE, vmax: float = analytic.PAPER_VMAX) -> list[dict[str, Any]]:
-    """Table 2 of the paper beside this toolkit's default profiles (travel times [s])."""
-    rows = []
-    for key, make in (("step", analytic.step), ("ramp", analytic.ramp), ("smooth", analytic.cubic)):
-        prof = make(distance, vmax)
-        ours = prof.meta["travel_time_exact_s"]
-        paper = analytic.TABLE2_TIMES[key]
-        rows.append({"profile": key, "paper_s": paper, "ours_s": ours, "relative_error": ours / paper - 1,
-                     "paper_int_s": int(paper), "ours_int_s": int(ours),
-                     "peak_accel_mps2": prof.peak_accel, "peak_jerk_mps3": prof.peak_jerk})
-    return rows
-
-
 def cmd_table2(args: argparse.Namespace) -> int:
-    rows = table2_rows()
+    rows = analytic.table2()
     if args.json:
-        print(json.dumps([json_ready(r) for r in rows], indent=2))
+        print(to_json([{**r, "unbounded": unbounded_keys(r)} for r in rows]))
         return 0
     print("Table 2: time to cover 720 m under 15.4 m/s (paper beside this toolkit's defaults)")
     print(f"  {'profile':<8} {'paper [s]':>10} {'ours [s]':>10} {'diff [%]':>9} {'peak a [m/s^2]':>15} {'peak jerk [m/s^3]':>18}")
     for r in rows:
-        print(f"  {r['profile']:<8} {r['paper_s']:>10.4f} {r['ours_s']:>10.4f} {100 * r['relative_error']:>9.2f} "
-              f"{fmt(r['peak_accel_mps2'], '.3f'):>15} {fmt(r['peak_jerk_mps3'], '.3f'):>18}")
+        print(f"  {r['profile']:<8} {format_value(r['paper_time_s'], spec='.4f'):>10} "
+              f"{format_value(r['ours_time_s'], spec='.3f'):>10} {format_value(r['difference_pct'], spec='.2f'):>9} "
+              f"{format_value(r['peak_accel_mps2'], spec='.3f'):>15} {format_value(r['peak_jerk_mps3'], spec='.3f'):>18}")
+    print("  ours: arrival at rest on the 1 ms grid (profiles.rest);")
     print("  defaults: ramp and smooth share a peak acceleration of 1.72 m/s^2, derived from the paper's ramp time;")
     print("  no profile under 15.4 m/s covers 720 m in less than 720/15.4 = 46.753 s (see profiles.analytic)")
     return 0

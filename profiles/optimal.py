@@ -30,23 +30,24 @@ Method
    dropped. Without a jerk limit the objective is unbounded at T_min itself, so the grid starts
    one step above it.
 
-Reported numbers come from the profile resampled exactly (not interpolated) at 1 ms from the
-piecewise-constant jerk: peak |a|, peak |j| and integral of j^2 (`VelocityProfile`), and the VDV
-of `profiles.comfort.vdv` (1-32 Hz band limiting, eq. (4) of the paper) -- also for the ``"vdv"``
-objective, which optimises a surrogate.
+Reported numbers come from the profile sampled exactly (not interpolated) at 1 ms from the
+piecewise-constant jerk (`profiles.kinematics.sample_uniform`): the measures of
+`profiles.front.FrontPoint` -- peak acceleration and deceleration, peak |j|, integral of j^2 and
+the VDV of `profiles.comfort.vdv` (1-32 Hz band limiting, eq. (4) of the paper), also for the
+``"vdv"`` objective, which optimises a surrogate. The fronts themselves (`Front`, `FrontPoint`)
+and the comparison with the paper's profiles live in `profiles.front`.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
-from typing import Any
-
+from dataclasses import dataclass, replace
 import numpy as np
 
-from . import comfort
+from . import comfort, kinematics
 from .errors import InfeasibleProfileError, ProfileError, positive_number
+from .front import OBJECTIVE_MEASURE, Front, FrontPoint
 from .limits import ProfileLimits
 from .ocp import (ACCEPTED_STATUSES, COMFORT_OBJECTIVES, OBJECTIVES, OCP, MeshSolution, OptimisationError,
                   build_ocp, comfort_transcription, time_transcription)
@@ -69,142 +70,18 @@ DEFAULT_DT = 1e-3
 #: IPOPT's iteration cap for each comfort solve.
 DEFAULT_MAX_ITER = 3000
 
-#: Which reported measure each objective is judged by (FrontPoint attribute).
-OBJECTIVE_MEASURE = {"time": "travel_time_s", "jerk": "jerk_sq_integral", "peak-jerk": "peak_jerk_mps3",
-                     "vdv": "vdv"}
-
-
-@dataclass(frozen=True, eq=False)
-class FrontPoint:
-    """One optimal profile of a front and its headline numbers.
-
-    Attributes
-    ----------
-    profile : VelocityProfile
-        The motion on a 1 ms grid.
-    travel_time_s : float [s]
-        Travel time of the optimal motion (exact; the 1 ms profile rounds it up to the grid).
-    peak_accel_mps2 : float [m/s^2]
-        Largest |acceleration| (acceleration or deceleration).
-    peak_jerk_mps3 : float [m/s^3]
-        Largest |jerk| (``inf`` for the jerk-unlimited time-optimal ramp).
-    jerk_sq_integral : float [m^2/s^5]
-        Integral of j^2 dt.
-    vdv : float [m/s^1.75]
-        `profiles.comfort.vdv` of the 1 ms acceleration (1-32 Hz band limiting).
-    status : str
-        IPOPT's return status ("analytic" for the closed-form ramp).
-    iterations : int
-        IPOPT iterations.
-    solve_time_s : float [s]
-        Wall time of the solve(s) behind this point.
-    """
-
-    profile: VelocityProfile
-    travel_time_s: float
-    peak_accel_mps2: float
-    peak_jerk_mps3: float
-    jerk_sq_integral: float
-    vdv: float
-    status: str
-    iterations: int
-    solve_time_s: float
-    label: str = ""
-
-    @classmethod
-    def from_profile(cls, profile: VelocityProfile, label: str = "") -> "FrontPoint":
-        """The point of a profile returned by `solve_profile` (solver report read from its meta)."""
-        m = profile.meta
-        T = m.get("travel_time_exact_s", profile.travel_time)
-        return _point(profile, float(T), str(m.get("status", "")), int(m.get("iterations", 0)),
-                      float(m.get("solve_time_s", 0.0)), label)
-
-    def to_dict(self, timing: bool = True) -> dict[str, Any]:
-        """The numbers keyed with units; ``inf`` becomes ``None`` (JSON has no infinity)."""
-        d = {"label": self.label, "travel_time_s": self.travel_time_s, "peak_accel_mps2": self.peak_accel_mps2,
-             "peak_jerk_mps3": self.peak_jerk_mps3, "jerk_sq_integral": self.jerk_sq_integral, "vdv": self.vdv,
-             "status": self.status, "iterations": self.iterations}
-        if timing:
-            d["solve_time_s"] = self.solve_time_s
-        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
-
-
-@dataclass(frozen=True, eq=False)
-class Front:
-    """A travel-time / comfort Pareto front, points in increasing travel time.
-
-    Attributes
-    ----------
-    points : tuple of FrontPoint
-        The non-dominated optimal profiles.
-    objective : str
-        The comfort objective minimised (or ``"time"``: one point).
-    distance_m : float [m]
-    limits : ProfileLimits
-    minimum_time_s : float [s]
-        Minimum feasible travel time under the limits.
-    dominated : int
-        Number of solved points dropped as dominated.
-    """
-
-    points: tuple[FrontPoint, ...]
-    objective: str
-    distance_m: float
-    limits: ProfileLimits
-    minimum_time_s: float
-    dominated: int = 0
-    meta: dict = field(default_factory=dict)
-
-    @property
-    def profiles(self) -> tuple[VelocityProfile, ...]:
-        """The optimal profiles, in increasing travel time."""
-        return tuple(p.profile for p in self.points)
-
-    def measure(self) -> np.ndarray:
-        """The reported objective of each point (see `OBJECTIVE_MEASURE`)."""
-        return np.array([getattr(p, OBJECTIVE_MEASURE[self.objective]) for p in self.points])
-
-    def to_dict(self, timing: bool = True) -> dict[str, Any]:
-        """JSON-ready summary (no profile arrays)."""
-        return {"objective": self.objective, "distance_m": self.distance_m, "limits": self.limits.as_dict(),
-                "minimum_time_s": self.minimum_time_s, "dominated_dropped": self.dominated, **self.meta,
-                "front": [p.to_dict(timing) for p in self.points]}
-
-
-# ---------------------------------------------------------------------------------------------- resampling
-def _node_times(h: np.ndarray) -> np.ndarray:
-    return np.concatenate(([0.0], np.cumsum(h)))
-
-
-def _evaluate(sol: MeshSolution, t: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Exact x, v, a, j of a mesh solution at times t [s] (held at rest after the stop)."""
-    nodes = _node_times(sol.h)
-    k = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, sol.h.size - 1)
-    tau = t - nodes[k]
-    u = sol.u[k]
-    x = sol.x[k] + sol.v[k] * tau + sol.a[k] * tau**2 / 2 + u * tau**3 / 6
-    v = sol.v[k] + sol.a[k] * tau + u * tau**2 / 2
-    a = sol.a[k] + u * tau
-    after = t >= nodes[-1]
-    x[after], v[after], a[after], u[after] = sol.x[-1], 0.0, 0.0, 0.0
-    return x, v, a, u
-
-
 def _resample(sol: MeshSolution, name: str, meta: dict, dt: float = DEFAULT_DT) -> VelocityProfile:
-    """The mesh solution on a uniform grid of step dt [s], computed from the piecewise-constant jerk."""
-    T = sol.travel_time
-    n = int(math.ceil(T / dt - 1e-9)) + 1
-    t = np.arange(n) * dt
-    x, v, a, j = _evaluate(sol, t)
+    """The mesh solution on a uniform grid of step dt [s], exact from the piecewise-constant jerk."""
+    t, x, v, a, j = kinematics.sample_uniform(sol.h, sol.u, dt, sol.x, sol.v, sol.a)
     return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=2, meta=meta)
 
 
 def _on_mesh(sol: MeshSolution, h: np.ndarray) -> MeshSolution:
     """The motion of `sol` written on another mesh h [s] whose nodes include all of sol's nodes."""
-    nodes = _node_times(h)
-    x, v, a, _ = _evaluate(sol, nodes)
+    nodes = kinematics.node_times(h)
+    x, v, a, _ = kinematics.sample(nodes, sol.h, sol.u, sol.x, sol.v, sol.a)
     x[-1], v[-1], a[-1] = sol.x[-1], sol.v[-1], sol.a[-1]
-    _, _, _, u = _evaluate(sol, nodes[:-1] + h / 2)
+    u = kinematics.sample(nodes[:-1] + h / 2, sol.h, sol.u, sol.x, sol.v, sol.a)[3]
     return MeshSolution(h.copy(), x, v, a, u, sol.status, sol.iterations, sol.solve_time_s, sol.objective_value)
 
 
@@ -244,7 +121,7 @@ def _initial_guess(ocp: OCP, n: int) -> MeshSolution:
         T *= max(1.0, (float(np.abs(p.j).max()) / lim.max_jerk) ** (1 / 3))
     h = np.full(n, T / n)
     r = p.meta["travel_time_exact_s"] / T
-    s = p.at_time(_node_times(h) * r)
+    s = p.at_time(kinematics.node_times(h) * r)
     u = np.diff(s["a"] * r**2) / h
     return MeshSolution(h, s["x"], s["v"] * r, s["a"] * r**2, u, "", 0, 0.0, 0.0)
 
@@ -287,7 +164,7 @@ def _time_optimal(distance: float, limits: ProfileLimits) -> _TimeOptimal:
             break
         free = again
     T = free.travel_time
-    nodes = _node_times(free.h)
+    nodes = kinematics.node_times(free.h)
     # Phase boundaries: the free mesh's nodes, less those of (numerically) empty intervals.
     keep = np.concatenate(([True], free.h > 1e-7 * T))
     bps = nodes[keep]
@@ -357,16 +234,7 @@ def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[Fron
         prof = VelocityProfile(t=p.t, x=p.x, v=p.v, a=p.a, j=p.j, name=name, smoothness=1, meta={**p.meta, **meta})
     else:
         prof = _resample(opt.solution, name, meta, dt)
-    return _point(prof, opt.travel_time, opt.status, opt.iterations, opt.solve_time_s, "min-time"), opt
-
-
-def _point(prof: VelocityProfile, T: float, status: str, iterations: int, wall: float, label: str) -> FrontPoint:
-    # VDV needs the band-limiting filter's sample rate; on a coarser grid it is NaN (JSON null).
-    fine = 1.0 / prof.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
-    return FrontPoint(profile=prof, travel_time_s=T, peak_accel_mps2=max(prof.peak_accel, prof.peak_decel),
-                      peak_jerk_mps3=prof.peak_jerk, jerk_sq_integral=prof.jerk_sq_integral,
-                      vdv=comfort.vdv(prof.a, prof.dt) if fine else math.nan, status=status,
-                      iterations=iterations, solve_time_s=wall, label=label)
+    return FrontPoint.from_profile(prof, "min-time"), opt
 
 
 def _check_dt(dt: float, objective: str) -> float:
@@ -563,11 +431,11 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     for k, T in enumerate(times):
         label = f"opt-{k + 1:02d}"
         if jerk_limited and k == 0:
-            solved.append(FrontPoint(**{**first.__dict__, "label": label}))
+            solved.append(replace(first, label=label))
             continue
         sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start, max_iter)
         prof = _comfort_profile(ocp, sol, n_intervals, dt)
-        solved.append(_point(prof, sol.travel_time, sol.status, sol.iterations, sol.solve_time_s, label))
+        solved.append(FrontPoint.from_profile(prof, label))
         prev = sol
     keep, best = [], math.inf
     for p in solved:  # increasing time: a point is dominated iff an earlier one is no worse
@@ -578,6 +446,5 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     return Front(tuple(keep), objective, ocp.distance, ocp.limits, T0, len(solved) - len(keep), meta)
 
 
-__all__ = ["optimise", "solve_profile", "minimum_time", "Front", "FrontPoint", "ProfileLimits", "OptimisationError",
-           "OBJECTIVES", "COMFORT_OBJECTIVES", "ACCEPTED_STATUSES", "DEFAULT_INTERVALS", "DEFAULT_SLACK",
-           "OBJECTIVE_MEASURE"]
+__all__ = ["optimise", "solve_profile", "minimum_time", "ProfileLimits", "OptimisationError", "OBJECTIVES",
+           "COMFORT_OBJECTIVES", "ACCEPTED_STATUSES", "DEFAULT_INTERVALS", "DEFAULT_SLACK"]

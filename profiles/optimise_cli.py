@@ -1,7 +1,10 @@
 """`profiles optimise`: the travel-time / comfort Pareto front of optimal lead profiles.
 
-Thin layer over `profiles.optimal` (argument parsing, printing, files). Registered on the
-`profiles` command by `add_parser(subparsers)`.
+Thin layer: arguments are parsed and checked by argparse types (`profiles.cliutil.number`,
+`integer`), so each bad value is one line naming its flag; the front is computed by
+`profiles.optimal`, compared with the paper's profiles by `profiles.front` and drawn by
+`profiles.plotting.pareto_figure`; this module formats the table, JSON (`profiles.output`) and
+files. Registered on the `profiles` command by `add_parser(subparsers)`.
 
 Usage::
 
@@ -14,8 +17,8 @@ Defaults: the paper's 720 m at 15.4 m/s, acceleration and deceleration limits of
 paper's "comfortable acceleration range is between +-2.5 m/s^2") and no jerk limit.
 
 Exit status: 0 done; 2 bad input (one line on stderr naming the flag; a ``--time`` below the
-minimum gives "infeasible: the minimum travel time under these limits is X s"); 1 the solver
-failed (IPOPT's status named). No output folder is written unless everything succeeded.
+minimum gives "--time: infeasible: the minimum travel time under these limits is X s"); 1 the
+solver failed (IPOPT's status named). No output folder is written unless everything succeeded.
 """
 
 from __future__ import annotations
@@ -23,24 +26,23 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import json
 import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from . import analytic
-from .cliutil import fmt
-from .errors import ProfileError
+from .cliutil import integer, number
+from .errors import InfeasibleProfileError, ProfileError
+from .front import MEASURES, OBJECTIVE_LABEL, OBJECTIVE_MEASURE, Front, FrontPoint, references, standing
 from .limits import COMFORT_ACCEL, ProfileLimits
+from .output import format_value, to_json, unbounded_keys
 
 PROG = "profiles optimise"
 
-_MEASURE_LABEL = {"jerk": "integral j^2 [m^2/s^5]", "peak-jerk": "peak jerk [m/s^3]", "vdv": "VDV [m/s^1.75]",
-                  "time": "travel time [s]"}
-_COLUMNS = (("travel_time_s", "travel time [s]", ".3f"), ("peak_accel_mps2", "peak accel [m/s^2]", ".4f"),
-            ("peak_jerk_mps3", "peak jerk [m/s^3]", ".4f"), ("jerk_sq_integral", "integral j^2 [m^2/s^5]", ".5f"),
-            ("vdv", "VDV [m/s^1.75]", ".5f"))
+#: Cell format of each measure in the table.
+_SPEC = {"travel_time_s": ".3f", "peak_accel_mps2": ".4f", "peak_decel_mps2": ".4f", "peak_jerk_mps3": ".4f",
+         "jerk_sq_integral_m2ps5": ".5f", "vdv_mps175": ".5f"}
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -49,18 +51,23 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "optimise", help="Pareto front of optimal profiles: travel time against jerk or VDV (CasADi/IPOPT)",
         description="Optimal rest-to-rest lead profiles (CasADi + IPOPT) and the Pareto front of travel time "
                     "against a comfort objective, beside the step, ramp and smooth profiles.")
-    # Numbers are parsed by `run`, not argparse, so that each error is one line naming the flag.
-    p.add_argument("--distance", default=str(analytic.PAPER_DISTANCE), help="distance between the stops [m] (default 720)")
-    p.add_argument("--vmax", default=str(analytic.PAPER_VMAX), help="speed limit [m/s] (default 15.4)")
-    p.add_argument("--amax", default=str(COMFORT_ACCEL), help="acceleration limit [m/s^2] (default 2.5, the paper's comfortable range)")
-    p.add_argument("--dmax", default=str(COMFORT_ACCEL), help="deceleration limit, positive [m/s^2] (default 2.5)")
-    p.add_argument("--jmax", default="none", help="jerk limit [m/s^3], or none (default none)")
-    p.add_argument("--objective", default="jerk", help="jerk (integral j^2 dt), peak-jerk, vdv or time (default jerk)")
-    p.add_argument("--points", default="20", help="points of the front (default 20)")
-    p.add_argument("--slack", default="1.5", help="front ends at SLACK x the minimum travel time (default 1.5)")
-    p.add_argument("--time", default=None, help="one profile with this travel time [s] instead of a front")
-    p.add_argument("--intervals", default="200", help="intervals of the transcription (default 200)")
-    p.add_argument("--max-iter", default="3000", help="IPOPT iteration cap per solve (default 3000)")
+    p.add_argument("--distance", type=number("m"), default=analytic.PAPER_DISTANCE,
+                   help="distance between the stops [m] (default 720)")
+    p.add_argument("--vmax", type=number("m/s"), default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
+    p.add_argument("--amax", type=number("m/s^2"), default=COMFORT_ACCEL,
+                   help="acceleration limit [m/s^2] (default 2.5, the paper's comfortable range)")
+    p.add_argument("--dmax", type=number("m/s^2"), default=COMFORT_ACCEL,
+                   help="deceleration limit, positive [m/s^2] (default 2.5)")
+    p.add_argument("--jmax", type=number("m/s^3", none="none"), default=None,
+                   help="jerk limit [m/s^3], or none (default none)")
+    p.add_argument("--objective", choices=tuple(OBJECTIVE_MEASURE), default="jerk",
+                   help="jerk (integral j^2 dt), peak-jerk, vdv or time (default jerk)")
+    p.add_argument("--points", type=integer(1), default=20, help="points of the front (default 20)")
+    p.add_argument("--slack", type=number("", 1.0), default=1.5,
+                   help="front ends at SLACK x the minimum travel time, > 1 (default 1.5)")
+    p.add_argument("--time", type=number("s"), default=None, help="one profile with this travel time [s] instead of a front")
+    p.add_argument("--intervals", type=integer(10), default=200, help="intervals of the transcription (default 200)")
+    p.add_argument("--max-iter", type=integer(1), default=3000, help="IPOPT iteration cap per solve (default 3000)")
     p.add_argument("--out", default=None, metavar="DIR", help="write front.csv, references.csv, one CSV per profile "
                                                               "and pareto.png into DIR (atomically)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
@@ -68,231 +75,106 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-# ------------------------------------------------------------------------------------------- parsing
-def _number(flag: str, text: str, unit: str, *, lower: float = 0.0, strict: bool = True) -> float:
+# ------------------------------------------------------------------------------------------- compute
+def _front(args: argparse.Namespace, limits: ProfileLimits) -> Front:
+    """The front the command asks for (one point with --time)."""
+    from . import optimal  # casadi is imported only when the command runs
+
+    if args.time is None:
+        return optimal.optimise(args.distance, limits, args.objective, args.points, slack=args.slack,
+                                n_intervals=args.intervals, max_iter=args.max_iter)
     try:
-        value = float(text)
-    except (TypeError, ValueError):
-        value = math.nan
-    ok = math.isfinite(value) and (value > lower if strict else value >= lower)
-    if not ok:
-        rel = ">" if strict else ">="
-        raise ProfileError(f"{flag}: must be a finite number {rel} {lower:g}{unit}, got {text!r}")
-    return value
+        prof = optimal.solve_profile(args.distance, limits, args.objective, args.time,
+                                     n_intervals=args.intervals, max_iter=args.max_iter)
+    except InfeasibleProfileError as exc:  # the one error that depends on --time and the limits together
+        raise InfeasibleProfileError(f"--time: {exc}") from None
+    return Front((FrontPoint.from_profile(prof, "opt-01"),), args.objective, args.distance, limits,
+                 optimal.minimum_time(args.distance, limits), 0, {"travel_time_request_s": args.time})
 
 
-def _integer(flag: str, text: str, lower: int) -> int:
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise ProfileError(f"{flag}: must be an integer >= {lower}, got {text!r}") from None
-    if value < lower:
-        raise ProfileError(f"{flag}: must be an integer >= {lower}, got {text!r}")
-    return value
+# ------------------------------------------------------------------------------------------- output
+def _grid(heads: list[str], rows: list[list[str]], left: set[int]) -> list[str]:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(heads)]
+    return [("  " + "  ".join(c.ljust(w) if i in left else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))).rstrip()
+            for r in [heads, *rows]]
 
 
-def _request(args: argparse.Namespace) -> dict[str, Any]:
-    """Validated inputs of the command (ProfileError naming the flag)."""
-    req: dict[str, Any] = {
-        "distance": _number("--distance", args.distance, " m"),
-        "vmax": _number("--vmax", args.vmax, " m/s"),
-        "amax": _number("--amax", args.amax, " m/s^2"),
-        "dmax": _number("--dmax", args.dmax, " m/s^2"),
-    }
-    j = str(args.jmax).strip().lower()
-    req["jmax"] = None if j in ("none", "") else _number("--jmax", args.jmax, " m/s^3 (or none)")
-    from .ocp import OBJECTIVES
-
-    if args.objective not in OBJECTIVES:
-        raise ProfileError(f"--objective: must be one of {', '.join(OBJECTIVES)}, got {args.objective!r}")
-    req["objective"] = args.objective
-    req["points"] = _integer("--points", args.points, 1)
-    req["slack"] = _number("--slack", args.slack, "", lower=1.0)
-    req["time"] = None if args.time is None else _number("--time", args.time, " s")
-    req["intervals"] = _integer("--intervals", args.intervals, 10)
-    req["max_iter"] = _integer("--max-iter", args.max_iter, 1)
-    if args.out is not None:
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise ProfileError(f"--out: {args.out} exists and is not a folder")
-    return req
-
-
-# ------------------------------------------------------------------------------------------- results
-def _references(distance: float, vmax: float) -> list[dict[str, Any]]:
-    """The paper's step, ramp and smooth profiles at their defaults (`profiles.analytic`)."""
-    rows = []
-    for name, make in (("step", analytic.step), ("ramp", analytic.ramp), ("smooth", analytic.cubic)):
-        prof = make(distance, vmax)
-        s = prof.summary()
-        rows.append({"label": name, "travel_time_s": s["travel_time_s"],
-                     "peak_accel_mps2": max(s["peak_accel_mps2"], s["peak_decel_mps2"]),
-                     "peak_jerk_mps3": s["peak_jerk_mps3"], "jerk_sq_integral": s["jerk_sq_integral"],
-                     "vdv": s["vdv"]})
-    return rows
-
-
-def _standing(ref: dict[str, Any], front: Any, limits: ProfileLimits) -> tuple[str, str | None]:
-    """Where a reference profile stands against the front: a sentence and the dominating point."""
-    key = {"jerk": "jerk_sq_integral", "peak-jerk": "peak_jerk_mps3", "vdv": "vdv", "time": "travel_time_s"}[front.objective]
-    T, m = ref["travel_time_s"], ref[key]
-    over = []
-    if ref["peak_accel_mps2"] > max(limits.max_accel, limits.max_decel) * (1 + 1e-6):
-        over.append("acceleration")
-    if limits.max_jerk is not None and ref["peak_jerk_mps3"] > limits.max_jerk * (1 + 1e-6):
-        over.append("jerk")
-    outside = f" (exceeds the {' and '.join(over)} limit{'s' if len(over) > 1 else ''})" if over else ""
-    if T < front.minimum_time_s * (1 - 1e-9):
-        return f"faster than the minimum time {front.minimum_time_s:.3f} s under the limits{outside}", None
-    if front.objective == "time":
-        return f"{T - front.minimum_time_s:.3f} s slower than the minimum time{outside}", None
-    earlier = [p for p in front.points if p.travel_time_s <= T * (1 + 1e-9)]
-    best = min(earlier, key=lambda p: getattr(p, key), default=None)
-    if best is not None and getattr(best, key) < m:
-        if math.isinf(m):
-            gain = f"finite {_MEASURE_LABEL[front.objective].split(' [')[0]} instead of inf"
-        else:
-            gain = f"{100 * (1 - getattr(best, key) / m):.1f} % less {_MEASURE_LABEL[front.objective].split(' [')[0]}"
-        sooner = "same travel time" if T - best.travel_time_s < 5e-4 else f"{T - best.travel_time_s:.3f} s sooner"
-        return f"dominated by {best.label}: {sooner}, {gain}{outside}", best.label
-    return f"not dominated by the front{outside}", None
-
-
-def _json_value(v: Any) -> Any:
-    return None if isinstance(v, float) and not math.isfinite(v) else v
-
-
-def _table(front: Any, refs: list[dict[str, Any]], limits: ProfileLimits, single: bool) -> str:
-    lines = []
-    jl = "no jerk limit" if limits.max_jerk is None else f"jerk <= {limits.max_jerk:g} m/s^3"
+def _table(front: Front, refs: list[tuple[FrontPoint, str, str | None]], single: bool) -> str:
+    lim = front.limits
+    jl = "no jerk limit" if lim.max_jerk is None else f"jerk <= {lim.max_jerk:g} m/s^3"
     if front.objective == "time":
         what = "minimum-time profile"
     elif single:
         what = "optimal profile"
     else:
-        what = f"Pareto front: {_MEASURE_LABEL[front.objective].split(' [')[0]} against travel time"
-    lines.append(f"{what} ({front.objective}), {front.distance_m:g} m under {limits.max_speed:g} m/s, "
-                 f"accel <= {limits.max_accel:g} m/s^2, decel <= {limits.max_decel:g} m/s^2, {jl}")
-    how = "closed form: no jerk limit" if limits.max_jerk is None else "IPOPT, free mesh"
+        what = f"Pareto front: {OBJECTIVE_LABEL[front.objective].split(' [')[0]} against travel time"
+    lines = [f"{what} ({front.objective}), {front.distance_m:g} m under {lim.max_speed:g} m/s, "
+             f"accel <= {lim.max_accel:g} m/s^2, decel <= {lim.max_decel:g} m/s^2, {jl}"]
+    how = "closed form: no jerk limit" if lim.max_jerk is None else "IPOPT, free mesh"
     lines.append(f"minimum travel time under these limits: {front.minimum_time_s:.4f} s ({how})")
     if not single and front.objective != "time":
         lines.append(f"{len(front.points)} non-dominated points up to {front.meta.get('slack', 0):g} x the minimum "
                      f"({front.dominated} dominated dropped)")
-    heads = ["point"] + [h for _, h, _ in _COLUMNS] + ["status", "iterations", "solve time [s]"]
-    rows = []
-    for p in front.points:
-        d = p.to_dict()
-        rows.append([p.label] + [fmt(getattr(p, k), f) for k, _, f in _COLUMNS]
-                    + [p.status, str(p.iterations), f"{d['solve_time_s']:.3f}"])
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(heads)]
-    lines.append("  " + "  ".join(h.rjust(w) if i else h.ljust(w) for i, (h, w) in enumerate(zip(heads, widths))))
-    for r in rows:
-        lines.append("  " + "  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))))
+    cells = lambda p: [format_value(v, spec=_SPEC[k]) for k, v in p.measures().items()]  # noqa: E731
+    heads = [h for _, h in MEASURES]
+    lines += _grid(["point", *heads, "status", "iterations", "solve time [s]"],
+                   [[p.label, *cells(p), p.status, str(p.iterations), f"{p.solve_time_s:.3f}"] for p in front.points], {0})
     lines.append("the paper's profiles (profiles.step/ramp/cubic at their defaults) against it:")
-    rheads = ["profile"] + [h for _, h, _ in _COLUMNS] + ["against the front"]
-    rrows = [[r["label"]] + [fmt(r[k], f) for k, _, f in _COLUMNS] + [r["standing"]] for r in refs]
-    rw = [max(len(h), *(len(r[i]) for r in rrows)) for i, h in enumerate(rheads)]
-    lines.append(("  " + "  ".join(h.ljust(w) if i in (0, len(rw) - 1) else h.rjust(w) for i, (h, w) in enumerate(zip(rheads, rw)))).rstrip())
-    for r in rrows:
-        lines.append(("  " + "  ".join(c.ljust(w) if i in (0, len(rw) - 1) else c.rjust(w) for i, (c, w) in enumerate(zip(r, rw)))).rstrip())
+    lines += _grid(["profile", *heads, "against the front"], [[r.label, *cells(r), text] for r, text, _ in refs],
+                   {0, len(heads) + 1})
     return "\n".join(lines)
 
 
-def _csv_text(rows: list[dict[str, Any]], fields: list[str]) -> str:
+def _json(front: Front, refs: list[tuple[FrontPoint, str, str | None]]) -> str:
+    doc = front.to_dict()
+    for p in doc["front"]:
+        p["unbounded"] = unbounded_keys(p)
+    doc["references"] = []
+    for r, text, by in refs:
+        m = {"label": r.label, **r.measures()}
+        doc["references"].append({**m, "standing": text, "dominated_by": by, "unbounded": unbounded_keys(m)})
+    return to_json(doc)
+
+
+def _csv_text(rows: list[dict[str, Any]]) -> str:
+    """CSV with the keys of the first row as header; finite floats at full precision (repr),
+    everything else as `profiles.output.format_value` writes it (inf, nan)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(fields)
+    w.writerow(list(rows[0]))
     for r in rows:
-        w.writerow(["inf" if isinstance(r[f], float) and math.isinf(r[f]) else
-                    (repr(r[f]) if isinstance(r[f], float) else r[f]) for f in fields])
+        w.writerow([repr(v) if isinstance(v, float) and math.isfinite(v) else format_value(v) for v in r.values()])
     return buf.getvalue()
 
 
-_FILE_FIELDS = {"travel_time_s": "travel_time_s", "peak_accel_mps2": "peak_accel_mps2", "peak_jerk_mps3": "peak_jerk_mps3",
-                "jerk_sq_integral": "jerk_sq_integral_m2ps5", "vdv": "vdv_mps1_75"}
-
-
-def _pareto_figure(front: Any, refs: list[dict[str, Any]]):
-    from .plotting import plt
-
-    key = {"jerk": "jerk_sq_integral", "peak-jerk": "peak_jerk_mps3", "vdv": "vdv", "time": "jerk_sq_integral"}[front.objective]
-    label = _MEASURE_LABEL["jerk" if front.objective == "time" else front.objective]
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    xs = [p.travel_time_s for p in front.points]
-    ys = [getattr(p, key) for p in front.points]
-    finite = [(x, y) for x, y in zip(xs, ys) if math.isfinite(y) and y > 0]
-    if finite:
-        ax.plot(*zip(*finite), "o-", color="tab:blue", label=f"optimal front ({front.objective})", markersize=4)
-    markers = {"step": "s", "ramp": "^", "smooth": "D"}
-    for r in refs:
-        y = r[key]
-        if y is not None and math.isfinite(y) and y > 0:
-            ax.plot([r["travel_time_s"]], [y], markers[r["label"]], color="tab:red", label=r["label"])
-        else:
-            ax.axvline(r["travel_time_s"], color="tab:red", linestyle=":", linewidth=1)
-            ax.annotate(f"{r['label']} ({label.split(' [')[0]} = inf)", (r["travel_time_s"], 0.98),
-                        xycoords=("data", "axes fraction"), rotation=90, va="top", ha="right", fontsize=8)
-    ax.axvline(front.minimum_time_s, color="grey", linestyle="--", linewidth=1, label="minimum time under the limits")
-    ax.set_yscale("log")
-    ax.set_xlabel("travel time [s]")
-    ax.set_ylabel(label)
-    lim = front.limits
-    jl = "no jerk limit" if lim.max_jerk is None else f"|j| <= {lim.max_jerk:g} m/s$^3$"
-    ax.set_title(f"Travel time against comfort: {front.distance_m:g} m, v <= {lim.max_speed:g} m/s, "
-                 f"a in [-{lim.max_decel:g}, {lim.max_accel:g}] m/s$^2$, {jl}", fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
-def _write_folder(out: Path, front: Any, refs: list[dict[str, Any]]) -> None:
+def _write_folder(out: Path, front: Front, refs: list[tuple[FrontPoint, str, str | None]]) -> None:
     """Write the results into a temporary folder beside `out`, then rename it into place."""
     from .fileio import atomic_dir
-    from .plotting import save_figure
+    from .plotting import pareto_figure, save_figure
 
     with atomic_dir(out) as tmp:
-        fields = ["label", *(_FILE_FIELDS[k] for k, _, _ in _COLUMNS), "status", "iterations", "profile_csv"]
         rows = []
         for p in front.points:
-            fname = f"{p.label}.csv"
-            p.profile.to_csv(tmp / fname)
-            rows.append({"label": p.label, **{_FILE_FIELDS[k]: getattr(p, k) for k, _, _ in _COLUMNS},
-                         "status": p.status, "iterations": p.iterations, "profile_csv": fname})
-        # Solve times are left out of the files: same input, same bytes.
-        (tmp / "front.csv").write_text(_csv_text(rows, fields))
-        rfields = ["label", *(_FILE_FIELDS[k] for k, _, _ in _COLUMNS), "dominated_by"]
-        rrows = [{"label": r["label"], **{_FILE_FIELDS[k]: r[k] for k, _, _ in _COLUMNS},
-                  "dominated_by": r["dominated_by"] or ""} for r in refs]
-        (tmp / "references.csv").write_text(_csv_text(rrows, rfields))
-        save_figure(_pareto_figure(front, refs), tmp / "pareto.png")
+            p.profile.to_csv(tmp / f"{p.label}.csv")
+            # Solve times are left out of the files: same input, same bytes.
+            rows.append({**p.to_dict(timing=False), "profile_csv": f"{p.label}.csv"})
+        (tmp / "front.csv").write_text(_csv_text(rows))
+        (tmp / "references.csv").write_text(_csv_text([{"label": r.label, **r.measures(), "dominated_by": by or ""}
+                                                       for r, _, by in refs]))
+        save_figure(pareto_figure(front, [r for r, _, _ in refs]), tmp / "pareto.png")
 
 
 # ------------------------------------------------------------------------------------------- command
 def run(args: argparse.Namespace) -> int:
     """Run ``profiles optimise``; returns the exit status (0, 1 solver failure, 2 bad input)."""
-    from . import optimal  # casadi is imported only when the command runs
     from .ocp import OptimisationError
 
     try:
-        req = _request(args)
-        try:
-            limits = ProfileLimits(req["vmax"], req["amax"], req["dmax"], req["jmax"])
-        except ProfileError as exc:  # cannot happen after _request, but name the flag if it does
-            raise ProfileError(str(exc).replace("max_speed", "--vmax").replace("max_accel", "--amax")
-                               .replace("max_decel", "--dmax").replace("max_jerk", "--jmax")) from None
-        if req["time"] is not None:
-            prof = optimal.solve_profile(req["distance"], limits, req["objective"], req["time"],
-                                         n_intervals=req["intervals"], max_iter=req["max_iter"])
-            point = optimal.FrontPoint.from_profile(prof, "opt-01")
-            front = optimal.Front((point,), req["objective"], req["distance"], limits,
-                                  optimal.minimum_time(req["distance"], limits), 0, {"travel_time_request_s": req["time"]})
-        else:
-            front = optimal.optimise(req["distance"], limits, req["objective"], req["points"], slack=req["slack"],
-                                     n_intervals=req["intervals"], max_iter=req["max_iter"])
-        refs = _references(req["distance"], req["vmax"])
-        for r in refs:
-            r["standing"], r["dominated_by"] = _standing(r, front, limits)
+        if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+            raise ProfileError(f"--out: {args.out} exists and is not a folder")
+        limits = ProfileLimits(args.vmax, args.amax, args.dmax, args.jmax)  # valid: argparse checked each flag
+        front = _front(args, limits)
+        refs = [(r, *standing(r, front)) for r in references(args.distance, args.vmax)]
         if args.out is not None:
             _write_folder(Path(args.out), front, refs)
     except ProfileError as exc:
@@ -302,11 +184,9 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"{PROG}: error: the solver failed (IPOPT status {exc.status}): {exc}\n")
         return 1
     if args.json:
-        doc = front.to_dict()
-        doc["references"] = [{k: _json_value(v) for k, v in r.items()} for r in refs]
-        print(json.dumps(doc, indent=2, allow_nan=False))
+        print(_json(front, refs))
     else:
-        print(_table(front, refs, limits, req["time"] is not None))
+        print(_table(front, refs, args.time is not None))
         if args.out is not None:
             print(f"wrote {args.out}: front.csv, references.csv, pareto.png and {len(front.points)} profile CSVs")
     return 0

@@ -10,6 +10,7 @@ never sees half a file.
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any, Iterable
 
@@ -73,4 +74,43 @@ def profile_figure(profiles: Iterable[VelocityProfile], title: str = "") -> Any:
     return fig
 
 
-__all__ = ["new_figure", "save_figure", "profile_figure", "vehicle_color", "VEHICLE_COLORS"]
+def pareto_figure(front: Any, references: Iterable[Any] = ()) -> Any:
+    """Travel time [s] against the front's objective (log scale), with the reference profiles.
+
+    `front` is a `profiles.front.Front`, `references` its `FrontPoint`s to mark (e.g.
+    `profiles.front.references`). A reference whose measure is unbounded is drawn as a vertical
+    line at its travel time. For a minimum-time front (one point) the integral of j^2 is shown.
+    """
+    from .front import OBJECTIVE_LABEL, OBJECTIVE_MEASURE
+
+    objective = "jerk" if front.objective == "time" else front.objective
+    key, label = OBJECTIVE_MEASURE[objective], OBJECTIVE_LABEL[objective]
+    fig, ax = new_figure(figsize=(7.5, 5))
+    pts = [(p.travel_time_s, getattr(p, key)) for p in front.points]
+    finite = [(x, y) for x, y in pts if math.isfinite(y) and y > 0]
+    if finite:
+        ax.plot(*zip(*finite), "o-", color="tab:blue", label=f"optimal front ({front.objective})", markersize=4)
+    markers = {"step": "s", "ramp": "^", "smooth": "D"}
+    for r in references:
+        y = getattr(r, key)
+        if math.isfinite(y) and y > 0:
+            ax.plot([r.travel_time_s], [y], markers.get(r.label, "o"), color="tab:red", label=r.label)
+        else:
+            ax.axvline(r.travel_time_s, color="tab:red", linestyle=":", linewidth=1)
+            ax.annotate(f"{r.label} ({label.split(' [')[0]} = inf)", (r.travel_time_s, 0.98),
+                        xycoords=("data", "axes fraction"), rotation=90, va="top", ha="right", fontsize=8)
+    ax.axvline(front.minimum_time_s, color="grey", linestyle="--", linewidth=1, label="minimum time under the limits")
+    ax.set_yscale("log")
+    ax.set_xlabel("travel time [s]")
+    ax.set_ylabel(label)
+    lim = front.limits
+    jl = "no jerk limit" if lim.max_jerk is None else f"|j| <= {lim.max_jerk:g} m/s$^3$"
+    ax.set_title(f"Travel time against comfort: {front.distance_m:g} m, v <= {lim.max_speed:g} m/s, "
+                 f"a in [-{lim.max_decel:g}, {lim.max_accel:g}] m/s$^2$, {jl}", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+__all__ = ["new_figure", "save_figure", "profile_figure", "pareto_figure", "vehicle_color", "VEHICLE_COLORS"]

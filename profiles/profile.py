@@ -29,9 +29,8 @@ import numpy as np
 
 from .errors import ProfileError
 from .fileio import atomic_write_text
+from .rest import arrival_time
 
-#: Speed [m/s] below which the vehicle counts as standing still.
-REST_SPEED = 1e-9
 #: Most samples a generated grid may have (5 arrays of float64: 0.8 GB), so that a mistyped
 #: parameter (a rise time of 1e9 s) is an error rather than an exhausted machine.
 MAX_SAMPLES = 20_000_000
@@ -172,17 +171,15 @@ class VelocityProfile:
 
     @property
     def travel_time(self) -> float | None:
-        """Time at which the vehicle comes to rest at the end stop [s].
+        """Time at which the vehicle comes to rest at the end stop [s] (`profiles.rest.arrival_time`).
 
-        The first sample after the last moving sample (v > `REST_SPEED`), so the value is exact to
-        one grid step. ``None`` when the profile does not end at rest (a drive-cycle window).
+        The first sample after which speed, acceleration and jerk stay negligible to the end (the
+        thresholds of `profiles.rest`), so the value is on the grid: for an analytic or optimal
+        profile, the first sample at or after the exact end of its motion
+        (``meta["travel_time_exact_s"]``). ``None`` when the profile does not end at rest (a
+        drive-cycle window).
         """
-        if self.v[-1] > REST_SPEED:
-            return None
-        moving = np.flatnonzero(self.v > REST_SPEED)
-        if moving.size == 0:
-            return 0.0
-        return float(self.t[min(moving[-1] + 1, self.n_samples - 1)])
+        return arrival_time(self.t, self.v, self.a)
 
     @property
     def peak_speed(self) -> float:
@@ -260,8 +257,12 @@ class VelocityProfile:
     def summary(self) -> dict[str, Any]:
         """The profile's headline numbers, keyed with their units (JSON-ready).
 
-        Unbounded measures are ``inf`` (see `peak_jerk`); ``vdv`` is ``None`` when the grid is
-        not uniform or too coarse for the band-limiting filter (`profiles.comfort.min_sample_rate`).
+        Unbounded measures are ``inf`` (see `peak_jerk`); ``vdv_mps175`` is ``None`` when the grid
+        is not uniform or too coarse for the band-limiting filter (`profiles.comfort.min_sample_rate`).
+        Keys: ``name``; ``travel_time_s``, ``duration_s`` [s]; ``distance_m`` [m];
+        ``peak_speed_mps`` [m/s]; ``peak_accel_mps2``, ``peak_decel_mps2`` [m/s^2];
+        ``peak_jerk_mps3``, ``rms_jerk_mps3`` [m/s^3]; ``jerk_sq_integral_m2ps5`` [m^2/s^5];
+        ``vdv_mps175`` [m/s^1.75].
         """
         from . import comfort  # local: comfort depends on nothing here, avoid import cycles
 
@@ -277,8 +278,8 @@ class VelocityProfile:
             "peak_decel_mps2": self.peak_decel,
             "peak_jerk_mps3": self.peak_jerk,
             "rms_jerk_mps3": math.sqrt(self.jerk_sq_integral / self.duration),
-            "jerk_sq_integral": self.jerk_sq_integral,
-            "vdv": vdv,
+            "jerk_sq_integral_m2ps5": self.jerk_sq_integral,
+            "vdv_mps175": vdv,
         }
 
     # ------------------------------------------------------------------ files

@@ -18,9 +18,10 @@ def test_show_json_has_the_documented_keys(capsys):
     assert main(["show", "smooth", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     for key in ("travel_time_s", "distance_m", "peak_speed_mps", "peak_accel_mps2", "peak_decel_mps2",
-                "peak_jerk_mps3", "jerk_sq_integral", "vdv"):
+                "peak_jerk_mps3", "rms_jerk_mps3", "jerk_sq_integral_m2ps5", "vdv_mps175", "duration_s", "unbounded"):
         assert key in doc
-    assert doc["travel_time_s"] == pytest.approx(60.18, abs=0.01)
+    assert doc["travel_time_s"] == pytest.approx(60.184, abs=1e-9)  # the motion ends at 60.1834 s: next 1 ms sample
+    assert doc["duration_s"] == pytest.approx(60.184, abs=1e-9) and doc["unbounded"] == []
     assert doc["peak_jerk_mps3"] == pytest.approx(6 * 15.4 / (1.5 * 15.4 / 1.72) ** 2, rel=1e-6)
 
 
@@ -41,7 +42,12 @@ def test_show_reports_the_peak_when_vmax_is_not_reached(capsys):
 def test_table2_and_list(capsys):
     assert main(["table2", "--json"]) == 0
     rows = {r["profile"]: r for r in json.loads(capsys.readouterr().out)}
-    assert [rows[k]["ours_int_s"] for k in ("step", "ramp", "smooth")] == [46, 55, 60]
+    assert [int(rows[k]["ours_time_s"]) for k in ("step", "ramp", "smooth")] == [46, 55, 60]
+    assert [rows[k]["paper_time_s"] for k in ("step", "ramp", "smooth")] == [46.1582, 55.7001, 60.2573]
+    assert rows["step"]["peak_jerk_mps3"] is None and "peak_jerk_mps3" in rows["step"]["unbounded"]
+    assert main(["table2"]) == 0
+    out = capsys.readouterr().out
+    assert "60.2573" in out and "60.184" in out and "-0.12" in out
     assert main(["list"]) == 0
     assert "us06" in capsys.readouterr().out
 

@@ -9,8 +9,9 @@ import pytest
 
 from profiles.errors import ProfileError
 from profiles.limits import ProfileLimits
+from profiles.kinematics import node_times
 from profiles.ocp import MeshSolution, build_ocp, comfort_transcription, time_transcription
-from profiles.optimal import _initial_guess, _node_times
+from profiles.optimal import _initial_guess  # internal on purpose: the cubic starting point
 
 
 @pytest.mark.parametrize("field, value", [("max_speed", 0.0), ("max_accel", -1.0), ("max_decel", math.nan),
@@ -80,7 +81,7 @@ def test_speed_stays_within_bounds_between_nodes():
     g = _initial_guess(ocp, n).stretched(T)
     sol = tr.solve(ocp, h, MeshSolution(h, g.x, g.v, g.a, g.u, "", 0, 0.0, 0.0))
     assert sol.success
-    nodes = _node_times(sol.h)
+    nodes = node_times(sol.h)
     tau = np.linspace(0, 1, 101)[:, None] * sol.h[None, :]
     v = sol.v[:-1] + sol.a[:-1] * tau + sol.u * tau**2 / 2
     assert v.max() <= lim.max_speed + 1e-7

@@ -21,8 +21,10 @@ from ruckig import InputParameter, Result, Ruckig, Trajectory
 from profiles import analytic, comfort
 from profiles.errors import InfeasibleProfileError, ProfileError
 from profiles.limits import ProfileLimits
+from profiles.front import FrontPoint, references, standing
 from profiles.ocp import OptimisationError
-from profiles.optimal import FrontPoint, minimum_time, optimise, solve_profile
+from profiles.optimal import minimum_time, optimise, solve_profile
+from profiles.output import jsonable
 
 # The cubic (smooth) profile at its defaults: each phase has integral j^2 = 12 V^2 / T_r^3 with
 # T_r = 1.5 V / a_peak (hand calculation, profiles.analytic), so 24 V^2 / T_r^3 = 2.3497 m^2/s^5.
@@ -82,7 +84,9 @@ def test_short_trips_do_not_reach_vmax():
     for distance, lim in CASES[2:4]:
         prof = solve_profile(distance, lim, "time")
         assert prof.peak_speed < 0.9 * lim.max_speed
-        assert prof.travel_time == pytest.approx(ruckig_trajectory(distance, lim).duration, abs=1e-3)
+        exact = prof.meta["travel_time_exact_s"]
+        assert exact == pytest.approx(ruckig_trajectory(distance, lim).duration, abs=1e-7)
+        assert 0.0 <= prof.travel_time - exact <= prof.dt + 1e-9  # at rest (profiles.rest) at the next sample
 
 
 def test_time_optimal_profile_follows_ruckig():
@@ -112,15 +116,15 @@ def test_minimum_time_without_jerk_limit_is_the_ramp_and_matches_ruckig():
 def test_jerk_optimum_beats_smooth_profile_by_15_percent():
     smooth = analytic.cubic(720, 15.4)
     s = smooth.summary()
-    assert s["jerk_sq_integral"] == pytest.approx(CUBIC_JERK_SQ, rel=1e-3)
+    assert s["jerk_sq_integral_m2ps5"] == pytest.approx(CUBIC_JERK_SQ, rel=1e-3)
     # The smooth profile's own peak acceleration (1.72 m/s^2) as the limit: the comparison is fair.
     lim = ProfileLimits(15.4, analytic.PAPER_PEAK_ACCEL, analytic.PAPER_PEAK_ACCEL)
-    opt = solve_profile(720, lim, "jerk", smooth.travel_time)
-    saving = 1 - opt.jerk_sq_integral / s["jerk_sq_integral"]
+    opt = solve_profile(720, lim, "jerk", smooth.meta["travel_time_exact_s"])
+    saving = 1 - opt.jerk_sq_integral / s["jerk_sq_integral_m2ps5"]
     assert saving >= 0.15
     assert saving == pytest.approx(0.1802, abs=2e-3)  # measured: 18.0 % (1.9261 against 2.3497 m^2/s^5)
     assert max(opt.peak_accel, opt.peak_decel) <= max(s["peak_accel_mps2"], s["peak_decel_mps2"]) + 1e-9
-    assert opt.travel_time == pytest.approx(smooth.travel_time, abs=1e-3)
+    assert opt.meta["travel_time_exact_s"] == pytest.approx(smooth.meta["travel_time_exact_s"], rel=1e-12)
     assert _limit_violation(opt, lim, 720) < 1e-6
 
 
@@ -167,8 +171,10 @@ def test_every_front_profile_meets_its_limits_at_1ms(jerk_front):
         assert prof.dt == pytest.approx(1e-3, rel=1e-9)
         assert prof.smoothness == 2
         assert _limit_violation(prof, jerk_front.limits, 720) < 1e-6
-        assert prof.travel_time == pytest.approx(p.travel_time_s, abs=1.5e-3)
-        assert p.vdv == pytest.approx(comfort.vdv(prof.a, prof.dt), rel=1e-12)
+        assert prof.meta["travel_time_exact_s"] == p.travel_time_s
+        assert 0.0 <= prof.travel_time - p.travel_time_s <= prof.dt + 1e-9  # at rest (profiles.rest) at the next sample
+        assert p.vdv_mps175 == pytest.approx(comfort.vdv(prof.a, prof.dt), rel=1e-12)
+        assert p.peak_accel_mps2 == prof.peak_accel and p.peak_decel_mps2 == prof.peak_decel
         # the samples are one motion: x is the integral of v to the accuracy of the rule
         assert abs(np.trapezoid(prof.v, prof.t) - prof.x[-1]) < 1e-6
 
@@ -234,7 +240,7 @@ def test_bad_arguments_name_the_parameter():
     with pytest.raises(ProfileError, match="dt"):
         optimise(720, lim, "vdv", dt=0.01)
     coarse = optimise(300, ProfileLimits(15.4, 2.5, 2.5, 2.0), "jerk", points=2, n_intervals=40, dt=0.01)
-    assert math.isnan(coarse.points[0].vdv) and coarse.points[0].to_dict()["vdv"] is None
+    assert math.isnan(coarse.points[0].vdv_mps175) and jsonable(coarse.points[0].to_dict())["vdv_mps175"] is None
     assert coarse.profiles[1].dt == pytest.approx(0.01)
 
 
@@ -245,7 +251,27 @@ def test_front_point_from_profile_and_json_ready_dict():
     assert p.travel_time_s == pytest.approx(60.0, rel=1e-12)
     assert p.iterations == prof.meta["iterations"] > 0
     d = FrontPoint.from_profile(solve_profile(720, lim, "time")).to_dict()
-    assert d["peak_jerk_mps3"] is None and d["jerk_sq_integral"] is None  # inf -> null for the ramp
+    assert math.isinf(d["peak_jerk_mps3"]) and math.isinf(d["jerk_sq_integral_m2ps5"])  # the ramp: unbounded
+    assert jsonable(d)["peak_jerk_mps3"] is None  # null in JSON
+    assert list(d)[:7] == ["label", "travel_time_s", "peak_accel_mps2", "peak_decel_mps2", "peak_jerk_mps3",
+                           "jerk_sq_integral_m2ps5", "vdv_mps175"]
+    assert d["peak_accel_mps2"] == pytest.approx(2.5) and d["peak_decel_mps2"] == pytest.approx(2.5)
+
+
+def test_references_stand_against_the_front(jerk_front):
+    refs = {r.label: r for r in references(720, 15.4)}
+    assert refs["smooth"].travel_time_s == pytest.approx(720 / 15.4 + 1.5 * 15.4 / 1.72, rel=1e-12)  # exact end
+    assert refs["smooth"].jerk_sq_integral_m2ps5 == pytest.approx(CUBIC_JERK_SQ, rel=1e-3)
+    assert refs["smooth"].peak_accel_mps2 == pytest.approx(1.72) and refs["smooth"].status == "analytic"
+    text, by = standing(refs["smooth"], jerk_front)  # the jerk limit 2 m/s^3 is met by the cubic (0.51)
+    assert by is not None and text.startswith(f"dominated by {by}: ") and "% less integral j^2" in text
+    best = next(p for p in jerk_front.points if p.label == by)
+    assert best.travel_time_s <= refs["smooth"].travel_time_s
+    assert best.jerk_sq_integral_m2ps5 < refs["smooth"].jerk_sq_integral_m2ps5
+    # the step is faster than any motion under the acceleration limits
+    text, by = standing(refs["step"], jerk_front)
+    assert by is None and text.startswith("faster than the minimum time")
+    assert text.endswith("(exceeds the acceleration, deceleration and jerk limits)")
 
 
 def test_minimum_time_matches_ruckig_on_random_limits():

@@ -1,0 +1,206 @@
+"""Travel-time / comfort Pareto fronts: their points, and where the paper's profiles stand on them.
+
+A `Front` (built by `profiles.optimal.optimise`) holds optimal rest-to-rest profiles in increasing
+travel time, each a `FrontPoint`: the profile on its grid and its headline measures, keyed with
+their units (`MEASURES`). This module needs no solver: it reads profiles, so fronts can be
+inspected, compared and plotted without CasADi.
+
+Measures (the same keys in Python, JSON and CSV)
+------------------------------------------------
+``travel_time_s`` [s]
+    When the motion arrives: for an optimal or analytic profile the exact end of the motion
+    (``meta["travel_time_exact_s"]``, v = a = 0 from then on), else `VelocityProfile.travel_time`.
+``peak_accel_mps2``, ``peak_decel_mps2`` [m/s^2]
+    Largest acceleration and largest deceleration (positive), as `VelocityProfile.peak_accel`
+    and `peak_decel`; ``inf`` when the speed jumps.
+``peak_jerk_mps3`` [m/s^3]
+    Largest |jerk|; ``inf`` when the acceleration jumps.
+``jerk_sq_integral_m2ps5`` [m^2/s^5]
+    Integral of j^2 dt; ``inf`` when the acceleration jumps.
+``vdv_mps175`` [m/s^1.75]
+    Vibration dose value of the acceleration with the 1-32 Hz band limiting
+    (`profiles.comfort.vdv`, eq. (4) of the paper); NaN when the grid is too coarse for the filter.
+
+Where a reference stands (`standing`)
+-------------------------------------
+A reference profile (`references`: the paper's step, ramp and smooth profiles at their defaults)
+is dominated by a front point that arrives no later and has a strictly lower measure of the
+front's objective; the best such point (lowest measure) is named. A reference faster than the
+front's minimum time cannot be dominated: it breaks a limit of the front (named when it is the
+acceleration, deceleration or jerk limit).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import comfort
+from .limits import ProfileLimits
+from .profile import VelocityProfile
+
+#: The measures of a point: (key, heading with unit), in table order.
+MEASURES = (("travel_time_s", "travel time [s]"), ("peak_accel_mps2", "peak accel [m/s^2]"),
+            ("peak_decel_mps2", "peak decel [m/s^2]"), ("peak_jerk_mps3", "peak jerk [m/s^3]"),
+            ("jerk_sq_integral_m2ps5", "integral j^2 [m^2/s^5]"), ("vdv_mps175", "VDV [m/s^1.75]"))
+#: Which measure each objective is judged by (a `FrontPoint` attribute).
+OBJECTIVE_MEASURE = {"time": "travel_time_s", "jerk": "jerk_sq_integral_m2ps5", "peak-jerk": "peak_jerk_mps3",
+                     "vdv": "vdv_mps175"}
+#: Heading (with unit) of each objective's measure.
+OBJECTIVE_LABEL = {obj: dict(MEASURES)[key] for obj, key in OBJECTIVE_MEASURE.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class FrontPoint:
+    """One profile of a front (or a reference profile) and its measures (module notes).
+
+    Attributes
+    ----------
+    profile : VelocityProfile
+        The motion on its grid (1 ms by default).
+    travel_time_s, peak_accel_mps2, peak_decel_mps2, peak_jerk_mps3, jerk_sq_integral_m2ps5, vdv_mps175
+        The measures of the module notes, with the units their names carry.
+    status : str
+        IPOPT's return status ("analytic" for closed-form motions).
+    iterations : int
+        IPOPT iterations.
+    solve_time_s : float [s]
+        Wall time of the solve(s) behind this point.
+    label : str
+        Name in tables and files (``opt-01`` ..., ``min-time``, ``step`` ...).
+    """
+
+    profile: VelocityProfile
+    travel_time_s: float
+    peak_accel_mps2: float
+    peak_decel_mps2: float
+    peak_jerk_mps3: float
+    jerk_sq_integral_m2ps5: float
+    vdv_mps175: float
+    status: str
+    iterations: int
+    solve_time_s: float
+    label: str = ""
+
+    @classmethod
+    def from_profile(cls, profile: VelocityProfile, label: str = "") -> "FrontPoint":
+        """The point of a profile; travel time and solver report read from its ``meta`` when there."""
+        m = profile.meta
+        T = m.get("travel_time_exact_s", profile.travel_time)
+        fine = profile.is_uniform and 1.0 / profile.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
+        return cls(profile=profile, travel_time_s=math.nan if T is None else float(T),
+                   peak_accel_mps2=profile.peak_accel, peak_decel_mps2=profile.peak_decel,
+                   peak_jerk_mps3=profile.peak_jerk, jerk_sq_integral_m2ps5=profile.jerk_sq_integral,
+                   vdv_mps175=comfort.vdv(profile.a, profile.dt) if fine else math.nan,
+                   status=str(m.get("status", "analytic" if "kind" in m else "")),
+                   iterations=int(m.get("iterations", 0)), solve_time_s=float(m.get("solve_time_s", 0.0)),
+                   label=label)
+
+    def measures(self) -> dict[str, float]:
+        """The measures keyed as in `MEASURES` (``inf`` for unbounded ones, NaN for VDV not computed)."""
+        return {key: getattr(self, key) for key, _ in MEASURES}
+
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        """Label, measures and solver report (no arrays); ``solve_time_s`` only with `timing`.
+
+        Values are Python numbers, ``inf``/NaN included: write JSON with `profiles.output.to_json`.
+        """
+        d = {"label": self.label, **self.measures(), "status": self.status, "iterations": self.iterations}
+        if timing:
+            d["solve_time_s"] = self.solve_time_s
+        return d
+
+
+@dataclass(frozen=True, eq=False)
+class Front:
+    """A travel-time / comfort Pareto front, points in increasing travel time.
+
+    Attributes
+    ----------
+    points : tuple of FrontPoint
+        The non-dominated optimal profiles.
+    objective : str
+        The comfort objective minimised (or ``"time"``: one point).
+    distance_m : float [m]
+    limits : ProfileLimits
+    minimum_time_s : float [s]
+        Minimum feasible travel time under the limits.
+    dominated : int
+        Number of solved points dropped as dominated.
+    meta : dict
+        How the front was computed (``slack``, ``n_intervals``, ``warm_start`` ...).
+    """
+
+    points: tuple[FrontPoint, ...]
+    objective: str
+    distance_m: float
+    limits: ProfileLimits
+    minimum_time_s: float
+    dominated: int = 0
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def profiles(self) -> tuple[VelocityProfile, ...]:
+        """The optimal profiles, in increasing travel time."""
+        return tuple(p.profile for p in self.points)
+
+    def measure(self) -> np.ndarray:
+        """The objective's measure of each point (see `OBJECTIVE_MEASURE`)."""
+        return np.array([getattr(p, OBJECTIVE_MEASURE[self.objective]) for p in self.points])
+
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        """Summary keyed with units (no profile arrays); write JSON with `profiles.output.to_json`."""
+        return {"objective": self.objective, "distance_m": self.distance_m, "limits": self.limits.as_dict(),
+                "minimum_time_s": self.minimum_time_s, "dominated_dropped": self.dominated, **self.meta,
+                "front": [p.to_dict(timing) for p in self.points]}
+
+
+def references(distance: float, vmax: float) -> tuple[FrontPoint, ...]:
+    """The paper's step, ramp and smooth profiles at their defaults (`profiles.analytic`) as points."""
+    from . import analytic
+
+    return tuple(FrontPoint.from_profile(make(distance, vmax), name)
+                 for name, make in (("step", analytic.step), ("ramp", analytic.ramp), ("smooth", analytic.cubic)))
+
+
+def _broken_limits(ref: FrontPoint, limits: ProfileLimits) -> list[str]:
+    tol = 1 + 1e-6
+    over = []
+    if ref.peak_accel_mps2 > limits.max_accel * tol:
+        over.append("acceleration")
+    if ref.peak_decel_mps2 > limits.max_decel * tol:
+        over.append("deceleration")
+    if limits.max_jerk is not None and ref.peak_jerk_mps3 > limits.max_jerk * tol:
+        over.append("jerk")
+    return over
+
+
+def standing(ref: FrontPoint, front: Front) -> tuple[str, str | None]:
+    """Where a reference point stands against the front (module notes).
+
+    Returns a sentence (e.g. "dominated by opt-07: 0.512 s sooner, 23.4 % less integral j^2")
+    and the label of the dominating point, or None when no point dominates it.
+    """
+    key = OBJECTIVE_MEASURE[front.objective]
+    what = OBJECTIVE_LABEL[front.objective].split(" [")[0]
+    T, m = ref.travel_time_s, getattr(ref, key)
+    over = _broken_limits(ref, front.limits)
+    names = " and ".join(over) if len(over) < 3 else f"{', '.join(over[:-1])} and {over[-1]}"
+    outside = f" (exceeds the {names} limit{'s' if len(over) > 1 else ''})" if over else ""
+    if T < front.minimum_time_s * (1 - 1e-9):
+        return f"faster than the minimum time {front.minimum_time_s:.3f} s under the limits{outside}", None
+    if front.objective == "time":
+        return f"{T - front.minimum_time_s:.3f} s slower than the minimum time{outside}", None
+    earlier = [p for p in front.points if p.travel_time_s <= T * (1 + 1e-9)]
+    best = min(earlier, key=lambda p: getattr(p, key), default=None)
+    if best is not None and getattr(best, key) < m:
+        gain = f"finite {what} instead of inf" if math.isinf(m) else f"{100 * (1 - getattr(best, key) / m):.1f} % less {what}"
+        sooner = "same travel time" if T - best.travel_time_s < 5e-4 else f"{T - best.travel_time_s:.3f} s sooner"
+        return f"dominated by {best.label}: {sooner}, {gain}{outside}", best.label
+    return f"not dominated by the front{outside}", None
+
+
+__all__ = ["Front", "FrontPoint", "MEASURES", "OBJECTIVE_MEASURE", "OBJECTIVE_LABEL", "references", "standing"]
