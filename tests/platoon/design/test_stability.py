@@ -1,4 +1,4 @@
-"""Tests of platoon.stability: characteristic polynomials, exact delay roots, string stability.
+"""Tests of platoon.design.stability: characteristic polynomials, exact delay roots, string stability.
 
 Oracles: python-control (Pade approximant, closed-loop poles, frequency responses built from the
 blocks), closed forms written out by hand, the residual of the exact characteristic equation,
@@ -14,11 +14,24 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from platoon.stability import (FEEDFORWARDS, NEW_GAINS, ORIGINAL_GAINS, StabilityError, characteristic_polynomial,
-                               exact_roots, follower_stable, min_string_stable_headway, pade_coefficients,
-                               string_stability, string_transfer)
+from platoon.design import (DesignError, characteristic_polynomial, exact_roots, follower_stable,
+                            min_string_stable_headway, pade_coefficients, string_stability)
+from platoon.model import (FEEDFORWARDS, NEW_GAINS, ORIGINAL_GAINS, Controller, PlatoonError, Vehicle,
+                           string_transfer, string_transfer_values)
 
 TAU, PHI = 0.5, 0.1
+VEH = Vehicle()  # Table 1: lag 0.5 s, delay 0.1 s
+NEW = (NEW_GAINS["kp"], NEW_GAINS["kd"])
+ORIGINAL = (ORIGINAL_GAINS["kp"], ORIGINAL_GAINS["kd"])
+
+
+def _gamma(w, kp, kd, h, ff, delay=PHI):
+    """Gamma(j w) through the public model function."""
+    return string_transfer(1j * np.asarray(w, float), Vehicle(delay=delay), Controller(kp, kd, h, ff))
+
+
+def _ss(gains, h, ff):
+    return string_stability(VEH, Controller(*gains, h, ff))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -27,6 +40,7 @@ TAU, PHI = 0.5, 0.1
 
 @pytest.mark.parametrize("order", [1, 2, 3, 5])
 def test_pade_matches_python_control(order):
+    assert VEH.lag == TAU and VEH.delay == PHI
     num, den = pade_coefficients(PHI, order)
     cn, cd = control.pade(PHI, order)
     s = np.array([0.3j, 2.0 + 1j, -3.0 + 7j, 11j])
@@ -36,7 +50,7 @@ def test_pade_matches_python_control(order):
 
 def test_order1_kg_polynomial_closed_form():
     kp, kd = 0.37, 1.9
-    p = characteristic_polynomial(TAU, PHI, loop="kg").coefficients(kp, kd)
+    p = characteristic_polynomial(VEH, loop="kg").coefficients(kp, kd)
     # (tau phi/2) s^4 + (tau + phi/2) s^3 + (1 - kD phi/2) s^2 + (kD - kP phi/2) s + kP
     expect = [TAU * PHI / 2, TAU + PHI / 2, 1 - kd * PHI / 2, kd - kp * PHI / 2, kp]
     np.testing.assert_allclose(p, expect, rtol=1e-14)
@@ -44,15 +58,15 @@ def test_order1_kg_polynomial_closed_form():
 
 def test_headway_keeps_degree_four_and_adds_terms():
     kp, kd, h = 0.37, 1.9, 0.6
-    kg = characteristic_polynomial(TAU, PHI, loop="kg").coefficients(kp, kd)
-    hkg = characteristic_polynomial(TAU, PHI, loop="hkg", headway=h).coefficients(kp, kd)
+    kg = characteristic_polynomial(VEH, loop="kg").coefficients(kp, kd)
+    hkg = characteristic_polynomial(VEH, loop="hkg", headway=h).coefficients(kp, kd)
     assert len(hkg) == len(kg) == 5  # degree 4 either way: H multiplies K P, of degree N + 1 = 2
     # H adds h s K P = h s (kP + kD s)(1 - phi s/2): -h kD phi/2 s^3 + (h kD - h kP phi/2) s^2 + h kP s
     np.testing.assert_allclose(hkg - kg, [0, -h * kd * PHI / 2, h * kd - h * kp * PHI / 2, h * kp, 0], atol=1e-14)
 
 
 @pytest.mark.parametrize("loop,h,order", [("kg", 0.0, 1), ("kg", 0.0, 3), ("hkg", 0.6, 1), ("hkg", 0.3, 4)])
-@pytest.mark.parametrize("gains", [NEW_GAINS, ORIGINAL_GAINS])
+@pytest.mark.parametrize("gains", [NEW, ORIGINAL])
 def test_poles_match_python_control_feedback(loop, h, order, gains):
     kp, kd = gains
     num, den = control.pade(PHI, order)
@@ -60,12 +74,12 @@ def test_poles_match_python_control_feedback(loop, h, order, gains):
     K = control.tf([kd, kp], [1.0])
     H = control.tf([h, 1.0], [1.0]) if loop == "hkg" else control.tf([1.0], [1.0])
     expect = np.sort_complex(control.feedback(H * K * G, 1).poles())
-    got = np.sort_complex(characteristic_polynomial(TAU, PHI, loop=loop, headway=h, pade_order=order).roots(kp, kd))
+    got = np.sort_complex(characteristic_polynomial(VEH, loop=loop, headway=h, pade_order=order).roots(kp, kd))
     np.testing.assert_allclose(got, expect, rtol=1e-7, atol=1e-9)
 
 
 def test_roots_batch_matches_np_roots():
-    p = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6, pade_order=2)
+    p = characteristic_polynomial(VEH, loop="hkg", headway=0.6, pade_order=2)
     kp = np.array([0.1, 1.0, 4.0])
     kd = np.array([0.5, 2.0, 2.0])
     batch = p.roots_batch(kp, kd)
@@ -75,7 +89,7 @@ def test_roots_batch_matches_np_roots():
 
 
 def test_zero_delay_trims_degree():
-    p = characteristic_polynomial(TAU, 0.0, loop="kg")
+    p = characteristic_polynomial(Vehicle(delay=0.0), loop="kg")
     assert p.degree == 3  # tau s^3 + s^2 + kD s + kP
     np.testing.assert_allclose(p.coefficients(2.0, 3.0), [TAU, 1.0, 3.0, 2.0])
 
@@ -84,8 +98,8 @@ def test_paper_fig13_fits_kg_loop():
     """Fig. 13 of the paper: a complex pair very close to the damping boundary (zeta = 0.866), one
     real pole close to the settling boundary (-0.5) and one close to the bandwidth boundary (20).
     The 1 + K G loop reproduces that picture; 1 + H K G with the paper's h = 0.6 s does not."""
-    kp, kd = NEW_GAINS
-    r = characteristic_polynomial(TAU, PHI, loop="kg").roots(kp, kd)
+    kp, kd = NEW
+    r = characteristic_polynomial(VEH, loop="kg").roots(kp, kd)
     pair, real = r[np.abs(r.imag) > 1e-9], np.sort(r[np.abs(r.imag) <= 1e-9].real)
     assert len(pair) == 2 and len(real) == 2
     zeta = -pair[0].real / abs(pair[0])
@@ -95,7 +109,7 @@ def test_paper_fig13_fits_kg_loop():
     assert abs(real[0]) == pytest.approx(20.143, abs=1e-3)  # |s| = 20.14: near (just outside) 20
     # The same gains in the follower loop 1 + H K G, h = 0.6 s: the pair leaves Re s <= -0.5 and
     # the damping drops to 0.82; the real poles (-2.22, -18.3) are near no boundary.
-    r2 = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6).roots(kp, kd)
+    r2 = characteristic_polynomial(VEH, loop="hkg", headway=0.6).roots(kp, kd)
     pair2, real2 = r2[np.abs(r2.imag) > 1e-9], np.sort(r2[np.abs(r2.imag) <= 1e-9].real)
     assert pair2[0].real > -0.5 and -pair2[0].real / abs(pair2[0]) < 0.83
     assert real2[1] < -2.0 and abs(real2[0]) < 18.5
@@ -116,19 +130,19 @@ def _char_exact(s, kp, kd, h):
 
 
 @pytest.mark.parametrize("loop,h", [("kg", 0.0), ("hkg", 0.6)])
-@pytest.mark.parametrize("gains", [NEW_GAINS, ORIGINAL_GAINS])
+@pytest.mark.parametrize("gains", [NEW, ORIGINAL])
 def test_exact_roots_are_roots_and_pade_converges(loop, h, gains):
     kp, kd = gains
-    r = exact_roots(kp, kd, TAU, PHI, loop=loop, headway=h, re_min=-60.0, im_max=150.0)
+    r = exact_roots(VEH, Controller(kp, kd, h), loop=loop, re_min=-60.0, im_max=150.0)
     assert len(r) >= 3
     for s in r:
         assert abs(_char_exact(s, kp, kd, h)) < 1e-10
     # The dominant roots of high-order Pade approximants converge to the exact ones.
     dom = r[:3]
-    p8 = characteristic_polynomial(TAU, PHI, loop=loop, headway=h, pade_order=8).roots(kp, kd)
+    p8 = characteristic_polynomial(VEH, loop=loop, headway=h, pade_order=8).roots(kp, kd)
     for s in dom:
         assert np.abs(p8 - s).min() < 1e-8
-    p1 = characteristic_polynomial(TAU, PHI, loop=loop, headway=h, pade_order=1).roots(kp, kd)
+    p1 = characteristic_polynomial(VEH, loop=loop, headway=h, pade_order=1).roots(kp, kd)
     for s in dom:
         assert np.abs(p1 - s).min() < 2e-3  # first order is already close for the slow poles
 
@@ -136,16 +150,26 @@ def test_exact_roots_are_roots_and_pade_converges(loop, h, gains):
 def test_exact_roots_paper_gains_no_bandwidth_pole():
     """With the true delay, the pole near -20 of the first-order Pade model does not exist: the
     next roots after the dominant three are the delay chain beyond |s| = 90."""
-    r = exact_roots(*NEW_GAINS, TAU, PHI, loop="kg", re_min=-120.0, im_max=200.0)
+    r = exact_roots(VEH, Controller.new(), loop="kg", re_min=-120.0, im_max=200.0)
     assert len(r[np.abs(r) < 80]) == 3
     assert np.abs(r[3:]).min() > 90
 
 
 def test_original_gains_unstable_without_headway():
     # 1 + K G with kP = 4, kD = 2 has a right-half-plane pair; the follower loop with h = 0.3 s is stable.
-    r = exact_roots(*ORIGINAL_GAINS, TAU, PHI, loop="kg")
+    r = exact_roots(VEH, Controller.original(0.3), loop="kg")
     assert r[0].real == pytest.approx(0.1949, abs=1e-3)
-    assert follower_stable(*ORIGINAL_GAINS, 0.3, TAU, PHI)
+    assert follower_stable(VEH, Controller.original(0.3))
+
+
+def test_exact_roots_count_a_double_root_twice():
+    """kP = kD = 0 (not a valid Controller, so through the internal on purpose): the double root
+    at s = 0 of s^2 (tau s + 1) = 0 is counted with its multiplicity by the argument principle."""
+    from platoon.design.stability import _exact_roots
+
+    r = _exact_roots(0.0, 0.0, TAU, PHI, 0.0, -30.0, 150.0)
+    assert len(r) == 3
+    np.testing.assert_allclose(np.sort(r.real), [-1 / TAU, 0.0, 0.0], atol=1e-6)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -154,14 +178,14 @@ def test_original_gains_unstable_without_headway():
 
 @pytest.mark.parametrize("ff", FEEDFORWARDS)
 def test_gamma_tends_to_one_at_low_frequency(ff):
-    g = string_transfer(np.array([1e-6]), *NEW_GAINS, 0.6, ff, TAU, PHI)
+    g = _gamma(np.array([1e-6]), *NEW, 0.6, ff)
     assert abs(g[0] - 1) < 1e-5
 
 
 def test_ideal_feedforward_without_delay_is_one_over_h():
     # phi = 0, F = (tau s + 1)/(h s + 1): Gamma = 1/(h s + 1) exactly (Naus et al. 2010).
     w = np.logspace(-2, 2, 50)
-    g = string_transfer(w, 4.0, 2.0, 0.6, "ideal", TAU, 0.0)
+    g = _gamma(w, 4.0, 2.0, 0.6, "ideal", delay=0.0)
     np.testing.assert_allclose(g, 1 / (1 + 0.6j * w), rtol=1e-12)
 
 
@@ -179,41 +203,58 @@ def test_gamma_matches_python_control_blocks(ff):
     gam = control.minreal(G * (K + s2 * F) / (1 + H * K * G), verbose=False)
     w = np.linspace(0.05, 6.0, 40)
     expect = np.array([complex(gam(1j * wi)) for wi in w])
-    np.testing.assert_allclose(string_transfer(w, kp, kd, h, ff, TAU, PHI), expect, rtol=1e-6)
+    np.testing.assert_allclose(_gamma(w, kp, kd, h, ff), expect, rtol=1e-6)
 
 
 def test_peak_found_on_grid_is_the_supremum():
-    ss = string_stability(4.0, 2.0, 0.3, "none", TAU, PHI)
+    ss = _ss(ORIGINAL, 0.3, "none")
     w = np.linspace(0.01, 20, 200001)
-    brute = np.abs(string_transfer(w, 4.0, 2.0, 0.3, "none", TAU, PHI)).max()
+    brute = np.abs(_gamma(w, 4.0, 2.0, 0.3, "none")).max()
     assert ss.peak_gain == pytest.approx(brute, rel=1e-8)
     assert ss.peak_gain >= brute - 1e-12
-    assert 1.9 < ss.peak_freq_rad_s < 2.1 and not ss.string_stable
+    assert 1.9 < ss.peak_freq < 2.1 and not ss.string_stable
 
 
-@pytest.mark.parametrize("gains", [NEW_GAINS, ORIGINAL_GAINS])
-@pytest.mark.parametrize("ff", FEEDFORWARDS)
-def test_min_headway_brackets_and_stable_set_is_an_interval(gains, ff):
-    """The bisection's monotonicity assumption, checked on a headway scan."""
-    hmin = min_string_stable_headway(*gains, ff, TAU, PHI)
+#: The README's string-stability table: sup|Gamma| at h = 0.3 s and 0.6 s, minimum string-stable h [s].
+TABLE = [(ORIGINAL, "none", 2.492, 1.078, 0.707), (ORIGINAL, "filtered", 2.641, 1.133, 0.673),
+         (ORIGINAL, "ideal", 1.331, 1.000, 0.429), (NEW, "none", 1.266, 1.195, 3.526),
+         (NEW, "filtered", 1.268, 1.148, 1.246), (NEW, "ideal", 1.038, 1.000, 0.557)]
+
+
+@pytest.mark.parametrize("gains,ff,peak03,peak06,hmin", TABLE)
+def test_min_headway_table_brackets_and_stable_set_is_an_interval(gains, ff, peak03, peak06, hmin):
+    """The published table, and the bisection's monotonicity assumption checked on a headway scan."""
+    assert _ss(gains, 0.3, ff).peak_gain == pytest.approx(peak03, abs=5e-4)
+    assert _ss(gains, 0.6, ff).peak_gain == pytest.approx(peak06, abs=5e-4)
+    got = min_string_stable_headway(VEH, Controller(*gains, 0.6, ff))
+    assert got == pytest.approx(hmin, abs=5e-4)
+    hmin = got
     assert 0 < hmin < 5
-    assert string_stability(*gains, hmin + 2e-3, ff, TAU, PHI).string_stable
-    assert not string_stability(*gains, max(hmin - 2e-3, 0.0), ff, TAU, PHI).string_stable
-    flags = [string_stability(*gains, h, ff, TAU, PHI).string_stable for h in np.linspace(0.05, 4.0, 9)]
+    assert _ss(gains, hmin + 2e-3, ff).string_stable
+    assert not _ss(gains, max(hmin - 2e-3, 0.0), ff).string_stable
+    flags = [_ss(gains, h, ff).string_stable for h in np.linspace(0.05, 4.0, 9)]
     # One run of True: [h_min, h_max]; the original gains lose internal stability near h = 3.7 s.
     runs = np.flatnonzero(np.diff(np.concatenate([[0], np.array(flags, int), [0]])))
     assert len(runs) == 2 and flags[0] is False
 
 
 def test_bad_input_named():
-    with pytest.raises(StabilityError, match="headway"):
-        string_stability(1.0, 1.0, -0.1)
-    with pytest.raises(StabilityError, match="feedforward"):
-        string_transfer(1.0, 1.0, 1.0, 0.6, "perfect")
-    with pytest.raises(StabilityError, match="pade order"):
+    """Messages name the parameter (as the CLI flag is named) and the allowed range."""
+    with pytest.raises(DesignError, match=r"pade_order: must be an integer >= 1"):
         pade_coefficients(0.1, 0)
-    with pytest.raises(StabilityError, match="loop"):
+    with pytest.raises(DesignError, match=r"delay: must be a finite number >= 0"):
+        pade_coefficients(-0.1, 1)
+    with pytest.raises(DesignError, match="loop: must be one of kg, hkg"):
         characteristic_polynomial(loop="hk")
+    with pytest.raises(DesignError, match="headway"):
+        characteristic_polynomial(loop="hkg", headway=-1.0)
+    with pytest.raises(DesignError, match="loop"):
+        exact_roots(VEH, Controller.new(), loop="h")
+    with pytest.raises(DesignError, match="h_max"):
+        min_string_stable_headway(VEH, Controller.new(), h_max=0.0)
+    with pytest.raises(PlatoonError, match="feedforward"):
+        string_transfer_values(1j, TAU, PHI, 1.0, 1.0, 0.6, "perfect")
+    assert issubclass(DesignError, ValueError)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -264,14 +305,14 @@ def _l1_norm(kp, kd, h, ff):
     """||gamma||_1 of the impulse response of Gamma (IFFT of the exact frequency response)."""
     dt, n = 1e-3, 2 ** 20
     w = 2 * np.pi * np.fft.rfftfreq(n, dt)
-    G = np.concatenate([[1.0], string_transfer(w[1:], kp, kd, h, ff, TAU, PHI)])
+    G = np.concatenate([[1.0], _gamma(w[1:], kp, kd, h, ff)])
     return float(np.abs(np.fft.irfft(G, n)).sum())
 
 
 @pytest.mark.parametrize("gains,h,ff", [
-    (NEW_GAINS, 0.6, "ideal"),       # sup|Gamma| = 1 (at w -> 0): string stable
-    (ORIGINAL_GAINS, 0.6, "ideal"),  # sup|Gamma| = 1
-    (NEW_GAINS, 1.5, "filtered"),    # above its minimum headway 1.246 s
+    (NEW, 0.6, "ideal"),       # sup|Gamma| = 1 (at w -> 0): string stable
+    (ORIGINAL, 0.6, "ideal"),  # sup|Gamma| = 1
+    (NEW, 1.5, "filtered"),    # above its minimum headway 1.246 s
 ])
 def test_convoy_peaks_do_not_grow_when_string_stable(gains, h, ff):
     """Documented gap: sup|Gamma| <= 1 bounds the energy (L2) amplification. The peak (L-inf)
@@ -280,7 +321,7 @@ def test_convoy_peaks_do_not_grow_when_string_stable(gains, h, ff):
     first five followers' peaks grow by up to 1.2 % per vehicle before decaying. So per-vehicle
     ratios are asserted against ||gamma||_1 (a theorem the simulation must obey), and against 1
     down the convoy and end to end."""
-    assert string_stability(*gains, h, ff, TAU, PHI).string_stable
+    assert _ss(gains, h, ff).string_stable
     peaks = _convoy_peaks(*gains, h, ff)
     ratios = peaks[2:] / peaks[1:-1]
     l1 = _l1_norm(*gains, h, ff)
@@ -291,13 +332,13 @@ def test_convoy_peaks_do_not_grow_when_string_stable(gains, h, ff):
 
 
 @pytest.mark.parametrize("gains,h,ff", [
-    (ORIGINAL_GAINS, 0.3, "none"),      # sup|Gamma| = 2.49 at 2.0 rad/s
-    (ORIGINAL_GAINS, 0.3, "filtered"),  # 2.64
-    (NEW_GAINS, 0.6, "filtered"),       # 1.148 at 0.58 rad/s
-    (NEW_GAINS, 0.6, "none"),           # 1.195 at 0.29 rad/s
+    (ORIGINAL, 0.3, "none"),      # sup|Gamma| = 2.49 at 2.0 rad/s
+    (ORIGINAL, 0.3, "filtered"),  # 2.64
+    (NEW, 0.6, "filtered"),       # 1.148 at 0.58 rad/s
+    (NEW, 0.6, "none"),           # 1.195 at 0.29 rad/s
 ])
 def test_convoy_peaks_grow_when_string_unstable(gains, h, ff):
-    ss = string_stability(*gains, h, ff, TAU, PHI)
+    ss = _ss(gains, h, ff)
     assert not ss.string_stable and ss.peak_gain > 1.1
     peaks = _convoy_peaks(*gains, h, ff)
     ratios = peaks[2:] / peaks[1:-1]
@@ -312,19 +353,9 @@ def test_convoy_peaks_grow_when_string_unstable(gains, h, ff):
 # cross-checks against the convoy simulator (platoon.model / platoon.simulate, written separately)
 # ---------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("ff", FEEDFORWARDS)
-def test_gamma_matches_platoon_model(ff):
-    import platoon.model as model
-    veh = model.Vehicle()
-    ctl = model.Controller(kp=0.1609, kd=0.6575, headway=0.6, feedforward=ff)
-    w = np.logspace(-2, 2, 30)
-    np.testing.assert_allclose(string_transfer(w, 0.1609, 0.6575, 0.6, ff, TAU, PHI),
-                               model.string_transfer(1j * w, veh, ctl), rtol=1e-10)
-
-
 @pytest.mark.parametrize("gains,h,ff", [
-    (ORIGINAL_GAINS, 0.3, "none"), (NEW_GAINS, 0.6, "filtered"),  # string unstable
-    (NEW_GAINS, 0.6, "ideal"), (NEW_GAINS, 1.5, "filtered"),      # string stable
+    (ORIGINAL, 0.3, "none"), (NEW, 0.6, "filtered"),  # string unstable
+    (NEW, 0.6, "ideal"), (NEW, 1.5, "filtered"),      # string stable
 ])
 def test_string_stability_predicts_platoon_simulate(gains, h, ff):
     """20 vehicles on the paper's ramp through `platoon.simulate`: peaks grow down the convoy
@@ -332,7 +363,7 @@ def test_string_stability_predicts_platoon_simulate(gains, h, ff):
     import platoon as plat
     import profiles
 
-    ss = string_stability(*gains, h, ff, TAU, PHI)
+    ss = _ss(gains, h, ff)
     conv = plat.Platoon.uniform(20, controller=plat.Controller(kp=gains[0], kd=gains[1], headway=h, feedforward=ff))
     resp = plat.simulate(profiles.ramp(dt=5e-3), conv, dt=5e-3, duration=90.0)
     peaks = np.abs(resp.a).max(axis=1)
@@ -347,11 +378,11 @@ def test_string_stability_predicts_platoon_simulate(gains, h, ff):
         assert ratios[-5:].min() > 1.0 and peaks[-1] > 1.2 * peaks[0]
 
 
-@pytest.mark.parametrize("gains", [NEW_GAINS, ORIGINAL_GAINS])
+@pytest.mark.parametrize("gains", [NEW, ORIGINAL])
 def test_min_headway_without_feedforward_matches_low_frequency_condition(gains):
     """Plain ACC (F = 0): Gamma = 1 / (1 + h s + s^2 (tau s + 1) e^(phi s) / K), so
     |Gamma|^2 = 1 - (h^2 - 2/kP) w^2 + O(w^4): string stability needs h >= sqrt(2 / kP)
     (0.7071 s for kP = 4, 3.5256 s for kP = 0.1609), the binding condition for both gain sets."""
     kp, kd = gains
-    hmin = min_string_stable_headway(kp, kd, "none", TAU, PHI)
+    hmin = min_string_stable_headway(VEH, Controller(kp, kd, 0.6, "none"))
     assert hmin == pytest.approx(math.sqrt(2 / kp), abs=2e-4)

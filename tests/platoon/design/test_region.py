@@ -1,5 +1,6 @@
-"""Tests of platoon.design: the parameter-space D-stable region against gridding, its boundary
-curves against the root locations they stand for, the paper's design numbers, recommended gains."""
+"""Tests of platoon.design.region: the parameter-space D-stable region against gridding, its
+boundary curves against the root locations they stand for, where the paper's gains lie,
+recommended gains."""
 from __future__ import annotations
 
 import math
@@ -7,11 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from platoon.design import (DesignError, DSpec, complex_boundary, d_stable_region, min_feasible_bandwidth,
-                            pole_margins, real_boundary, recommended_gains, run_design, string_peak_grid)
-from platoon.stability import NEW_GAINS, characteristic_polynomial, string_stability
+from platoon.design import (DSpec, characteristic_polynomial, complex_boundary, d_stable_region, exact_roots,
+                            pole_margins, recommended_gains)
+from platoon.model import NEW_GAINS, Controller, Vehicle
 
 TAU, PHI = 0.5, 0.1
+VEH = Vehicle()  # Table 1: lag 0.5 s, delay 0.1 s
+NEW = (NEW_GAINS["kp"], NEW_GAINS["kd"])
 PAPER = DSpec(0.5, 0.866, 20.0)
 
 
@@ -49,24 +52,24 @@ def _grid_check(region, n=101, rel_band=5e-3):
     ("hkg", 0.6, DSpec(0.4, 0.7, 30.0)),
 ])
 def test_region_matches_grid_classification(loop, h, spec):
-    poly = characteristic_polynomial(TAU, PHI, loop=loop, headway=h)
+    poly = characteristic_polynomial(VEH, loop=loop, headway=h)
     region = d_stable_region(poly, spec, n_points=400)
     assert not region.empty and region.closed and not region.clipped
     _grid_check(region)
 
 
 def test_region_higher_pade_order():
-    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6, pade_order=2)
+    poly = characteristic_polynomial(VEH, loop="hkg", headway=0.6, pade_order=2)
     region = d_stable_region(poly, DSpec(0.5, 0.866, 60.0))
     assert not region.empty
     _grid_check(region)
     # Order 3 adds an approximant pair near -48 +/- 46j (damping 0.72 < 0.866): empty for any gains.
-    poly3 = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6, pade_order=3)
+    poly3 = characteristic_polynomial(VEH, loop="hkg", headway=0.6, pade_order=3)
     assert d_stable_region(poly3, DSpec(0.5, 0.866, 60.0)).empty
 
 
 def test_complex_boundary_points_put_a_root_on_the_contour():
-    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6)
+    poly = characteristic_polynomial(VEH, loop="hkg", headway=0.6)
     th = math.radians(30)
     s = np.concatenate([-0.5 + 1j * np.linspace(0.05, 0.28, 5),
                         np.linspace(0.7, 19, 7) * np.exp(1j * (math.pi - th)),
@@ -82,38 +85,18 @@ def test_complex_boundary_points_put_a_root_on_the_contour():
 
 def test_complex_curve_ends_in_a_double_real_root():
     # At y = 0 the complex-root equations become p(x) = p'(x) = 0 (t_k/u_k recurrences).
-    poly = characteristic_polynomial(TAU, PHI, loop="kg")
+    poly = characteristic_polynomial(VEH, loop="kg")
     kp, kd = complex_boundary(poly, np.array([-0.5 + 0j]))[0]
     c = poly.coefficients(kp, kd)
     assert abs(np.polyval(c, -0.5)) < 1e-12 and abs(np.polyval(np.polyder(c), -0.5)) < 1e-12
-
-
-def test_paper_design_kg_region_is_empty():
-    """The paper's bounds on 1 + K G (first-order Pade): no gains meet all three.
-
-    The Pade denominator has its root at s = -2/phi = -20 = -omega_max, so p(-20) =
-    2 (kP - 20 kD): the real-root line of the bandwidth bound passes through the origin, and the
-    fast real pole lies inside |s| <= 20 only for kD <= kP / 20, which no gain pair with the
-    required damping satisfies. The set opens at omega_max = 20.126 rad/s."""
-    poly = characteristic_polynomial(TAU, PHI, loop="kg")
-    a0, b, c = real_boundary(poly, -20.0)
-    assert abs(a0) < 1e-9 and b == pytest.approx(2.0) and c == pytest.approx(-40.0)
-    assert d_stable_region(poly, PAPER).empty
-    wmin, kp, kd = min_feasible_bandwidth(poly, PAPER)
-    assert 20.10 < wmin < 20.15
-    # Cross-check by gridding: nothing at 20.10, something at 20.20 (around the set's location).
-    kpg, kdg = np.meshgrid(np.linspace(0.10, 0.17, 141), np.linspace(0.55, 0.70, 151), indexing="ij")
-    r = poly.roots_batch(kpg.ravel(), kdg.ravel())
-    assert not DSpec(0.5, 0.866, 20.10).contains(r).any()
-    assert DSpec(0.5, 0.866, 20.20).contains(r).any()
 
 
 def test_paper_gains_poles_and_margins():
     """Where the paper's gains lie: just outside the damping boundary (zeta 0.8602 < 0.866, the
     pair at 30.66 deg instead of 30.00) and just outside the bandwidth boundary (|s| = 20.143),
     inside the settling boundary with 0.097 1/s to spare."""
-    poly = characteristic_polynomial(TAU, PHI, loop="kg")
-    r = poly.roots(*NEW_GAINS)
+    poly = characteristic_polynomial(VEH, loop="kg")
+    r = poly.roots(*NEW)
     m = pole_margins(r, PAPER)
     assert m["min_damping"] == pytest.approx(0.86022, abs=1e-4)
     assert m["angle_margin_deg"] == pytest.approx(-0.6558, abs=1e-3)
@@ -123,14 +106,14 @@ def test_paper_gains_poles_and_margins():
     # With omega_max relaxed to 20.5 the set exists; the gains are still outside (damping) and
     # 0.0016 from its damping boundary in the (kP, kD) plane.
     region = d_stable_region(poly, DSpec(0.5, 0.866, 20.5))
-    assert not region.contains(*NEW_GAINS) and not region.classify(*NEW_GAINS)
-    d = region.distance_to_boundaries(*NEW_GAINS)
+    assert not region.contains(*NEW) and not region.classify(*NEW)
+    d = region.distance_to_boundaries(*NEW)
     assert d["complex_theta"] == pytest.approx(0.00165, abs=1e-4)
     assert min(d.values()) == d["complex_theta"]
 
 
 def test_recommended_gains_have_the_largest_inscribed_circle():
-    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6)
+    poly = characteristic_polynomial(VEH, loop="hkg", headway=0.6)
     region = d_stable_region(poly, PAPER)
     kp, kd, rad = recommended_gains(region)
     assert region.contains(kp, kd) and region.classify(kp, kd)
@@ -153,8 +136,16 @@ def test_recommended_gains_have_the_largest_inscribed_circle():
 
 def test_infinite_root_boundary_appears_without_lag():
     """tau = 0 with 1 + H K G: the leading coefficient (phi/2)(1 - h kD) depends on kD, so the
-    line kD = 1/h is an infinite-root boundary; the region respects it (grid check)."""
-    poly = characteristic_polynomial(0.0, PHI, loop="hkg", headway=0.5)
+    line kD = 1/h is an infinite-root boundary; the region respects it (grid check).
+
+    A `Vehicle` must have tau > 0, so the polynomial is built from the internal coefficient
+    builder on purpose: the region algorithm is tested on an affine polynomial whose leading
+    coefficient depends on the gains (the ``vehicle`` attribute is then only a placeholder)."""
+    from platoon.design import CharacteristicPolynomial
+    from platoon.design.stability import _polynomial_parts
+
+    _, base, kp_c, kd_c = _polynomial_parts(0.0, PHI, 0.5, 1)
+    poly = CharacteristicPolynomial(base, kp_c, kd_c, VEH, 0.5, "hkg", 1)
     np.testing.assert_allclose([poly.base[0], poly.kp_coeff[0], poly.kd_coeff[0]], [PHI / 2, 0, -0.5 * PHI / 2])
     region = d_stable_region(poly, DSpec(0.3, 0.6, 40.0), box=(0.0, 12.0, 0.0, 4.0))
     names = {c.name for c in region.curves}
@@ -166,52 +157,17 @@ def test_infinite_root_boundary_appears_without_lag():
 
 
 def test_explicit_box_clipping_flagged():
-    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6)
+    poly = characteristic_polynomial(VEH, loop="hkg", headway=0.6)
     region = d_stable_region(poly, PAPER, box=(0.0, 3.0, 0.0, 5.0))
     assert region.clipped and not region.empty
     _grid_check(region)
-
-
-def test_string_peak_grid_agrees_with_string_stability():
-    kp = np.array([0.1609, 4.0, 2.0])
-    kd = np.array([0.6575, 2.0, 3.0])
-    peak = string_peak_grid(kp, kd, 0.6, "filtered", TAU, PHI)
-    for i in range(3):
-        ss = string_stability(kp[i], kd[i], 0.6, "filtered", TAU, PHI)
-        assert peak[i] == pytest.approx(ss.peak_gain, rel=1e-3)
-
-
-def test_run_design_paper_defaults():
-    res = run_design(PAPER, loop="kg", headway=0.6, feedforward="filtered")
-    d = res.to_dict()
-    assert d["region"]["empty"] and 20.10 < d["region"]["min_feasible_omega_max_radps"] < 20.15
-    assert d["paper_gains"]["inside"] is False
-    assert len(d["paper_gains"]["poles"]) == 4
-    assert d["recommended"]["score"] < 0  # fallback criterion: still outside, least violation
-    ss = d["string_stability"]
-    direct = string_stability(*NEW_GAINS, 0.6, "filtered", TAU, PHI)
-    assert ss["peak_gain"] == direct.peak_gain and ss["string_stable"] is False
-    assert ss["min_headway_s"] > 0.6  # h = 0.6 s is below the minimum for these gains and F
-
-
-def test_dspec_validation():
-    with pytest.raises(DesignError, match="sigma"):
-        DSpec(-0.1, 0.8, 20)
-    with pytest.raises(DesignError, match="zeta"):
-        DSpec(0.5, 0.0, 20)
-    with pytest.raises(DesignError, match="zeta"):
-        DSpec(0.5, 1.2, 20)
-    with pytest.raises(DesignError, match="omega_max"):
-        DSpec(0.5, 0.8, 0.5)
-    with pytest.raises(DesignError, match="kp"):
-        run_design(kp=-1.0)
 
 
 def test_grid_check_detects_a_wrong_polygon():
     """The cross-check can fail: a region whose polygon is shifted by 3 % of its extent."""
     import dataclasses
 
-    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6)
+    poly = characteristic_polynomial(VEH, loop="hkg", headway=0.6)
     region = d_stable_region(poly, PAPER)
     e = region.extent
     shifted = dataclasses.replace(region, loops=tuple(L + [0.03 * (e[1] - e[0]), 0.0] for L in region.loops))
@@ -222,11 +178,10 @@ def test_grid_check_detects_a_wrong_polygon():
 def test_hkg_recommended_gains_keep_exact_delay_roots_in_d():
     """The Pade-1 design checked on the exact quasi-polynomial: every exact root with
     |s| <= omega_max lies in D (the Pade-1 fast pair -7.9 +/- 1.6j is really -7.13 and -12.48)."""
-    from platoon.stability import exact_roots
-
-    poly = characteristic_polynomial(TAU, PHI, loop="hkg", headway=0.6)
+    poly = characteristic_polynomial(VEH, loop="hkg", headway=0.6)
     kp, kd, _ = recommended_gains(d_stable_region(poly, PAPER))
-    r = exact_roots(kp, kd, TAU, PHI, loop="hkg", headway=0.6, re_min=-40.0, im_max=100.0)
+    r = exact_roots(VEH, Controller(kp, kd, 0.6), loop="hkg", re_min=-40.0, im_max=100.0)
     near = r[np.abs(r) <= PAPER.omega_max]
     assert len(near) == 4 and PAPER.contains(near)
     assert np.abs(r[np.abs(r) > PAPER.omega_max]).min() > 60
+
