@@ -76,26 +76,13 @@ def _design(progress: Callable[[str], None]) -> Any | None:
 
 
 def _design_figures(design: Any, tmp: Path) -> list[tuple[str, str]]:
-    from platoon.design import plot_pole_map, plot_region
-    from profiles.plotting import plt, save_figure
+    from platoon.design.plots import pole_figure, region_figure
+    from profiles.plotting import save_figure
 
-    marks = {"paper gains": (design.paper.kp, design.paper.kd)}
-    if design.recommended is not None:
-        marks["recommended"] = (design.recommended.kp, design.recommended.kd)
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    plot_region(design.region, marks, ax=ax)
-    if design.region.empty:
-        ax.text(0.02, 0.02, "D-stable set empty for this specification", transform=ax.transAxes, fontsize=8)
-    fig.tight_layout()
-    save_figure(fig, tmp / "dstability_region.png")
-    poles = {f"paper gains ({design.paper.kp:g}, {design.paper.kd:g})": design.paper.poles}
-    if design.recommended is not None:
-        poles[f"recommended ({design.recommended.kp:.4g}, {design.recommended.kd:.4g})"] = design.recommended.poles
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
-    plot_pole_map(poles, design.region.spec, ax=axes)
-    fig.tight_layout()
-    save_figure(fig, tmp / "dstability_poles.png")
-    return [("dstability_region.png", "Fig. 12 analogue: D-stable set of (kP, kD), boundaries labelled, gains marked"),
+    save_figure(region_figure(design), tmp / "dstability_region.png")
+    save_figure(pole_figure(design), tmp / "dstability_poles.png")
+    return [("dstability_region.png", "Fig. 12 analogue: D-stable set of (kP, kD), boundaries labelled with ticks "
+                                      "on their admissible side, gains marked"),
             ("dstability_poles.png", "Fig. 13 analogue: closed-loop poles of the paper's new gains and the D-region")]
 
 
