@@ -20,7 +20,7 @@ from .fileio import atomic_dir, atomic_write_text
 from .front import Front, FrontPoint
 from .profile import VelocityProfile
 
-# The optimiser imports casadi (about 0.2 s); load it on first use, not with every `import profiles`.
+# The optimiser imports casadi, which is slow to import; load it on first use, not with every `import profiles`.
 _LAZY = {"optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal",
          "OptimisationError": "ocp", "build_ocp": "ocp", "OCP": "ocp"}
 
