@@ -1,6 +1,6 @@
-"""Benchmark of `platoon.simulate` against two baselines, in the same run (issue item 8).
+"""Benchmark of `platoon.simulate` against its baselines, in the same run (issue item 8).
 
-    python benchmarks/bench_simulate.py [--quick]
+    python benchmarks/bench_simulate.py [--quick] [--only baselines|scaling|memory]
 
 1. The paper's 5-vehicle 720 m ramp (3 m/s^2, original gains, h = 0.6 s) at 1 ms over 75 s
    (75 001 steps) and US06 (600 s, 600 001 steps): our simulator against
@@ -8,17 +8,18 @@
      once with Python floats (the faster way to write it) and once with NumPy state vectors
      (the textbook s[k+1] = Phi s[k] + Gamma u[k]), and
    * python-control's ``forced_response`` on the same interconnected discrete state space
-     (the oracle of ``tests/test_platoon_crosscheck.py``),
+     (the oracle `convoy_state_space` of ``tests/platoon/conftest.py``, loaded by its path),
    with the largest acceleration difference to each (they simulate the same discrete system).
 2. Scaling: time per vehicle-step at 5, 100 and 1000 vehicles (ramp, 1 ms, summaries only).
 3. Memory: peak of a 1000-vehicle US06 run at 10 ms with and without stored trajectories, each
    in a fresh subprocess (the process's peak resident memory, VmHWM).
 
-Ours is timed in alternation in three ways: the default (the compiled recursion of
-`platoon.recursion`, each vehicle's gap and summary finished on a worker thread while the next
-vehicle runs), the same on one thread (PLATOON_THREADS=1), and the NumPy block scheme
-(``backend="numpy"``, two threads; what runs without numba). Ratios are given for each (the
-baselines run on one thread). Scaling and memory are measured on the default.
+Ours (the recursion of `platoon.recursion`, compiled by numba; the one implementation) is timed
+in alternation in two ways: the default, each vehicle's gap and summary finished on a worker
+thread while the next vehicle runs, and the same on one thread (PLATOON_THREADS=1). Ratios are
+given for both (the baselines run on one thread). Scaling and memory are measured on the default.
+Where numba is missing, `simulate` runs the same recursion as Python (about 100 times slower):
+the script says which one it timed.
 
 Prints absolute medians [ms] and ratios. ``--quick`` shortens the baselines' horizons (timed
 over the first 10 s and scaled to the whole horizon; their cost per step is constant: 14.9 us
@@ -29,6 +30,7 @@ over the ramp's first 10 s against 14.6 us over all 75 s, measured in one proces
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -44,7 +46,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import profiles  # noqa: E402
 from platoon import Controller, Platoon, simulate  # noqa: E402
-from platoon.simulate import THREADS_ENV, _Zoh, lead_on_grid  # noqa: E402
+from platoon import recursion  # noqa: E402
+from platoon.simulate import lead_on_grid  # noqa: E402
+from platoon.threads import THREADS_ENV  # noqa: E402
+from platoon.zoh import Zoh  # noqa: E402
 from _timing import median_time, paired_times  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 
@@ -52,7 +57,7 @@ def python_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
     """Straightforward baseline: for each step, for each vehicle, the exact ZOH update in Python floats."""
     n, N = lead.t.size, plat.n
     veh, ctl = plat.vehicles[0], plat.controllers[0]
-    z = _Zoh.of(veh.lag, dt)
+    z = Zoh.of(veh.lag, dt)
     m = int(round(veh.delay / dt))
     q = math.exp(-dt / ctl.headway)
     kp, kd, h = ctl.kp, ctl.kd, ctl.headway
@@ -84,7 +89,7 @@ def numpy_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
     """Textbook baseline: per step and vehicle, s[k+1] = Phi s[k] + Gamma ud[k] with NumPy state vectors."""
     n, N = lead.t.size, plat.n
     veh, ctl = plat.vehicles[0], plat.controllers[0]
-    phi, gam = _Zoh.of(veh.lag, dt).matrices()
+    phi, gam = Zoh.of(veh.lag, dt).matrices()
     m = int(round(veh.delay / dt))
     q = math.exp(-dt / ctl.headway)
     c_own = np.array([ctl.kp, ctl.kp * ctl.headway + ctl.kd, ctl.kd * ctl.headway])
@@ -105,13 +110,22 @@ def numpy_loop(lead, plat: Platoon, dt: float) -> np.ndarray:
     return out
 
 
+@functools.lru_cache(maxsize=None)
+def _oracle():
+    """``tests/platoon/conftest.py`` as a module (the tests' references; not importable by name)."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "tests" / "platoon" / "conftest.py"
+    spec = importlib.util.spec_from_file_location("platoon_test_references", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def control_forced_response(lead, plat: Platoon, dt: float) -> np.ndarray:
     import control
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from test_platoon_crosscheck import convoy_state_space
-
-    A, B, C, D = convoy_state_space(plat, dt)
+    A, B, C, D = _oracle().convoy_state_space(plat, dt)
     sysd = control.ss(A, B, C, D, dt)
     res = control.forced_response(sysd, T=lead.t, U=np.vstack((lead.x - lead.x[0], lead.v, lead.a)))
     return np.asarray(res.outputs)
@@ -139,24 +153,25 @@ def section_baselines(quick: bool) -> None:
     plat = Platoon.uniform(5, controller=Controller.original(0.6))
     ramp = profiles.ramp(accel=3.0)
     us06 = profiles.cycles.load("us06", dt)
-    print("== 1. five vehicles at 1 ms: ours against the baselines (same run)")
+    compiled = recursion.stepper() is not recursion.vehicle_steps
+    print("== 1. five vehicles at 1 ms: ours against the baselines (same run); the recursion "
+          + ("compiled by numba" if compiled else "run as Python (numba unavailable)"))
     for label, prof, duration in (("ramp 720 m, 75 s", ramp, 75.0), ("US06, 600 s", us06, us06.duration)):
         run = lambda: simulate(prof, plat, dt=dt, duration=duration, store=True)  # noqa: E731
-        run_numpy = lambda: simulate(prof, plat, dt=dt, duration=duration, store=True, backend="numpy")  # noqa: E731
-        run()  # warm: compiled code, the lead on the grid, block maps and scratch are cached between calls
-        run_numpy()
-        ts = paired_times({"compiled, two threads": run, "compiled, one thread": lambda: _one_thread(run),
-                           "numpy backend": run_numpy}, 11)
+        run()  # warm: compiled code, the lead on the grid and scratch are cached between calls
+        ts = paired_times({"two threads": run, "one thread": lambda: _one_thread(run)}, 11)
         ours = {name: statistics.median(t) for name, t in ts.items()}
         res = simulate(prof, plat, dt=dt, duration=duration)
-        other = simulate(prof, plat, dt=dt, duration=duration, backend="numpy")
         steps = res.t.size
         print(f"{label}: {steps} steps; ours (median of 11 runs, fastest-slowest in brackets; ratios use the median):")
         for name, t in ts.items():
             print(f"  ours, {name}: {ours[name] * 1e3:.1f} ms [{t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f}] "
                   f"({ours[name] / (steps * plat.n) * 1e9:.1f} ns per vehicle-step)")
-        print(f"  the two backends: max |a difference| {np.abs(other.a - res.a).max():.1e} m/s^2")
         horizon = 10.0 if quick or label.startswith("US06") else duration
+        try:
+            _oracle()  # loaded before the baselines are timed
+        except ImportError:
+            pass
         lead = lead_on_grid(prof, dt, horizon)
         k = lead.t.size
         baselines = (("per-step Python loop (scalar floats)", python_loop),
@@ -166,8 +181,8 @@ def section_baselines(quick: bool) -> None:
             try:
                 t0 = time.perf_counter()
                 acc = baseline(lead, plat, dt)
-            except ImportError:
-                print(f"  {name}: python-control not installed, skipped")
+            except ImportError as exc:
+                print(f"  {name}: skipped ({exc})")
                 continue
             base_s = (time.perf_counter() - t0) * steps / k
             err = np.abs(acc - res.a[:, :k]).max()
