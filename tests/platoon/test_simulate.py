@@ -68,7 +68,9 @@ def test_unstored_summaries_equal_stored_and_direct_measures():
         assert s["peak_jerk_mps2_per_ms"] == pytest.approx(s["peak_jerk_mps3"] * 1e-3, rel=1e-15)
         assert s["rms_jerk_mps3"] == pytest.approx(np.sqrt(np.mean(j ** 2)), rel=1e-9)
         assert s["collided"] is False
-        # arrival: the one definition of `profiles.rest` (at rest from there to the end)
+        # arrival: the one definition of `profiles.rest` (at rest from there to the end). This test
+        # used simulate's old speed-only threshold (|v| <= 1e-2 m/s); with |a| <= 1e-2 m/s^2 as well,
+        # vehicles 2 and 3 arrive later: 39.146 s (was 39.121 s) and 39.852 s (was 39.079 s).
         arrival = s["arrival_time_s"]
         assert arrival is not None and arrival == arrival_time(full.t, v, a)  # the tail brings it to rest
         assert RAMP.travel_time < arrival < full.t[-1]
