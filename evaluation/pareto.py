@@ -8,11 +8,11 @@ step, ramp and smooth through the same convoy, and tabulate
 
 * the lead's travel time [s] and the last vehicle's arrival [s],
 * the convoy's driveability: the worst vehicle's score [0-10], the worst peak jerk [m/s^3] (and
-  in the paper's per-sample convention) and the worst VDV [m/s^1.75],
+  in the paper's convention, per ms) and the worst VDV [m/s^1.75],
 
 and mark the non-dominated set. Dominance is on three objectives to be minimised - lead travel
 time, worst-vehicle peak jerk, worst-vehicle VDV: p dominates q when p is no worse in all three
-and better in at least one. This is the issue's criterion ("no longer travel time, lower
+and better in at least one ("no longer travel time, lower
 worst-vehicle peak jerk and VDV").
 
 The base convoy is the paper's: 5 vehicles, h = 0.6 s, the "new" gains (scenario fig16), unless
@@ -23,43 +23,32 @@ profile's travel time, so that the comparison with the smooth profile is at equa
 
 Choice of the front (why objective "jerk" with max_jerk = 0.4 m/s^3)
 --------------------------------------------------------------------
-The lead-optimal profiles do not carry over unchanged to the convoy. Measured at the smooth
-profile's travel time (60.18 s), behind the original gains (string stable at h = 0.6 s):
+The lead-optimal profiles do not carry over unchanged to the convoy. At the smooth profile's
+travel time, behind the original gains (string stable at h = 0.6 s):
 
-* the integral-of-jerk^2 optimum without a jerk limit has a higher peak jerk than the cubic
-  (lead 0.63 vs 0.51 m/s^3; convoy worst 0.64 vs 0.54 m/s^3): the cubic's rise is itself the
-  jerk^2-optimal rise, and the optimum spends the time differently (lower cruise speed);
-* the peak-jerk optimum (bang-bang jerk) has the lowest peak jerk (convoy 0.48) but jerk jumps
-  of 2 J, whose 1-32 Hz content raises the VDV above the cubic's (0.024 vs 0.020 m/s^1.75);
-* the jerk^2 optimum under max_jerk = 0.4 m/s^3 beats the cubic on both (convoy worst peak jerk
-  0.485 vs 0.539 m/s^3, VDV 0.0139 vs 0.0199 m/s^1.75) at the same travel time.
+* the integral-of-jerk^2 optimum without a jerk limit has a higher peak jerk than the cubic: the
+  cubic's rise is itself the jerk^2-optimal rise, and the optimum spends the time differently
+  (a lower cruise speed);
+* the peak-jerk optimum (bang-bang jerk) has the lowest peak jerk but jerk jumps of 2 J, whose
+  1-32 Hz content raises the VDV above the cubic's;
+* the jerk^2 optimum under max_jerk = 0.4 m/s^3 beats the cubic on both at the same travel time.
 
 Behind the new gains (the default base) no LEAD-ONLY optimised profile we tried (jerk,
 peak-jerk, jerk with max_jerk 0.35-0.5 m/s^3, accel limits 1.72-2.5 m/s^2) has a lower
-worst-vehicle peak jerk than the smooth profile (0.589 m/s^3), though several have a lower VDV:
-the new gains amplify sustained (low-frequency) jerk by about 12 % per vehicle (0.40 -> 0.45 ->
-0.50 -> 0.54 -> 0.58 -> 0.63 m/s^3 for the 0.4 m/s^3 limited profile), and a lead profile with a
-lower but longer jerk plateau loses more to this amplification than it gains. The cubic's jerk is
-a short sawtooth and is amplified only 1.15 times over five vehicles. Minimising the lead's
-comfort is therefore not the same as minimising the convoy's.
+worst-vehicle peak jerk than the smooth profile, though several have a lower VDV: the new gains
+amplify sustained (low-frequency) jerk by about 12 % per vehicle (sup |Gamma| = 1.148 at
+0.58 rad/s), and a lead profile with a lower but longer jerk plateau loses more to this
+amplification than it gains, while the cubic's jerk is a short sawtooth, little amplified.
+Minimising the lead's comfort is therefore not the same as minimising the convoy's.
 
 The convoy-aware optimum (`evaluation.convoy_optimal`, kind ``"convoy-optimal"``) minimises the
 worst FOLLOWER's peak jerk directly (the convoy is linear, so each follower's jerk is a Toeplitz
 map of the lead's jerk), with a small penalty on lead jerk differences and |j_lead| <= 0.5
 m/s^3 (`CONVOY_JMAX`; the user's jerk limit instead when one is given, `pareto_study`'s
-convoy_max_jerk, ``evaluation pareto --jmax``). Measured on the real `platoon.simulate` response, per vehicle 1-5:
-
-* new gains (fig16), smooth, 60.18 s: peak jerk 0.480 0.489 0.521 0.554 0.589 m/s^3,
-  VDV 0.0136 0.0112 0.0110 0.0113 0.0120 m/s^1.75;
-* convoy-optimal, 60.00 s: peak jerk 0.497 0.487 0.485 0.486 0.491 m/s^3 (worst 0.497),
-  VDV 0.0127 0.0112 0.0113 0.0118 0.0125 m/s^1.75 (worst 0.0127): it dominates smooth; the
-  follower jerk no longer grows along the string. (Its worst driveability score, 5.93, is below
-  smooth's 6.25: the score weighs other measures, and is not one of the three objectives.)
-* original gains (fig09): smooth worst 0.539 m/s^3 / 0.0199 m/s^1.75; lead-only jerk^2 optimum
-  0.485 / 0.0139; convoy-optimal 0.376 / 0.0133 (60.00 s).
-
-``tests/test_evaluation_pareto.py`` documents both the lead-only gap and the convoy-aware
-domination.
+convoy_max_jerk, ``evaluation pareto --jmax``). Judged on the real `platoon.simulate` response,
+it dominates the smooth profile behind both gain sets and the follower jerk no longer grows
+along the string; the README gives the measured numbers, and ``tests/evaluation/test_pareto.py``
+asserts both the lead-only gap and the convoy-aware domination.
 """
 
 from __future__ import annotations

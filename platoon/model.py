@@ -28,7 +28,7 @@ Which feedforward the paper used (the default)
 -----------------------------------------------
 The paper does not name F; ``DEFAULT_FEEDFORWARD = "filtered"`` is the only option that
 reproduces its Figs 5 and 7 together (ramp at 3 m/s^2, original gains, 1 ms; asserted in
-``tests/test_platoon_paper.py::test_only_filtered_feedforward_reproduces_figs_5_and_7``):
+``tests/platoon/test_paper.py::test_only_filtered_feedforward_reproduces_figs_5_and_7``):
 
 ============  ==================================  ======================================
 option        Fig. 5 (h 0.3): some follower       Fig. 7 (h 0.6): peaks "slightly higher
@@ -76,7 +76,7 @@ ORIGINAL_GAINS = {"kp": 4.0, "kd": 2.0}
 NEW_GAINS = {"kp": 0.1609, "kd": 0.6575}
 GAIN_SETS = {"original": ORIGINAL_GAINS, "new": NEW_GAINS}
 
-#: Feedforward that reproduces the paper's results (evidence: tests/test_platoon_paper.py).
+#: Feedforward that reproduces the paper's results (evidence: tests/platoon/test_paper.py).
 DEFAULT_FEEDFORWARD = "filtered"
 
 
@@ -102,6 +102,15 @@ def _num_problem(name: str, value: Any, unit: str, *, low: float = 0.0, strict: 
     if not math.isfinite(value) or (value <= low if strict else value < low):
         return name, f"must be {limit}, got {float(value):g}"
     return None
+
+
+def _as_floats(obj: Any, names: tuple[str, ...]) -> None:
+    """Store validated numbers as Python floats: an np.float32 or np.longdouble parameter would
+    otherwise carry its precision into every coefficient computed from it (NumPy 2 promotion)."""
+    for name in names:
+        value = getattr(obj, name)
+        if value is not None:
+            object.__setattr__(obj, name, float(value))
 
 
 def _collect(*items: tuple[str, str] | None) -> list[tuple[str, str]]:
@@ -136,6 +145,7 @@ class Vehicle:
 
     def __post_init__(self) -> None:
         self.validate()
+        _as_floats(self, ("length", "standstill_gap", "lag", "delay", "max_accel", "max_decel"))
 
     def problems(self) -> list[tuple[str, str]]:
         """(field, message) pairs naming every out-of-range parameter; empty when valid."""
@@ -183,6 +193,7 @@ class Controller:
 
     def __post_init__(self) -> None:
         self.validate()
+        _as_floats(self, ("kp", "kd", "headway"))
 
     @classmethod
     def original(cls, headway: float = 0.6, feedforward: str = DEFAULT_FEEDFORWARD) -> "Controller":
@@ -243,6 +254,7 @@ class Platoon:
         object.__setattr__(self, "vehicles", tuple(self.vehicles))
         object.__setattr__(self, "controllers", tuple(self.controllers))
         self.validate()
+        _as_floats(self, ("cruise_kp", "cruise_kd"))
 
     @classmethod
     def uniform(cls, n: int = 5, vehicle: Vehicle | None = None, controller: Controller | None = None,

@@ -188,14 +188,16 @@ def _submit_finish(pool, job: _FinishJob, done: list[Future], last: bool) -> Non
         done.append(pool.submit(_finish, job))
 
 
-def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any) -> float:
-    """Validated duration [s]; `PlatoonError` naming every problem."""
+def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any) -> tuple[float, float]:
+    """Validated (dt [s], duration [s]) as floats; `PlatoonError` naming every problem."""
     if not isinstance(profile, VelocityProfile):
         raise PlatoonError([("profile", f"must be a VelocityProfile, got {type(profile).__name__}")])
     if not isinstance(platoon, Platoon):
         raise PlatoonError([("platoon", f"must be a Platoon, got {type(platoon).__name__}")])
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) or dt <= 0:
+    if isinstance(dt, (bool, np.bool_)) or not isinstance(dt, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(dt) or dt <= 0:
         raise PlatoonError([("dt", f"must be a finite number > 0 s, got {dt!r}")])
+    dt = float(dt)
     platoon.validate()
     probs = []
     for i, veh in enumerate(platoon.vehicles, start=1):
@@ -205,13 +207,14 @@ def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any) -
             probs += exc.problems
     if duration is None:
         duration = default_duration(profile, platoon)
-    elif isinstance(duration, bool) or not isinstance(duration, (int, float)) or not math.isfinite(duration):
+    elif (isinstance(duration, (bool, np.bool_)) or not isinstance(duration, (int, float, np.integer, np.floating))
+          or not math.isfinite(duration)):
         probs.append(("duration", f"must be a finite number of seconds, got {duration!r}"))
     elif duration < profile.duration - 1e-9:
         probs.append(("duration", f"must be >= the profile's duration {profile.duration:g} s, got {duration:g} s"))
     if probs:
         raise PlatoonError(probs)
-    return float(duration)
+    return dt, float(duration)
 
 
 def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, duration: float | None = None,
@@ -243,7 +246,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         Invalid profile, platoon, dt or duration, or a delay that is not a whole number of steps;
         one line per problem.
     """
-    duration = _check(profile, platoon, dt, duration)
+    dt, duration = _check(profile, platoon, dt, duration)
     steps = stepper()
     lead = lead_on_grid(profile, dt, duration)
     t = lead.t

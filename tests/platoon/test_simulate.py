@@ -134,8 +134,6 @@ def test_parameters_of_any_real_type_reach_the_recursion():
     assert np.abs(a.a - b.a).max() < 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason="platoon.zoh: Zoh.of and input_coefficients compute in float32 when the lag "
-                                       "or headway is an np.float32 (NumPy 2 scalar promotion); see the report")
 def test_float32_parameters_give_the_float64_system():
     """lag = np.float32(0.5) and headway = np.float32(0.5) are the exact numbers 0.5, so the
     simulated system should be that of 0.5 as a float."""
