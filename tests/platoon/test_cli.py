@@ -38,11 +38,11 @@ def test_simulate_writes_outputs_and_json(small, tmp_path, capsys):
     assert doc["scenario"] == "small" and doc["n_vehicles"] == 3 and doc["dt_s"] == 0.001
     assert len(doc["vehicles"]) == 3
     for row in doc["vehicles"]:
-        for key in ("peak_accel_mps2", "peak_decel_mps2", "peak_jerk_mps3", "peak_jerk_per_ms", "min_gap_m"):
+        for key in ("peak_accel_mps2", "peak_decel_mps2", "peak_jerk_mps3", "peak_jerk_mps2_per_ms", "min_gap_m"):
             assert isinstance(row[key], float)
     last, first = doc["vehicles"][-1], doc["vehicles"][0]
     amp = max(last["peak_accel_mps2"], last["peak_decel_mps2"]) / max(first["peak_accel_mps2"], first["peak_decel_mps2"])
-    assert doc["string_amplification_peak_accel"] == pytest.approx(amp)
+    assert doc["string_amplification"] == pytest.approx(amp)
     with np.load(out / "trajectories.npz") as data:
         assert data["time_s"][-1] == pytest.approx(15.0)
         assert data["a3_mps2"].max() == pytest.approx(doc["vehicles"][2]["peak_accel_mps2"])
