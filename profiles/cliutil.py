@@ -75,15 +75,6 @@ positive = number()
 positive_int = integer(1)
 
 
-def fmt(value: Any, spec: str) -> str:
-    """A number for a table: ``n/a`` for None, ``inf`` for an unbounded measure, else `format`."""
-    if value is None:
-        return "n/a"
-    if isinstance(value, float) and math.isinf(value):
-        return "inf"
-    return format(value, spec)
-
-
 def console_entry(main: Callable[[Sequence[str] | None], int]) -> Callable[[Sequence[str] | None], int]:
     """Wrap a console-script `main` so that a closed stdout (``... | head``) ends it quietly.
 

@@ -8,8 +8,10 @@ inspected, compared and plotted without CasADi.
 Measures (the same keys in Python, JSON and CSV)
 ------------------------------------------------
 ``travel_time_s`` [s]
-    When the motion arrives: for an optimal or analytic profile the exact end of the motion
-    (``meta["travel_time_exact_s"]``, v = a = 0 from then on), else `VelocityProfile.travel_time`.
+    When the motion arrives, `VelocityProfile.travel_time` (`profiles.rest`: the first sample at
+    rest for good), the same number every other table gives for the same profile; a planned
+    stop arrives at the first grid sample at or after its exact end, which the solver's report
+    keeps as ``meta["travel_time_exact_s"]``.
 ``peak_accel_mps2``, ``peak_decel_mps2`` [m/s^2]
     Largest acceleration and largest deceleration (positive), as `VelocityProfile.peak_accel`
     and `peak_decel`; ``inf`` when the speed jumps.
@@ -89,7 +91,7 @@ class FrontPoint:
     def from_profile(cls, profile: VelocityProfile, label: str = "") -> "FrontPoint":
         """The point of a profile; travel time and solver report read from its ``meta`` when there."""
         m = profile.meta
-        T = m.get("travel_time_exact_s", profile.travel_time)
+        T = profile.travel_time
         fine = profile.is_uniform and 1.0 / profile.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
         return cls(profile=profile, travel_time_s=math.nan if T is None else float(T),
                    peak_accel_mps2=profile.peak_accel, peak_decel_mps2=profile.peak_decel,

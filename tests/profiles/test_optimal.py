@@ -155,7 +155,7 @@ def jerk_front():
 
 def test_front_is_monotone_and_spans_min_time_to_slack(jerk_front):
     f = jerk_front
-    times = np.array([p.travel_time_s for p in f.points])
+    times = np.array([p.profile.meta["travel_time_exact_s"] for p in f.points])  # the solver's T
     m = f.measure()
     assert len(f.points) == 20 and f.dominated == 0
     assert times[0] == pytest.approx(minimum_time(720, f.limits), rel=1e-12)
@@ -171,8 +171,8 @@ def test_every_front_profile_meets_its_limits_at_1ms(jerk_front):
         assert prof.dt == pytest.approx(1e-3, rel=1e-9)
         assert prof.smoothness == 2
         assert _limit_violation(prof, jerk_front.limits, 720) < 1e-6
-        assert prof.meta["travel_time_exact_s"] == p.travel_time_s
-        assert 0.0 <= prof.travel_time - p.travel_time_s <= prof.dt + 1e-9  # at rest (profiles.rest) at the next sample
+        assert p.travel_time_s == prof.travel_time  # one definition (profiles.rest) ...
+        assert 0.0 <= p.travel_time_s - prof.meta["travel_time_exact_s"] <= prof.dt + 1e-9  # ... at rest at the next sample
         assert p.vdv_mps175 == pytest.approx(comfort.vdv(prof.a, prof.dt), rel=1e-12)
         assert p.peak_accel_mps2 == prof.peak_accel and p.peak_decel_mps2 == prof.peak_decel
         # the samples are one motion: x is the integral of v to the accuracy of the rule
@@ -248,7 +248,8 @@ def test_front_point_from_profile_and_json_ready_dict():
     lim = ProfileLimits(15.4, 2.5, 2.5)
     prof = solve_profile(720, lim, "jerk", 60.0, n_intervals=80)
     p = FrontPoint.from_profile(prof, "x")
-    assert p.travel_time_s == pytest.approx(60.0, rel=1e-12)
+    assert prof.meta["travel_time_exact_s"] == pytest.approx(60.0, rel=1e-12)
+    assert p.travel_time_s == pytest.approx(60.0, abs=1e-3 + 1e-9)
     assert p.iterations == prof.meta["iterations"] > 0
     d = FrontPoint.from_profile(solve_profile(720, lim, "time")).to_dict()
     assert math.isinf(d["peak_jerk_mps3"]) and math.isinf(d["jerk_sq_integral_m2ps5"])  # the ramp: unbounded
@@ -260,7 +261,9 @@ def test_front_point_from_profile_and_json_ready_dict():
 
 def test_references_stand_against_the_front(jerk_front):
     refs = {r.label: r for r in references(720, 15.4)}
-    assert refs["smooth"].travel_time_s == pytest.approx(720 / 15.4 + 1.5 * 15.4 / 1.72, rel=1e-12)  # exact end
+    exact = 720 / 15.4 + 1.5 * 15.4 / 1.72
+    assert refs["smooth"].profile.meta["travel_time_exact_s"] == pytest.approx(exact, rel=1e-12)
+    assert 0 <= refs["smooth"].travel_time_s - exact <= 1e-3 + 1e-9  # arrives at the first sample after its end
     assert refs["smooth"].jerk_sq_integral_m2ps5 == pytest.approx(CUBIC_JERK_SQ, rel=1e-3)
     assert refs["smooth"].peak_accel_mps2 == pytest.approx(1.72) and refs["smooth"].status == "analytic"
     text, by = standing(refs["smooth"], jerk_front)  # the jerk limit 2 m/s^3 is met by the cubic (0.51)

@@ -59,7 +59,7 @@ def test_objective_time_gives_one_point(capsys):
     code, out, _ = run(["--objective", "time", "--jmax", "2", "--json"], capsys)
     assert code == 0
     front = json.loads(out)["front"]
-    assert len(front) == 1 and front[0]["travel_time_s"] == pytest.approx(54.16324675, rel=1e-8)
+    assert len(front) == 1 and 0 <= front[0]["travel_time_s"] - 54.16324675 <= 1e-3 + 1e-8
 
 
 def test_time_below_minimum_is_infeasible_exit_2(capsys, tmp_path):
@@ -107,7 +107,7 @@ def test_out_folder_is_complete_and_reproducible(capsys, tmp_path):
     with open(a / "references.csv", newline="") as fh:
         refs = {r["label"]: r for r in csv.DictReader(fh)}
     assert refs["step"]["peak_accel_mps2"] == "inf" and refs["ramp"]["peak_jerk_mps3"] == "inf"
-    assert float(refs["smooth"]["travel_time_s"]) == pytest.approx(100 / 10 + 1.5 * 10 / 1.72, rel=1e-12)
+    assert 0 <= float(refs["smooth"]["travel_time_s"]) - (100 / 10 + 1.5 * 10 / 1.72) <= 1e-3 + 1e-9  # next sample
     assert list(refs["smooth"])[-1] == "dominated_by"
     assert (a / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # rerun into an existing folder replaces it whole
