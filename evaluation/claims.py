@@ -119,7 +119,7 @@ def table2_claims(table2: Sequence[Mapping[str, Any]]) -> list[Claim]:
     """Table 2 travel times (paper beside ours)."""
     out = []
     for row in table2:
-        paper, ours = row["paper_time_s"], row["ours_time_s"]
+        paper, ours = row["paper_time_s"], row["travel_time_s"]
         rel = ours / paper - 1
         if row["profile"] == "ramp":
             out.append(Claim("Table 2", "ramp profile covers 720 m in 55.7001 s", _f(paper, 6), _f(ours, 6),

@@ -183,8 +183,8 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
                      "vehicle's driveability score is the mean over the paper's six measures."])
 
         doc.heading("Table 2: travel time over 720 m at 15.4 m/s")
-        doc.table(["profile", "paper_time_s", "ours_time_s", "difference_pct"],
-                  [[r["profile"], r["paper_time_s"], r["ours_time_s"], r["difference_pct"]] for r in t2])
+        doc.table(["profile", "paper_time_s", "travel_time_s", "difference_pct"],
+                  [[r["profile"], r["paper_time_s"], r["travel_time_s"], r["difference_pct"]] for r in t2])
         doc.para("Our step takes D/vmax exactly; the paper's 46.1582 s is shorter than any motion under the "
                  "speed limit allows. Our ramp and smooth profiles share a peak acceleration of "
                  f"{profiles.PAPER_PEAK_ACCEL} m/s^2, derived from the ramp's time (so the ramp row is not a test); "

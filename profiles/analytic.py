@@ -260,7 +260,7 @@ def table2(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: fl
     -------
     list of dict, one per profile (step, ramp, smooth), keyed with units:
         ``profile``; ``paper_time_s`` [s], Table 2's travel time (None unless `distance` and
-        `vmax` are the paper's); ``ours_time_s`` [s], `VelocityProfile.travel_time` (at rest by
+        `vmax` are the paper's); ``travel_time_s`` [s], `VelocityProfile.travel_time` (at rest by
         `profiles.rest`, on the grid); ``difference_pct`` [%], 100 (ours / paper - 1) (None without
         a paper time); ``peak_speed_mps`` [m/s]; ``peak_accel_mps2``, ``peak_decel_mps2``
         [m/s^2]; ``peak_jerk_mps3`` [m/s^3] (``inf`` where unbounded).
@@ -273,7 +273,7 @@ def table2(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: fl
         prof = make(distance, vmax, dt=dt)
         ours = prof.travel_time
         ref = TABLE2_TIMES[key] if paper else None
-        rows.append({"profile": key, "paper_time_s": ref, "ours_time_s": ours,
+        rows.append({"profile": key, "paper_time_s": ref, "travel_time_s": ours,
                      "difference_pct": None if ref is None else 100 * (ours / ref - 1),
                      "peak_speed_mps": prof.peak_speed, "peak_accel_mps2": prof.peak_accel,
                      "peak_decel_mps2": prof.peak_decel, "peak_jerk_mps3": prof.peak_jerk})

@@ -144,7 +144,7 @@ def cmd_table2(args: argparse.Namespace) -> int:
     print(f"  {'profile':<8} {'paper [s]':>10} {'ours [s]':>10} {'diff [%]':>9} {'peak a [m/s^2]':>15} {'peak jerk [m/s^3]':>18}")
     for r in rows:
         print(f"  {r['profile']:<8} {format_value(r['paper_time_s'], spec='.4f'):>10} "
-              f"{format_value(r['ours_time_s'], spec='.3f'):>10} {format_value(r['difference_pct'], spec='.2f'):>9} "
+              f"{format_value(r['travel_time_s'], spec='.3f'):>10} {format_value(r['difference_pct'], spec='.2f'):>9} "
               f"{format_value(r['peak_accel_mps2'], spec='.3f'):>15} {format_value(r['peak_jerk_mps3'], spec='.3f'):>18}")
     print("  ours: arrival at rest on the 1 ms grid (profiles.rest);")
     print("  defaults: ramp and smooth share a peak acceleration of 1.72 m/s^2, derived from the paper's ramp time;")

@@ -24,12 +24,12 @@ def test_table2_times_within_1p5_percent_and_integer_seconds(name, make):
 def test_table2_rows_keep_the_paper_and_our_times():
     rows = {r["profile"]: r for r in profiles.table2()}
     assert [rows[k]["paper_time_s"] for k in ("step", "ramp", "smooth")] == [46.1582, 55.7001, 60.2573]
-    assert [int(rows[k]["ours_time_s"]) for k in ("step", "ramp", "smooth")] == [46, 55, 60]
-    assert rows["step"]["ours_time_s"] == pytest.approx(46.754, abs=1e-9)  # D / vmax = 46.7532 s, on the 1 ms grid
-    assert rows["ramp"]["ours_time_s"] == pytest.approx(55.707, abs=1e-9)  # D/v + v/a = 55.7063 s, on the grid
-    assert rows["smooth"]["ours_time_s"] == pytest.approx(60.184, abs=1e-9)  # D/v + 1.5 v/a = 60.1834 s, on the grid
+    assert [int(rows[k]["travel_time_s"]) for k in ("step", "ramp", "smooth")] == [46, 55, 60]
+    assert rows["step"]["travel_time_s"] == pytest.approx(46.754, abs=1e-9)  # D / vmax = 46.7532 s, on the 1 ms grid
+    assert rows["ramp"]["travel_time_s"] == pytest.approx(55.707, abs=1e-9)  # D/v + v/a = 55.7063 s, on the grid
+    assert rows["smooth"]["travel_time_s"] == pytest.approx(60.184, abs=1e-9)  # D/v + 1.5 v/a = 60.1834 s, on the grid
     for r in rows.values():
-        assert r["difference_pct"] == pytest.approx(100 * (r["ours_time_s"] / r["paper_time_s"] - 1), rel=1e-12)
+        assert r["difference_pct"] == pytest.approx(100 * (r["travel_time_s"] / r["paper_time_s"] - 1), rel=1e-12)
     assert math.isinf(rows["step"]["peak_accel_mps2"]) and math.isinf(rows["ramp"]["peak_jerk_mps3"])
     assert rows["ramp"]["peak_accel_mps2"] == rows["ramp"]["peak_decel_mps2"] == pytest.approx(1.72)
     assert profiles.table2(100.0, 10.0)[0]["paper_time_s"] is None  # the paper's times are for 720 m, 15.4 m/s

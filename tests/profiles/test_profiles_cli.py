@@ -42,7 +42,7 @@ def test_show_reports_the_peak_when_vmax_is_not_reached(capsys):
 def test_table2_and_list(capsys):
     assert main(["table2", "--json"]) == 0
     rows = {r["profile"]: r for r in json.loads(capsys.readouterr().out)}
-    assert [int(rows[k]["ours_time_s"]) for k in ("step", "ramp", "smooth")] == [46, 55, 60]
+    assert [int(rows[k]["travel_time_s"]) for k in ("step", "ramp", "smooth")] == [46, 55, 60]
     assert [rows[k]["paper_time_s"] for k in ("step", "ramp", "smooth")] == [46.1582, 55.7001, 60.2573]
     assert rows["step"]["peak_jerk_mps3"] is None and "peak_jerk_mps3" in rows["step"]["unbounded"]
     assert main(["table2"]) == 0
