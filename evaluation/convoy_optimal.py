@@ -57,10 +57,9 @@ Solving
 -------
 Only the samples near the followers' jerk peaks are active at the optimum. The QP is solved by
 constraint generation: start from the follower-jerk samples 1 s apart, solve, add the (at most
-200) most violated samples, repeat until no sample exceeds s (relative 1e-6); behind fig16 this
-takes 2 rounds and ~420 of 1605 samples. qpOASES (dense active set) solves each round in 1-3 s.
-Measured alternatives on the full problem: HiGHS's QP solver and DAQP fail, PROXQP takes 100 s,
-IPOPT through `casadi.nlpsol` 150 s.
+200) most violated samples, repeat until no sample exceeds s (relative 1e-6); a few rounds and a
+fraction of the samples suffice (the profile's ``meta`` records both). Solving the full problem
+at once was far slower with every solver tried (HiGHS's QP solver and DAQP failed on it).
 
 The QP's follower jerks are sampled, so they are not the final word: the returned profile is
 built exactly on the dt grid and the caller drives it through `platoon.simulate` (tests and

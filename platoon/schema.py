@@ -14,8 +14,10 @@ import math
 from pathlib import Path
 from typing import Any
 
-from profiles import VelocityProfile
+from profiles import VelocityProfile, cycles
+from profiles.cycles import METHODS
 from profiles.errors import ProfileError
+from profiles.limits import OBJECTIVES
 
 from .composition import display
 from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, Controller, Platoon, PlatoonError,
@@ -41,9 +43,7 @@ CONTROLLER_KEYS = ("gains", "kp", "kd", "headway", "feedforward")
 CRUISE_KEYS = ("kp", "kd")
 SIMULATION_KEYS = ("dt", "duration")
 LIMIT_KEYS = ("max_speed", "max_accel", "max_decel", "max_jerk")
-OBJECTIVES = ("jerk", "peak-jerk", "vdv", "time")
-METHODS = ("smoothed", "pchip", "linear")
-SPEED_UNITS = ("mps", "kmh", "mph")
+SPEED_UNITS = tuple(cycles.SPEED_UNITS)
 DEFAULT_HEADWAY = 0.6
 DEFAULT_GAINS = "new"
 
@@ -301,7 +301,6 @@ def validate_profile(ck: Checker, cfg: dict, dt: float | None, base_dir: Path) -
             fn = {"step": profiles.step, "ramp": profiles.ramp, "smooth": profiles.cubic}[kind]
             return fn(dt=dt, **kw)
         if kind in ("cycle", "csv"):
-            from profiles import cycles
             if kind == "cycle":
                 name = ck.string(node, path, "name")
                 if name is None:

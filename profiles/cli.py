@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
 from . import analytic, cycles
 from .cliutil import OneLineParser, console_entry, positive
@@ -170,12 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("table2", help="the paper's Table 2 beside ours")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_table2)
-    try:
-        from . import optimise_cli
-    except ImportError:  # the optimiser needs casadi; the rest of the CLI does not
-        optimise_cli = None
-    if optimise_cli is not None:
-        optimise_cli.add_parser(sub)
+    from . import optimise_cli  # casadi is imported only when the subcommand runs
+
+    optimise_cli.add_parser(sub)
     return parser
 
 

@@ -10,7 +10,7 @@ import functools
 import math
 import os
 import sys
-from typing import Any, Callable, Sequence
+from typing import Callable, Sequence
 
 
 class OneLineParser(argparse.ArgumentParser):

@@ -13,6 +13,10 @@ from dataclasses import dataclass
 
 from .errors import positive_number
 
+#: What a rest-to-rest optimal profile may minimise (`profiles.optimal`): travel time, the
+#: integral of j^2, the peak |j|, or a vibration dose value surrogate.
+OBJECTIVES = ("time", "jerk", "peak-jerk", "vdv")
+
 #: The comfortable acceleration range the paper quotes ("between +-2.5 m/s^2", section "Simulation
 #: Results of new controller") [m/s^2]; the command line's default acceleration and deceleration.
 COMFORT_ACCEL = 2.5
@@ -62,4 +66,4 @@ class ProfileLimits:
                 "max_decel_mps2": self.max_decel, "max_jerk_mps3": self.max_jerk}
 
 
-__all__ = ["ProfileLimits", "COMFORT_ACCEL"]
+__all__ = ["ProfileLimits", "COMFORT_ACCEL", "OBJECTIVES"]

@@ -68,10 +68,9 @@ from scipy.linalg import expm
 
 from .errors import ProfileError, positive_number
 from .kinematics import flow
-from .limits import ProfileLimits
+from .limits import OBJECTIVES, ProfileLimits
 
 #: Objectives of `build_ocp`.
-OBJECTIVES = ("time", "jerk", "peak-jerk", "vdv")
 #: Comfort objectives (minimised at a fixed travel time by `ComfortTranscription`).
 COMFORT_OBJECTIVES = ("jerk", "peak-jerk", "vdv")
 
