@@ -29,12 +29,15 @@ from .scoring import Limits, default_limits
 #: Columns of the compact Markdown table, in order.
 MARKDOWN_COLUMNS = ("scenario", "vehicle", "response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2",
                     "peak_jerk_mps3", "peak_jerk_mps2_per_ms", "vdv_mps175", "peak_abs_accel_mps2",
-                    "min_gap_m", "arrival_time_s", "driveability_score")
+                    "min_gap_m", "arrival_time_s", "driveability_score", "flags")
+#: The flags of a vehicle, shown in the "flags" column of tables (the rows hold each as a boolean).
+FLAGS = ("collided", "diverged", "reversed")
 
 #: Keys of a row taken from the simulator's summary (`platoon.response.vehicle_summary`): one
 #: definition of each, whether printed by ``platoon simulate`` or by ``evaluation compare``.
 SUMMARY_KEYS = ("peak_accel_mps2", "peak_decel_mps2", "peak_abs_accel_mps2", "peak_jerk_mps3", "peak_jerk_mps2_per_ms",
-                "rms_jerk_mps3", "peak_speed_mps", "min_gap_m", "collided", "arrival_time_s")
+                "rms_jerk_mps3", "peak_speed_mps", "min_speed_mps", "reversed", "min_gap_m", "collided",
+                "arrival_time_s", "diverged", "diverged_at_s")
 
 
 def request_time(response: Any) -> float:
@@ -90,15 +93,30 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
         raise EvaluationError(f"{scenario or 'response'}: no vehicles to evaluate")
     rows = []
     for i, summary in enumerate(response.summaries):
-        m = d.driveability_measures(t, acc[i], t_request=t_request)
-        m.update({k: summary[k] for k in SUMMARY_KEYS})
+        # a diverged vehicle is measured over the samples before it left the physical bound
+        k = t.size if not summary["diverged"] else int(np.searchsorted(t, summary["diverged_at_s"] - 1e-12))
+        if k >= 2:
+            m = d.driveability_measures(t[:k], acc[i, :k], t_request=min(t_request, float(t[k - 1])))
+        else:
+            m = {key: None for key in d.driveability_measures(np.arange(4) * 1e-3, np.zeros(4))}  # nothing measurable
+        m.update({key: summary[key] for key in SUMMARY_KEYS})
         no_pred = summary["min_gap_m"] is None  # a cruise-controlled first vehicle has no predecessor
         row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
-                               "min_time_gap_s": None if no_pred else d.min_time_gap(gap[i], vel[i])}
-        row.update(limits.score(m))
-        row["driveability_score"] = limits.overall(m)
+                               "min_time_gap_s": None if no_pred or k < 1 else d.min_time_gap(gap[i, :k], vel[i, :k])}
+        if summary["collided"] or summary["diverged"]:
+            # a collision or a divergence is a result, not a number: every axis scores 0
+            row.update({key: 0.0 for key in limits.score(_finite_stand_in(m))})
+            row["driveability_score"] = 0.0
+        else:
+            row.update(limits.score(m))
+            row["driveability_score"] = limits.overall(m)
         rows.append(row)
     return rows
+
+
+def _finite_stand_in(measures: dict[str, Any]) -> dict[str, float]:
+    """The measures with None as 0, only to learn which score keys exist."""
+    return {k: (0.0 if v is None else v) for k, v in measures.items() if not isinstance(v, bool)}
 
 
 def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -108,6 +126,9 @@ def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, A
     tgaps = [r["min_time_gap_s"] for r in rows if r["min_time_gap_s"] is not None]
     return {
         "n_vehicles": len(rows),
+        "collided_vehicles": [r["vehicle"] for r in rows if r["collided"]],
+        "diverged_vehicles": [r["vehicle"] for r in rows if r["diverged"]],
+        "reversed_vehicles": [r["vehicle"] for r in rows if r["reversed"]],
         "string_amplification": response.string_amplification,
         "min_gap_m": min(gaps) if gaps else None,
         "min_time_gap_s": min(tgaps) if tgaps else None,
@@ -115,12 +136,18 @@ def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, A
         "worst_vehicle": worst["vehicle"],
         "worst_driveability_score": worst["driveability_score"],
         "mean_driveability_score": float(np.mean([r["driveability_score"] for r in rows])),
-        "worst_peak_jerk_mps3": max(r["peak_jerk_mps3"] for r in rows),
-        "worst_peak_jerk_mps2_per_ms": max(r["peak_jerk_mps2_per_ms"] for r in rows),
-        "worst_vdv_mps175": max(r["vdv_mps175"] for r in rows),
-        "peak_abs_accel_mps2": max(r["peak_abs_accel_mps2"] for r in rows),
+        "worst_peak_jerk_mps3": _worst(rows, "peak_jerk_mps3"),
+        "worst_peak_jerk_mps2_per_ms": _worst(rows, "peak_jerk_mps2_per_ms"),
+        "worst_vdv_mps175": _worst(rows, "vdv_mps175"),
+        "peak_abs_accel_mps2": _worst(rows, "peak_abs_accel_mps2"),
         "last_arrival_time_s": rows[-1]["arrival_time_s"],
     }
+
+
+def _worst(rows: Sequence[dict[str, Any]], key: str) -> float | None:
+    """Largest value of `key` over the vehicles that have one (None for a vehicle that diverged at once)."""
+    values = [r[key] for r in rows if r[key] is not None]
+    return max(values) if values else None
 
 
 @dataclass(frozen=True)
@@ -175,14 +202,20 @@ def all_rows(results: Iterable[ScenarioResult]) -> list[dict[str, Any]]:
 
 
 # ---------------------------------------------------------------------------------------- writers
+def flags_text(row: dict[str, Any]) -> str:
+    """The vehicle's flags (`FLAGS`) that are set, comma separated ('' when none)."""
+    return ", ".join(f for f in FLAGS if row.get(f))
+
+
 def to_markdown(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None = None, digits: int = 4) -> str:
     """A GitHub-flavoured Markdown table of `rows` (header = the unit-suffixed keys)."""
     if not rows:
         return ""
-    cols = [c for c in (columns or rows[0].keys()) if any(c in r for r in rows)]
+    cols = [c for c in (columns or rows[0].keys()) if c == "flags" or any(c in r for r in rows)]
     lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
     for r in rows:
-        lines.append("| " + " | ".join(format_value(r.get(c), digits) for c in cols) + " |")
+        lines.append("| " + " | ".join(flags_text(r) if c == "flags" else format_value(r.get(c), digits)
+                                       for c in cols) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -206,4 +239,4 @@ def to_csv(rows: Sequence[dict[str, Any]], path: Any) -> None:
 
 
 __all__ = ["request_time", "evaluate", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows",
-           "to_markdown", "csv_text", "to_csv", "MARKDOWN_COLUMNS", "SUMMARY_KEYS"]
+           "to_markdown", "csv_text", "to_csv", "flags_text", "MARKDOWN_COLUMNS", "SUMMARY_KEYS", "FLAGS"]

@@ -19,6 +19,7 @@ from platoon.plots import MAX_POINTS, convoy_figure, envelope
 from profiles.plotting import new_figure, save_figure, vehicle_color
 
 from .driveability import PAPER_MEASURES
+from .compare import flags_text
 from .scoring import MEASURES, score_key
 
 
@@ -43,7 +44,8 @@ def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLik
         vals = np.array([r[score_key(m)] for m in PAPER_MEASURES], dtype=float)
         colour = vehicle_color(k)
         ax.plot(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, linewidth=1.6,
-                label=f"vehicle {r['vehicle']} (mean {r['driveability_score']:.1f})")
+                label=f"vehicle {r['vehicle']} (mean {r['driveability_score']:.1f})"
+                      + (f" {flags_text(r).upper()}" if flags_text(r) else ""))
         ax.fill(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, alpha=0.06)
     ax.set_xticks(ang)
     ax.set_xticklabels(labels)

@@ -52,6 +52,15 @@ the desired speed v_d with a PD speed ("cruise") controller plus the desired acc
 feedforward, ``u_1 = a_d + k_c,P (v_d - v_1) + k_c,D (a_d - a_1)`` (the abstract's "PD type
 cruise controller"), with gains ``Platoon.cruise_kp`` [1/s] and ``Platoon.cruise_kd`` [-].
 
+Starting in motion, standstill, divergence
+------------------------------------------
+A lead that starts at speed v0 (a drive-cycle window, a highway trace) is followed by a convoy in
+equilibrium: every follower at v0 with the spacing its policy asks for, r + h v0 (+ L), and its
+filters and delay line at their steady state (`platoon.simulate`). The paper's linear model lets a
+vehicle that overshoots its stop drive backwards; ``Vehicle(standstill="hold")`` adds a brake
+hold instead. A vehicle whose acceleration leaves the physical bound |a| <= 100 m/s^2 (or whose
+input stops being finite) is reported as diverged and not simulated further.
+
 Glossary (units)
 ----------------
 length L [m], standstill_gap r [m], lag tau [s], delay phi [s], headway h [s], kp [1/s^2],
@@ -67,6 +76,17 @@ from typing import Any
 import numpy as np
 
 FEEDFORWARDS = ("none", "filtered", "ideal")
+#: What a vehicle does when it comes to rest: "linear", the paper's linear model (it may drive
+#: backwards after a stop), or "hold", a brake hold at standstill (module notes).
+STANDSTILLS = ("linear", "hold")
+
+#: Physical ranges of the parameters (so that no value overflows the arithmetic): lengths and
+#: gaps [m], lag and headway [s], delay [s], actuator limits [m/s^2], gains [1/s^2, 1/s].
+MAX_LENGTH = 1000.0
+MAX_TIME_CONSTANT = 100.0
+MAX_DELAY = 10.0
+MAX_ACCEL = 1000.0
+MAX_GAIN = 1e4
 LEADS = ("virtual", "cruise")
 
 #: The paper's "original" gains, taken from the literature: kP = 4 [1/s^2], kD = 2 [1/s].
@@ -92,14 +112,16 @@ class PlatoonError(ValueError):
 
 
 def _num_problem(name: str, value: Any, unit: str, *, low: float = 0.0, strict: bool = True,
-                 optional: bool = False) -> tuple[str, str] | None:
-    """A (field, message) pair if value is not a finite real number above the limit."""
+                 high: float | None = None, optional: bool = False) -> tuple[str, str] | None:
+    """A (field, message) pair if value is not a finite real number in the range (low, high]."""
     if value is None and optional:
         return None
-    limit = f"{'>' if strict else '>='} {low:g} {unit}".rstrip()
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    bound = f" and <= {high:g}" if high is not None else ""
+    limit = f"{'>' if strict else '>='} {low:g}{bound} {unit}".rstrip()
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         return name, f"must be a number {limit}, got {value!r}"
-    if not math.isfinite(value) or (value <= low if strict else value < low):
+    if (not math.isfinite(value) or (value <= low if strict else value < low)
+            or (high is not None and value > high)):
         return name, f"must be {limit}, got {float(value):g}"
     return None
 
@@ -134,6 +156,13 @@ class Vehicle:
     max_accel, max_decel : float [m/s^2], optional
         Actuator limits on the desired acceleration (positive numbers); ``None`` (default, as in
         the paper) for no limit.
+    standstill : {"linear", "hold"}
+        ``"linear"`` (default): the paper's linear model, which may drive backwards after a
+        stop. ``"hold"``: a brake hold, as a real vehicle's: when the speed would fall below
+        zero the vehicle stops and stays at rest while its applied command is <= 0.
+
+    Ranges: length [0, 1000] m, standstill gap (0, 1000] m, lag (0, 100] s, delay [0, 10] s,
+    actuator limits (0, 1000] m/s^2.
     """
 
     length: float = 10.0
@@ -142,6 +171,7 @@ class Vehicle:
     delay: float = 0.1
     max_accel: float | None = None
     max_decel: float | None = None
+    standstill: str = "linear"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -150,13 +180,14 @@ class Vehicle:
     def problems(self) -> list[tuple[str, str]]:
         """(field, message) pairs naming every out-of-range parameter; empty when valid."""
         return _collect(
-            _num_problem("length", self.length, "m", strict=False),
-            _num_problem("standstill_gap", self.standstill_gap, "m"),
-            _num_problem("lag", self.lag, "s"),
-            _num_problem("delay", self.delay, "s", strict=False),
-            _num_problem("max_accel", self.max_accel, "m/s^2", optional=True),
-            _num_problem("max_decel", self.max_decel, "m/s^2", optional=True),
-        )
+            _num_problem("length", self.length, "m", strict=False, high=MAX_LENGTH),
+            _num_problem("standstill_gap", self.standstill_gap, "m", high=MAX_LENGTH),
+            _num_problem("lag", self.lag, "s", high=MAX_TIME_CONSTANT),
+            _num_problem("delay", self.delay, "s", strict=False, high=MAX_DELAY),
+            _num_problem("max_accel", self.max_accel, "m/s^2", high=MAX_ACCEL, optional=True),
+            _num_problem("max_decel", self.max_decel, "m/s^2", high=MAX_ACCEL, optional=True),
+        ) + ([] if self.standstill in STANDSTILLS else
+             [("standstill", f"must be one of {', '.join(STANDSTILLS)}, got {self.standstill!r}")])
 
     def validate(self) -> None:
         """Raise `PlatoonError` listing every problem."""
@@ -184,6 +215,8 @@ class Controller:
         Desired time headway h of the spacing policy, eq. (3), >= 0 (> 0 for ``ideal``).
     feedforward : {"none", "filtered", "ideal"}
         F(s) applied to the predecessor's acceleration (module notes).
+
+    Ranges: kp (0, 1e4] 1/s^2, kd [0, 1e4] 1/s, headway [0, 100] s.
     """
 
     kp: float
@@ -208,9 +241,9 @@ class Controller:
     def problems(self) -> list[tuple[str, str]]:
         """(field, message) pairs naming every out-of-range parameter; empty when valid."""
         probs = _collect(
-            _num_problem("kp", self.kp, "1/s^2"),
-            _num_problem("kd", self.kd, "1/s", strict=False),
-            _num_problem("headway", self.headway, "s", strict=False),
+            _num_problem("kp", self.kp, "1/s^2", high=MAX_GAIN),
+            _num_problem("kd", self.kd, "1/s", strict=False, high=MAX_GAIN),
+            _num_problem("headway", self.headway, "s", strict=False, high=MAX_TIME_CONSTANT),
         )
         if self.feedforward not in FEEDFORWARDS:
             probs.append(("feedforward", f"must be one of {', '.join(FEEDFORWARDS)}, got {self.feedforward!r}"))
@@ -287,8 +320,8 @@ class Platoon:
                 probs.append((f"controller {i}", f"must be a Controller, got {type(ctl).__name__}"))
         if self.lead not in LEADS:
             probs.append(("lead", f"must be one of {', '.join(LEADS)}, got {self.lead!r}"))
-        probs += _collect(_num_problem("cruise_kp", self.cruise_kp, "1/s"),
-                          _num_problem("cruise_kd", self.cruise_kd, "", strict=False))
+        probs += _collect(_num_problem("cruise_kp", self.cruise_kp, "1/s", high=MAX_GAIN),
+                          _num_problem("cruise_kd", self.cruise_kd, "", strict=False, high=MAX_GAIN))
         return probs
 
     def validate(self) -> None:
@@ -370,6 +403,6 @@ def string_transfer(s: Any, vehicle: Vehicle, controller: Controller) -> np.ndar
                                   controller.feedforward)
 
 
-__all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "FEEDFORWARDS", "LEADS", "ORIGINAL_GAINS",
+__all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "FEEDFORWARDS", "STANDSTILLS", "LEADS", "ORIGINAL_GAINS",
            "NEW_GAINS", "GAIN_SETS", "DEFAULT_FEEDFORWARD", "feedforward_response", "string_transfer",
            "string_transfer_values"]

@@ -51,10 +51,19 @@ def _lead_series(lead: Any, key: str) -> np.ndarray | None:
     return np.asarray(getattr(lead, key), dtype=float)
 
 
+def _label(summary: dict) -> str:
+    """A vehicle's legend entry, with what went wrong: collided, diverged (and when), reversed."""
+    flags = [f for f in ("collided", "reversed") if summary.get(f)]
+    if summary.get("diverged"):
+        flags.insert(0, f"diverged at {summary['diverged_at_s']:g} s")
+    return f"vehicle {summary['vehicle']}" + (f" ({', '.join(flags)})" if flags else "")
+
+
 def convoy_figure(response: ConvoyResponse, title: str | None = None, *, t_max: float | None = None) -> Any:
     """Four stacked panels against time [s]: x [m], v [m/s], a [m/s^2], jerk [m/s^3].
 
-    One line per vehicle (1 = directly behind the lead; labelled for up to 10 vehicles) and the
+    One line per vehicle (1 = directly behind the lead; labelled for up to 10 vehicles, with its
+    flags: collided, diverged, reversed) and the
     desired lead profile dashed where its quantity is bounded (never in the jerk panel, where a
     ramp's corners are impulses of height a / dt). ``t_max`` [s] shows t <= t_max only. The
     title is wrapped, never cut.
@@ -72,7 +81,7 @@ def convoy_figure(response: ConvoyResponse, title: str | None = None, *, t_max: 
         data = getattr(response, key)
         for i in range(n):
             ax.plot(*envelope(t[keep], data[i][keep]), color=vehicle_color(i), lw=1.0,
-                    label=f"vehicle {i + 1}" if n <= 10 else None)
+                    label=_label(response.summaries[i]) if n <= 10 else None)
         ax.set_ylabel(label)
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("time [s]")

@@ -26,20 +26,22 @@ results are the same (tested bit for bit against the compiled code), about 100 t
 
 from __future__ import annotations
 
+import math
 import warnings
 from functools import lru_cache
 from typing import Callable
 
 
-def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, xi, v, a, u):
+def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, init, hold, bound, xi, v, a, u):
     """Step one vehicle over the horizon of its predecessor's samples (module notes).
 
     Parameters
     ----------
     pxi, pv, pa : float64 arrays (n,)
         The predecessor's displacement from its start [m], speed [m/s], acceleration [m/s^2].
-    cr : (cx, cv, ca, cw)
-        Coefficients of r[k] on xi_p [1/s^2], v_p [1/s], a_p [-] and w [-].
+    cr : (cx, cv, ca, cw, r0)
+        Coefficients of r[k] on xi_p [1/s^2], v_p [1/s], a_p [-] and w [-], and a constant
+        r0 [m/s^2] (kP h v0 for a convoy that starts moving at v0: `platoon.zoh`).
     c : (c0, c1, c2)
         Feedback on the own state: u = r - c0 xi - c1 v - c2 a [1/s^2, 1/s, -].
     zoh : (dt, p, cva, cvu, cxa, cxu)
@@ -53,26 +55,46 @@ def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, xi, v, a, u):
     tiny : float
         r is zero before its first sample with |r| >= tiny [m/s^2]: far down a long convoy the
         front of the wave would otherwise underflow into subnormal numbers, ~100x slower.
+    init : (v0, a0, w0, u0)
+        Initial speed [m/s], acceleration [m/s^2], feedforward filter state [m/s^2] and the
+        commands in the delay line before the start [m/s^2] (all 0 for a start at rest).
+    hold : bool
+        Brake hold at standstill: a vehicle whose speed would fall below zero stops and stays at
+        rest (v = a = 0, position kept) while its applied command is <= 0; released by a positive
+        command. False: the linear model of the paper, which may drive backwards.
+    bound : float
+        Divergence bound on |a| [m/s^2]: the vehicle's simulation stops at the first sample whose
+        acceleration exceeds it, or whose input is not finite (a diverged predecessor).
     xi, v, a, u : float64 arrays (n,), written
         The vehicle's displacement [m], speed [m/s], acceleration [m/s^2] and command (after
-        clipping) [m/s^2] at every sample; it starts at rest. u is also the delay line.
+        clipping) [m/s^2] at every sample; u is also the delay line. From a stop on, NaN.
 
     Returns
     -------
-    float
-        The acceleration one sample past the horizon, a[n] [m/s^2] (the last jerk needs it).
+    (float, int)
+        The acceleration one sample past the horizon, a[n] [m/s^2] (the last jerk needs it), and
+        the number of samples simulated: n, or the index at which the vehicle diverged.
     """
     n = pxi.shape[0]
-    cx, cv, ca, cw = cr
+    cx, cv, ca, cw, r0 = cr
     c0, c1, c2 = c
     dt, p, cva, cvu, cxa, cxu = zoh
+    v0, a0, w0, u0 = init
     s0 = 0.0
-    s1 = 0.0
-    s2 = 0.0
-    w = 0.0
+    s1 = v0
+    s2 = a0
+    w = w0
     front = True
+    held = False
     for k in range(n):
-        r = cx * pxi[k] + cv * pv[k] + ca * pa[k] + cw * w
+        r = cx * pxi[k] + cv * pv[k] + ca * pa[k] + cw * w + r0
+        if not (abs(s2) <= bound and abs(r) < 1e300):  # diverged (a NaN fails both tests)
+            for j in range(k, n):
+                xi[j] = math.nan
+                v[j] = math.nan
+                a[j] = math.nan
+                u[j] = math.nan
+            return math.nan, k
         if front:
             if r >= tiny or r <= -tiny:
                 front = False
@@ -88,11 +110,18 @@ def vehicle_steps(pxi, pv, pa, cr, c, zoh, q, m, lo, hi, tiny, xi, v, a, u):
         a[k] = s2
         u[k] = uk
         w = q * w + (1.0 - q) * pa[k]
-        ud = u[k - m] if k >= m else 0.0
-        s0, s1, s2 = (s0 + dt * s1 + cxa * s2 + cxu * ud,
+        ud = u[k - m] if k >= m else u0
+        if held and ud <= 0.0:  # at rest on the brakes
+            continue
+        held = False
+        n0, n1, n2 = (s0 + dt * s1 + cxa * s2 + cxu * ud,
                       s1 + cva * s2 + cvu * ud,
                       p * s2 + (1.0 - p) * ud)
-    return s2
+        if hold and n1 < 0.0:  # would reverse: stop where it is and hold
+            held = True
+            n0, n1, n2 = (n0 if n0 > s0 else s0), 0.0, 0.0
+        s0, s1, s2 = n0, n1, n2
+    return s2, n
 
 
 @lru_cache(maxsize=1)
@@ -116,8 +145,9 @@ def stepper() -> Callable:
     f8 = types.float64
     read = types.Array(f8, 1, "C", readonly=True)  # takes writable arrays too: profiles' are read-only
     write = types.Array(f8, 1, "C")
-    sig = f8(read, read, read, types.UniTuple(f8, 4), types.UniTuple(f8, 3), types.UniTuple(f8, 6), f8,
-             types.int64, f8, f8, f8, write, write, write, write)
+    sig = types.Tuple((f8, types.int64))(read, read, read, types.UniTuple(f8, 5), types.UniTuple(f8, 3),
+                                         types.UniTuple(f8, 6), f8, types.int64, f8, f8, f8, types.UniTuple(f8, 4),
+                                         types.boolean, f8, write, write, write, write)
     try:
         try:
             return numba.njit(sig, cache=True, nogil=True)(vehicle_steps)

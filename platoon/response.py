@@ -29,7 +29,7 @@ import numpy as np
 
 from profiles import VelocityProfile
 from profiles.fileio import atomic_write, atomic_write_text
-from profiles.rest import arrival_time
+from profiles.rest import REST_SPEED, arrival_time
 
 from .model import Platoon
 
@@ -50,35 +50,55 @@ def string_amplification(first_peak_abs_accel: float, last_peak_abs_accel: float
 
 
 def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float,
-                    min_gap: float | None, dt: float, scratch: np.ndarray | None = None) -> dict:
+                    min_gap: float | None, dt: float, scratch: np.ndarray | None = None,
+                    diverged_at: float | None = None) -> dict:
     """Summary measures of one vehicle (keys carry units; module notes for the conventions).
 
     ``peak_accel_mps2`` / ``peak_decel_mps2``: largest acceleration / deceleration (positive
     numbers, 0 if there is none); ``peak_abs_accel_mps2`` = max |a|; ``peak_jerk_mps3`` = max |j|
     and ``peak_jerk_mps2_per_ms`` the same times 1 ms (the paper's convention); ``rms_jerk_mps3``;
-    ``peak_speed_mps``; ``min_gap_m`` the smallest bumper-to-bumper gap (None without a
-    predecessor: a cruise lead); ``collided`` gap <= 0 at some sample; ``arrival_time_s``
-    (`profiles.rest.arrival_time`; None if still moving at the end).
+    ``peak_speed_mps`` and ``min_speed_mps``; ``reversed``, the vehicle drove backwards (its speed
+    fell below -1 cm/s, `profiles.rest.REST_SPEED`); ``min_gap_m`` the smallest bumper-to-bumper
+    gap (None without a predecessor: a cruise lead); ``collided`` gap <= 0 at some sample;
+    ``arrival_time_s`` (`profiles.rest.arrival_time`; None if still moving at the end);
+    ``diverged`` and ``diverged_at_s``: the vehicle left the physical bound (`platoon.simulate`)
+    at that time, and the measures describe the samples before it.
 
-    ``scratch``, optional, a float array of at least ``a.size - 1`` elements for the differences.
+    t [s], v [m/s], a [m/s^2] the samples simulated; a_next [m/s^2] the acceleration one step
+    after the last; ``scratch``, optional, a float array of at least ``a.size - 1`` elements.
     """
-    da = np.subtract(a[1:], a[:-1], out=None if scratch is None else scratch[:a.size - 1])
-    last = float(a_next - a[-1])
-    pj = max(float(da.max()), -float(da.min()), abs(last)) / dt if da.size else abs(last) / dt
-    amax, amin = float(a.max()), float(a.min())
-    return {
-        "vehicle": int(index),
-        "peak_accel_mps2": max(amax, 0.0),
-        "peak_decel_mps2": max(-amin, 0.0),
-        "peak_abs_accel_mps2": max(amax, -amin),
-        "peak_jerk_mps3": pj,
-        "peak_jerk_mps2_per_ms": pj * 1e-3,
-        "rms_jerk_mps3": math.sqrt((float(np.einsum("i,i->", da, da)) + last * last) / a.size) / dt,
-        "peak_speed_mps": float(v.max()),
+    out = {"vehicle": int(index)}
+    if a.size == 0:  # diverged at the first sample: nothing to measure
+        out.update({key: None for key in _MEASURES})
+    else:
+        da = np.subtract(a[1:], a[:-1], out=None if scratch is None else scratch[:a.size - 1])
+        last = float(a_next - a[-1])
+        pj = max(float(da.max()), -float(da.min()), abs(last)) / dt if da.size else abs(last) / dt
+        amax, amin = float(a.max()), float(a.min())
+        vmin = float(v.min())
+        out.update({
+            "peak_accel_mps2": max(amax, 0.0),
+            "peak_decel_mps2": max(-amin, 0.0),
+            "peak_abs_accel_mps2": max(amax, -amin),
+            "peak_jerk_mps3": pj,
+            "peak_jerk_mps2_per_ms": pj * 1e-3,
+            "rms_jerk_mps3": math.sqrt((float(np.einsum("i,i->", da, da)) + last * last) / a.size) / dt,
+            "peak_speed_mps": float(v.max()),
+            "min_speed_mps": vmin,
+        })
+    out.update({
+        "reversed": bool(a.size and out["min_speed_mps"] < -REST_SPEED),
         "min_gap_m": min_gap,
         "collided": bool(min_gap is not None and min_gap <= 0.0),
-        "arrival_time_s": arrival_time(t, v, a, a_next),
-    }
+        "arrival_time_s": arrival_time(t, v, a, a_next) if diverged_at is None and a.size else None,
+        "diverged": diverged_at is not None,
+        "diverged_at_s": diverged_at,
+    })
+    return out
+
+
+_MEASURES = ("peak_accel_mps2", "peak_decel_mps2", "peak_abs_accel_mps2", "peak_jerk_mps3", "peak_jerk_mps2_per_ms",
+             "rms_jerk_mps3", "peak_speed_mps", "min_speed_mps")
 
 
 @dataclass(frozen=True)
@@ -176,10 +196,23 @@ class ConvoyResponse:
         return [dict(s) for s in self.summaries]
 
     @property
-    def string_amplification(self) -> float:
-        """Peak |a| of the last vehicle over that of vehicle 1 [-] (`string_amplification`)."""
+    def string_amplification(self) -> float | None:
+        """Peak |a| of the last vehicle over that of vehicle 1 [-] (`string_amplification`); None
+        when a vehicle diverged (the peaks then measure the divergence, not the convoy)."""
+        if self.diverged.any():
+            return None
         return string_amplification(self.summaries[0]["peak_abs_accel_mps2"],
                                     self.summaries[-1]["peak_abs_accel_mps2"])
+
+    @property
+    def diverged(self) -> np.ndarray:
+        """Per vehicle: it left the physical bound of `platoon.simulate` (bool array)."""
+        return np.array([s["diverged"] for s in self.summaries], dtype=bool)
+
+    @property
+    def reversed(self) -> np.ndarray:
+        """Per vehicle: it drove backwards at some time (bool array; see `vehicle_summary`)."""
+        return np.array([s["reversed"] for s in self.summaries], dtype=bool)
 
     # ------------------------------------------------------------------ files
     def columns(self, every: int = 1) -> dict[str, np.ndarray]:

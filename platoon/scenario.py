@@ -24,7 +24,8 @@ Keys by section (units as in `platoon.model`):
   method; ``csv``: file (relative to the YAML file), window, speed_unit, method; ``optimal``:
   distance, limits {max_speed, max_accel, max_decel, max_jerk}, objective, travel_time
   (`profiles.optimal.solve_profile`).
-* ``platoon``: vehicles, vehicle {length, standstill_gap, lag, delay, max_accel, max_decel},
+* ``platoon``: vehicles (1..10 000), vehicle {length, standstill_gap, lag, delay, max_accel, max_decel,
+  standstill (``linear`` | ``hold``: a brake hold at rest, `platoon.model`)},
   controller {gains (``original`` | ``new``), kp, kd, headway, feedforward}, lead, cruise {kp, kd}
   (``lead: cruise`` only), per_vehicle {index: {vehicle: {...}, controller: {...}}} for a
   heterogeneous convoy (index 1..N; keys override the common ones for that vehicle).

@@ -20,8 +20,8 @@ from profiles.errors import ProfileError
 from profiles.limits import OBJECTIVES
 
 from .composition import display
-from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, Controller, Platoon, PlatoonError,
-                    Vehicle)
+from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, STANDSTILLS, Controller, Platoon,
+                    PlatoonError, Vehicle)
 
 KINDS = ("step", "ramp", "smooth", "cycle", "csv", "optimal")
 _KIND_KEYS = {
@@ -38,7 +38,9 @@ _UNITS = {"distance": "m", "vmax": "m/s", "accel": "m/s^2", "decel": "m/s^2", "p
           "lag": "s", "delay": "s", "kp": "1/s^2", "kd": "1/s", "headway": "s", "dt": "s", "duration": "s"}
 TOP_KEYS = ("description", "extends", "name", "profile", "platoon", "simulation")
 PLATOON_KEYS = ("vehicles", "vehicle", "controller", "lead", "cruise", "per_vehicle")
-VEHICLE_KEYS = ("length", "standstill_gap", "lag", "delay", "max_accel", "max_decel")
+VEHICLE_KEYS = ("length", "standstill_gap", "lag", "delay", "max_accel", "max_decel", "standstill")
+#: Most vehicles a scenario may hold (a budget: the work grows as vehicles x samples).
+MAX_VEHICLES = 10_000
 CONTROLLER_KEYS = ("gains", "kp", "kd", "headway", "feedforward")
 CRUISE_KEYS = ("kp", "kd")
 SIMULATION_KEYS = ("dt", "duration")
@@ -140,7 +142,11 @@ def _vehicle(ck: Checker, node: Any, path: tuple, base: dict) -> dict | None:
     node = ck.keys(node, path, VEHICLE_KEYS)
     out = dict(base)
     ok = True
-    for key in VEHICLE_KEYS:
+    if "standstill" in node:
+        mode = ck.choice(node, path, "standstill", STANDSTILLS)
+        ok &= mode is not None
+        out["standstill"] = mode
+    for key in VEHICLE_KEYS[:-1]:
         if key in node:
             strict = key not in ("length", "delay")
             val = ck.number(node, path, key, strict=strict)
@@ -175,8 +181,9 @@ def validate_platoon(ck: Checker, cfg: dict) -> Platoon | None:
     path = ("platoon",)
     node = ck.keys(cfg.get("platoon"), path, PLATOON_KEYS)
     n = node.get("vehicles", 5)
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        ck.add((*path, "vehicles"), f"must be an integer >= 1, got {show(n)}")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_VEHICLES:
+        ck.add((*path, "vehicles"), f"must be an integer in 1..{MAX_VEHICLES:,} (the budget: the work grows as "
+                                    f"vehicles x samples), got {show(n)}")
         n = None
     lead = ck.choice(node, path, "lead", LEADS, default="virtual")
     veh = _vehicle(ck, node.get("vehicle"), (*path, "vehicle"), {})

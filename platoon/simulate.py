@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from profiles import VelocityProfile
+from profiles.profile import MAX_SAMPLES
 
 from .model import Platoon, PlatoonError
 from .recursion import stepper
@@ -62,6 +63,14 @@ TAIL_BASE = 20.0
 TAIL_PER_VEHICLE = 4.0
 #: A vehicle's input is zero before its first sample at least this large [m/s^2] (module notes).
 TINY = 1e-200
+#: A vehicle whose |acceleration| exceeds this [m/s^2] has diverged: no road vehicle reaches it,
+#: and it is far above anything a stable convoy of the paper's gains produces (44 m/s^2 at most).
+DIVERGENCE_ACCEL = 100.0
+#: Budgets checked before anything is allocated: the stored trajectories (x, v, a, u of every
+#: vehicle at every sample, float64) [bytes], and the work (vehicles x samples; at ~10-40 ns
+#: per vehicle-step, a few minutes).
+MAX_TRAJECTORY_BYTES = 2 * 10**9
+MAX_VEHICLE_STEPS = 10**10
 
 
 def default_duration(profile: VelocityProfile, platoon: Platoon) -> float:
@@ -148,17 +157,19 @@ class _FinishJob:
     outs: tuple  # (x, v, a, u): x [m] to fill, v, a, u written by the recursion
     xi: np.ndarray
     a_next: float
+    valid: int  # samples simulated: all, or those before the vehicle diverged
 
 
 def _finish_position(job: _FinishJob) -> float | None:
     """x in time order (job.outs[0], absolute [m]) and the min gap to the predecessor [m]."""
     x = job.outs[0]
     np.add(job.xi, job.x0, out=x)
-    if job.prev_x is None:
+    if job.prev_x is None or job.valid == 0:
         return None
-    # gap = x_{i-1} - x_i - L_{i-1}
-    gap = thread_scratch().get("gap", (x.size,))
-    return float(np.subtract(job.prev_x, x, out=gap).min()) - job.prev_length
+    # gap = x_{i-1} - x_i - L_{i-1}, over the samples simulated
+    k = job.valid
+    gap = thread_scratch().get("gap", (k,))
+    return float(np.subtract(job.prev_x[:k], x[:k], out=gap).min()) - job.prev_length
 
 
 def _finish_motion(job: _FinishJob, gap_min: "float | None | Future") -> tuple[dict, float | None, float]:
@@ -167,8 +178,14 @@ def _finish_motion(job: _FinishJob, gap_min: "float | None | Future") -> tuple[d
     _, v, a, _ = job.outs
     if isinstance(gap_min, Future):
         gap_min = gap_min.result()
+    k = job.valid
     scratch = thread_scratch().get("da", (a.size,))
-    return vehicle_summary(job.index, job.t, v, a, job.a_next, gap_min, job.dt, scratch), gap_min, job.a_next
+    if k == a.size:
+        summary = vehicle_summary(job.index, job.t, v, a, job.a_next, gap_min, job.dt, scratch)
+    else:  # diverged at sample k: the summary of what came before, flagged
+        summary = vehicle_summary(job.index, job.t[:k], v[:k], a[:k], a[k - 1] if k else 0.0, gap_min, job.dt,
+                                  scratch, diverged_at=float(job.t[k]))
+    return summary, gap_min, job.a_next
 
 
 def _finish(job: _FinishJob) -> tuple[dict, float | None, float]:
@@ -188,7 +205,7 @@ def _submit_finish(pool, job: _FinishJob, done: list[Future], last: bool) -> Non
         done.append(pool.submit(_finish, job))
 
 
-def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any) -> tuple[float, float]:
+def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any, store: bool) -> tuple[float, float]:
     """Validated (dt [s], duration [s]) as floats; `PlatoonError` naming every problem."""
     if not isinstance(profile, VelocityProfile):
         raise PlatoonError([("profile", f"must be a VelocityProfile, got {type(profile).__name__}")])
@@ -214,6 +231,20 @@ def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any) -
         probs.append(("duration", f"must be >= the profile's duration {profile.duration:g} s, got {duration:g} s"))
     if probs:
         raise PlatoonError(probs)
+    n = int(round(duration / dt)) + 1
+    if n > MAX_SAMPLES:
+        raise PlatoonError([("duration / dt", f"{duration:g} s at dt = {dt:g} s is {n:,} samples, more than the "
+                                              f"budget of {MAX_SAMPLES:,}; use a coarser dt or a shorter duration")])
+    if platoon.n * n > MAX_VEHICLE_STEPS:
+        raise PlatoonError([("vehicles x samples", f"{platoon.n:,} vehicles x {n:,} samples = {platoon.n * n:.3g} "
+                                                   f"vehicle-steps, more than the budget of {MAX_VEHICLE_STEPS:.0e}; "
+                                                   "use a coarser dt, a shorter duration or fewer vehicles")])
+    if store and 4 * 8 * platoon.n * n > MAX_TRAJECTORY_BYTES:
+        need = 4 * 8 * platoon.n * n / 1e9
+        raise PlatoonError([("vehicles x samples", f"the trajectories of {platoon.n:,} vehicles x {n:,} samples "
+                                                   f"need {need:.3g} GB, more than the budget of "
+                                                   f"{MAX_TRAJECTORY_BYTES / 1e9:g} GB; use a coarser dt, a shorter "
+                                                   "duration, fewer vehicles, or summaries only (store=False)")])
     return dt, float(duration)
 
 
@@ -246,7 +277,7 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
         Invalid profile, platoon, dt or duration, or a delay that is not a whole number of steps;
         one line per problem.
     """
-    dt, duration = _check(profile, platoon, dt, duration)
+    dt, duration = _check(profile, platoon, dt, duration, store)
     steps = stepper()
     lead = lead_on_grid(profile, dt, duration)
     t = lead.t
@@ -259,6 +290,9 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     done: list[Future] = []  # vehicle i's finish (`_finish`), in order
     prev = _Prev(x=lead.x, xi=lead.x - lead.x[0], v=lead.v, a=lead.a, x0=float(lead.x[0]),
                  length=platoon.vehicles[0].length)
+    # A lead already in motion: the convoy starts in equilibrium at its speed (module notes).
+    v0 = float(lead.v[0])
+    a0 = float(lead.a[0]) if v0 != 0.0 else 0.0
     try:
         for i, (veh, ctl) in enumerate(zip(platoon.vehicles, platoon.controllers)):
             lo = -veh.max_decel if veh.max_decel is not None else -math.inf
@@ -267,11 +301,14 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             if cruise:
                 q = 0.0
                 cr, feedback = cruise_coefficients(platoon.cruise_kp, platoon.cruise_kd)
-                x0 = prev.x0
+                cr, x0 = (*cr, 0.0), prev.x0
             else:
                 q, cr = input_coefficients(veh, ctl, dt)
                 feedback = feedback_coefficients(ctl)
-                x0 = prev.x0 - prev.length - veh.standstill_gap
+                # the spacing policy at v0, so that the spacing error starts at zero; kP h v0 in
+                # the input makes up for measuring each vehicle's position from its own start
+                cr = (*cr, float(ctl.kp * ctl.headway * v0))
+                x0 = prev.x0 - prev.length - veh.standstill_gap - ctl.headway * v0
             slot = i % 2  # scratch of vehicle i - 2 is reused: wait for its finish
             if i >= 2:
                 done[i - 2].result()
@@ -280,11 +317,12 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
             else:
                 outs = tuple(scratch.get(f"{name}{slot}", (n,)) for name in ("x", "v", "a", "u"))
             xi = scratch.get(f"xi{slot}", (n,))
-            a_next = steps(_contiguous(prev.xi), _contiguous(prev.v), _contiguous(prev.a), cr, feedback,
-                           Zoh.of(veh.lag, dt).coefficients(), float(q), delay_samples(veh.delay, dt, i + 1),
-                           float(lo), float(hi), TINY, xi, outs[1], outs[2], outs[3])
+            a_next, k_stop = steps(_contiguous(prev.xi), _contiguous(prev.v), _contiguous(prev.a), cr, feedback,
+                                   Zoh.of(veh.lag, dt).coefficients(), float(q), delay_samples(veh.delay, dt, i + 1),
+                                   float(lo), float(hi), TINY, (v0, a0, a0, a0), veh.standstill == "hold",
+                                   DIVERGENCE_ACCEL, xi, outs[1], outs[2], outs[3])
             job = _FinishJob(index=i + 1, t=t, dt=float(dt), x0=x0, prev_x=None if cruise else prev.x,
-                             prev_length=prev.length, outs=outs, xi=xi, a_next=float(a_next))
+                             prev_length=prev.length, outs=outs, xi=xi, a_next=float(a_next), valid=int(k_stop))
             _submit_finish(pool, job, done, last=i == N - 1)
             prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
     finally:  # a failed run leaves no job behind that could still write scratch the next run reuses
@@ -297,4 +335,5 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                           collided=min_gap <= 0.0, summaries=summaries, **kw)
 
 
-__all__ = ["simulate", "default_duration", "lead_on_grid", "TAIL_BASE", "TAIL_PER_VEHICLE", "TINY"]
+__all__ = ["simulate", "default_duration", "lead_on_grid", "TAIL_BASE", "TAIL_PER_VEHICLE", "TINY", "DIVERGENCE_ACCEL",
+           "MAX_TRAJECTORY_BYTES", "MAX_VEHICLE_STEPS"]

@@ -35,6 +35,8 @@ def summary_document(scenario: Scenario, response: ConvoyResponse) -> dict[str, 
                          "peak_decel_mps2": lead.peak_decel},
         "string_amplification": response.string_amplification,
         "collided": bool(response.collided.any()),
+        "diverged": bool(response.diverged.any()),
+        "reversed": bool(response.reversed.any()),
         "vehicles": response.summary(),
     }
     return jsonable(doc)
@@ -42,8 +44,18 @@ def summary_document(scenario: Scenario, response: ConvoyResponse) -> dict[str, 
 
 _TABLE = (("vehicle", "vehicle", "d"), ("peak accel [m/s^2]", "peak_accel_mps2", ".3f"),
           ("peak decel [m/s^2]", "peak_decel_mps2", ".3f"), ("peak jerk [m/s^3]", "peak_jerk_mps3", ".3f"),
-          ("peak jerk [m/s^2 per ms]", "peak_jerk_mps2_per_ms", ".3e"), ("min gap [m]", "min_gap_m", ".3f"),
-          ("collided", "collided", ""), ("arrival [s]", "arrival_time_s", ".3f"))
+          ("peak jerk [m/s^2 per ms]", "peak_jerk_mps2_per_ms", ".3e"), ("min speed [m/s]", "min_speed_mps", ".3f"),
+          ("min gap [m]", "min_gap_m", ".3f"), ("arrival [s]", "arrival_time_s", ".3f"), ("flags", None, ""))
+
+
+def _flags(row: dict[str, Any]) -> str:
+    """Collided, diverged (with the time) and reversed, as far as set."""
+    flags = ["collided"] if row["collided"] else []
+    if row["diverged"]:
+        flags.append(f"diverged at {row['diverged_at_s']:g} s")
+    if row["reversed"]:
+        flags.append("reversed")
+    return ", ".join(flags)
 
 
 def summary_markdown(doc: dict[str, Any]) -> str:
@@ -55,7 +67,8 @@ def summary_markdown(doc: dict[str, Any]) -> str:
              "| " + " | ".join(h for h, _, _ in _TABLE) + " |",
              "|" + "|".join("---:" for _ in _TABLE) + "|"]
     for row in doc["vehicles"]:
-        lines.append("| " + " | ".join(format_value(row[k], spec=spec or None) for _, k, spec in _TABLE) + " |")
+        lines.append("| " + " | ".join(_flags(row) if k is None else format_value(row[k], spec=spec or None)
+                                       for _, k, spec in _TABLE) + " |")
     return "\n".join(lines) + "\n"
 
 
