@@ -41,8 +41,9 @@ import numpy as np
 from numpy.polynomial import polynomial as P
 from scipy.interpolate import PPoly
 
-from .errors import InfeasibleProfileError, ProfileError, positive_number
-from .profile import VelocityProfile, grid_size
+from .errors import InfeasibleProfileError, ProfileError
+from .profile import MIN_MOTION_SAMPLES, VelocityProfile, check_motion_samples, grid_size
+from .ranges import check as _check
 
 #: Distance between the paper's two stop signs [m].
 PAPER_DISTANCE = 720.0
@@ -67,15 +68,22 @@ class _Segment:
     start_speed: float | None = None  # set to force a speed jump at the segment start
 
 
-def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta: dict) -> VelocityProfile:
+def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta: dict,
+           min_samples: bool = True) -> VelocityProfile:
     """Sample a piecewise-polynomial motion exactly on a uniform grid of step dt [s].
+
+    The grid is checked before it is allocated: at most `profiles.profile.MAX_SAMPLES` samples,
+    and at least `MIN_MOTION_SAMPLES` (100) over the motion (a dt larger than the motion would
+    report a travel time of 0).
 
     Quantities whose analytic value is unbounded (speed jumps for smoothness 0, acceleration
     jumps for smoothness <= 1) are replaced on the grid by the forward difference of the quantity
     above them, i.e. by one-sample impulses (see `profiles.profile`).
     """
-    dt = positive_number("dt", dt, "s")
+    dt = _check("dt", dt)
     travel = sum(s.duration for s in segments)
+    if min_samples:
+        check_motion_samples(travel, dt, f"{name} profile")
     t = np.arange(grid_size(travel, dt)) * dt
     # Hold at rest after the stop: a final segment long enough to cover the grid.
     segments = [*segments, _Segment(duration=max(t[-1] - travel, 0.0) + dt, accel=(0.0,), start_speed=0.0)]
@@ -123,8 +131,8 @@ def step(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: floa
         With smoothness 0: peak acceleration and jerk are reported as ``inf``; the arrays hold
         one-sample impulses of height vmax/dt.
     """
-    distance = positive_number("distance", distance, "m")
-    vmax = positive_number("vmax", vmax, "m/s")
+    distance = _check("distance", distance)
+    vmax = _check("vmax", vmax)
     return _build([_Segment(distance / vmax, (0.0,), start_speed=vmax)], "step", 0, dt,
                   {"kind": "step", "distance_m": distance, "vmax_mps": vmax, "reaches_vmax": True})
 
@@ -151,10 +159,10 @@ def ramp(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, accel: f
     dt : float [s]
         Grid step.
     """
-    distance = positive_number("distance", distance, "m")
-    vmax = positive_number("vmax", vmax, "m/s")
-    accel = positive_number("accel", accel, "m/s^2")
-    decel = accel if decel is None else positive_number("decel", decel, "m/s^2")
+    distance = _check("distance", distance)
+    vmax = _check("vmax", vmax)
+    accel = _check("accel", accel)
+    decel = accel if decel is None else _check("decel", decel)
     reach = vmax**2 / (2 * accel) + vmax**2 / (2 * decel)
     vp = vmax if distance >= reach else math.sqrt(2 * distance * accel * decel / (accel + decel))
     cruise = (distance - vp**2 / (2 * accel) - vp**2 / (2 * decel)) / vp
@@ -198,8 +206,8 @@ def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_ac
     phase given by its duration keeps that duration, and the peak speed v_p < vmax is the one
     that makes the distance come out right.
     """
-    distance = positive_number("distance", distance, "m")
-    vmax = positive_number("vmax", vmax, "m/s")
+    distance = _check("distance", distance)
+    vmax = _check("vmax", vmax)
     if peak_accel is not None and rise_time is not None:
         raise ProfileError("cubic: give either peak_accel or rise_time for the rise, not both")
     if peak_decel is not None and fall_time is not None:
@@ -212,9 +220,9 @@ def cubic(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, peak_ac
     phases = []
     for label, peak, dur in (("peak_accel", peak_accel, rise_time), ("peak_decel", peak_decel, fall_time)):
         if peak is not None:
-            phases.append((1.5 / positive_number(label, peak, "m/s^2"), 0.0))
+            phases.append((1.5 / _check(label, peak), 0.0))
         else:
-            phases.append((0.0, positive_number(label.replace("peak_accel", "rise_time").replace("peak_decel", "fall_time"), dur, "s")))
+            phases.append((0.0, _check(label.replace("peak_accel", "rise_time").replace("peak_decel", "fall_time"), dur)))
     kv = sum(p[0] for p in phases)
     k0 = sum(p[1] for p in phases)
     # Distance of rise + fall = v_p (T_r + T_f) / 2 = (kv v_p^2 + k0 v_p) / 2.
@@ -265,8 +273,8 @@ def table2(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: fl
         a paper time); ``peak_speed_mps`` [m/s]; ``peak_accel_mps2``, ``peak_decel_mps2``
         [m/s^2]; ``peak_jerk_mps3`` [m/s^3] (``inf`` where unbounded).
     """
-    distance = positive_number("distance", distance, "m")
-    vmax = positive_number("vmax", vmax, "m/s")
+    distance = _check("distance", distance)
+    vmax = _check("vmax", vmax)
     paper = distance == PAPER_DISTANCE and vmax == PAPER_VMAX
     rows = []
     for key, make in (("step", step), ("ramp", ramp), ("smooth", cubic)):
@@ -282,7 +290,7 @@ def table2(distance: float = PAPER_DISTANCE, vmax: float = PAPER_VMAX, *, dt: fl
 
 def minimum_time_bound(distance: float, vmax: float) -> float:
     """D / vmax [s]: no motion under the speed limit covers the distance faster."""
-    return positive_number("distance", distance, "m") / positive_number("vmax", vmax, "m/s")
+    return _check("distance", distance) / _check("vmax", vmax)
 
 
 __all__ = ["step", "ramp", "cubic", "table2", "ANALYTIC", "TABLE2_TIMES", "PAPER_DISTANCE", "PAPER_VMAX",

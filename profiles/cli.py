@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Sequence
 
 from . import analytic, cycles
-from .cliutil import OneLineParser, console_entry, positive
+from .cliutil import OneLineParser, console_entry, ranged
 from .errors import ProfileError
 from .output import format_value, to_json, unbounded_keys
 from .profile import VelocityProfile
@@ -23,15 +23,15 @@ PROG = "profiles"
 def _add_profile_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", nargs="?", help="step, ramp, smooth (alias cubic), or a drive cycle (see `profiles list`)")
     p.add_argument("--csv", metavar="FILE", help="a speed trace CSV instead of NAME (header time_s,speed_mps|kmh|mph)")
-    p.add_argument("--distance", type=positive, default=analytic.PAPER_DISTANCE, help="distance between stop signs [m] (default 720)")
-    p.add_argument("--vmax", type=positive, default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
-    p.add_argument("--accel", type=positive, help="ramp: acceleration [m/s^2] (default 1.72; the paper's text: 3)")
-    p.add_argument("--decel", type=positive, help="ramp: deceleration [m/s^2] (default = --accel)")
-    p.add_argument("--peak-accel", type=positive, help="smooth: peak acceleration of the rise [m/s^2] (default 1.72)")
-    p.add_argument("--peak-decel", type=positive, help="smooth: peak deceleration of the fall [m/s^2]")
-    p.add_argument("--rise-time", type=positive, help="smooth: duration of the rise [s]")
-    p.add_argument("--fall-time", type=positive, help="smooth: duration of the fall [s]")
-    p.add_argument("--dt", type=positive, default=analytic.DEFAULT_DT, help="grid step [s] (default 0.001)")
+    p.add_argument("--distance", type=ranged("distance"), default=analytic.PAPER_DISTANCE, help="distance between stop signs [m] (default 720)")
+    p.add_argument("--vmax", type=ranged("vmax"), default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
+    p.add_argument("--accel", type=ranged("accel"), help="ramp: acceleration [m/s^2] (default 1.72; the paper's text: 3)")
+    p.add_argument("--decel", type=ranged("decel"), help="ramp: deceleration [m/s^2] (default = --accel)")
+    p.add_argument("--peak-accel", type=ranged("peak_accel"), help="smooth: peak acceleration of the rise [m/s^2] (default 1.72)")
+    p.add_argument("--peak-decel", type=ranged("peak_decel"), help="smooth: peak deceleration of the fall [m/s^2]")
+    p.add_argument("--rise-time", type=ranged("rise_time"), help="smooth: duration of the rise [s]")
+    p.add_argument("--fall-time", type=ranged("fall_time"), help="smooth: duration of the fall [s]")
+    p.add_argument("--dt", type=ranged("dt"), default=analytic.DEFAULT_DT, help="grid step [s] (default 0.001)")
     p.add_argument("--speed-unit", choices=sorted(cycles.SPEED_UNITS), help="CSV speed unit if its header does not say")
     p.add_argument("--method", choices=cycles.METHODS, default="smoothed",
                    help="how 1 Hz cycle data reach the grid (default smoothed; see profiles.cycles)")

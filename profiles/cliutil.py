@@ -10,7 +10,7 @@ import functools
 import math
 import os
 import sys
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -92,3 +92,55 @@ def console_entry(main: Callable[[Sequence[str] | None], int]) -> Callable[[Sequ
             return 141
 
     return wrapper
+
+
+def in_range(rng: "Any", none: str | None = None) -> Callable[[str], float | None]:
+    """An argparse type: a number in the `profiles.ranges.Range` `rng` (the library's own message).
+
+    With ``none="none"`` the word parses as None. An error reads
+    ``argument --vmax: must be a finite number in (0, 1000] m/s, got '1e308'``, the same text as
+    the library function's after the parameter name.
+    """
+    alt = f" (or {none})" if none else ""
+
+    def parse(text: str) -> float | None:
+        if none is not None and text.strip().lower() == none:
+            return None
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not rng.contains(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number in {rng.text()}{alt}, got {text!r}")
+        return value
+
+    parse.__name__ = "number"
+    return parse
+
+
+def ranged(name: str, none: str | None = None) -> Callable[[str], float | None]:
+    """`in_range` of the library parameter `name` (`profiles.ranges.RANGES`)."""
+    from .ranges import RANGES
+
+    return in_range(RANGES[name], none)
+
+
+def budget(name: str) -> Callable[[str], int]:
+    """An argparse type: an integer within the budget `name` of `profiles.ranges.BUDGETS` (says why)."""
+    from .ranges import BUDGETS
+
+    low, high, why = BUDGETS[name]
+    base = integer(low, high)
+
+    def parse(text: str) -> int:
+        try:
+            return base(text)
+        except argparse.ArgumentTypeError as exc:
+            try:
+                over = int(text) > high
+            except ValueError:
+                over = False
+            raise argparse.ArgumentTypeError(f"{exc} ({why})" if over else str(exc)) from None
+
+    parse.__name__ = "integer"
+    return parse

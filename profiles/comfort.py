@@ -83,7 +83,7 @@ def _weighting(name: str | None) -> Weighting | None:
         return None
     try:
         return WEIGHTINGS[name]
-    except KeyError:
+    except (KeyError, TypeError):
         raise ProfileError(f"weighting: must be one of {', '.join(WEIGHTINGS)} or none, got {name!r}") from None
 
 
@@ -143,13 +143,20 @@ def digital_gain(name: str, f: Any, fs: float) -> np.ndarray:
 
 
 def _check_trace(a: Any, dt: float) -> np.ndarray:
-    arr = np.asarray(a, dtype=float)
+    """The trace as a float array and dt in (0, 10] s, or ProfileError naming which is wrong."""
+    from .ranges import DT
+
+    if isinstance(a, (str, bytes, dict)) or a is None:
+        raise ProfileError(f"acceleration trace: must be an array of numbers [m/s^2], got {type(a).__name__}")
+    try:
+        arr = np.asarray(a, dtype=float)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ProfileError(f"acceleration trace: must be an array of numbers [m/s^2] ({exc})") from None
     if arr.ndim != 1 or arr.size < 2:
         raise ProfileError("acceleration trace: needs a 1-D array of at least 2 samples")
     if not np.all(np.isfinite(arr)):
         raise ProfileError("acceleration trace: contains NaN or infinite values")
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-        raise ProfileError(f"dt: must be a finite number > 0 s, got {dt!r}")
+    DT.check(dt, "dt")
     return arr
 
 

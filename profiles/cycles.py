@@ -55,6 +55,8 @@ SPEED_UNITS = {"mps": 1.0, "kmh": 1.0 / 3.6, "mph": 0.44704}
 _UNIT_ALIASES = {"m/s": "mps", "mps": "mps", "ms": "mps", "km/h": "kmh", "kmh": "kmh", "kph": "kmh",
                  "mph": "mph", "mi/h": "mph"}
 METHODS = ("smoothed", "pchip", "linear")
+#: Largest speed-trace CSV `read_csv` reads [bytes]: 64 MB is some 3 million rows, a month at 1 Hz.
+MAX_TRACE_BYTES = 64 * 2**20
 
 
 def names() -> list[str]:
@@ -96,18 +98,16 @@ def read_csv(path: str | os.PathLike, speed_unit: str | None = None) -> tuple[np
     Raises
     ------
     ProfileError
-        Naming the file and line: missing file or column, non-numeric value, time not strictly
+        Naming the file and line: missing file or column, a folder, a file over
+        `MAX_TRACE_BYTES`, not UTF-8 text, empty, non-numeric value, time not strictly
         increasing, negative speed, unknown unit.
     """
-    path = Path(path)
+    from .fileio import read_text_file
+
     if speed_unit is not None and speed_unit not in SPEED_UNITS:
         raise ProfileError(f"--speed-unit: must be one of {', '.join(SPEED_UNITS)}, got {speed_unit!r}")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise ProfileError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ProfileError(f"{path}: cannot read ({exc})") from None
+    text = read_text_file(path, MAX_TRACE_BYTES, "speed-trace CSV")
+    path = Path(path)
     rows = [(n, r) for n, r in enumerate(csv.reader(text.splitlines()), start=1)
             if r and not r[0].lstrip().startswith("#")]
     if not rows:
@@ -132,7 +132,9 @@ def read_csv(path: str | os.PathLike, speed_unit: str | None = None) -> tuple[np
             raise ProfileError(f"{path}:{n}: not a number: {','.join(row[:2])!r}") from None
         if not (math.isfinite(t[i]) and math.isfinite(v[i])):
             raise ProfileError(f"{path}:{n}: time and speed must be finite, got {','.join(row[:2])!r}")
-        if v[i] < 0:
+        if v[i] < 0 or v[i] * SPEED_UNITS[unit] > 1000:
+            if v[i] >= 0:
+                raise ProfileError(f"{path}:{n}: speed must be <= 1000 m/s, got {row[1].strip()}")
             raise ProfileError(f"{path}:{n}: speed must be >= 0, got {row[1].strip()}")
         if i and t[i] <= t[i - 1]:
             raise ProfileError(f"{path}:{n}: time must be strictly increasing ({t[i]:g} s after {t[i - 1]:g} s)")
@@ -149,21 +151,48 @@ def to_grid(t: Any, v: Any, dt: float = 1e-3, method: str = "smoothed", name: st
     v : array [m/s]
         Speed at each time, >= 0.
     dt : float [s]
-        Grid step, > 0.
+        Grid step, in (0, 10] and no longer than the trace's median sample step (a coarser grid
+        would skip samples of the trace); the grid's size is checked against
+        `profiles.profile.MAX_SAMPLES` before it is allocated.
     method : {"smoothed", "pchip", "linear"}
         Interpolant of speed (module notes).
     name : str
         Label of the profile.
+
+    Raises
+    ------
+    ProfileError
+        For arrays that are not 1-D of equal length >= 2, not finite, times not strictly
+        increasing, negative speeds, a dt out of range, an unknown method.
     """
-    if method not in METHODS:
+    from .profile import _readonly
+    from .ranges import DT
+
+    if not isinstance(method, str) or method not in METHODS:
         raise ProfileError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-        raise ProfileError(f"dt: must be a finite number > 0 s, got {dt!r}")
-    t = np.asarray(t, dtype=float)
-    v = np.asarray(v, dtype=float)
+    if not isinstance(name, str):
+        raise ProfileError(f"name: must be a string, got {type(name).__name__}")
+    dt = DT.check(dt, "dt")
+    t = _readonly(t, "t")
+    v = _readonly(v, "v")
+    if t.ndim != 1 or v.shape != t.shape:
+        raise ProfileError(f"to_grid: t and v must be 1-D arrays of equal length, got shapes {t.shape} and {v.shape}")
+    if t.size < 2:
+        raise ProfileError(f"to_grid: needs at least 2 samples, got {t.size}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        raise ProfileError("to_grid: t and v must be finite (no NaN or inf)")
+    if np.any(np.diff(t) <= 0):
+        raise ProfileError("to_grid: t must be strictly increasing")
+    if np.any(v < 0) or np.any(v > 1000):
+        raise ProfileError(f"to_grid: speed must be in [0, 1000] m/s, got [{v.min():g}, {v.max():g}]")
     t = t - t[0]
-    n = int(math.floor(t[-1] / dt + 1e-9)) + 1
-    grid = np.arange(min(n, grid_size(t[-1], dt))) * dt
+    step = float(np.median(np.diff(t)))
+    if dt > step * (1 + 1e-9):
+        raise ProfileError(f"dt: {dt:g} s is coarser than the trace's sample step {step:g} s; "
+                           f"use dt <= {step:g} s")
+    n = grid_size(t[-1], dt)
+    n = min(n, int(math.floor(t[-1] / dt + 1e-9)) + 1)
+    grid = np.arange(n) * dt
     if method == "smoothed":
         # Centred moving average of width w of the linear interpolant, evaluated exactly through
         # its antiderivatives; the trace is held at its end values outside the samples.
@@ -208,7 +237,13 @@ def load(name: str | os.PathLike, dt: float = 1e-3, *, speed_unit: str | None = 
     method : {"smoothed", "pchip", "linear"}
         How samples are brought onto the grid (module notes).
     """
-    packaged = _packaged(str(name)) if isinstance(name, str) and not str(name).endswith(".csv") else None
+    if not isinstance(name, (str, os.PathLike)):
+        raise ProfileError(f"cycle: expected a cycle name ({', '.join(names())}) or a CSV path, "
+                           f"got {type(name).__name__}")
+    if "\0" in str(name) or not str(name).strip():
+        raise ProfileError(f"cycle: not a cycle name or a file path: {str(name)!r}")
+    packaged = _packaged(str(name)) if isinstance(name, str) and "/" not in name and not name.endswith(".csv") \
+        else None
     if packaged is not None:
         t, v = read_csv(packaged)
         label = str(name).lower()

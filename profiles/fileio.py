@@ -65,6 +65,46 @@ def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
             shutil.rmtree(old, ignore_errors=True)
 
 
+def read_text_file(path: str | os.PathLike, max_bytes: int, what: str = "file") -> str:
+    """The UTF-8 text of a file (a leading BOM dropped), or `ProfileError` naming the file.
+
+    Refused before reading: a missing file, a folder, a file larger than `max_bytes` (the budget of
+    that kind of file, named in the message). Refused after: bytes that are not UTF-8 (the first
+    bad byte and its offset are named), and an empty file.
+    """
+    from .errors import ProfileError
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise ProfileError(f"{what}: must be a file path, got {type(path).__name__}")
+    p = Path(path)
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise ProfileError(f"{p}: no such file") from None
+    except OSError as exc:
+        raise ProfileError(f"{p}: cannot read ({exc.strerror or exc})") from None
+    if p.is_dir():
+        raise ProfileError(f"{p}: is a folder, expected a {what}")
+    if not p.is_file():
+        raise ProfileError(f"{p}: not a regular file, expected a {what}")
+    if st.st_size > max_bytes:
+        raise ProfileError(f"{p}: {st.st_size:,} bytes, over the {max_bytes:,}-byte budget of a {what}; "
+                           "split or shorten it")
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise ProfileError(f"{p}: cannot read ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ProfileError(f"{p}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    if "\x00" in text:
+        raise ProfileError(f"{p}: not text (NUL byte at offset {text.index(chr(0))})")
+    if not text.strip():
+        raise ProfileError(f"{p}: empty file (expected a {what})")
+    return text
+
+
 def _temp(dest: Path, make, suffix: str):
     """A temporary file or folder beside dest; an error names dest, not the temporary name."""
     try:
@@ -80,4 +120,4 @@ def _umask() -> int:
     return mask
 
 
-__all__ = ["atomic_write", "atomic_write_text", "atomic_dir"]
+__all__ = ["atomic_write", "atomic_write_text", "atomic_dir", "read_text_file"]

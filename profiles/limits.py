@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import positive_number
+from .ranges import check as _check
 
 #: What a rest-to-rest optimal profile may minimise (`profiles.optimal`): travel time, the
 #: integral of j^2, the peak |j|, or a vibration dose value surrogate.
@@ -29,18 +29,19 @@ class ProfileLimits:
     Parameters
     ----------
     max_speed : float [m/s]
-        Speed limit, > 0. Speed is also kept >= 0 (no reversing).
+        Speed limit, in (0, 1000]. Speed is also kept >= 0 (no reversing).
     max_accel : float [m/s^2]
-        Largest acceleration, > 0.
+        Largest acceleration, in [1e-3, 1000].
     max_decel : float [m/s^2]
-        Largest deceleration, as a positive number, > 0.
+        Largest deceleration, as a positive number, in [1e-3, 1000].
     max_jerk : float [m/s^3] or None
-        Largest |jerk|, > 0; ``None`` for no jerk limit.
+        Largest |jerk|, in [1e-3, 1e4]; ``None`` for no jerk limit.
 
     Raises
     ------
     ProfileError
-        When a value is not a finite number > 0; the message names the field and its unit.
+        When a value is outside its range (`profiles.ranges`); the message names the field, the
+        range and its unit.
     """
 
     max_speed: float
@@ -49,11 +50,11 @@ class ProfileLimits:
     max_jerk: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "max_speed", positive_number("max_speed", self.max_speed, "m/s"))
-        object.__setattr__(self, "max_accel", positive_number("max_accel", self.max_accel, "m/s^2"))
-        object.__setattr__(self, "max_decel", positive_number("max_decel", self.max_decel, "m/s^2"))
+        object.__setattr__(self, "max_speed", _check("max_speed", self.max_speed))
+        object.__setattr__(self, "max_accel", _check("max_accel", self.max_accel))
+        object.__setattr__(self, "max_decel", _check("max_decel", self.max_decel))
         if self.max_jerk is not None:
-            object.__setattr__(self, "max_jerk", positive_number("max_jerk", self.max_jerk, "m/s^3"))
+            object.__setattr__(self, "max_jerk", _check("max_jerk", self.max_jerk))
 
     @classmethod
     def comfortable(cls, max_speed: float, max_jerk: float | None = None) -> "ProfileLimits":

@@ -116,7 +116,9 @@ class OCP:
 
 def build_ocp(distance: float, limits: ProfileLimits, objective: str = "jerk") -> OCP:
     """Declare the problem of the module notes (validated); see `OCP` for the parameters."""
-    d = positive_number("distance", distance, "m")
+    from .ranges import check
+
+    d = check("distance", distance)
     if not isinstance(limits, ProfileLimits):
         raise ProfileError(f"limits: must be a ProfileLimits, got {type(limits).__name__}")
     if objective not in OBJECTIVES:

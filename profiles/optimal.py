@@ -46,12 +46,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import comfort, kinematics
-from .errors import InfeasibleProfileError, ProfileError, positive_number
+from .errors import InfeasibleProfileError, ProfileError
 from .front import OBJECTIVE_MEASURE, Front, FrontPoint
 from .limits import ProfileLimits
 from .ocp import (ACCEPTED_STATUSES, COMFORT_OBJECTIVES, OBJECTIVES, OCP, MeshSolution, OptimisationError,
                   build_ocp, comfort_transcription, time_transcription)
 from .profile import VelocityProfile
+from .ranges import check as check_range, check_budget
 
 #: Intervals of the comfort transcription (default).
 DEFAULT_INTERVALS = 200
@@ -115,7 +116,9 @@ def _initial_guess(ocp: OCP, n: int) -> MeshSolution:
     from .analytic import cubic
 
     lim = ocp.limits
-    p = cubic(ocp.distance, lim.max_speed, peak_accel=lim.max_accel, peak_decel=lim.max_decel, dt=1e-2)
+    # a grid fine enough for the cubic's 100-sample minimum (it lasts longer than the ramp)
+    dt = min(1e-2, _ramp_time(ocp.distance, lim)[0] / 200)
+    p = cubic(ocp.distance, lim.max_speed, peak_accel=lim.max_accel, peak_decel=lim.max_decel, dt=dt)
     T = p.meta["travel_time_exact_s"]
     if lim.max_jerk is not None:  # slow down until the cubic's jerk is within the limit too
         T *= max(1.0, (float(np.abs(p.j).max()) / lim.max_jerk) ** (1 / 3))
@@ -238,7 +241,7 @@ def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[Fron
 
 
 def _check_dt(dt: float, objective: str) -> float:
-    dt = positive_number("dt", dt, "s")
+    dt = check_range("dt", dt)
     need = comfort.min_sample_rate("band")
     if objective == "vdv" and 1.0 / dt < need * (1 - 1e-9):
         raise ProfileError(f"dt: the vdv objective reports VDV on the profile's grid, which needs dt <= {1 / need:g} s, "
@@ -247,15 +250,17 @@ def _check_dt(dt: float, objective: str) -> float:
 
 
 def _check_intervals(n: int) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 10:
-        raise ProfileError(f"n_intervals: must be an integer >= 10, got {n!r}")
-    return int(n)
+    """n_intervals within its budget, [10, MAX_INTERVALS] (`profiles.ranges`)."""
+    return check_budget("n_intervals", n)
 
 
 def _check_points(points: int) -> int:
-    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
-        raise ProfileError(f"points: must be an integer >= 1, got {points!r}")
-    return int(points)
+    """points within its budget, [1, MAX_POINTS] (`profiles.ranges`)."""
+    return check_budget("points", points)
+
+
+def _check_max_iter(max_iter: int) -> int:
+    return check_budget("max_iter", max_iter)
 
 
 def _comfort_attempt(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
@@ -334,11 +339,11 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
         motion is the only feasible one, whatever the objective). With ``"time"`` it is only
         checked for feasibility: the profile arrives at the minimum time.
     n_intervals : int
-        Intervals of the comfort transcription.
+        Intervals of the comfort transcription, in [10, 5000] (budget: `profiles.ranges.MAX_INTERVALS`).
     dt : float [s]
-        Step of the returned profile's grid.
+        Step of the returned profile's grid, in (0, 10].
     max_iter : int
-        IPOPT's iteration cap for the comfort solve.
+        IPOPT's iteration cap for the comfort solve, in [1, 100000].
 
     Returns
     -------
@@ -356,16 +361,18 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
     """
     ocp = build_ocp(distance, limits, objective)
     dt = _check_dt(dt, objective)
+    n_intervals = _check_intervals(n_intervals)
+    max_iter = _check_max_iter(max_iter)
+    T = None if travel_time is None else check_range("travel_time", travel_time)
     opt = _time_optimal(ocp.distance, ocp.limits)
-    if travel_time is not None:
-        T = positive_number("travel_time", travel_time, "s")
+    if T is not None:
         if T < opt.travel_time * (1 - 1e-9):
             raise InfeasibleProfileError(
                 f"infeasible: the minimum travel time under these limits is {opt.travel_time:.4f} s "
                 f"(asked for {T:.4f} s)")
     if objective == "time" or travel_time is None or T <= opt.travel_time * (1 + 1e-7):
         return _time_point(ocp.distance, ocp.limits, dt)[0].profile
-    sol = _comfort_solve(ocp, opt, T, _check_intervals(n_intervals), None, warm=False, max_iter=max_iter)
+    sol = _comfort_solve(ocp, opt, T, n_intervals, None, warm=False, max_iter=max_iter)
     return _comfort_profile(ocp, sol, n_intervals, dt)
 
 
@@ -384,11 +391,12 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
         Comfort objective: integral of j^2 dt, peak |j|, or VDV (optimised through a surrogate,
         reported exactly); ``"time"`` gives a front of one point, the minimum-time profile.
     points : int
-        Number of travel times T_k, evenly spread from the minimum time to ``slack`` x it.
+        Number of travel times T_k, evenly spread from the minimum time to ``slack`` x it, in
+        [1, 500] (budget: `profiles.ranges.MAX_POINTS`, each point is one solve).
     slack : float
-        Upper end of the front as a multiple of the minimum travel time, > 1.
+        Upper end of the front as a multiple of the minimum travel time, in (1, 100].
     n_intervals : int
-        Intervals of the comfort transcription.
+        Intervals of the comfort transcription, in [10, 5000] (budget: `profiles.ranges.MAX_INTERVALS`).
     warm_start : bool
         Start each solve from the previous one (default); ``False`` solves each point cold.
     dt : float [s]
@@ -410,12 +418,10 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     points = _check_points(points)
     n_intervals = _check_intervals(n_intervals)
     dt = _check_dt(dt, objective)
-    try:
-        slack = float(slack)
-    except (TypeError, ValueError):
-        raise ProfileError(f"slack: must be a number > 1, got {slack!r}") from None
-    if not math.isfinite(slack) or slack <= 1:
-        raise ProfileError(f"slack: must be a finite number > 1, got {slack:g}")
+    slack = check_range("slack", slack)
+    max_iter = _check_max_iter(max_iter)
+    if not isinstance(warm_start, bool):
+        raise ProfileError(f"warm_start: must be True or False, got {warm_start!r}")
     first, opt = _time_point(ocp.distance, ocp.limits, dt)
     T0 = opt.travel_time
     meta = {"slack": slack, "n_intervals": n_intervals, "warm_start": warm_start}

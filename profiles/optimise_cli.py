@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from . import analytic
-from .cliutil import integer, number
+from .cliutil import budget, ranged
 from .errors import InfeasibleProfileError, ProfileError
 from .front import MEASURES, OBJECTIVE_LABEL, OBJECTIVE_MEASURE, Front, FrontPoint, references, standing
 from .limits import COMFORT_ACCEL, ProfileLimits
@@ -51,23 +51,23 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "optimise", help="Pareto front of optimal profiles: travel time against jerk or VDV (CasADi/IPOPT)",
         description="Optimal rest-to-rest lead profiles (CasADi + IPOPT) and the Pareto front of travel time "
                     "against a comfort objective, beside the step, ramp and smooth profiles.")
-    p.add_argument("--distance", type=number("m"), default=analytic.PAPER_DISTANCE,
+    p.add_argument("--distance", type=ranged("distance"), default=analytic.PAPER_DISTANCE,
                    help="distance between the stops [m] (default 720)")
-    p.add_argument("--vmax", type=number("m/s"), default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
-    p.add_argument("--amax", type=number("m/s^2"), default=COMFORT_ACCEL,
+    p.add_argument("--vmax", type=ranged("vmax"), default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
+    p.add_argument("--amax", type=ranged("max_accel"), default=COMFORT_ACCEL,
                    help="acceleration limit [m/s^2] (default 2.5, the paper's comfortable range)")
-    p.add_argument("--dmax", type=number("m/s^2"), default=COMFORT_ACCEL,
+    p.add_argument("--dmax", type=ranged("max_decel"), default=COMFORT_ACCEL,
                    help="deceleration limit, positive [m/s^2] (default 2.5)")
-    p.add_argument("--jmax", type=number("m/s^3", none="none"), default=None,
+    p.add_argument("--jmax", type=ranged("max_jerk", none="none"), default=None,
                    help="jerk limit [m/s^3], or none (default none)")
     p.add_argument("--objective", choices=tuple(OBJECTIVE_MEASURE), default="jerk",
                    help="jerk (integral j^2 dt), peak-jerk, vdv or time (default jerk)")
-    p.add_argument("--points", type=integer(1), default=20, help="points of the front (default 20)")
-    p.add_argument("--slack", type=number("", 1.0), default=1.5,
+    p.add_argument("--points", type=budget("points"), default=20, help="points of the front (default 20)")
+    p.add_argument("--slack", type=ranged("slack"), default=1.5,
                    help="front ends at SLACK x the minimum travel time, > 1 (default 1.5)")
-    p.add_argument("--time", type=number("s"), default=None, help="one profile with this travel time [s] instead of a front")
-    p.add_argument("--intervals", type=integer(10), default=200, help="intervals of the transcription (default 200)")
-    p.add_argument("--max-iter", type=integer(1), default=3000, help="IPOPT iteration cap per solve (default 3000)")
+    p.add_argument("--time", type=ranged("travel_time"), default=None, help="one profile with this travel time [s] instead of a front")
+    p.add_argument("--intervals", type=budget("n_intervals"), default=200, help="intervals of the transcription (default 200)")
+    p.add_argument("--max-iter", type=budget("max_iter"), default=3000, help="IPOPT iteration cap per solve (default 3000)")
     p.add_argument("--out", default=None, metavar="DIR", help="write front.csv, references.csv, one CSV per profile "
                                                               "and pareto.png into DIR (atomically)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")

@@ -36,19 +36,55 @@ from .rest import arrival_time
 MAX_SAMPLES = 20_000_000
 
 
+#: Fewest grid samples one motion may span: a travel time is reported on the grid (the first
+#: sample at or after the end of the motion), so its error is up to one step; 100 samples keep it
+#: within 1 % of the motion, and the derivatives (a, j) are resolved at all.
+MIN_MOTION_SAMPLES = 100
+#: Largest file `from_csv` / `from_json` read [bytes] (a profile of MAX_SAMPLES at ~100 bytes a row
+#: is 2 GB; 256 MB is 2.5 million samples, 40 minutes at 1 ms).
+MAX_FILE_BYTES = 256 * 2**20
+
+
 def grid_size(duration: float, dt: float) -> int:
-    """Samples of a uniform grid of step dt [s] covering duration [s]; ProfileError past MAX_SAMPLES."""
-    n = math.ceil(duration / dt - 1e-9) + 1
-    if n > MAX_SAMPLES:
-        raise ProfileError(f"grid: {duration:g} s at dt = {dt:g} s needs {n:,} samples, more than {MAX_SAMPLES:,}; "
-                           "check the profile's parameters or use a larger dt")
-    return int(n)
+    """Samples of a uniform grid of step dt [s] covering duration [s]; ProfileError past MAX_SAMPLES.
+
+    Checked before anything is allocated; the message gives the estimate, the budget and the way
+    out (a larger dt or a shorter motion).
+    """
+    try:
+        duration, dt = float(duration), float(dt)
+    except (TypeError, ValueError):
+        raise ProfileError(f"grid: duration and dt must be numbers, got {duration!r} and {dt!r}") from None
+    if not (math.isfinite(duration) and duration >= 0):
+        raise ProfileError(f"grid: duration must be a finite number >= 0 s, got {duration:g}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise ProfileError(f"dt: must be a finite number > 0 s, got {dt:g}")
+    est = duration / dt
+    if not math.isfinite(est) or est + 1 > MAX_SAMPLES:
+        raise ProfileError(f"grid: {duration:.6g} s at dt = {dt:g} s needs {est + 1:.3g} samples, more than the "
+                           f"budget of {MAX_SAMPLES:,} (profiles.profile.MAX_SAMPLES); use a dt of at least "
+                           f"{duration / (MAX_SAMPLES - 1):.3g} s or check the profile's parameters")
+    return int(math.ceil(est - 1e-9) + 1)
+
+
+def check_motion_samples(duration: float, dt: float, what: str = "motion") -> None:
+    """ProfileError unless a motion of `duration` [s] spans >= MIN_MOTION_SAMPLES steps of dt [s]."""
+    if duration / dt < MIN_MOTION_SAMPLES * (1 - 1e-9):
+        raise ProfileError(f"dt: {dt:g} s is too coarse for a {what} of {duration:.6g} s; it needs at least "
+                           f"{MIN_MOTION_SAMPLES} samples (dt <= {duration / MIN_MOTION_SAMPLES:.3g} s) so that "
+                           "its travel time is within 1 % and its acceleration resolved")
+
 
 _COLUMNS = ("time_s", "position_m", "speed_mps", "accel_mps2", "jerk_mps3")
 
 
-def _readonly(a: Any) -> np.ndarray:
-    arr = np.array(a, dtype=float, copy=True)
+def _readonly(a: Any, key: str = "array") -> np.ndarray:
+    if isinstance(a, (str, bytes, dict)) or a is None:
+        raise ProfileError(f"profile {key}: must be an array of numbers, got {type(a).__name__}")
+    try:
+        arr = np.array(a, dtype=float, copy=True)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ProfileError(f"profile {key}: must be an array of numbers ({exc})") from None
     arr.setflags(write=False)
     return arr
 
@@ -82,7 +118,7 @@ class VelocityProfile:
     meta: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
-        arrays = {k: _readonly(getattr(self, k)) for k in ("t", "x", "v", "a", "j")}
+        arrays = {k: _readonly(getattr(self, k), k) for k in ("t", "x", "v", "a", "j")}
         n = arrays["t"].shape
         for key, arr in arrays.items():
             if arr.ndim != 1 or arr.shape != n:
@@ -97,6 +133,13 @@ class VelocityProfile:
             raise ProfileError(f"profile t: must start at 0 s, starts at {t[0]:g} s")
         if np.any(np.diff(t) <= 0):
             raise ProfileError("profile t: times must be strictly increasing")
+        if not isinstance(self.name, str):
+            raise ProfileError(f"profile name: must be a string, got {type(self.name).__name__}")
+        if self.smoothness is not None and (isinstance(self.smoothness, bool) or not isinstance(self.smoothness, int)
+                                            or not 0 <= self.smoothness <= 10):
+            raise ProfileError(f"profile smoothness: must be None or an integer in [0, 10], got {self.smoothness!r}")
+        if not isinstance(self.meta, dict):
+            raise ProfileError(f"profile meta: must be a dict, got {type(self.meta).__name__}")
         object.__setattr__(self, "meta", dict(self.meta))
 
     # ------------------------------------------------------------------ construction
@@ -121,8 +164,10 @@ class VelocityProfile:
         numerical derivatives (`numpy.gradient`). Smooth the data first if it is coarse: see
         `profiles.cycles` for how 1 Hz drive cycles are brought onto a fine grid.
         """
-        t = np.asarray(t, dtype=float)
-        v = np.asarray(v, dtype=float)
+        t = _readonly(t, "t")
+        v = _readonly(v, "v")
+        if not isinstance(x0, (int, float)) or isinstance(x0, bool) or not math.isfinite(x0):
+            raise ProfileError(f"from_samples: x0 must be a finite number [m], got {x0!r}")
         if t.ndim != 1 or v.shape != t.shape:
             raise ProfileError(f"from_samples: t and v must be 1-D arrays of equal length, got {t.shape} and {v.shape}")
         if t.size < 3:
@@ -221,7 +266,12 @@ class VelocityProfile:
         Returns a dict with keys ``x`` [m], ``v`` [m/s], ``a`` [m/s^2], ``j`` [m/s^3]; scalars for
         a scalar t. Outside the grid the motion holds its last state (at rest after the stop).
         """
-        tq = np.asarray(t, dtype=float)
+        if isinstance(t, (str, bytes)) or t is None:
+            raise ProfileError(f"at_time: t must be a number or an array of numbers [s], got {t!r}")
+        try:
+            tq = np.asarray(t, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ProfileError(f"at_time: t must be a number or an array of numbers [s] ({exc})") from None
         if not np.all(np.isfinite(tq)):
             raise ProfileError("at_time: t must be finite")
         out = {}
@@ -237,8 +287,11 @@ class VelocityProfile:
         after `duration`. A finer grid cannot restore detail the samples do not hold: to bring
         1 Hz data onto 1 ms use `profiles.cycles`, which interpolates speed smoothly.
         """
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-            raise ProfileError(f"resample: dt must be a finite number > 0 s, got {dt!r}")
+        from .ranges import DT
+
+        dt = DT.check(dt, "resample: dt")
+        if dt > self.duration:
+            raise ProfileError(f"resample: dt = {dt:g} s is longer than the profile ({self.duration:g} s)")
         tn = np.arange(grid_size(self.duration, dt)) * dt
         s = self.at_time(tn)
         return VelocityProfile(t=tn, x=s["x"], v=s["v"], a=s["a"], j=s["j"], name=self.name,
@@ -246,6 +299,9 @@ class VelocityProfile:
 
     def window(self, t_start: float, t_end: float) -> "VelocityProfile":
         """The samples with t_start <= t <= t_end [s], with time shifted to start at 0."""
+        for label, val in (("t_start", t_start), ("t_end", t_end)):
+            if isinstance(val, bool) or not isinstance(val, (int, float, np.floating, np.integer)) or not math.isfinite(val):
+                raise ProfileError(f"window: {label} must be a finite number [s], got {val!r}")
         keep = (self.t >= t_start - 1e-12) & (self.t <= t_end + 1e-12)
         if keep.sum() < 2:
             raise ProfileError(f"window: [{t_start:g}, {t_end:g}] s holds fewer than 2 samples of {self.name or 'the profile'}")
@@ -297,31 +353,50 @@ class VelocityProfile:
 
     @classmethod
     def from_csv(cls, path: str | os.PathLike) -> "VelocityProfile":
-        """Read a file written by `to_csv`."""
+        """Read a file written by `to_csv`.
+
+        Raises `ProfileError` naming the file (and line): missing, a folder, over
+        `MAX_FILE_BYTES`, not UTF-8, empty, a wrong header, a row of the wrong width or with a
+        non-number, or arrays that do not make a profile.
+        """
+        from .fileio import read_text_file
+
+        text = read_text_file(path, MAX_FILE_BYTES, "profile CSV")
         path = Path(path)
         name, smooth = "", None
+        lines = text.splitlines()
+        start = 0
+        if lines and lines[0].startswith("#"):
+            meta = dict(p.split("=", 1) for p in lines[0][1:].strip().split(";") if "=" in p)
+            name = meta.get("name", "")
+            sm = meta.get("smoothness", "").strip()
+            if sm:
+                try:
+                    smooth = int(sm)
+                except ValueError:
+                    raise ProfileError(f"{path}:1: smoothness must be an integer, got {sm!r}") from None
+            start = 1
+        rows = [(n, r) for n, r in enumerate(csv.reader(lines[start:]), start=start + 1) if r]
+        if not rows:
+            raise ProfileError(f"{path}: no header; expected {','.join(_COLUMNS)}")
+        (hline, header), body = rows[0], rows[1:]
+        if tuple(h.strip() for h in header) != _COLUMNS:
+            raise ProfileError(f"{path}:{hline}: header must be {','.join(_COLUMNS)}")
+        data = np.empty((len(body), len(_COLUMNS)))
+        for i, (n, row) in enumerate(body):
+            if len(row) != len(_COLUMNS):
+                raise ProfileError(f"{path}:{n}: expected {len(_COLUMNS)} columns, got {len(row)} (truncated file?)")
+            try:
+                data[i] = [float(c) for c in row]
+            except ValueError:
+                raise ProfileError(f"{path}:{n}: not a number in {','.join(row)[:80]!r}") from None
+        if len(body) < 2:
+            raise ProfileError(f"{path}: needs at least 2 data rows, has {len(body)}")
         try:
-            with open(path, newline="") as fh:
-                first = fh.readline()
-                if first.startswith("#"):
-                    meta = dict(p.split("=", 1) for p in first[1:].strip().split(";") if "=" in p)
-                    name = meta.get("name", "")
-                    smooth = int(meta["smoothness"]) if meta.get("smoothness") else None
-                else:
-                    fh.seek(0)
-                reader = csv.reader(fh)
-                header = next(reader)
-                if tuple(h.strip() for h in header) != _COLUMNS:
-                    raise ProfileError(f"{path}: header must be {','.join(_COLUMNS)}")
-                data = np.array([[float(c) for c in row] for row in reader if row], dtype=float)
-        except OSError as exc:
-            raise ProfileError(f"{path}: cannot read ({exc.strerror})") from None
-        except (ValueError, StopIteration) as exc:
-            if isinstance(exc, ProfileError):
-                raise
-            raise ProfileError(f"{path}: not a profile CSV ({exc})") from None
-        return cls(t=data[:, 0], x=data[:, 1], v=data[:, 2], a=data[:, 3], j=data[:, 4],
-                   name=name, smoothness=smooth)
+            return cls(t=data[:, 0], x=data[:, 1], v=data[:, 2], a=data[:, 3], j=data[:, 4],
+                       name=name, smoothness=smooth)
+        except ProfileError as exc:
+            raise ProfileError(f"{path}: {exc}") from None
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
         """JSON text of the profile (arrays as lists, full precision); written atomically if path."""
@@ -335,16 +410,32 @@ class VelocityProfile:
 
     @classmethod
     def from_json(cls, source: str | os.PathLike) -> "VelocityProfile":
-        """Read JSON text, or a file, written by `to_json`."""
-        text = str(source)
-        if not text.lstrip().startswith("{"):
-            try:
-                text = Path(source).read_text()
-            except OSError as exc:
-                raise ProfileError(f"{source}: cannot read ({exc.strerror})") from None
+        """Read JSON text, or a file, written by `to_json`.
+
+        Raises `ProfileError` naming the file: missing, a folder, over `MAX_FILE_BYTES`, not
+        UTF-8, empty, not JSON (with its line), or not a profile (the missing or bad key named).
+        """
+        from .fileio import read_text_file
+
+        if not isinstance(source, (str, os.PathLike)):
+            raise ProfileError(f"from_json: expected JSON text or a file path, got {type(source).__name__}")
+        if isinstance(source, str) and source.lstrip().startswith("{"):
+            text, where = source, "JSON text"
+        else:
+            text, where = read_text_file(source, MAX_FILE_BYTES, "profile JSON"), str(source)
         try:
             doc = json.loads(text)
-            return cls(**{k: np.asarray(doc[k], dtype=float) for k in ("t", "x", "v", "a", "j")},
+        except json.JSONDecodeError as exc:
+            raise ProfileError(f"{where}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        except RecursionError:
+            raise ProfileError(f"{where}: not a profile JSON (nested too deeply)") from None
+        if not isinstance(doc, dict):
+            raise ProfileError(f"{where}: not a profile JSON (expected an object, got {type(doc).__name__})")
+        missing = [k for k in ("t", "x", "v", "a", "j") if k not in doc]
+        if missing:
+            raise ProfileError(f"{where}: not a profile JSON (missing key {', '.join(missing)})")
+        try:
+            return cls(**{k: doc[k] for k in ("t", "x", "v", "a", "j")},
                        name=doc.get("name", ""), smoothness=doc.get("smoothness"))
-        except (KeyError, TypeError, json.JSONDecodeError) as exc:
-            raise ProfileError(f"{source if len(str(source)) < 200 else 'JSON'}: not a profile JSON ({exc})") from None
+        except ProfileError as exc:
+            raise ProfileError(f"{where}: {exc}") from None

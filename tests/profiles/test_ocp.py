@@ -18,7 +18,7 @@ from profiles.optimal import _initial_guess  # internal on purpose: the cubic st
                                           ("max_jerk", 0.0), ("max_speed", math.inf), ("max_accel", "fast")])
 def test_limits_reject_non_positive_and_nan_naming_the_field(field, value):
     kw = {"max_speed": 15.4, "max_accel": 2.5, "max_decel": 2.5, "max_jerk": 2.0, field: value}
-    with pytest.raises(ProfileError, match=f"^{field}: must be a finite number > 0"):
+    with pytest.raises(ProfileError, match=rf"^{field}: must be a finite number in [\[(]"):
         ProfileLimits(**kw)
 
 

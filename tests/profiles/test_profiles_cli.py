@@ -107,4 +107,6 @@ def test_unwritable_output_is_one_line_exit_2(tmp_path):
 
 def test_absurd_parameters_are_refused_before_allocating():
     res = run("show", "smooth", "--peak-accel", "1e-9")
-    assert res.returncode == 2 and "more than 20,000,000" in res.stderr
+    assert res.returncode == 2 and "--peak-accel: must be a finite number in [0.001, 1000]" in res.stderr
+    res = run("show", "smooth", "--peak-accel", "1e-3", "--distance", "1e7", "--vmax", "100")
+    assert res.returncode == 2 and "more than the budget of 20,000,000" in res.stderr
