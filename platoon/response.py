@@ -4,7 +4,7 @@
 summary per vehicle (`vehicle_summary`). The summary is computed by the simulator as each
 vehicle finishes, and it is the one definition of its quantities in the toolkit: the evaluation
 rows (`evaluation.compare`), the command-line tables and the sweeps read these numbers, they do
-not compute them again. Keys carry their units (the vocabulary table in the README).
+not compute them again. Keys carry their units (docs/vocabulary.md).
 
 Conventions
 -----------
@@ -13,7 +13,8 @@ Conventions
   which the simulator keeps (``a_next``), so ``j`` has as many samples as ``a``;
 * the paper's jerk figures (4e-3 "m/s^3" for the ramp convoy, ...) are of the size of jerk times
   1 ms: ``peak_jerk_mps2_per_ms`` reports that convention, in m/s^2 per millisecond, whatever dt;
-* "at rest" and "arrival" follow `profiles.rest` (|v| <= 1 cm/s and |a| <= 0.01 m/s^2 to the end);
+* "at rest" and "arrival" follow `profiles.rest` (|v| <= 1 cm/s, |a| <= 0.01 m/s^2 and
+  |j| <= 0.05 m/s^3 to the end);
 * the string amplification is the last vehicle's peak |a| over the first's (`string_amplification`).
 """
 

@@ -30,8 +30,10 @@ The lead and the horizon
 ------------------------
 Vehicles start at rest at standstill spacing: x_1(0) = x_d(0) - (L_0 + r_1), L_0 = L_1 for the
 virtual lead. The default duration is the profile's plus a settling tail of
-``20 s + 4 s x N``, long enough for the slowest gain set of the paper (the new gains) to bring the
-last vehicle to rest, so that ``arrival_time_s`` is set for every vehicle. After the profile's
+``20 s + 4 s x N``, long enough for the paper's string-stable settings (h = 0.6 s, both gain sets)
+to bring the last vehicle to rest, so that ``arrival_time_s`` is set for every vehicle; a
+string-unstable convoy (h = 0.3 s, Fig. 5) may still ring at the end, and its last vehicles then
+have no arrival time (null), which says so. After the profile's
 last sample the lead holds its final speed (at rest for the stop-to-stop profiles).
 
 Far down a long convoy the front of the wave is so small that it underflows into subnormal

@@ -2,7 +2,7 @@
 
 `summary_document` gathers the scenario's settings, the lead profile's headline numbers and the
 per-vehicle summaries of `platoon.response` into one JSON-ready mapping (keys with units, the
-vocabulary table of the README); `summary_markdown` renders it as the Markdown table the command
+docs/vocabulary.md); `summary_markdown` renders it as the Markdown table the command
 prints. Both are plain functions, so a notebook gets exactly what the command line shows.
 """
 

@@ -2,22 +2,24 @@
 
 A vehicle is **at rest** at a sample when its motion has settled: its speed, acceleration and
 jerk are all negligible, |v| <= `REST_SPEED` (1 cm/s, 0.036 km/h), |a| <= `REST_ACCEL`
-(0.01 m/s^2, a tenth of what an occupant perceives) and |j| <= `REST_JERK` (0.01 m/s^3), jerk
+(0.01 m/s^2, a tenth of what an occupant perceives) and |j| <= `REST_JERK` (0.05 m/s^3), jerk
 being the forward difference of acceleration. It **arrives** at the first sample after which it
 stays at rest to the end of the trace (`arrival_time`). The travel time of a lead profile
 (`VelocityProfile.travel_time`), the arrival of every simulated vehicle (`platoon.simulate`
 summaries) and so the evaluation rows all use this function.
 
 Why three numbers: the linear convoy model brings a follower to rest asymptotically (it creeps
-at millimetres per second for tens of seconds, its acceleration and jerk smaller still), so the
-thresholds must be well above numerical zero, or the arrival would measure the creep. A planned
-stop, on the other hand, ends with a deliberate braking phase: the paper's cubic profile reaches
-rest with its speed falling as the square of the time left (below 1 cm/s for its last 0.2 s) and
-its acceleration linearly, but its jerk stays at 6 v / T_f^2 (0.51 m/s^3) until the stop, and a
-jerk-limited optimal profile brakes at its jerk limit to the end. A vehicle still braking that
-hard is not at rest: with the jerk condition every planned stop (step, ramp, cubic, optimal)
-arrives at its exact stop, to the sample, while the followers' creep is cut off by the speed and
-acceleration conditions.
+and rings at millimetres per second for tens of seconds), so the thresholds must be well above
+numerical zero, or the arrival would measure the creep. A planned stop, on the other hand, ends
+with a deliberate braking phase: the paper's cubic profile reaches rest with its speed falling as
+the square of the time left (below 1 cm/s for its last 0.2 s) and its acceleration linearly, but
+its jerk stays at 6 v / T_f^2 (0.51 m/s^3) until the stop, and a jerk-limited optimal profile
+brakes at its jerk limit to the end. A vehicle still braking that hard is not at rest: with the
+jerk condition every planned stop (step, ramp, cubic, optimal with a jerk limit above
+0.05 m/s^3) arrives at its exact stop, to the sample. The jerk bound is a tenth of the cubic's
+final jerk and a fortieth of the paper's acceptable 2 m/s^3, so a follower ringing down at up to
+5 rad/s has its arrival set by the speed and acceleration conditions, not by the jerk one.
+Arrival times are rounded to 1e-9 s, so that a grid time k dt prints as it reads.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ REST_SPEED = 1e-2
 #: Largest |acceleration| [m/s^2] of a vehicle at rest.
 REST_ACCEL = 1e-2
 #: Largest |jerk| [m/s^3] of a vehicle at rest.
-REST_JERK = 1e-2
+REST_JERK = 5e-2
 
 #: Samples examined per step of the backward search (a stopped convoy rests over a long tail).
 _CHUNK = 1 << 14
@@ -68,11 +70,13 @@ def arrival_time(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float | No
     such as a drive-cycle window).
     """
     t, v, a = np.asarray(t), np.asarray(v), np.asarray(a)
+    if t.size == 0:
+        return None
     dt = float(t[-1] - t[0]) / (t.size - 1) if t.size > 1 else 1.0
     last = last_moving(v, a, dt, a_next)
     if last == v.size - 1:
         return None
-    return 0.0 if last < 0 else float(t[last + 1])
+    return 0.0 if last < 0 else round(float(t[last + 1]), 9)
 
 
 __all__ = ["REST_SPEED", "REST_ACCEL", "REST_JERK", "last_moving", "arrival_time"]

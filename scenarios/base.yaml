@@ -12,7 +12,7 @@ platoon:
   controller:
     gains: original       # kP = 4 [1/s^2], kD = 2 [1/s]; "new": kP = 0.1609, kD = 0.6575
     headway: 0.6          # h [s]
-    feedforward: filtered # F = 1/(h s + 1): reproduces the paper (tests/test_platoon_paper.py)
+    feedforward: filtered # F = 1/(h s + 1): reproduces the paper (tests/platoon/test_paper.py)
   lead: virtual
 simulation:
   dt: 0.001               # [s]

@@ -77,7 +77,7 @@ def test_set_overrides_and_packaged_names(small, tmp_path, capsys):
 
 BAD = {
     "unknown key": ("platoon: {vehicles: 2, controler: {kp: 1}}", ["platoon.controler: unknown key (did you mean controller?)"]),
-    "wrong type": ("platoon: {vehicles: two}", ["platoon.vehicles: must be an integer >= 1, got 'two'"]),
+    "wrong type": ("platoon: {vehicles: two}", ["platoon.vehicles: must be an integer in 1..10,000 (the budget: the work grows as vehicles x samples), got 'two'"]),
     "negative lag": ("platoon: {vehicle: {lag: -0.5}}", ["platoon.vehicle.lag: must be > 0 s, got -0.5"]),
     "negative delay": ("platoon: {vehicle: {delay: -0.1}}", ["platoon.vehicle.delay: must be >= 0 s, got -0.1"]),
     "negative headway": ("platoon: {controller: {headway: -0.6}}", ["platoon.controller.headway: must be >= 0 s, got -0.6"]),
