@@ -20,8 +20,61 @@ import yaml
 PACKAGE = "platoon.paper_scenarios"
 
 
+#: Largest scenario file read [bytes]: a scenario is a page of keys; 1 MB is a thousand pages.
+MAX_FILE_BYTES = 2**20
+#: Most aliases (``*name``) in one YAML document: a scenario needs a few; a "billion laughs"
+#: document needs many to multiply its size.
+MAX_ALIASES = 100
+#: Most nodes of one document with its aliases expanded (what `_merge` and the schema walk):
+#: aliases nested a few levels deep multiply the size long before they reach `MAX_ALIASES`.
+MAX_NODES = 100_000
+
+
 class _Loader(yaml.SafeLoader):
-    """Safe YAML with YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1e-3`` as a string, not 0.001."""
+    """Safe YAML with YAML 1.2 floats (PyYAML, YAML 1.1, reads ``1e-3`` as a string, not 0.001),
+    and bounded aliases: at most `MAX_ALIASES` aliases and `MAX_NODES` nodes once they are expanded,
+    else a ``yaml.composer.ComposerError`` marked at the offending line (refused quickly, before
+    any expansion)."""
+
+    def compose_node(self, parent, index):  # type: ignore[override]
+        if self.check_event(yaml.AliasEvent):
+            self._n_aliases = getattr(self, "_n_aliases", 0) + 1
+            if self._n_aliases > MAX_ALIASES:
+                event = self.peek_event()
+                raise yaml.composer.ComposerError(
+                    None, None, f"more than {MAX_ALIASES} aliases (a YAML alias bomb?); write the values out",
+                    event.start_mark)
+        return super().compose_node(parent, index)
+
+    def compose_document(self):  # type: ignore[override]
+        node = super().compose_document()
+        if node is not None:
+            _check_expanded_size(node)
+        return node
+
+
+def _check_expanded_size(root: yaml.Node) -> None:
+    """ComposerError if the node graph, aliases expanded, has more than MAX_NODES nodes."""
+    sizes: dict[int, int] = {}
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        if id(node) in sizes:
+            continue
+        if isinstance(node, yaml.ScalarNode):
+            sizes[id(node)] = 1
+            continue
+        children = ([c for kv in node.value for c in kv] if isinstance(node, yaml.MappingNode) else list(node.value))
+        if not done:
+            stack.append((node, True))
+            stack.extend((c, False) for c in children if id(c) not in sizes)
+            continue
+        total = 1 + sum(sizes.get(id(c), 1) for c in children)
+        if total > MAX_NODES:
+            raise yaml.composer.ComposerError(
+                None, None, f"expands to more than {MAX_NODES:,} values through its aliases (a YAML alias bomb?)",
+                node.start_mark)
+        sizes[id(node)] = total
 
 
 _Loader.add_implicit_resolver(
@@ -83,12 +136,13 @@ def read(path: Path, chain: tuple[Path, ...], problems: list[str]) -> tuple[dict
         problems.append(f"{src}: extends: circular ({' -> '.join(display(c) for c in (*chain, path.resolve()))})")
         return {}, {}
     try:
-        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_Loader)
-    except FileNotFoundError:
-        problems.append(f"{src}: no such file")
+        text = _read_text(path, src)
+        doc = yaml.load(text, Loader=_Loader)
+    except ScenarioError as exc:
+        problems.extend(exc.problems)
         return {}, {}
-    except (OSError, UnicodeDecodeError) as exc:
-        problems.append(f"{src}: cannot read ({exc})")
+    except RecursionError:
+        problems.append(f"{src}: not valid YAML (nested too deeply)")
         return {}, {}
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
@@ -114,6 +168,39 @@ def read(path: Path, chain: tuple[Path, ...], problems: list[str]) -> tuple[dict
                 base, prov = read(target, (*chain, path.resolve()), problems)
     _merge(base, doc, prov, src, ())
     return base, prov
+
+
+def _read_text(path: Path, src: str) -> str:
+    """The UTF-8 text of a scenario file (BOM dropped), or ScenarioError naming the file.
+
+    Refused before reading: a missing file, a folder, a file over `MAX_FILE_BYTES`; after: bytes
+    that are not UTF-8 (the first bad byte and its offset named), NUL bytes.
+    """
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise ScenarioError([f"{src}: no such file"]) from None
+    except OSError as exc:
+        raise ScenarioError([f"{src}: cannot read ({exc.strerror or exc})"]) from None
+    if path.is_dir():
+        raise ScenarioError([f"{src}: is a folder, expected a scenario YAML file"])
+    if not path.is_file():
+        raise ScenarioError([f"{src}: not a regular file, expected a scenario YAML file"])
+    if st.st_size > MAX_FILE_BYTES:
+        raise ScenarioError([f"{src}: {st.st_size:,} bytes, over the {MAX_FILE_BYTES:,}-byte budget of a scenario "
+                             "file (platoon.composition.MAX_FILE_BYTES)"])
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError([f"{src}: cannot read ({exc.strerror or exc})"]) from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError([f"{src}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"]) from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise ScenarioError([f"{src}: line {line}: not text (NUL byte)"])
+    return text
 
 
 def _merge(base: dict, over: dict, prov: dict, src: str, prefix: tuple) -> None:
@@ -164,10 +251,17 @@ def apply_overrides(cfg: dict, prov: dict, overrides: list[str], problems: list[
         if not all(parts):
             problems.append(f"--set {item}: key must be dotted names, e.g. platoon.vehicles")
             continue
+        if len(text) > 10_000:
+            problems.append(f"--set {key}: value of {len(text):,} characters, over the 10,000 budget of one value")
+            continue
         try:
             value = yaml.load(text, Loader=_Loader) if text.strip() else None
-        except yaml.YAMLError:
-            problems.append(f"--set {key}: value {text!r} is not valid YAML")
+        except yaml.YAMLError as exc:
+            why = getattr(exc, "problem", None)
+            problems.append(f"--set {key}: value {text[:60]!r} is not valid YAML" + (f" ({why})" if why else ""))
+            continue
+        except RecursionError:
+            problems.append(f"--set {key}: value nested too deeply")
             continue
         node = cfg
         for k, p in enumerate(parts[:-1]):
