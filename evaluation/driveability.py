@@ -14,7 +14,8 @@ This module therefore fixes a precise, documented definition for each, chosen so
 
 All functions take a time grid t [s] (uniform, strictly increasing, >= 2 samples) and an
 acceleration trace a [m/s^2] of the same length; non-finite or empty input raises
-`EvaluationError`. Times of events are linearly interpolated between samples.
+`EvaluationError`. Threshold crossings (response time, bump) are linearly interpolated between
+samples; peaks and troughs are samples.
 
 Glossary of parameters
 ----------------------
@@ -25,13 +26,60 @@ t_request [s]
     Default: the first sample.
 dead_band [m/s^2]
     Size of a change of acceleration below which it is treated as numerical ripple, not as a
-    new peak or a change of sign (default 0.05 m/s^2 for peaks, 0.1 m/s^2 for sign reversals,
-    both well below what an occupant perceives, ~0.1-0.2 m/s^2).
-window [s]
-    How long after a peak a drop still counts as part of the same event (default 2 s: the
-    half-period of the slowest lightly damped oscillation of the paper's loops, ~0.25 Hz, and
-    short enough that the deliberate braking at the next stop sign, tens of seconds later, never
-    enters a kick or stumble).
+    new peak, a new trough or a change of sign (default 0.05 m/s^2 for peaks and troughs, 0.1
+    m/s^2 for sign reversals, both well below what an occupant perceives, ~0.1-0.2 m/s^2).
+rest_band [m/s^2]
+    |a| at or below this counts as "at rest in acceleration" (cruising or standing): default the
+    sign dead band, 0.1 m/s^2. Used to end a kick or stumble event (below).
+PLATEAU_TOLERANCE [m/s^2]
+    1e-6 m/s^2: accelerations closer than this are equal, so a plateau (of a peak or a trough)
+    counts as one extremum at its first sample. A plateau tilted by 1e-9 m/s^2 per second changes
+    by 1e-6 m/s^2 only after 1000 s, so a flat top and a slightly tilted one give the same peak.
+
+Kick and stumble: where the drop ends
+-------------------------------------
+Both are the drop from a peak (the first peak of the rise for the stumble, the global maximum
+for the kick) to the first trough after it (`first_trough`): scanning forward from the peak,
+the lowest acceleration before it rises again by more than the dead band. No fixed window is
+used. An earlier version looked for the lowest value within 2 s of the peak, "the half-period of
+the slowest lightly damped oscillation of the paper's loops"; that holds for the original gains
+(kP 4, kD 2) but not for the paper's new gains (kP 0.1609, kD 0.6575, h = 0.6 s), whose
+maximum-to-trough time is 5-9 s, so a 2 s window cut the drop off mid-fall (fig14 vehicle 5:
+stumble 1.88 m/s^2 in 2 s, 7.01 m/s^2 to its trough). Measured on every packaged scenario
+(`platoon.load_scenario(name).simulate()`, all five vehicles, stumble and kick together):
+
+    ========  ==================  =========  ========================  =============  ==============
+    scenario  gains, headway       peak ->    longest stay at rest       latest trough   lead first
+                                   trough     between peak and trough    [s]             brakes [s]
+                                   [s]        / rise time
+    ========  ==================  =========  ========================  =============  ==============
+    fig05     4, 2; h 0.3 s        1.4-1.8    0.06                       59.1 (*)        46.75
+    fig06     4, 2; h 0.3 s        0.9-6.9    0.10                       14.2            46.75
+    fig07     4, 2; h 0.6 s        1.3-1.4    0.00                        5.2            46.75
+    fig09     4, 2; h 0.6 s        6.9-10.4   (ends at rest, below)      17.8            46.75
+    fig14     new; h 0.6 s         5.1-5.2    0.08                       11.8            46.75
+    fig16     new; h 0.6 s         8.0-9.2    0.12                       18.5            46.75
+    fig18/20  4, 2; US06           1.6-3.1    0.03                       54.2 (US06)     13.38
+    fig19/21  new; US06            2.8-7.5    0.20                       559 / 19.0      13.38
+    ========  ==================  =========  ========================  =============  ==============
+
+    (*) fig05 vehicle 4's global maximum itself lies in the oscillation after the stop-sign
+    braking (h = 0.3 s is the paper's unstable case); its trough follows 1.5 s later.
+
+The peak-to-trough time spans 0.9 to 10.4 s over these gain sets, so no single window fits
+them all; the trough rule adapts to each trace. It needs one guard: a trace whose acceleration
+falls from its peak to zero without rising again (the smooth profile with the original gains,
+fig09 vehicle 1) would carry the scan through the cruise into the planned braking at the far
+stop sign and only find its trough there (fig09 vehicle 1: stumble 3.41 m/s^2 = its peak plus
+the braking). So the scan also ends at the end of the acceleration event: when a has stayed at
+rest (|a| <= rest_band) for as long as the event's rise took, from the last sample at rest
+before the peak to the peak (measured: 0.8-7.0 s). An oscillation passes through the rest band
+in a fraction of that (at most 0.20 of it in the table), while the cruise before the stop-sign
+braking lasts tens of seconds (fig09 vehicle 1: the event ends at 20.4 s, the lead brakes at
+46.75 s; its stumble is 1.71 m/s^2, the drop to the cruise). Limits of the rule: a trip that
+brakes without cruising (no stretch at rest) has its braking counted; in a drive cycle (US06)
+the cycle's own decelerations count wherever they follow a peak without a stretch at rest,
+since no rule on the trace alone can tell a planned deceleration from a shuffle.
 
 References
 ----------
@@ -58,7 +106,8 @@ from .errors import EvaluationError
 RESPONSE_THRESHOLD = 0.5
 DEFAULT_PEAK_DEAD_BAND = 0.05
 DEFAULT_SIGN_DEAD_BAND = 0.1
-DEFAULT_WINDOW = 2.0
+#: Two accelerations closer than this [m/s^2] are equal: a plateau's samples (first peak, trough).
+PLATEAU_TOLERANCE = 1e-6
 #: Speed [m/s] above which a vehicle counts as moving for the time gap.
 MOVING_SPEED = 1.0
 
@@ -143,27 +192,47 @@ def response_time(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, t_re
     return max(tc - t0, 0.0)
 
 
+def _plateau_start(seg: np.ndarray, value: float) -> int:
+    """Index of the first sample of `seg` within `PLATEAU_TOLERANCE` of `value` (a plateau at its start)."""
+    return int(np.flatnonzero(np.abs(seg - value) <= PLATEAU_TOLERANCE)[0])
+
+
+def _check_band(name: str, value: float, *, allow_zero: bool = False) -> None:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or value < 0 or (value == 0 and not allow_zero):
+        raise EvaluationError(f"{name}: must be a finite number {'>=' if allow_zero else '>'} 0 m/s^2, got {value!r}")
+
+
+def _peak_index(t: np.ndarray, a: np.ndarray, threshold: float, dead_band: float, k0: int) -> int:
+    """Sample index of the first peak of the rise at or after sample k0, or -1 (see `first_peak`)."""
+    _check_band("dead_band", dead_band)
+    _, kr = _crossing_time(t, a, threshold, k0)
+    if kr < 0:
+        return -1
+    seg = a[kr:]
+    fall = np.flatnonzero(np.maximum.accumulate(seg) - seg > dead_band)
+    rise = seg[:int(fall[0]) if fall.size else seg.size]
+    return kr + _plateau_start(rise, float(rise.max()))
+
+
 def first_peak(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band: float = DEFAULT_PEAK_DEAD_BAND,
                t_request: float | None = None) -> tuple[float, float] | None:
     """The first peak of the acceleration rise: (time [s], value [m/s^2]), or None if no rise.
 
-    Definition: scanning forward from the first time a reaches `threshold`, the first peak is the
-    largest value reached before a first falls more than `dead_band` below its running maximum
-    (or before the trace ends). The dead band keeps numerical ripple on a plateau from counting
-    as a peak; a plateau followed by a fall has its peak at the plateau's first sample at the
-    running maximum.
+    Definition: the rise starts at the first sample at or after the request where a reaches
+    `threshold` [m/s^2] and ends at the first sample where a has fallen more than `dead_band`
+    [m/s^2] below its running maximum (or at the end of the trace). The peak is the first sample
+    of the rise within `PLATEAU_TOLERANCE` (1e-6 m/s^2) of the rise's largest a, so a plateau
+    counts as one peak at its start: a flat top and the same top tilted by 1e-9 m/s^2 per second
+    (either way) have the same peak, at the start of the top, with values equal to 1e-6 m/s^2. A
+    top with ripple below the dead band peaks at its highest crest, within the ripple of the flat
+    top's value. A rise that approaches its level asymptotically peaks where it comes within the
+    tolerance of its largest value.
     """
     t, a, _ = check_trace(t, a)
     _, k0 = _request_index(t, t_request)
-    _, kr = _crossing_time(t, a, threshold, k0)
-    if kr < 0:
-        return None
-    seg = a[kr:]
-    drop = np.maximum.accumulate(seg) - seg
-    fall = np.flatnonzero(drop > dead_band)
-    end = int(fall[0]) if fall.size else seg.size
-    kp = kr + int(np.argmax(seg[:end]))
-    return float(t[kp]), float(a[kp])
+    kp = _peak_index(t, a, threshold, dead_band, k0)
+    return None if kp < 0 else (float(t[kp]), float(a[kp]))
 
 
 def initial_bump(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band: float = DEFAULT_PEAK_DEAD_BAND,
@@ -207,67 +276,98 @@ def initial_bump(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_
     return float((level - a0) / (tf - t0))
 
 
-def _drop_within(t: np.ndarray, a: np.ndarray, k: int, window: float) -> float:
-    """a[k] minus the lowest a in [t[k], t[k] + window] [m/s^2]."""
-    stop = int(np.searchsorted(t, t[k] + window + 1e-12, side="right"))
-    return float(a[k] - a[k:stop].min())
+def _trough_index(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float) -> int:
+    """Sample index of the first trough after the peak at sample kp (see `first_trough`)."""
+    _check_band("dead_band", dead_band)
+    _check_band("rest_band", rest_band, allow_zero=True)
+    at_rest = np.abs(a) <= rest_band
+    before = np.flatnonzero(at_rest[:kp + 1])
+    rise = float(t[kp] - t[int(before[-1]) if before.size else 0])
+    # stretches at rest from the peak on: [starts, stops) in samples
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], at_rest[kp:].astype(np.int8), [0]))))
+    starts, stops = kp + edges[::2], kp + edges[1::2]
+    long_enough = np.flatnonzero(t[stops - 1] - t[starts] >= rise - 1e-9 * max(rise, 1.0))
+    if long_enough.size:
+        ks = int(starts[long_enough[0]])
+        end = int(np.searchsorted(t, t[ks] + rise - 1e-9 * max(rise, 1.0))) + 1
+    else:
+        end = a.size
+    seg = a[kp:end]
+    rises = np.flatnonzero(seg - np.minimum.accumulate(seg) > dead_band)
+    fall = seg[:int(rises[0]) if rises.size else seg.size]
+    return kp + _plateau_start(fall, float(fall.min()))
 
 
-def kick(t: Any, a: Any, *, window: float = DEFAULT_WINDOW) -> float:
-    """Kick: the largest drop of acceleration after the vehicle reaches its maximum [m/s^2].
+def first_trough(t: Any, a: Any, t_peak: float, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND,
+                 rest_band: float = DEFAULT_SIGN_DEAD_BAND) -> tuple[float, float]:
+    """The first trough after a peak at `t_peak` [s]: (time [s], value [m/s^2]).
+
+    Definition (module notes, "Kick and stumble"): scanning forward from the peak, the trough is
+    the lowest a before a first rises more than `dead_band` [m/s^2] above its running minimum.
+    The scan also stops at the end of the trace and at the end of the event: once a has stayed at
+    rest, |a| <= `rest_band` [m/s^2], for as long as the event's rise took (from the last sample
+    at rest before the peak to the peak). A flat bottom counts as one trough at its start
+    (`PLATEAU_TOLERANCE`).
+    """
+    t, a, _ = check_trace(t, a)
+    if not (isinstance(t_peak, (int, float)) and t[0] <= t_peak <= t[-1]):
+        raise EvaluationError(f"t_peak: must lie in the trace [{t[0]:g}, {t[-1]:g}] s, got {t_peak!r}")
+    kp = min(int(np.searchsorted(t, t_peak - 1e-9 * max(1.0, abs(t_peak)))), t.size - 1)
+    kt = _trough_index(t, a, kp, dead_band, rest_band)
+    return float(t[kt]), float(a[kt])
+
+
+def kick(t: Any, a: Any, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND, rest_band: float = DEFAULT_SIGN_DEAD_BAND) -> float:
+    """Kick: the drop of acceleration from the vehicle's maximum to the first trough after it [m/s^2].
 
     The paper: "the maximum drop in the acceleration after the vehicle attains its maximum
     acceleration"; a too steep rise overshoots and then drops, so its kick is higher. Definition:
 
-        kick = a_max - min { a(t) : t_max <= t <= t_max + window }
+        kick = a_max - a_trough
 
-    where t_max is the last sample of the plateau at the global maximum a_max (samples within
-    1e-6 m/s^2 of it, contiguous with the first maximum). The window (default 2 s, module notes)
-    confines the drop to the event the maximum starts; without it the largest drop after the
-    maximum of a stop-to-stop trip would always be the planned braking at the far stop sign,
-    which says nothing about the kick.
+    where a_max is the global maximum of the trace, taken at the start of its plateau (the first
+    sample within `PLATEAU_TOLERANCE` of it, as in `first_peak`), and a_trough the first trough
+    after it (`first_trough`: the lowest a before a rises again by more than `dead_band`, or
+    before the event ends at rest, or the trace ends). Ending the drop at the first trough keeps
+    the planned braking at the far stop sign out of the kick (module notes).
 
     Returns
     -------
     float [m/s^2], >= 0.
     """
     t, a, _ = check_trace(t, a)
-    _positive_window(window)
-    km = int(np.argmax(a))
-    below = np.flatnonzero(a[km:] < a[km] - 1e-6)
-    ke = km + (int(below[0]) - 1 if below.size else a.size - km - 1)
-    return float(a[km] - a[km:int(np.searchsorted(t, t[ke] + window + 1e-12, side="right"))].min())
+    km = _plateau_start(a, float(a.max()))
+    return float(a[km] - a[_trough_index(t, a, km, dead_band, rest_band)])
 
 
 def stumble(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band: float = DEFAULT_PEAK_DEAD_BAND,
-            window: float = DEFAULT_WINDOW, t_request: float | None = None) -> float:
+            rest_band: float = DEFAULT_SIGN_DEAD_BAND, t_request: float | None = None) -> float:
     """Stumble: the drop of acceleration right after torque is first requested [m/s^2].
 
     The paper: "the drop in the acceleration when the torque is requested from the vehicle",
     which "will also capture the behaviour when the acceleration shuffles between positive and
     negative values"; it is highest for the first vehicle, which "makes an instant start".
-    Definition: the drop from the first peak of the rise (`first_peak`) to the lowest
-    acceleration within `window` seconds after it:
+    Definition: the drop from the first peak of the rise (`first_peak`) to the first trough after
+    it (`first_trough`, the same trough rule as `kick`):
 
-        stumble = a_p - min { a(t) : t_p <= t <= t_p + window }.
+        stumble = a_p - a_trough.
 
     A drop that carries the acceleration below zero (a shuffle into braking) is part of the
     drop, so the shuffling the paper mentions enlarges the stumble; the number of sign
     reversals is counted separately by `sign_reversals`. When the first peak is also the global
-    maximum (a single-peaked rise) stumble and `kick` coincide; they differ when the first peak
-    is followed by a dip and a higher second rise (a hesitation).
+    maximum (a single-peaked rise) stumble and `kick` are the same number; they differ when the
+    first peak is followed by a dip and a higher second rise (a hesitation).
 
     Returns
     -------
     float [m/s^2], >= 0; 0 when the trace never reaches `threshold`.
     """
     t, a, _ = check_trace(t, a)
-    _positive_window(window)
-    peak = first_peak(t, a, threshold=threshold, dead_band=dead_band, t_request=t_request)
-    if peak is None:
+    _, k0 = _request_index(t, t_request)
+    kp = _peak_index(t, a, threshold, dead_band, k0)
+    if kp < 0:
         return 0.0
-    kp = int(np.searchsorted(t, peak[0] - 1e-12))
-    return _drop_within(t, a, kp, window)
+    return float(a[kp] - a[_trough_index(t, a, kp, dead_band, rest_band)])
 
 
 def sign_reversals(a: Any, *, dead_band: float = DEFAULT_SIGN_DEAD_BAND) -> int:
@@ -281,11 +381,6 @@ def sign_reversals(a: Any, *, dead_band: float = DEFAULT_SIGN_DEAD_BAND) -> int:
     sign = np.sign(arr) * (np.abs(arr) > dead_band)
     sign = sign[sign != 0]
     return int(np.count_nonzero(np.diff(sign))) if sign.size > 1 else 0
-
-
-def _positive_window(window: float) -> None:
-    if not (isinstance(window, (int, float)) and math.isfinite(window) and window > 0):
-        raise EvaluationError(f"window: must be a finite number > 0 s, got {window!r}")
 
 
 # ---------------------------------------------------------------------------------------- comfort
@@ -368,8 +463,8 @@ def min_time_gap(gap: Any, v: Any, *, moving_speed: float = MOVING_SPEED) -> flo
     return float((g[moving] / s[moving]).min())
 
 
-__all__ = ["RESPONSE_THRESHOLD", "COMFORT_ACCEL", "check_trace", "response_time", "first_peak", "initial_bump",
-           "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "vdv", "rms_weighted_accel", "peak_abs_accel",
+__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "COMFORT_ACCEL", "check_trace", "response_time", "first_peak",
+           "initial_bump", "first_trough", "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "vdv", "rms_weighted_accel", "peak_abs_accel",
            "time_outside", "min_gap", "min_time_gap"]
 
 

@@ -72,7 +72,8 @@ def test_bump_of_exponential_approach_uses_90_percent_not_the_late_peak():
     tau = 0.5
     a = 1.72 * (1 - np.exp(-t / tau)) * (t < 9.0)   # plateau whose max is reached only at its end
     tp, _ = d.first_peak(t, a)
-    assert tp > 8.0
+    # the peak is where the approach comes within PLATEAU_TOLERANCE of its largest value
+    assert tp == pytest.approx(tau * math.log(1.72 / d.PLATEAU_TOLERANCE), abs=0.02)
     # 90 % of ~1.72 is reached at tau ln 10 = 1.151 s: bump = 0.9 * 1.72 / 1.151
     assert d.initial_bump(t, a) == pytest.approx(0.9 * 1.72 / (tau * math.log(10)), rel=2e-3)
 
@@ -90,12 +91,12 @@ def overshoot_trace(t):
     return piecewise(t, [(0, 0), (1.0, 3.0), (1.5, 1.0), (2.5, 2.0), (10.0, 2.0), (11.0, -2.0), (12.0, 0.0)])
 
 
-def test_kick_is_drop_after_the_maximum_within_the_window():
+def test_kick_is_drop_from_the_maximum_to_the_first_trough():
     t = grid(14.0)
     a = overshoot_trace(t)
+    # the trough is the dip at 1.5 s (a rises 1 m/s^2 after it), not the planned braking at 10-11 s
     assert d.kick(t, a) == pytest.approx(2.0)
-    # A window reaching the braking phase sees the planned braking too: 3 - (-2).
-    assert d.kick(t, a, window=20.0) == pytest.approx(5.0)
+    assert d.first_trough(t, a, 1.0) == (pytest.approx(1.5), pytest.approx(1.0))
 
 
 def test_kick_measures_from_the_end_of_a_plateau():
@@ -129,6 +130,112 @@ def test_stumble_includes_a_shuffle_into_negative_acceleration():
 def test_no_rise_no_stumble():
     t = grid(2.0)
     assert d.stumble(t, 0.3 * np.ones_like(t)) == 0.0
+
+
+# ------------------------------------------------------------------ flat tops, tilted tops, ripple
+def top_trace(t, tilt=0.0, ripple=0.0):
+    """Rise to 3 m/s^2 at 1 s, a 5 s top tilted by `tilt` [m/s^2 per s] with a 10 Hz ripple of
+    amplitude `ripple` [m/s^2], fall to 0 at 7 s, rest to the end."""
+    a = piecewise(t, [(0, 0), (1.0, 3.0), (6.0, 3.0), (7.0, 0.0)])
+    on = (t >= 1.0) & (t <= 6.0)
+    a[on] += tilt * (t[on] - 1.0) + ripple * np.sin(2 * np.pi * 10.0 * (t[on] - 1.0))
+    return a
+
+
+@pytest.mark.parametrize("tilt", [1e-9, -1e-9, 1e-8])
+def test_tilted_top_has_the_flat_tops_peak_stumble_and_kick(tilt):
+    t = grid(12.0)
+    flat, tilted = top_trace(t), top_trace(t, tilt=tilt)
+    # the flat top: one peak at its start; the drop runs to the rest after the fall, 3 m/s^2
+    assert d.first_peak(t, flat) == (pytest.approx(1.0), pytest.approx(3.0))
+    assert d.stumble(t, flat) == pytest.approx(3.0) and d.kick(t, flat) == pytest.approx(3.0)
+    tp, ap = d.first_peak(t, tilted)
+    assert tp == pytest.approx(1.0) and ap == pytest.approx(3.0, abs=d.PLATEAU_TOLERANCE)
+    assert d.stumble(t, tilted) == pytest.approx(d.stumble(t, flat), abs=d.PLATEAU_TOLERANCE)
+    assert d.kick(t, tilted) == pytest.approx(d.kick(t, flat), abs=d.PLATEAU_TOLERANCE)
+    assert d.initial_bump(t, tilted) == pytest.approx(d.initial_bump(t, flat), rel=1e-6)
+
+
+def test_top_with_ripple_below_the_dead_band_is_one_peak():
+    t = grid(12.0)
+    ripple = 0.02                                  # peak-to-peak 0.04 < dead band 0.05 m/s^2
+    a = top_trace(t, ripple=ripple)
+    tp, ap = d.first_peak(t, a)
+    assert 1.0 <= tp <= 6.0 and ap == pytest.approx(3.0 + ripple, abs=1e-4)   # its highest crest
+    assert d.stumble(t, a) == pytest.approx(3.0 + ripple, abs=1e-4)          # down to the rest, not a ripple trough
+    assert d.kick(t, a) == pytest.approx(d.stumble(t, a))
+    # a ripple above the dead band is a new peak: the stumble is then the first ripple's drop
+    big = top_trace(t, ripple=0.1)
+    assert d.stumble(t, big) == pytest.approx(0.2, abs=1e-3)
+
+
+def test_flat_bottom_counts_as_one_trough_at_its_start():
+    t = grid(10.0)
+    a = piecewise(t, [(0, 0), (1.0, 2.0), (2.0, 0.5), (4.0, 0.5), (5.0, 2.0)])
+    assert d.first_trough(t, a, 1.0) == (pytest.approx(2.0), pytest.approx(0.5))
+    assert d.stumble(t, a) == pytest.approx(1.5)
+
+
+# ------------------------------------------------------------------ the paper's shapes
+def damped_overshoot(t, start=0.0, level=3.0, zeta=0.3, wn=1.5):
+    """Second-order step response of a [m/s^2] to `level`, starting at `start` [s]."""
+    x = np.clip(t - start, 0.0, None)
+    wd = wn * math.sqrt(1 - zeta**2)
+    phi = math.acos(zeta)
+    return level * (1 - np.exp(-zeta * wn * x) / math.sqrt(1 - zeta**2) * np.sin(wd * x + phi))
+
+
+def test_stumble_of_a_lightly_damped_rise_is_overshoot_plus_undershoot():
+    t = grid(30.0)
+    zeta, wn = 0.3, 1.5
+    a = damped_overshoot(t, zeta=zeta, wn=wn)
+    wd = wn * math.sqrt(1 - zeta**2)
+    over = math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))         # relative overshoot
+    tp, ap = d.first_peak(t, a)
+    assert tp == pytest.approx(math.pi / wd, abs=2 * DT) and ap == pytest.approx(3.0 * (1 + over), rel=1e-6)
+    # the first trough is one half-period later, at 2 pi / wd, at 3 (1 - over^2)
+    tt, at = d.first_trough(t, a, tp)
+    assert tt == pytest.approx(2 * math.pi / wd, abs=2 * DT) and at == pytest.approx(3.0 * (1 - over**2), rel=1e-6)
+    assert d.stumble(t, a) == pytest.approx(3.0 * (over + over**2), rel=1e-6)
+    assert d.kick(t, a) == pytest.approx(d.stumble(t, a))
+
+
+def test_a_slow_loop_gets_its_whole_drop_not_a_fixed_window():
+    t = grid(60.0)
+    # the same shape 5 times slower (half-period ~10 s, the new gains' scale): same stumble
+    fast = damped_overshoot(t, wn=1.5)
+    slow = damped_overshoot(t, wn=0.3)
+    assert d.stumble(t, slow) == pytest.approx(d.stumble(t, fast), rel=1e-4)
+
+
+def test_smooth_trip_drop_ends_at_the_cruise_not_at_the_far_stop_sign():
+    t = grid(70.0)
+    # a smooth trip: half-sine acceleration 1.7 m/s^2 over 0-14 s, cruise, braking 47-60 s, rest
+    a = np.where(t < 14.0, 1.7 * np.sin(np.pi * t / 14.0), 0.0)
+    a = np.where((t >= 47.0) & (t < 60.0), -1.7 * np.sin(np.pi * (t - 47.0) / 13.0), a)
+    assert d.stumble(t, a) == pytest.approx(1.7, rel=1e-6)
+    assert d.first_trough(t, a, 7.0)[0] == pytest.approx(14.0, abs=2 * DT)
+    assert d.kick(t, a) == pytest.approx(1.7, rel=1e-6)
+    # without the rest rule (no sample is at exactly 0 once the cruise carries a 1e-4 m/s^2
+    # residual) the scan would run through the cruise into the braking
+    residual = np.where((t >= 14.0) & (t < 47.0), 1e-4, 0.0)
+    assert d.stumble(t, a + residual, rest_band=0.0) == pytest.approx(3.4, rel=1e-5)
+
+
+def test_packaged_scenarios_troughs_lie_before_the_stop_sign_braking():
+    """The measurements behind the module notes: new gains fall for 5-9 s, and no trough is the braking."""
+    import platoon
+    from evaluation.compare import request_time
+
+    for name, lo, hi in (("fig14", 4.5, 6.0), ("fig16", 7.5, 9.5)):
+        res = platoon.load_scenario(name).simulate()
+        t, acc, tr = np.asarray(res.t), np.asarray(res.a), request_time(res)
+        brake = t[np.flatnonzero(np.asarray(res.lead.a) < -1e-9)[0]]
+        for a in acc:
+            tp, ap = d.first_peak(t, a, t_request=tr)
+            tt, at = d.first_trough(t, a, tp)
+            assert lo <= tt - tp <= hi and tt < brake - 20.0
+            assert d.stumble(t, a, t_request=tr) == pytest.approx(ap - at)
 
 
 def test_sign_reversals_counts_beyond_dead_band():
@@ -217,8 +324,12 @@ def test_bad_traces_raise(t, a, match):
 
 def test_bad_options_raise():
     t = grid(1.0)
-    with pytest.raises(EvaluationError, match="window"):
-        d.kick(t, t, window=0.0)
+    with pytest.raises(EvaluationError, match="dead_band"):
+        d.kick(t, t, dead_band=0.0)
+    with pytest.raises(EvaluationError, match="rest_band"):
+        d.stumble(t, t, rest_band=-1.0)
+    with pytest.raises(EvaluationError, match="t_peak"):
+        d.first_trough(t, t, 2.0)
     with pytest.raises(EvaluationError, match="t_request"):
         d.response_time(t, t, t_request=5.0)
     with pytest.raises(ValueError):
