@@ -4,16 +4,24 @@ The paper's spider plots (its Figs 8, 10, 15, 17) show "the normalized value of 
 metrics which mean that 10 is the best value and 0 is the worst one. The limits for
 normalization are chosen from the literature" - without listing them. Ours are in
 ``evaluation/data/limits.yaml``, one entry per measure with a ``best`` value (scores 10), a
-``worst`` value (scores 0) and a ``source``. Interpolation is linear between them and clipped:
+``worst`` value (scores 0), a ``source`` and optionally an ``interpolation`` between them:
 
+``linear-clipped`` (the default)
     score = 10 * clip((worst - value) / (worst - best), 0, 1)
+``log-clipped``
+    score = 10 * clip((ln worst - ln value) / (ln worst - ln best), 0, 1), best and worst > 0;
+    a value <= 0 counts as ln value = -inf. For a measure whose sensible range spans orders of
+    magnitude (the VDV: from the perception threshold to extreme discomfort, x 190), equal
+    ratios of the value get equal steps of the score.
 
-which serves lower-is-better measures (best < worst) and higher-is-better ones (best > worst)
+Both serve lower-is-better measures (best < worst) and higher-is-better ones (best > worst)
 alike. An infinite value (a vehicle that never responds) scores 0 or 10 by the same formula.
 
-A user file has the same schema and is validated strictly: an unknown key, a missing field, a
-non-numeric limit, best == worst or an empty source raise `LimitsError` naming the file and the
-key. Measures it leaves out keep their default limits.
+The file's top-level ``interpolation`` is the default of its entries; an entry's own
+``interpolation`` overrides it. A user file has the same schema and is validated strictly: an
+unknown key, a missing field, a non-numeric limit, best == worst, an unknown interpolation, a
+log-clipped limit <= 0 or an empty source raise `LimitsError` naming the file and the key.
+Measures it leaves out keep their default limits (and interpolation).
 
 The overall driveability score of one vehicle is the mean of its scores on the paper's six
 measures (`evaluation.driveability.PAPER_MEASURES`), i.e. of the spider plot's axes.
@@ -46,25 +54,41 @@ MEASURES: dict[str, tuple[str, str]] = {
     "time_outside_comfort_s": ("s", "time |a| > 2.5 m/s^2"),
 }
 _TOP_KEYS = ("description", "interpolation", "limits")
-_LIMIT_KEYS = ("best", "worst", "source", "note")
-_INTERPOLATIONS = ("linear-clipped",)
+_LIMIT_KEYS = ("best", "worst", "source", "interpolation", "note")
+#: Interpolations between `best` and `worst` (module notes); the first is the default.
+INTERPOLATIONS = ("linear-clipped", "log-clipped")
 DEFAULT_LIMITS_NAME = "evaluation/data/limits.yaml"
 
 
 @dataclass(frozen=True)
 class Limit:
-    """Limits of one measure: `best` [unit] scores 10, `worst` [unit] scores 0; `source` says why."""
+    """Limits of one measure: `best` [unit] scores 10, `worst` [unit] scores 0; `source` says why;
+    `interpolation` ("linear-clipped" or "log-clipped", module notes) says how values between score."""
 
     measure: str
     best: float
     worst: float
     source: str
+    interpolation: str = INTERPOLATIONS[0]
+
+    def __post_init__(self) -> None:
+        if self.interpolation not in INTERPOLATIONS:
+            raise LimitsError(f"{self.measure}: interpolation must be one of {', '.join(INTERPOLATIONS)}, "
+                              f"got {self.interpolation!r}")
+        if self.interpolation == "log-clipped" and not (self.best > 0 and self.worst > 0):
+            raise LimitsError(f"{self.measure}: log-clipped needs best and worst > 0, got {self.best:g} and {self.worst:g}")
 
     def score(self, value: float) -> float:
-        """Linear, clipped score of `value` [unit of the measure] in [0, 10]; NaN stays NaN."""
-        if isinstance(value, float) and math.isnan(value):
+        """Clipped score in [0, 10] of `value` [unit of the measure] (linear or logarithmic); NaN stays NaN."""
+        value = float(value)
+        if math.isnan(value):
             return math.nan
-        frac = (self.worst - value) / (self.worst - self.best)
+        if self.interpolation == "log-clipped":
+            lv = math.log(value) if value > 0 else -math.inf
+            num, den = math.log(self.worst) - lv, math.log(self.worst) - math.log(self.best)
+        else:
+            num, den = self.worst - value, self.worst - self.best
+        frac = num / den
         return 10.0 * min(max(frac, 0.0), 1.0)
 
 
@@ -122,8 +146,9 @@ def parse_limits(doc: Any, origin: str, base: Limits | None = None) -> Limits:
             fail(str(key), _suggest(str(key), _TOP_KEYS))
     if "description" in doc and not isinstance(doc["description"], str):
         fail("description", "must be a string")
-    if doc.get("interpolation", _INTERPOLATIONS[0]) not in _INTERPOLATIONS:
-        fail("interpolation", f"must be one of {', '.join(_INTERPOLATIONS)}, got {doc['interpolation']!r}")
+    default_interp = doc.get("interpolation", INTERPOLATIONS[0])
+    if default_interp not in INTERPOLATIONS:
+        fail("interpolation", f"must be one of {', '.join(INTERPOLATIONS)}, got {default_interp!r}")
     entries = doc.get("limits")
     if not isinstance(entries, dict) or not entries:
         fail("limits", "must be a non-empty mapping of measure -> {best, worst, source}")
@@ -147,10 +172,17 @@ def parse_limits(doc: Any, origin: str, base: Limits | None = None) -> Limits:
             values[key] = float(val)
         if values["best"] == values["worst"]:
             fail(path, f"best and worst must differ, both are {values['best']:g}")
+        interp = entry.get("interpolation", default_interp)
+        if interp not in INTERPOLATIONS:
+            fail(f"{path}.interpolation", f"must be one of {', '.join(INTERPOLATIONS)}, got {interp!r}")
+        if interp == "log-clipped":
+            for key in ("best", "worst"):
+                if values[key] <= 0:
+                    fail(f"{path}.{key}", f"must be > 0 for log-clipped interpolation, got {values[key]:g}")
         source = entry.get("source")
         if not isinstance(source, str) or not source.strip():
             fail(f"{path}.source", "missing or empty (say where the limit comes from)")
-        found[measure] = Limit(measure, values["best"], values["worst"], " ".join(source.split()))
+        found[measure] = Limit(measure, values["best"], values["worst"], " ".join(source.split()), interp)
     if base is None:
         missing = [m for m in MEASURES if m not in found]
         if missing:
@@ -190,4 +222,4 @@ def load_limits(path: str | Path | None = None) -> Limits:
     return parse_limits(_read_yaml(text, str(path)), str(path), base)
 
 
-__all__ = ["MEASURES", "score_key", "Limit", "Limits", "parse_limits", "default_limits", "load_limits"]
+__all__ = ["MEASURES", "INTERPOLATIONS", "score_key", "Limit", "Limits", "parse_limits", "default_limits", "load_limits"]

@@ -19,6 +19,39 @@ def test_linear_clipped_interpolation():
     assert math.isnan(lim.score(math.nan))
 
 
+def test_log_clipped_interpolation():
+    lim = scoring.Limit("vdv_mps175", best=0.01, worst=10.0, source="x", interpolation="log-clipped")
+    assert lim.score(0.01) == 10.0 and lim.score(10.0) == 0.0
+    assert lim.score(0.1) == pytest.approx(20 / 3) and lim.score(1.0) == pytest.approx(10 / 3)
+    assert lim.score(0.0) == 10.0 and lim.score(-1.0) == 10.0 and lim.score(1e-9) == 10.0
+    assert lim.score(math.inf) == 0.0 and lim.score(100.0) == 0.0
+    assert math.isnan(lim.score(math.nan))
+    up = scoring.Limit("initial_bump_mps3", best=2.0, worst=0.02, source="x", interpolation="log-clipped")
+    assert up.score(0.2) == pytest.approx(5.0) and up.score(0.0) == 0.0 and up.score(math.inf) == 10.0
+    with pytest.raises(LimitsError, match="log-clipped needs best and worst > 0"):
+        scoring.Limit("vdv_mps175", best=0.0, worst=10.0, source="x", interpolation="log-clipped")
+    with pytest.raises(LimitsError, match="interpolation must be one of"):
+        scoring.Limit("vdv_mps175", best=0.0, worst=10.0, source="x", interpolation="cubic")
+
+
+def test_smoother_profiles_score_higher_on_vdv():
+    """VDV scores discriminate: the smooth profile's convoy above the ramp's, far above the step's."""
+    lims = scoring.default_limits()
+    # worst vehicle's band-limited VDV [m/s^1.75] of the packaged fig16 (smooth), fig14 (ramp),
+    # both new gains, and of a step lead through the same convoy (evaluation.pareto), measured
+    smooth, ramp, step = lims["vdv_mps175"].score(0.0136), lims["vdv_mps175"].score(0.159), lims["vdv_mps175"].score(2.86)
+    assert smooth == 10.0 and smooth - ramp > 2.0 and ramp - step > 5.0
+
+
+def test_user_file_interpolation_per_measure_and_default(tmp_path):
+    p = write(tmp_path, "interpolation: log-clipped\nlimits:\n  peak_jerk_mps3: {best: 0.5, worst: 8, source: s}\n"
+                        "  kick_mps2: {best: 0, worst: 2, source: s, interpolation: linear-clipped}\n")
+    lims = scoring.load_limits(p)
+    assert lims["peak_jerk_mps3"].interpolation == "log-clipped" and lims["peak_jerk_mps3"].score(2.0) == pytest.approx(5.0)
+    assert lims["kick_mps2"].interpolation == "linear-clipped" and lims["kick_mps2"].score(1.0) == pytest.approx(5.0)
+    assert lims["response_time_s"].interpolation == "linear-clipped"           # a default entry keeps its own
+
+
 def test_higher_is_better_when_best_exceeds_worst():
     lim = scoring.Limit("initial_bump_mps3", best=2.0, worst=0.0, source="x")
     assert lim.score(1.0) == pytest.approx(5.0)
@@ -37,9 +70,14 @@ def test_default_limits_encode_the_cited_values():
     lims = scoring.default_limits()
     # Wei et al. as cited by the paper: 2 m/s^3 acceptable jerk -> mid-scale.
     assert lims["peak_jerk_mps3"].score(2.0) == pytest.approx(5.0)
-    # ISO 2631-1 health guidance caution zone 8.5-17 m/s^1.75.
-    assert lims["vdv_mps175"].score(8.5) == pytest.approx(5.0)
-    assert lims["vdv_mps175"].score(17.0) == 0.0
+    # ISO 2631-1 comfort over one 60 s trip, eVDV = 1.4 a_w T^(1/4): perception (0.015 m/s^2 peak,
+    # r.m.s. / sqrt 2) scores 10, "extremely uncomfortable" (2 m/s^2) scores 0, log in between.
+    vdv = lims["vdv_mps175"]
+    assert vdv.interpolation == "log-clipped"
+    assert vdv.best == pytest.approx(1.4 * 0.015 / math.sqrt(2) * 60**0.25, rel=2e-3)
+    assert vdv.worst == pytest.approx(1.4 * 2.0 * 60**0.25, rel=2e-3)
+    assert vdv.score(1.4 * 0.315 * 60**0.25) == pytest.approx(3.5, abs=0.05)     # "not uncomfortable" bound
+    assert vdv.score(math.sqrt(vdv.best * vdv.worst)) == pytest.approx(5.0)       # geometric mean: mid-scale
     # ISO 2631-1 Annex C comfort reactions: < 0.315 not uncomfortable, > 2 extremely uncomfortable.
     assert lims["rms_weighted_accel_mps2"].score(0.315) == 10.0
     assert lims["rms_weighted_accel_mps2"].score(2.0) == 0.0
@@ -68,7 +106,8 @@ def test_user_file_overrides_some_measures(tmp_path):
     p = write(tmp_path, "limits:\n  peak_jerk_mps3: {best: 0.5, worst: 2.94, source: Hoberock 1977 0.3 g/s}\n")
     lims = scoring.load_limits(p)
     assert lims["peak_jerk_mps3"].worst == 2.94
-    assert lims["vdv_mps175"].worst == 17.0          # kept from the defaults
+    assert lims["vdv_mps175"].worst == 7.79          # kept from the defaults
+    assert lims["vdv_mps175"].interpolation == "log-clipped"
     assert str(p) in lims.origin
 
 
@@ -81,6 +120,12 @@ def test_user_file_overrides_some_measures(tmp_path):
     ("limits:\n  peak_jerk_mps3: {best: 1, worst: 1, source: s}\n", r"best and worst must differ"),
     ("limits:\n  peak_jerk_mps3: {best: 0, worst: 4}\n", r"source: missing"),
     ("limits:\n  peak_jerk_mps3: {best: 0, worst: 4, source: s}\ninterpolation: cubic\n", r"interpolation: must be"),
+    ("limits:\n  peak_jerk_mps3: {best: 0, worst: 4, source: s, interpolation: log}\n",
+     r"limits\.peak_jerk_mps3\.interpolation: must be one of linear-clipped, log-clipped"),
+    ("limits:\n  peak_jerk_mps3: {best: 0, worst: 4, source: s, interpolation: log-clipped}\n",
+     r"limits\.peak_jerk_mps3\.best: must be > 0 for log-clipped"),
+    ("limits:\n  peak_jerk_mps3: {best: 0, worst: 4, source: s, interpolaton: log-clipped}\n",
+     r"limits\.peak_jerk_mps3\.interpolaton: unknown key \(did you mean interpolation\?\)"),
     ("limits: [1, 2]\n", r"limits: must be a non-empty mapping"),
     ("- 1\n", r"must be a mapping"),
     ("limits: {a: [\n", r"not valid YAML"),
