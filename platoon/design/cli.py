@@ -20,7 +20,7 @@ import math
 import os
 import sys
 
-from profiles.cliutil import OneLineParser, integer, number
+from profiles.cliutil import OneLineParser, in_range, integer
 from profiles.fileio import atomic_dir
 from profiles.output import to_json
 from profiles.plotting import save_figure
@@ -28,7 +28,8 @@ from profiles.plotting import save_figure
 from ..model import DEFAULT_FEEDFORWARD, FEEDFORWARDS, NEW_GAINS, Controller, PlatoonError, Vehicle
 from .plots import design_figures
 from .region import PAPER_OMEGA_MAX, PAPER_SIGMA, PAPER_ZETA, DSpec
-from .stability import LOOPS, DesignError
+from .stability import (DELAY_RANGE, HEADWAY_RANGE, KD_RANGE, KP_RANGE, LAG_RANGE, LOOPS, MAX_N_POINTS,
+                        OMEGA_MAX_RANGE, SIGMA_RANGE, ZETA_RANGE, DesignError)
 from .study import run_design
 
 PROG = "platoon design"
@@ -106,12 +107,16 @@ def run(args) -> int:
                          n_points=args.n_points)
     except (DesignError, PlatoonError) as exc:
         return _fail(str(exc))
+    except KeyboardInterrupt:
+        return _fail("interrupted; nothing written")
     text = to_json(res.to_dict())
     if args.out is not None:
         try:
             _write_folder(res, text, args.out)
         except OSError as exc:
             return _fail(f"--out: cannot write {exc.filename or args.out}: {exc.strerror or exc}")
+        except KeyboardInterrupt:
+            return _fail(f"--out {args.out}: interrupted; nothing written")
     print(text if args.json else _summary(res))
     if args.out is not None and not args.json:
         print(f"wrote {os.path.join(args.out, '')}{{region,poles,string_gain,string_set}}.png and design.json")
@@ -124,28 +129,28 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "design", help="D-stable region of the PD gains (parameter space) and string stability",
         description="Parameter-space D-stability design of the CACC PD gains (paper Figs 11-13) "
                     "and string stability |Gamma(jw)| of the convoy.")
-    p.add_argument("--sigma", type=number("1/s", 0.0, strict=False), default=PAPER_SIGMA,
+    p.add_argument("--sigma", type=in_range(SIGMA_RANGE), default=PAPER_SIGMA,
                    help=f"settling bound: poles at Re s <= -sigma [1/s] ({PAPER_SIGMA:g})")
-    p.add_argument("--zeta", type=number("", 0.0, high=1.0), default=PAPER_ZETA,
+    p.add_argument("--zeta", type=in_range(ZETA_RANGE), default=PAPER_ZETA,
                    help=f"damping bound, in (0, 1] [-] ({PAPER_ZETA:g}: theta 30 deg)")
-    p.add_argument("--omega-max", type=number("rad/s", 0.0), default=PAPER_OMEGA_MAX,
+    p.add_argument("--omega-max", type=in_range(OMEGA_MAX_RANGE), default=PAPER_OMEGA_MAX,
                    help=f"bandwidth bound: |s| <= omega_max [rad/s], > sigma ({PAPER_OMEGA_MAX:g})")
-    p.add_argument("--kp", type=number("1/s^2", 0.0), default=NEW_GAINS["kp"],
+    p.add_argument("--kp", type=in_range(KP_RANGE), default=NEW_GAINS["kp"],
                    help=f"gain kP to analyse [1/s^2] (paper: {NEW_GAINS['kp']:g})")
-    p.add_argument("--kd", type=number("1/s", 0.0, strict=False), default=NEW_GAINS["kd"],
+    p.add_argument("--kd", type=in_range(KD_RANGE), default=NEW_GAINS["kd"],
                    help=f"gain kD to analyse [1/s] (paper: {NEW_GAINS['kd']:g})")
-    p.add_argument("--headway", type=number("s", 0.0, strict=False), default=_CONTROLLER.headway,
+    p.add_argument("--headway", type=in_range(HEADWAY_RANGE), default=_CONTROLLER.headway,
                    help=f"time headway h [s] ({_CONTROLLER.headway:g})")
     p.add_argument("--feedforward", choices=FEEDFORWARDS, default=DEFAULT_FEEDFORWARD,
                    help=f"feedforward filter F (default {DEFAULT_FEEDFORWARD})")
-    p.add_argument("--lag", type=number("s", 0.0), default=_VEHICLE.lag, help=f"vehicle lag tau [s] ({_VEHICLE.lag:g})")
-    p.add_argument("--delay", type=number("s", 0.0, strict=False), default=_VEHICLE.delay,
+    p.add_argument("--lag", type=in_range(LAG_RANGE), default=_VEHICLE.lag, help=f"vehicle lag tau [s] ({_VEHICLE.lag:g})")
+    p.add_argument("--delay", type=in_range(DELAY_RANGE), default=_VEHICLE.delay,
                    help=f"delay phi [s] ({_VEHICLE.delay:g})")
     p.add_argument("--pade-order", type=integer(1, 12), default=1,
                    help="Pade order of the delay in the design polynomial (1)")
     p.add_argument("--loop", choices=LOOPS, default="kg",
                    help="design loop: kg = 1 + K G (fits the paper's Fig. 13), hkg = 1 + H K G")
-    p.add_argument("--n-points", type=integer(8, 100000), default=400, help="samples per boundary curve (400)")
+    p.add_argument("--n-points", type=integer(8, MAX_N_POINTS), default=400, help="samples per boundary curve (400)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--out", metavar="DIR", default=None, help="write figures and design.json into DIR")
     p.set_defaults(func=run)

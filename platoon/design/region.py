@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .arrangement import Edge, chain, clip_line, in_box, loops_contain, midpoint, runs, split_at_crossings
-from .stability import CharacteristicPolynomial, DesignError, check_integer
+from .stability import CharacteristicPolynomial, DesignError, check_integer, check_number
 
 PAPER_SIGMA = 0.5  # settling-time bound sigma [1/s], [3]
 PAPER_ZETA = 0.866  # damping bound zeta [-] (theta = 30 deg), [3]
@@ -82,12 +82,12 @@ class DSpec:
     Attributes
     ----------
     sigma : float
-        Every pole has Re s <= -sigma [1/s]; sigma >= 0 (settling-time bound, boundary d1).
+        Every pole has Re s <= -sigma [1/s]; sigma in [0, 100] (settling-time bound, boundary d1).
     zeta : float
         Every pole has damping ratio >= zeta [-], 0 < zeta <= 1 (sector half-angle
         theta = acos zeta about the negative real axis, boundary d2).
     omega_max : float
-        Every pole has |s| <= omega_max [rad/s], omega_max > sigma (bandwidth bound, d3).
+        Every pole has |s| <= omega_max [rad/s], omega_max in (sigma, 1e4] (bandwidth bound, d3).
     """
 
     sigma: float = PAPER_SIGMA
@@ -95,13 +95,13 @@ class DSpec:
     omega_max: float = PAPER_OMEGA_MAX
 
     def __post_init__(self) -> None:
-        if not (_finite(self.sigma) and self.sigma >= 0.0):
-            raise DesignError(f"sigma: must be a finite number >= 0 1/s, got {self.sigma!r}")
-        if not (_finite(self.zeta) and 0.0 < self.zeta <= 1.0):
-            raise DesignError(f"zeta: must be a finite number > 0 and <= 1, got {self.zeta!r}")
-        if not (_finite(self.omega_max) and self.omega_max > self.sigma):
-            raise DesignError(f"omega_max: must be a finite number > sigma = {self.sigma:g} rad/s, "
-                              f"got {self.omega_max!r}")
+        from .stability import OMEGA_MAX_RANGE, SIGMA_RANGE, ZETA_RANGE
+
+        object.__setattr__(self, "sigma", SIGMA_RANGE.check(self.sigma, "sigma", DesignError))
+        object.__setattr__(self, "zeta", ZETA_RANGE.check(self.zeta, "zeta", DesignError))
+        object.__setattr__(self, "omega_max", OMEGA_MAX_RANGE.check(self.omega_max, "omega_max", DesignError))
+        if not self.omega_max > self.sigma:
+            raise DesignError(f"omega_max: must be > sigma = {self.sigma:g} rad/s, got {self.omega_max:g}")
 
     @property
     def theta(self) -> float:
@@ -457,11 +457,21 @@ def d_stable_region(poly: CharacteristicPolynomial, spec: DSpec = DSpec(), *, n_
     margin : float
         Relative widening of the automatic window [-].
     """
-    n_points = check_integer("n_points", n_points, 8)
+    from .stability import MAX_N_POINTS, CharacteristicPolynomial
+
+    if not isinstance(poly, CharacteristicPolynomial):
+        raise DesignError(f"poly: must be a CharacteristicPolynomial, got {type(poly).__name__}")
+    if not isinstance(spec, DSpec):
+        raise DesignError(f"spec: must be a DSpec, got {type(spec).__name__}")
+    n_points = check_integer("n_points", n_points, 8, MAX_N_POINTS)
+    margin = check_number("margin", margin, "", 0.0)
     raw = _raw_curves(poly, spec, n_points)
     if box is not None:
-        box = tuple(float(b) for b in box)
-        if not (box[0] < box[1] and box[2] < box[3]):
+        try:
+            box = tuple(float(b) for b in box)
+        except (TypeError, ValueError):
+            raise DesignError(f"box: must be 4 numbers (kp_min, kp_max, kd_min, kd_max), got {box!r}") from None
+        if len(box) != 4 or not all(map(math.isfinite, box)) or not (box[0] < box[1] and box[2] < box[3]):
             raise DesignError(f"box: must be (kp_min < kp_max, kd_min < kd_max), got {box!r}")
     else:
         box1 = _auto_box(raw, spec)

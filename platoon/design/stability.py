@@ -71,7 +71,8 @@ def check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
 
 def check_integer(name: str, value, low: int, high: int | None = None) -> int:
     """`value` as an int if it is an integer in [low, high], else a `DesignError` naming `name`."""
-    ok = not isinstance(value, bool) and isinstance(value, (int, np.integer, float)) and float(value).is_integer()
+    ok = (not isinstance(value, bool) and isinstance(value, (int, np.integer, float)) and math.isfinite(float(value))
+          and float(value).is_integer())
     if not ok or value < low or (high is not None and value > high):
         rng = f">= {low}" + (f" and <= {high}" if high is not None else "")
         raise DesignError(f"{name}: must be an integer {rng}, got {value!r}")
@@ -81,12 +82,57 @@ def check_integer(name: str, value, low: int, high: int | None = None) -> int:
 def check_number(name: str, value, unit: str, low: float = 0.0, *, strict: bool = False) -> float:
     """`value` as a float if finite and above `low`, else a `DesignError` naming `name`."""
     try:
-        v = float(value)
-    except (TypeError, ValueError):
+        v = math.nan if isinstance(value, (bool, str, bytes)) else float(value)
+    except (TypeError, ValueError, OverflowError):
         v = math.nan
     if not math.isfinite(v) or (v <= low if strict else v < low):
         raise DesignError(f"{name}: must be a finite number {'>' if strict else '>='} {low:g} {unit}, got {value!r}")
     return v
+
+
+# Physical ranges of the design's inputs (`profiles.ranges.Range`): wide enough for any vehicle and
+# controller, narrow enough that the polynomial's coefficients (products of gains, lag, delay and
+# headway) stay finite and its companion matrix well defined. The command line's flags use the
+# same ranges, so a flag and the library parameter get the same message.
+from profiles.ranges import Range  # noqa: E402
+
+#: lag tau [s]: 1 ms (below that the s^3 coefficient vanishes) to 100 s.
+LAG_RANGE = Range(1e-3, 100.0, "s")
+#: delay phi [s]: 0 to 10 s.
+DELAY_RANGE = Range(0.0, 10.0, "s")
+#: gain kP [1/s^2]: (0, 1e4].
+KP_RANGE = Range(0.0, 1e4, "1/s^2", low_open=True)
+#: gain kD [1/s]: [0, 1e4].
+KD_RANGE = Range(0.0, 1e4, "1/s")
+#: time headway h [s]: [0, 100].
+HEADWAY_RANGE = Range(0.0, 100.0, "s")
+#: settling bound sigma [1/s]: [0, 100] (a time constant of 10 ms).
+SIGMA_RANGE = Range(0.0, 100.0, "1/s")
+#: damping bound zeta [-]: (0, 1].
+ZETA_RANGE = Range(0.0, 1.0, "", low_open=True)
+#: bandwidth bound omega_max [rad/s]: (0, 1e4], and > sigma.
+OMEGA_MAX_RANGE = Range(0.0, 1e4, "rad/s", low_open=True)
+#: Samples per boundary curve: [8, 20000] (each sample is a polynomial solve; 20000 take ~a minute).
+MAX_N_POINTS = 20_000
+
+
+def check_vehicle(vehicle) -> Vehicle:
+    """`vehicle` if it is a `Vehicle` whose lag and delay are in range, else a `DesignError`."""
+    if not isinstance(vehicle, Vehicle):
+        raise DesignError(f"vehicle: must be a platoon.model.Vehicle, got {type(vehicle).__name__}")
+    LAG_RANGE.check(vehicle.lag, "lag", DesignError)
+    DELAY_RANGE.check(vehicle.delay, "delay", DesignError)
+    return vehicle
+
+
+def check_controller(controller) -> Controller:
+    """`controller` if it is a `Controller` whose kp, kd and headway are in range, else a `DesignError`."""
+    if not isinstance(controller, Controller):
+        raise DesignError(f"controller: must be a platoon.model.Controller, got {type(controller).__name__}")
+    KP_RANGE.check(controller.kp, "kp", DesignError)
+    KD_RANGE.check(controller.kd, "kd", DesignError)
+    HEADWAY_RANGE.check(controller.headway, "headway", DesignError)
+    return controller
 
 
 def pade_coefficients(delay: float, pade_order: int = 1) -> tuple[np.ndarray, np.ndarray]:
@@ -226,7 +272,9 @@ def characteristic_polynomial(vehicle: Vehicle = Vehicle(), *, loop: str = "kg",
         Order N >= 1 of the Pade approximant of exp(-phi s).
     """
     check_choice("loop", loop, LOOPS)
-    headway = check_number("headway", headway, "s")
+    check_vehicle(vehicle)
+    headway = HEADWAY_RANGE.check(headway, "headway", DesignError)
+    pade_order = check_integer("pade_order", pade_order, 1, 12)
     hc_h = headway if loop == "hkg" else 0.0
     _, base, kp_c, kd_c = _polynomial_parts(vehicle.lag, vehicle.delay, hc_h, pade_order)
     return CharacteristicPolynomial(base, kp_c, kd_c, vehicle, hc_h, loop, int(pade_order))
@@ -319,6 +367,10 @@ def exact_roots(vehicle: Vehicle, controller: Controller, *, loop: str = "kg", r
         Complex roots [1/s] sorted by decreasing real part.
     """
     check_choice("loop", loop, LOOPS)
+    check_vehicle(vehicle)
+    check_controller(controller)
+    re_min = check_number("re_min", re_min, "1/s", -1e4)
+    im_max = check_number("im_max", im_max, "rad/s", 0.0, strict=True)
     hc_h = controller.headway if loop == "hkg" else 0.0
     return _exact_roots(controller.kp, controller.kd, vehicle.lag, vehicle.delay, hc_h, re_min, im_max)
 
@@ -421,7 +473,12 @@ def _peak(kp, kd, headway, feedforward, lag, delay) -> tuple[float, float]:
 
 def _follower_stable(kp, kd, headway, lag, delay) -> bool:
     bound = _unstable_root_bound(kp, kd, lag, headway)  # a rectangle that tall holds every unstable root
-    r = _exact_roots(kp, kd, lag, delay, headway, -5.0, max(60.0, bound))
+    try:
+        r = _exact_roots(kp, kd, lag, delay, headway, -5.0, max(60.0, bound))
+    except DesignError as exc:
+        raise DesignError(f"kp = {kp:g} 1/s^2, kd = {kd:g} 1/s, headway = {headway:g} s, lag = {lag:g} s, "
+                          f"delay = {delay:g} s: the follower loop's poles could not be resolved ({exc}); "
+                          "these values are at the edge of the design's ranges") from None
     return bool(len(r) == 0 or r.real.max() < 0.0)
 
 
@@ -433,6 +490,8 @@ def _string_stability(kp, kd, headway, feedforward, lag, delay) -> StringStabili
 
 def follower_stable(vehicle: Vehicle, controller: Controller) -> bool:
     """True when every pole of the follower loop 1 + H K G = 0 (exact delay) has Re s < 0."""
+    check_vehicle(vehicle)
+    check_controller(controller)
     return _follower_stable(controller.kp, controller.kd, controller.headway, vehicle.lag, vehicle.delay)
 
 
@@ -450,6 +509,8 @@ def string_stability(vehicle: Vehicle, controller: Controller) -> StringStabilit
     controller : Controller
         kP [1/s^2], kD [1/s], headway h [s] and feedforward.
     """
+    check_vehicle(vehicle)
+    check_controller(controller)
     return _string_stability(controller.kp, controller.kd, controller.headway, controller.feedforward,
                              vehicle.lag, vehicle.delay)
 
@@ -480,8 +541,10 @@ def min_string_stable_headway(vehicle: Vehicle, controller: Controller, *, h_max
     tol : float
         Bisection tolerance on h [s], > 0.
     """
-    h_max = check_number("h_max", h_max, "s", strict=True)
-    tol = check_number("tol", tol, "s", strict=True)
+    check_vehicle(vehicle)
+    check_controller(controller)
+    h_max = Range(0.0, 100.0, "s", low_open=True).check(h_max, "h_max", DesignError)
+    tol = Range(1e-9, 1.0, "s").check(tol, "tol", DesignError)
     kp, kd, ff, lag, delay = controller.kp, controller.kd, controller.feedforward, vehicle.lag, vehicle.delay
     ok = lambda h: _string_stability(kp, kd, h, ff, lag, delay).string_stable  # noqa: E731
     if ok(0.0):

@@ -129,7 +129,10 @@ def min_feasible_omega_max(poly: CharacteristicPolynomial, spec: DSpec, *,
     """
     from scipy.optimize import minimize
 
-    wide = DSpec(spec.sigma, spec.zeta, max(1e3, 50.0 * spec.omega_max))
+    # an internal bound beyond the user range of omega_max (checked by DSpec): built unchecked
+    wide = object.__new__(DSpec)
+    for key, val in (("sigma", spec.sigma), ("zeta", spec.zeta), ("omega_max", max(1e3, 50.0 * spec.omega_max))):
+        object.__setattr__(wide, key, float(val))
     reg = d_stable_region(poly, wide, n_points=n_points)
     if reg.empty:
         return math.inf, math.nan, math.nan
@@ -307,9 +310,21 @@ def run_design(spec: DSpec = DSpec(), vehicle: Vehicle = Vehicle(), controller: 
     pade_order : int
         Order of the delay's Pade approximant in the design polynomial.
     n_points : int
-        Samples per complex-root boundary curve, >= 8.
+        Samples per complex-root boundary curve, in [8, 20000] (`stability.MAX_N_POINTS`).
+
+    Raises
+    ------
+    DesignError
+        For inputs out of their physical range (`platoon.design.stability`: lag [1e-3, 100] s,
+        delay [0, 10] s, kp (0, 1e4] 1/s^2, kd [0, 1e4] 1/s, headway [0, 100] s; `DSpec`).
     """
-    n_points = check_integer("n_points", n_points, 8)
+    from .stability import MAX_N_POINTS, check_controller, check_vehicle
+
+    if not isinstance(spec, DSpec):
+        raise DesignError(f"spec: must be a DSpec, got {type(spec).__name__}")
+    check_vehicle(vehicle)
+    check_controller(controller)
+    n_points = check_integer("n_points", n_points, 8, MAX_N_POINTS)
     kp, kd = controller.kp, controller.kd
     new = (NEW_GAINS["kp"], NEW_GAINS["kd"])
     poly = characteristic_polynomial(vehicle, loop=loop, headway=controller.headway, pade_order=pade_order)

@@ -59,7 +59,7 @@ def test_run_design_paper_defaults():
 
 def test_dspec_validation():
     """Messages ``name: must be <range>, got <value>``, the name as the CLI flag (--omega-max...)."""
-    with pytest.raises(DesignError, match="sigma: must be a finite number >= 0"):
+    with pytest.raises(DesignError, match=r"sigma: must be a finite number in \[0, 100\]"):
         DSpec(-0.1, 0.8, 20)
     with pytest.raises(DesignError, match="zeta: must be"):
         DSpec(0.5, 0.0, 20)
@@ -67,7 +67,7 @@ def test_dspec_validation():
         DSpec(0.5, 1.2, 20)
     with pytest.raises(DesignError, match="zeta"):
         DSpec(0.5, float("nan"), 20)
-    with pytest.raises(DesignError, match="omega_max: must be a finite number > sigma"):
+    with pytest.raises(DesignError, match="omega_max: must be"):
         DSpec(0.5, 0.8, 0.5)
     with pytest.raises(DesignError, match="n_points: must be an integer >= 8"):
         run_design(n_points=3)
