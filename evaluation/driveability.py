@@ -79,7 +79,13 @@ braking lasts tens of seconds (fig09 vehicle 1: the event ends at 20.4 s, the le
 46.75 s; its stumble is 1.71 m/s^2, the drop to the cruise). Limits of the rule: a trip that
 brakes without cruising (no stretch at rest) has its braking counted; in a drive cycle (US06)
 the cycle's own decelerations count wherever they follow a peak without a stretch at rest,
-since no rule on the trace alone can tell a planned deceleration from a shuffle.
+since no rule on the trace alone can tell a planned deceleration from a shuffle. And the drop
+ends at the first trough even when a larger one follows in the same event: with the original
+gains the ramp's followers wobble on the acceleration plateau (fig07: first trough 1.3 s after
+the peak) before the ramp's end drops them to about -0.5 m/s^2; that later drop (kick 3.6-4.4
+m/s^2 if it were counted) is not in the kick. Taking the lowest a of the whole event instead
+would count it, but would also carry a drive cycle's kick through tens of seconds of the
+cycle's own decelerations (US06, new gains: up to 108 s after the maximum).
 
 References
 ----------
@@ -276,23 +282,30 @@ def initial_bump(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_
     return float((level - a0) / (tf - t0))
 
 
-def _trough_index(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float) -> int:
-    """Sample index of the first trough after the peak at sample kp (see `first_trough`)."""
-    _check_band("dead_band", dead_band)
+def _event_end(t: np.ndarray, a: np.ndarray, kp: int, rest_band: float) -> int:
+    """End (exclusive sample index) of the acceleration event whose peak is sample kp.
+
+    The event ends once a has stayed at rest, |a| <= rest_band [m/s^2], for as long as its rise
+    took (from the last sample at rest before kp, or the first sample, to kp) [s]; or with the trace.
+    """
     _check_band("rest_band", rest_band, allow_zero=True)
     at_rest = np.abs(a) <= rest_band
     before = np.flatnonzero(at_rest[:kp + 1])
     rise = float(t[kp] - t[int(before[-1]) if before.size else 0])
-    # stretches at rest from the peak on: [starts, stops) in samples
+    eps = 1e-9 * max(rise, 1.0)
     edges = np.flatnonzero(np.diff(np.concatenate(([0], at_rest[kp:].astype(np.int8), [0]))))
-    starts, stops = kp + edges[::2], kp + edges[1::2]
-    long_enough = np.flatnonzero(t[stops - 1] - t[starts] >= rise - 1e-9 * max(rise, 1.0))
-    if long_enough.size:
-        ks = int(starts[long_enough[0]])
-        end = int(np.searchsorted(t, t[ks] + rise - 1e-9 * max(rise, 1.0))) + 1
-    else:
-        end = a.size
-    seg = a[kp:end]
+    starts, stops = kp + edges[::2], kp + edges[1::2]          # stretches at rest: [start, stop)
+    long_enough = np.flatnonzero(t[stops - 1] - t[starts] >= rise - eps)
+    if not long_enough.size:
+        return int(a.size)
+    ks = int(starts[long_enough[0]])
+    return int(np.searchsorted(t, t[ks] + rise - eps)) + 1
+
+
+def _trough_index(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float) -> int:
+    """Sample index of the first trough after the peak at sample kp (see `first_trough`)."""
+    _check_band("dead_band", dead_band)
+    seg = a[kp:_event_end(t, a, kp, rest_band)]
     rises = np.flatnonzero(seg - np.minimum.accumulate(seg) > dead_band)
     fall = seg[:int(rises[0]) if rises.size else seg.size]
     return kp + _plateau_start(fall, float(fall.min()))
@@ -327,9 +340,11 @@ def kick(t: Any, a: Any, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND, rest_band
 
     where a_max is the global maximum of the trace, taken at the start of its plateau (the first
     sample within `PLATEAU_TOLERANCE` of it, as in `first_peak`), and a_trough the first trough
-    after it (`first_trough`: the lowest a before a rises again by more than `dead_band`, or
-    before the event ends at rest, or the trace ends). Ending the drop at the first trough keeps
-    the planned braking at the far stop sign out of the kick (module notes).
+    after it (`first_trough`: the lowest a before a rises again by more than `dead_band`
+    [m/s^2], before the event ends at rest (|a| <= `rest_band` [m/s^2] for as long as the rise
+    took) or the trace ends). Ending the drop at the first trough keeps the planned braking at
+    the far stop sign, and in a drive cycle the cycle's later decelerations, out of the kick
+    (module notes).
 
     Returns
     -------
