@@ -83,7 +83,7 @@ BAD = {
     "negative headway": ("platoon: {controller: {headway: -0.6}}", ["platoon.controller.headway: must be >= 0 s, got -0.6"]),
     "negative gain": ("platoon: {controller: {kp: -4, kd: -2}}", ["platoon.controller.kp: must be > 0 1/s^2, got -4",
                                                                   "platoon.controller.kd: must be >= 0 1/s, got -2"]),
-    "zero vehicles": ("platoon: {vehicles: 0}", ["platoon.vehicles: must be an integer >= 1, got 0"]),
+    "zero vehicles": ("platoon: {vehicles: 0}", ["platoon.vehicles: must be an integer in 1..10,000 (the budget: the work grows as vehicles x samples), got 0"]),
     "dt vs delay": ("simulation: {dt: 0.003}", ["simulation.dt: 0.003 s does not divide the delay 0.1 s"]),
     "short duration": ("simulation: {duration: 5}", ["simulation.duration: must be >= the profile's duration"]),
     "missing cycle": ("profile: {kind: cycle, name: nedc}", ["profile.name: unknown cycle 'nedc'"]),
@@ -113,7 +113,7 @@ def test_many_problems_at_once_and_usage_errors(tmp_path, capsys):
     assert main(["simulate", str(path), "--set", "simulation.dt=-1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert sorted(err) == sorted([f"{path}: profile.accell: unknown key (did you mean accel?)",
-                                  f"{path}: platoon.vehicles: must be an integer >= 1, got 0",
+                                  f"{path}: platoon.vehicles: must be an integer in 1..10,000 (the budget: the work grows as vehicles x samples), got 0",
                                   f"{path}: platoon.vehicle.lag: must be > 0 s, got -1",
                                   "--set: simulation.dt: must be > 0 s, got -1"])
     for bad in (["--format", "xls"], ["--every", "0"]):
@@ -129,5 +129,5 @@ def test_python_dash_m_entry_point(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "platoon", "simulate", "fig14", "--set", "platoon.vehicles=-1"],
                           capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert proc.stderr.strip() == "--set: platoon.vehicles: must be an integer >= 1, got -1"
+    assert proc.stderr.strip() == "--set: platoon.vehicles: must be an integer in 1..10,000 (the budget: the work grows as vehicles x samples), got -1"
     assert not (tmp_path / "out").exists()

@@ -27,15 +27,15 @@ def test_validation_names_value_field_and_limit():
     with pytest.raises(PlatoonError) as exc:
         Vehicle(lag=-0.5, delay=-1.0, standstill_gap=0.0, max_accel=0.0)
     lines = str(exc.value).splitlines()
-    assert lines == ["standstill_gap: must be > 0 m, got 0", "lag: must be > 0 s, got -0.5",
-                     "delay: must be >= 0 s, got -1", "max_accel: must be > 0 m/s^2, got 0"]
-    with pytest.raises(PlatoonError, match=r"kp: must be > 0 1/s\^2, got -1"):
+    assert lines == ["standstill_gap: must be > 0 and <= 1000 m, got 0", "lag: must be > 0 and <= 100 s, got -0.5",
+                     "delay: must be >= 0 and <= 10 s, got -1", "max_accel: must be > 0 and <= 1000 m/s^2, got 0"]
+    with pytest.raises(PlatoonError, match=r"kp: must be > 0 and <= 10000 1/s\^2, got -1"):
         Controller(-1.0, 1.0, 0.6)
     with pytest.raises(PlatoonError, match="feedforward: must be one of none, filtered, ideal, got 'perfect'"):
         Controller(1.0, 1.0, 0.6, "perfect")
     with pytest.raises(PlatoonError, match="headway: must be > 0 s with feedforward ideal"):
         Controller(1.0, 1.0, 0.0, "ideal")
-    with pytest.raises(PlatoonError, match="must be a number >= 0 1/s, got 'x'"):
+    with pytest.raises(PlatoonError, match="kd: must be a number >= 0 and <= 10000 1/s, got 'x'"):
         Controller(1.0, "x", 0.6)
     with pytest.raises(PlatoonError, match="vehicles: must hold at least 1 vehicle, got 0"):
         Platoon((), ())

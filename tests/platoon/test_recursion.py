@@ -44,7 +44,7 @@ def compiled_result():
     return simulate(RAMP, SMALL, dt=0.01)
 
 
-def _arguments(n: int, dt: float, m: int, lo: float, hi: float, readonly: bool):
+def _arguments(n: int, dt: float, m: int, lo: float, hi: float, readonly: bool, moving: bool = False):
     rng = np.random.default_rng(7)
     pa = np.cumsum(rng.normal(size=n)) * 0.05
     pv = np.cumsum(pa) * dt
@@ -52,20 +52,25 @@ def _arguments(n: int, dt: float, m: int, lo: float, hi: float, readonly: bool):
     for arr in (pxi, pv, pa):
         arr.setflags(write=not readonly)
     zoh = Zoh.of(0.5, dt).coefficients()
-    return (pxi, pv, pa, (4.0, 2.0, 0.3, 0.7), (4.0, 4.4, 1.2), zoh, float(np.exp(-dt / 0.6)), m, lo, hi, 1e-200)
+    init, r0 = ((3.0, 0.2, 0.2, 0.2), 4.0 * 0.6 * 3.0) if moving else ((0.0, 0.0, 0.0, 0.0), 0.0)
+    return (pxi, pv, pa, (4.0, 2.0, 0.3, 0.7, r0), (4.0, 4.4, 1.2), zoh, float(np.exp(-dt / 0.6)), m, lo, hi, 1e-200,
+            init, moving, 100.0)
 
 
-@pytest.mark.parametrize("m, lo, hi, readonly", [(100, -2e-3, 1e-3, True), (0, -np.inf, np.inf, False),
-                                                 (7, -np.inf, 1e-3, True), (4000, -np.inf, np.inf, False)])
-def test_compiled_recursion_is_its_python_source_bit_for_bit(m, lo, hi, readonly):
+@pytest.mark.parametrize("m, lo, hi, readonly, moving", [(100, -2e-3, 1e-3, True, False), (0, -np.inf, np.inf, False, False),
+                                                         (7, -np.inf, 1e-3, True, False),
+                                                         (4000, -np.inf, np.inf, False, False),
+                                                         (100, -np.inf, np.inf, False, True)])
+def test_compiled_recursion_is_its_python_source_bit_for_bit(m, lo, hi, readonly, moving):
     """numba compiles `vehicle_steps` without reassociating or fusing (no fastmath): the machine
     code gives exactly what the Python source gives, clipping, delay line (longer than the horizon
-    in the last case) and filter included, on read-only inputs as on writable ones."""
+    in the fourth case), filter, a moving start and the brake hold (last case) included, on
+    read-only inputs as on writable ones."""
     pytest.importorskip("numba")
     kernel = recursion.stepper()
     assert kernel is not recursion.vehicle_steps  # numba is a dependency: the compiled path runs here
     n = 4000
-    args = _arguments(n, 1e-3, m, lo, hi, readonly)
+    args = _arguments(n, 1e-3, m, lo, hi, readonly, moving)
     py, nb = [np.empty(n) for _ in range(4)], [np.empty(n) for _ in range(4)]
     assert recursion.vehicle_steps(*args, *py) == kernel(*args, *nb)
     assert all(np.array_equal(p, q) for p, q in zip(py, nb))
@@ -82,8 +87,8 @@ def test_front_below_tiny_is_zero():
     zero = np.zeros(n)
     out = [np.empty(n) for _ in range(4)]
     zoh = Zoh.of(0.5, 0.1).coefficients()
-    recursion.vehicle_steps(pxi, zero, zero, (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), zoh, 0.0, 0,
-                            -np.inf, np.inf, 1e-200, *out)
+    recursion.vehicle_steps(pxi, zero, zero, (1.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), zoh, 0.0, 0,
+                            -np.inf, np.inf, 1e-200, (0.0, 0.0, 0.0, 0.0), False, 100.0, *out)
     assert list(out[3]) == [0.0, 0.0, 2e-200, 1e-250, 0.0, 0.0]
 
 
@@ -107,8 +112,8 @@ def test_compiled_without_a_writable_cache(monkeypatch, fresh_stepper):
     assert calls == [True, False] and kernel is not recursion.vehicle_steps
     out = [np.empty(3) for _ in range(4)]
     ones = np.ones(3)
-    assert kernel(ones, ones, ones, (1.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0), Zoh.of(0.5, 0.1).coefficients(),
-                  0.0, 0, -np.inf, np.inf, 1e-200, *out) > 0.0
+    assert kernel(ones, ones, ones, (1.0, 0.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0), Zoh.of(0.5, 0.1).coefficients(),
+                  0.0, 0, -np.inf, np.inf, 1e-200, (0.0, 0.0, 0.0, 0.0), False, 100.0, *out)[0] > 0.0
     assert np.array_equal(out[3], [1.0, 1.0 - out[0][1], 1.0 - out[0][2]])
 
 

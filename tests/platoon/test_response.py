@@ -34,7 +34,8 @@ def test_response_shapes_accessors_and_summary():
     assert [s["vehicle"] for s in summ] == [1, 2, 3]
     assert list(summ[0]) == ["vehicle", "peak_accel_mps2", "peak_decel_mps2", "peak_abs_accel_mps2",
                              "peak_jerk_mps3", "peak_jerk_mps2_per_ms", "rms_jerk_mps3", "peak_speed_mps",
-                             "min_gap_m", "collided", "arrival_time_s"]
+                             "min_speed_mps", "reversed", "min_gap_m", "collided", "arrival_time_s", "diverged",
+                             "diverged_at_s"]
     for s, i in zip(summ, range(3)):
         assert s["peak_accel_mps2"] == pytest.approx(res.a[i].max())
         assert s["peak_decel_mps2"] == pytest.approx(-res.a[i].min())

@@ -99,7 +99,7 @@ def test_all_problems_reported_at_once_with_file_and_key(tmp_path):
                      "simulation.duraton: unknown key (did you mean duration?)",
                      "profile.peak_accel: not used by this kind (used by kind smooth)",
                      "profile.distance: must be > 0 m, got -5",
-                     "platoon.vehicles: must be an integer >= 1, got 0",
+                     "platoon.vehicles: must be an integer in 1..10,000 (the budget: the work grows as vehicles x samples), got 0",
                      "platoon.vehicle.lag: must be > 0 s, got -0.5",
                      "platoon.vehicle.delay: must be a number >= 0 s, got 'soon'",
                      "platoon.controller.headway: must be >= 0 s, got -1",

@@ -20,8 +20,8 @@ RAMP = profiles.ramp(distance=200.0, vmax=12.0, accel=2.0)
 SHORT_RAMP = profiles.ramp(distance=60.0, vmax=10.0, accel=3.0)
 
 SUMMARY_KEYS = ["vehicle", "peak_accel_mps2", "peak_decel_mps2", "peak_abs_accel_mps2", "peak_jerk_mps3",
-                "peak_jerk_mps2_per_ms", "rms_jerk_mps3", "peak_speed_mps", "min_gap_m", "collided",
-                "arrival_time_s"]
+                "peak_jerk_mps2_per_ms", "rms_jerk_mps3", "peak_speed_mps", "min_speed_mps", "reversed", "min_gap_m",
+                "collided", "arrival_time_s", "diverged", "diverged_at_s"]
 
 
 def test_input_errors_name_the_argument():
