@@ -14,7 +14,12 @@ from pathlib import Path
 from typing import Sequence
 
 from profiles import atomic_write_text
-from profiles.cliutil import OneLineParser, console_entry, number, positive, positive_int
+from profiles.cliutil import OneLineParser, bounded_integer, console_entry, ranged
+
+#: Most points of a front (`evaluation.pareto.MAX_POINTS`, kept equal by a test; not imported here so
+#: that parsing does not load the study).
+MAX_POINTS = 50
+_POINTS = bounded_integer(2, MAX_POINTS, "each point is an optimisation and a convoy simulation, about a second each")
 from profiles.output import to_json
 
 from . import compare as cmp
@@ -38,14 +43,14 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_compare)
 
     q = sub.add_parser("pareto", help="optimised lead profiles plus step/ramp/smooth through a convoy")
-    q.add_argument("--distance", type=positive, default=720.0, help="distance between the stops [m]")
-    q.add_argument("--vmax", type=positive, default=15.4, help="speed limit [m/s]")
-    q.add_argument("--points", type=positive_int, default=12, help="points of the front")
+    q.add_argument("--distance", type=ranged("distance"), default=720.0, help="distance between the stops [m]")
+    q.add_argument("--vmax", type=ranged("vmax"), default=15.4, help="speed limit [m/s]")
+    q.add_argument("--points", type=_POINTS, default=12, help="points of the front")
     q.add_argument("--scenario", metavar="BASE.yaml", default=None,
                    help="scenario whose convoy and dt are used (default fig16: 5 vehicles, h 0.6 s, new gains)")
-    q.add_argument("--amax", type=positive, default=2.5, help="front's acceleration limit [m/s^2]")
-    q.add_argument("--dmax", type=positive, default=2.5, help="front's deceleration limit [m/s^2]")
-    q.add_argument("--jmax", type=number("m/s^3", none="none"), default=argparse.SUPPRESS, metavar="JMAX|none",
+    q.add_argument("--amax", type=ranged("max_accel"), default=2.5, help="front's acceleration limit [m/s^2]")
+    q.add_argument("--dmax", type=ranged("max_decel"), default=2.5, help="front's deceleration limit [m/s^2]")
+    q.add_argument("--jmax", type=ranged("max_jerk", none="none"), default=argparse.SUPPRESS, metavar="JMAX|none",
                    help="front's jerk limit [m/s^3], or none (default 0.4; see evaluation.pareto); when given, "
                         "also the lead's limit for the convoy-aware profile (default 0.5)")
     q.add_argument("--objective", choices=("jerk", "peak-jerk", "vdv"), default="jerk", help="front's comfort objective")
@@ -57,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("report", help="run the paper's study and write DIR/index.md and DIR/index.html")
     r.add_argument("--out", metavar="DIR", default="report", help="report folder (default ./report)")
     r.add_argument("--limits", metavar="FILE", help="scoring limits file")
-    r.add_argument("--points", type=positive_int, default=12, help="points of each front")
+    r.add_argument("--points", type=_POINTS, default=12, help="points of each front")
     r.add_argument("--quiet", action="store_true", help="no progress on stderr")
     r.set_defaults(func=_report)
     return p

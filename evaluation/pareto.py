@@ -122,6 +122,10 @@ def strictly_dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
             and p["worst_vdv_mps175"] < q["worst_vdv_mps175"])
 
 
+#: Most points of a study's front (`pareto_study`, ``evaluation pareto --points``, the report's fronts).
+MAX_POINTS = 50
+
+
 def mark_dominated(points: Sequence[dict[str, Any]]) -> list[bool]:
     """For each point, whether some other point dominates it (O(n^2); fronts are small)."""
     return [any(dominates(q, p) for j, q in enumerate(points) if j != i) for i, p in enumerate(points)]
@@ -180,7 +184,8 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
     distance : float [m]
     vmax : float [m/s]
     points : int
-        Points requested from the optimiser's front.
+        Points requested from the optimiser's front, in [2, `MAX_POINTS`] (50: each point is an
+        optimisation and a convoy simulation, about a second each; checked before any work).
     base : path or packaged scenario name, optional
         Scenario whose platoon and dt are used (default ``fig16``).
     max_accel, max_decel : float [m/s^2]
@@ -210,12 +215,26 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
     from profiles.errors import InfeasibleProfileError
     from profiles.limits import ProfileLimits
 
-    if not (isinstance(points, int) and points >= 2):
-        raise EvaluationError(f"--points: must be an integer >= 2, got {points!r}")
+    from profiles.ranges import check as check_range, check_integer
+
+    points = check_integer("points", points, 2, MAX_POINTS, "each point is an optimisation and a convoy "
+                           "simulation, about a second each", EvaluationError)
+    distance = check_range("distance", distance, EvaluationError)
+    vmax = check_range("vmax", vmax, EvaluationError)
+    if objective not in ("jerk", "peak-jerk", "vdv", "time") or not isinstance(objective, str):
+        raise EvaluationError(f"objective: must be one of jerk, peak-jerk, vdv, time, got {objective!r}")
+    if convoy_max_jerk is not None:
+        check_range("max_jerk", convoy_max_jerk, EvaluationError, "convoy_max_jerk")
+    if not isinstance(convoy_aware, bool):
+        raise EvaluationError(f"convoy_aware: must be True or False, got {convoy_aware!r}")
+    if limits is not None and not isinstance(limits, Limits):
+        raise EvaluationError(f"limits: must be an evaluation.scoring.Limits, got {type(limits).__name__}")
+    if progress is not None and not callable(progress):
+        raise EvaluationError(f"progress: must be callable, got {type(progress).__name__}")
+    lim = ProfileLimits(vmax, max_accel, max_decel, max_jerk)  # ranges checked (ProfileError, a ValueError)
     convoy, dt = _base(base)
     say = progress or (lambda _msg: None)
     say(f"optimising a {points}-point '{objective}' front over {distance:g} m at vmax {vmax:g} m/s")
-    lim = ProfileLimits(vmax, max_accel, max_decel, max_jerk)
     fprofiles = _front(float(distance), lim, objective, points)
     out: list[ParetoPoint] = []
     for k, prof in enumerate(fprofiles, 1):
@@ -258,5 +277,5 @@ def dominating_smooth(points: Sequence[ParetoPoint]) -> list[ParetoPoint]:
     return [p for p in points if p.kind in OPTIMISED_KINDS and strictly_dominates(p.as_dict(), smooth)]
 
 
-__all__ = ["ParetoPoint", "dominates", "strictly_dominates", "mark_dominated", "pareto_study", "dominating_smooth",
+__all__ = ["MAX_POINTS", "ParetoPoint", "dominates", "strictly_dominates", "mark_dominated", "pareto_study", "dominating_smooth",
            "DEFAULT_BASE", "CONVOY_JMAX", "OPTIMISED_KINDS"]

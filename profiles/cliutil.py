@@ -130,6 +130,11 @@ def budget(name: str) -> Callable[[str], int]:
     from .ranges import BUDGETS
 
     low, high, why = BUDGETS[name]
+    return bounded_integer(low, high, why)
+
+
+def bounded_integer(low: int, high: int, why: str) -> Callable[[str], int]:
+    """`integer(low, high)` whose message over `high` says `why` the budget exists."""
     base = integer(low, high)
 
     def parse(text: str) -> int:
