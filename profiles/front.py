@@ -160,11 +160,20 @@ class Front:
                 "front": [p.to_dict(timing) for p in self.points]}
 
 
-def references(distance: float, vmax: float) -> tuple[FrontPoint, ...]:
-    """The paper's step, ramp and smooth profiles at their defaults (`profiles.analytic`) as points."""
-    from . import analytic
+def references(distance: float, vmax: float, dt: float | None = None) -> tuple[FrontPoint, ...]:
+    """The paper's step, ramp and smooth profiles at their defaults (`profiles.analytic`) as points.
 
-    return tuple(FrontPoint.from_profile(make(distance, vmax), name)
+    On a grid of step dt [s]; by default 1 ms, or finer for a trip so short that the step profile
+    (the fastest, D / vmax) would span fewer than `profiles.profile.MIN_MOTION_SAMPLES` samples.
+    """
+    from . import analytic
+    from .profile import MIN_MOTION_SAMPLES
+    from .ranges import check
+
+    distance, vmax = check("distance", distance), check("vmax", vmax)
+    if dt is None:
+        dt = min(analytic.DEFAULT_DT, distance / vmax / MIN_MOTION_SAMPLES)
+    return tuple(FrontPoint.from_profile(make(distance, vmax, dt=dt), name)
                  for name, make in (("step", analytic.step), ("ramp", analytic.ramp), ("smooth", analytic.cubic)))
 
 

@@ -117,7 +117,8 @@ def _initial_guess(ocp: OCP, n: int) -> MeshSolution:
 
     lim = ocp.limits
     # a grid fine enough for the cubic's 100-sample minimum (it lasts longer than the ramp)
-    dt = min(1e-2, _ramp_time(ocp.distance, lim)[0] / 200)
+    t_ramp = _ramp_time(ocp.distance, lim)[0]
+    dt = max(min(1e-2, t_ramp / 200), t_ramp / 100_000)
     p = cubic(ocp.distance, lim.max_speed, peak_accel=lim.max_accel, peak_decel=lim.max_decel, dt=dt)
     T = p.meta["travel_time_exact_s"]
     if lim.max_jerk is not None:  # slow down until the cubic's jerk is within the limit too
@@ -249,6 +250,23 @@ def _check_dt(dt: float, objective: str) -> float:
     return dt
 
 
+def _check_grid(ocp: OCP, dt: float, longest: float | None) -> None:
+    """ProfileError, before any solve, if the profiles' grid would be too coarse or too large.
+
+    The closed-form minimum time without a jerk limit (`_ramp_time`) is a lower bound on every
+    travel time: below `MIN_MOTION_SAMPLES` steps of dt the motion is not resolved; `longest` [s]
+    (the end of the front, or the requested travel time) must fit `MAX_SAMPLES`.
+    """
+    from .profile import MIN_MOTION_SAMPLES, grid_size
+
+    t_low = _ramp_time(ocp.distance, ocp.limits)[0]
+    if t_low / dt < MIN_MOTION_SAMPLES * (1 - 1e-9):
+        raise ProfileError(f"distance: {ocp.distance:g} m takes at least {t_low:.3g} s under these limits, fewer than "
+                           f"{MIN_MOTION_SAMPLES} samples of dt = {dt:g} s; use a longer distance or dt <= "
+                           f"{t_low / MIN_MOTION_SAMPLES:.3g} s")
+    grid_size(max(t_low, longest or 0.0), dt)
+
+
 def _check_intervals(n: int) -> int:
     """n_intervals within its budget, [10, MAX_INTERVALS] (`profiles.ranges`)."""
     return check_budget("n_intervals", n)
@@ -290,15 +308,22 @@ def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) 
     limits; its mesh makes the comfort problem feasible. J starts from T_min(J) ~ T_ramp +
     (a + d) / (2 J) (cruise at vmax, both acceleration limits reached) and doubles until it fits.
     """
+    from .ranges import JERK
+
     t_ramp, _ = _ramp_time(distance, limits)
     jerk = 1.5 * (limits.max_accel + limits.max_decel) / (2 * max(T - t_ramp, 1e-12 * T))
     for _ in range(_FALLBACK_DOUBLINGS):
+        jerk = min(jerk, JERK.high)  # the stand-in limit stays in the range a user may give
         opt = _time_optimal(distance, ProfileLimits(limits.max_speed, limits.max_accel, limits.max_decel, jerk))
         if opt.travel_time <= T * (1 - 1e-7):
             return opt
+        if jerk >= JERK.high:
+            break
         jerk *= 2
-    raise OptimisationError(f"optimise: no finite-jerk motion found within {T - t_ramp:.3g} s of the minimum "
-                            f"time {t_ramp:.4f} s; allow more time or set a jerk limit", "Infeasible_Problem_Detected")
+    raise InfeasibleProfileError(
+        f"infeasible: {T:.4f} s is within {T - t_ramp:.3g} s of the minimum travel time {t_ramp:.4f} s, which only "
+        f"infinite jerk attains; a finite-jerk profile (|j| <= {jerk:g} m/s^3) needs at least "
+        f"{opt.travel_time * (1 + 1e-6):.4f} s (or ask for the minimum itself)")
 
 
 def _comfort_solve(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
@@ -355,7 +380,13 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
     Raises
     ------
     InfeasibleProfileError
-        If `travel_time` is below the minimum travel time (the message gives it).
+        If `travel_time` is below the minimum travel time (the message gives it), or, without a
+        jerk limit, so close above it that only infinite jerk attains it (the message gives the
+        least travel time a finite-jerk profile needs).
+    ProfileError
+        For any input out of its range (`profiles.ranges`), checked before any solve, and when the
+        profile's grid at dt would hold fewer than 100 samples of the motion or more than
+        `profiles.profile.MAX_SAMPLES`.
     OptimisationError
         If IPOPT fails (``.status`` holds its return status).
     """
@@ -364,12 +395,14 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
     n_intervals = _check_intervals(n_intervals)
     max_iter = _check_max_iter(max_iter)
     T = None if travel_time is None else check_range("travel_time", travel_time)
+    _check_grid(ocp, dt, T)
     opt = _time_optimal(ocp.distance, ocp.limits)
     if T is not None:
         if T < opt.travel_time * (1 - 1e-9):
+            digits = 4 if f"{opt.travel_time:.4f}" != f"{T:.4f}" else 8
             raise InfeasibleProfileError(
-                f"infeasible: the minimum travel time under these limits is {opt.travel_time:.4f} s "
-                f"(asked for {T:.4f} s)")
+                f"infeasible: the minimum travel time under these limits is {opt.travel_time:.{digits}f} s "
+                f"(asked for {T:.{digits}f} s)")
     if objective == "time" or travel_time is None or T <= opt.travel_time * (1 + 1e-7):
         return _time_point(ocp.distance, ocp.limits, dt)[0].profile
     sol = _comfort_solve(ocp, opt, T, n_intervals, None, warm=False, max_iter=max_iter)
@@ -422,6 +455,10 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     max_iter = _check_max_iter(max_iter)
     if not isinstance(warm_start, bool):
         raise ProfileError(f"warm_start: must be True or False, got {warm_start!r}")
+    # the front ends at slack x the minimum time, which is within ~(a + d)/(2 J) of the ramp's time
+    t_low = _ramp_time(ocp.distance, ocp.limits)[0]
+    jl = ocp.limits.max_jerk
+    _check_grid(ocp, dt, slack * (t_low + (0.0 if jl is None else (ocp.limits.max_accel + ocp.limits.max_decel) / jl)))
     first, opt = _time_point(ocp.distance, ocp.limits, dt)
     T0 = opt.travel_time
     meta = {"slack": slack, "n_intervals": n_intervals, "warm_start": warm_start}

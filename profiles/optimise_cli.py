@@ -17,8 +17,11 @@ Defaults: the paper's 720 m at 15.4 m/s, acceleration and deceleration limits of
 paper's "comfortable acceleration range is between +-2.5 m/s^2") and no jerk limit.
 
 Exit status: 0 done; 2 bad input (one line on stderr naming the flag; a ``--time`` below the
-minimum gives "--time: infeasible: the minimum travel time under these limits is X s"); 1 the
-solver failed (IPOPT's status named). No output folder is written unless everything succeeded.
+minimum gives "--time: infeasible: the minimum travel time under these limits is X s", and a
+``--time`` so close above the jerk-unlimited minimum that only infinite jerk attains it gives the
+least time a finite-jerk profile needs); 1 the solver failed (IPOPT's status named), 130
+interrupted. Budgets, checked before any solve: --intervals <= 5000, --points <= 500,
+--max-iter <= 100000; each number in its physical range (`profiles.ranges`). No output folder is written unless everything succeeded.
 """
 
 from __future__ import annotations
@@ -164,6 +167,18 @@ def _write_folder(out: Path, front: Front, refs: list[tuple[FrontPoint, str, str
         save_figure(pareto_figure(front, [r for r, _, _ in refs]), tmp / "pareto.png")
 
 
+#: Library parameter -> the flag that sets it, so that a library message names the flag.
+_FLAGS = {"n_intervals": "--intervals", "max_iter": "--max-iter", "travel_time": "--time", "points": "--points",
+          "slack": "--slack", "distance": "--distance", "max_speed": "--vmax", "max_accel": "--amax",
+          "max_decel": "--dmax", "max_jerk": "--jmax"}
+
+
+def _as_flags(message: str) -> str:
+    """`message` with a leading library parameter name replaced by its flag."""
+    head, sep, rest = message.partition(":")
+    return f"{_FLAGS[head]}{sep}{rest}" if head in _FLAGS else message
+
+
 # ------------------------------------------------------------------------------------------- command
 def run(args: argparse.Namespace) -> int:
     """Run ``profiles optimise``; returns the exit status (0, 1 solver failure, 2 bad input)."""
@@ -173,12 +188,19 @@ def run(args: argparse.Namespace) -> int:
         if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
             raise ProfileError(f"--out: {args.out} exists and is not a folder")
         limits = ProfileLimits(args.vmax, args.amax, args.dmax, args.jmax)  # valid: argparse checked each flag
+        ref_points = references(args.distance, args.vmax)  # cheap, and it checks their grids before any solve
         front = _front(args, limits)
-        refs = [(r, *standing(r, front)) for r in references(args.distance, args.vmax)]
+        refs = [(r, *standing(r, front)) for r in ref_points]
         if args.out is not None:
             _write_folder(Path(args.out), front, refs)
     except ProfileError as exc:
-        sys.stderr.write(f"{PROG}: error: {exc}\n")
+        sys.stderr.write(f"{PROG}: error: {_as_flags(str(exc))}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{PROG}: interrupted; nothing written\n")
+        return 130
+    except OSError as exc:
+        sys.stderr.write(f"{PROG}: error: --out: cannot write {exc.filename or args.out}: {exc.strerror or exc}\n")
         return 2
     except OptimisationError as exc:
         sys.stderr.write(f"{PROG}: error: the solver failed (IPOPT status {exc.status}): {exc}\n")
