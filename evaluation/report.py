@@ -176,8 +176,10 @@ def _table2_and_claims(doc: Document, st: "_Study") -> None:
              "the smooth row then agrees to about 0.1 % (profiles.analytic).")
 
     doc.heading("The paper's claims")
-    doc.para(f"Approximate numbers hold within +-{cl.APPROX:.0%}; qualitative statements use the stand-in in "
-             "the criterion column.")
+    doc.para(f"Each criterion names its rule: {cl.BOUND} a bound the paper states as a bound is met exactly; "
+             f"{cl.APPROXIMATE} a number it states approximately holds within +-{cl.APPROX:.0%}; {cl.EXACT_RULE} "
+             f"Table 2's times within +-{cl.EXACT:.1%}; {cl.QUALITATIVE} a statement without a number uses the "
+             "measurable stand-in in the criterion column ('satisfactory': every vehicle scores >= 5).")
     _claims_table(doc, st.claims)
 
 
@@ -255,9 +257,10 @@ def _measures(doc: Document, st: "_Study") -> None:
         "response time [s]: from the lead's start until the vehicle's acceleration first reaches 0.5 m/s^2.",
         "initial bump [m/s^3]: mean gradient of the first rise, from the lead's start to 90 % of the first "
         "acceleration peak (higher is better: the paper ties it to a quick start).",
-        "kick [m/s^2]: drop from the maximum acceleration to the lowest acceleration within 2 s after it.",
-        "stumble [m/s^2]: drop from the first acceleration peak to the lowest acceleration within 2 s after it "
-        "(equals the kick when the first peak is the maximum); sign reversals beyond +-0.1 m/s^2 count the shuffle.",
+        "kick [m/s^2]: drop from the maximum acceleration to the first trough after it (the lowest acceleration "
+        "before it rises again by more than 0.05 m/s^2, the event ending at rest).",
+        "stumble [m/s^2]: drop from the first acceleration peak to the first trough after it (equals the kick "
+        "when the first peak is the maximum); sign reversals beyond +-0.1 m/s^2 count the shuffle.",
         "peak jerk [m/s^3] and the paper's form of it [m/s^2 per ms]; VDV [m/s^1.75], eq. (4), 1-32 Hz band.",
         "Definitions and the reasoning behind them: evaluation.driveability."])
     doc.heading("Scoring limits")
