@@ -121,7 +121,8 @@ def _finite_stand_in(measures: dict[str, Any]) -> dict[str, float]:
 
 def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Convoy-level numbers: string amplification, min gap, collision, worst vehicle (JSON-ready)."""
-    worst = min(rows, key=lambda r: r["driveability_score"])
+    scored = [r for r in rows if r["driveability_score"] is not None]
+    worst = min(scored, key=lambda r: r["driveability_score"]) if scored else rows[0]
     gaps = [r["min_gap_m"] for r in rows if r["min_gap_m"] is not None]
     tgaps = [r["min_time_gap_s"] for r in rows if r["min_time_gap_s"] is not None]
     return {
@@ -135,7 +136,7 @@ def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, A
         "collided": any(r["collided"] for r in rows),
         "worst_vehicle": worst["vehicle"],
         "worst_driveability_score": worst["driveability_score"],
-        "mean_driveability_score": float(np.mean([r["driveability_score"] for r in rows])),
+        "mean_driveability_score": float(np.mean([r["driveability_score"] for r in scored])) if scored else None,
         "worst_peak_jerk_mps3": _worst(rows, "peak_jerk_mps3"),
         "worst_peak_jerk_mps2_per_ms": _worst(rows, "peak_jerk_mps2_per_ms"),
         "worst_vdv_mps175": _worst(rows, "vdv_mps175"),

@@ -488,7 +488,7 @@ __all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "COMFORT_ACCEL", "check_tr
 PAPER_MEASURES = ("response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2", "peak_jerk_mps3", "vdv_mps175")
 
 
-def driveability_measures(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float]:
+def driveability_measures(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float | None]:
     """The measures of one acceleration trace that only driveability needs, keyed with their units.
 
     ``response_time_s``, ``initial_bump_mps3``, ``kick_mps2``, ``stumble_mps2``, ``vdv_mps175``
@@ -496,15 +496,20 @@ def driveability_measures(t: Any, a: Any, *, t_request: float | None = None) -> 
     ``time_outside_comfort_s`` (|a| > 2.5 m/s^2) and ``sign_reversals``. Peak jerk and the other
     kinematic numbers of a simulated vehicle come from its `platoon.simulate` summary
     (`evaluation.compare.evaluate`), so that one definition serves both.
+
+    The VDV and the weighted r.m.s. need the sample rates of their ISO 2631-1 filters
+    (`profiles.comfort.min_sample_rate`: 320 Hz for the 1-32 Hz band, 1 kHz for Wd); on a
+    coarser grid they are None (null in JSON, no score) rather than a wrong number.
     """
-    t, a, _ = check_trace(t, a)
+    t, a, dt = check_trace(t, a)
+    fs = 1.0 / dt * (1 + 1e-9)
     return {
         "response_time_s": response_time(t, a, t_request=t_request),
         "initial_bump_mps3": initial_bump(t, a, t_request=t_request),
         "kick_mps2": kick(t, a),
         "stumble_mps2": stumble(t, a, t_request=t_request),
-        "vdv_mps175": vdv(t, a),
-        "rms_weighted_accel_mps2": rms_weighted_accel(t, a),
+        "vdv_mps175": vdv(t, a) if fs >= comfort.min_sample_rate("band") else None,
+        "rms_weighted_accel_mps2": rms_weighted_accel(t, a) if fs >= comfort.min_sample_rate("wd") else None,
         "time_outside_comfort_s": time_outside(t, a),
         "sign_reversals": sign_reversals(a),
     }

@@ -108,14 +108,18 @@ class Limits:
     def __contains__(self, measure: object) -> bool:
         return any(lim.measure == measure for lim in self.limits)
 
-    def score(self, measures: Mapping[str, float]) -> dict[str, float]:
-        """Scores [0-10] of every scorable measure present in `measures`, keyed by `score_key`."""
-        return {score_key(lim.measure): lim.score(float(measures[lim.measure]))
+    def score(self, measures: Mapping[str, float | None]) -> dict[str, float | None]:
+        """Scores [0-10] of every scorable measure present in `measures`, keyed by `score_key`;
+        None for a measure that could not be taken (None: e.g. a VDV on a grid too coarse for
+        its filter)."""
+        return {score_key(lim.measure): None if measures[lim.measure] is None else lim.score(float(measures[lim.measure]))
                 for lim in self.limits if lim.measure in measures}
 
-    def overall(self, measures: Mapping[str, float]) -> float:
-        """Mean score [0-10] of the paper's six measures (the spider plot's axes)."""
-        return float(sum(self[m].score(float(measures[m])) for m in PAPER_MEASURES) / len(PAPER_MEASURES))
+    def overall(self, measures: Mapping[str, float | None]) -> float | None:
+        """Mean score [0-10] of the paper's six measures (the spider plot's axes) that could be
+        taken; None when none could."""
+        scores = [self[m].score(float(measures[m])) for m in PAPER_MEASURES if measures[m] is not None]
+        return float(sum(scores) / len(scores)) if scores else None
 
 
 def score_key(measure: str) -> str:

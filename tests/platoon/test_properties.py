@@ -17,9 +17,10 @@ from evaluation.compare import evaluate
 from platoon import FEEDFORWARDS, Controller, Platoon, Vehicle, simulate
 
 N_CASES = 300
-#: The only measure that is infinite where the math says so: the initial bump of an acceleration
-#: that steps at the request (evaluation.driveability.initial_bump).
-UNBOUNDED_BY_CONSTRUCTION = ("initial_bump_mps3",)
+#: The measures that are infinite where the math says so: the initial bump of an acceleration
+#: that steps at the request, and the response time of a vehicle that never reaches 0.5 m/s^2
+#: (a gentle lead, or a window in motion: evaluation.driveability).
+UNBOUNDED_BY_CONSTRUCTION = ("initial_bump_mps3", "response_time_s")
 _US06 = profiles.cycles.load("us06", dt=1e-3)
 
 
@@ -74,7 +75,7 @@ def test_random_valid_scenarios_give_finite_summaries_or_say_why(block):
         if k % 10 == 0:  # reruns are the same bit for bit, stored or not
             again = simulate(prof, plat, dt=dt, store=True)
             assert again.summary() == res.summary()
-            if dt == 1e-3 and not again.diverged.any():  # the comfort filters need 1 kHz
+            if not again.diverged.any():  # (at dt > 1 ms the comfort filters' measures are None)
                 for row in evaluate(again):
                     for key, value in row.items():
                         if key in UNBOUNDED_BY_CONSTRUCTION and value == math.inf:
