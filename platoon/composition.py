@@ -116,6 +116,9 @@ def display(path: Path) -> str:
 
 def resolve(path_or_name: str | os.PathLike) -> Path:
     """The file of a scenario given by path, or by packaged name (``fig14`` or ``fig14.yaml``)."""
+    if not isinstance(path_or_name, (str, os.PathLike)) or "\0" in str(path_or_name) or not str(path_or_name).strip():
+        raise ScenarioError([f"scenario: expected a YAML file path or a packaged name "
+                             f"({', '.join(packaged_names())}), got {path_or_name!r}"])
     p = Path(path_or_name)
     if p.is_file():
         return p

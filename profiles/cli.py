@@ -186,6 +186,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ProfileError as exc:
         sys.stderr.write(f"{PROG} {args.command}: error: {exc}\n")
         return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{PROG} {args.command}: interrupted; nothing written\n")
+        return 130
     except OSError as exc:  # an unwritable --out or --plot: a user error, not a crash
         sys.stderr.write(f"{PROG} {args.command}: error: cannot write {exc.filename or ''}: {exc.strerror or exc}\n")
         return 2

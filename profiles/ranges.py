@@ -15,11 +15,13 @@ flag, not a motion.
 quantity           range               why
 =================  ==================  ===========================================================
 speed              (0, 1000] m/s       3600 km/h: beyond every road vehicle; v^2 stays finite
-distance           (0, 1e7] m          10 000 km: a continent; D / v stays finite
+distance           [1e-3, 1e7] m       1 mm to 10 000 km (a continent); D / v stays finite
 acceleration       [1e-3, 1000] m/s^2  1 mm/s^2 (a motion of days) to 100 g
 jerk               [1e-3, 1e4] m/s^3   1e4 m/s^3 is a crash pulse; below 1e-3 nothing converges
-dt                 (0, 10] s           a grid step; the sample budget (`profile.MAX_SAMPLES`)
-                                       refuses the fine end before anything is allocated
+dt                 [1e-9, 10] s        a grid step; below 1 ns the one-sample impulses of a
+                                       step profile (v / dt^2) overflow; the sample budget
+                                       (`profile.MAX_SAMPLES`) refuses fine grids of long
+                                       motions before anything is allocated
 phase duration     [1e-3, 1e5] s       rise / fall of the smooth profile: 1 ms to a day
 travel time        (0, 1e6] s          a requested arrival time of the optimiser
 slack              (1, 100]            end of a front as a multiple of the minimum time
@@ -82,10 +84,10 @@ class Range:
 
 
 SPEED = Range(0.0, 1000.0, "m/s", low_open=True)
-DISTANCE = Range(0.0, 1e7, "m", low_open=True)
+DISTANCE = Range(1e-3, 1e7, "m")
 ACCEL = Range(1e-3, 1000.0, "m/s^2")
 JERK = Range(1e-3, 1e4, "m/s^3")
-DT = Range(0.0, 10.0, "s", low_open=True)
+DT = Range(1e-9, 10.0, "s")
 PHASE_TIME = Range(1e-3, 1e5, "s")
 TRAVEL_TIME = Range(0.0, 1e6, "s", low_open=True)
 SLACK = Range(1.0, 100.0, "", low_open=True)
