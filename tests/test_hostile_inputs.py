@@ -266,12 +266,10 @@ def test_yaml_alias_bomb_is_refused_quickly(body, what, capsys, tmp_path):
 
 
 def test_yaml_alias_bomb_in_a_set_value(capsys, tmp_path):
-    value = "{" + ", ".join(f"k{i}: &a{i} [1]" for i in range(1)) + "}"
-    bomb = "[" + ",".join(["*a"] * 150) + "]"
-    refused(pcli.main, ["simulate", "fig16", "--out", str(tmp_path / "out"),
-                        "--set", f"description=&a x", "--set", f"platoon.vehicles={bomb}"], capsys, tmp_path,
-            "--set")
-    assert value
+    bomb = "[&a 1, " + ", ".join(["*a"] * 150) + "]"
+    err = refused(pcli.main, ["simulate", "fig16", "--out", str(tmp_path / "out"), "--set", f"platoon.vehicles={bomb}"],
+                  capsys, tmp_path, "--set platoon.vehicles")
+    assert "more than 100 aliases" in err
 
 
 def test_huge_set_value_is_refused(capsys, tmp_path):
@@ -687,7 +685,7 @@ def test_pareto_budget_is_the_cli_budget():
 SCENARIO_API = {
     "load(123)": (123, ()),
     "overrides not str": ("fig16", (5,)),
-    "alias bomb": ("fig16", ("platoon.vehicles=[" + ",".join(["*a"] * 200) + "]",)),
+    "alias bomb": ("fig16", ("platoon.vehicles=[&a 1, " + ",".join(["*a"] * 200) + "]",)),
 }
 
 
