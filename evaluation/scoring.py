@@ -219,11 +219,18 @@ def load_limits(path: str | Path | None = None) -> Limits:
     base = default_limits()
     if path is None:
         return base
+    from profiles.errors import ProfileError
+    from profiles.fileio import read_text_file
+
     try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise LimitsError(f"{path}: cannot read limits file ({exc.strerror})") from None
+        text = read_text_file(path, MAX_LIMITS_BYTES, "limits file")
+    except ProfileError as exc:  # missing, a folder, over the budget, not UTF-8: the message names the file
+        raise LimitsError(str(exc)) from None
     return parse_limits(_read_yaml(text, str(path)), str(path), base)
+
+
+#: Largest limits file read [bytes] (the packaged one is 4 kB).
+MAX_LIMITS_BYTES = 1_000_000
 
 
 __all__ = ["MEASURES", "INTERPOLATIONS", "score_key", "Limit", "Limits", "parse_limits", "default_limits", "load_limits"]

@@ -14,7 +14,7 @@ Conventions
 * the paper's jerk figures (4e-3 "m/s^3" for the ramp convoy, ...) are of the size of jerk times
   1 ms: ``peak_jerk_mps2_per_ms`` reports that convention, in m/s^2 per millisecond, whatever dt;
 * "at rest" and "arrival" follow `profiles.rest` (|v| <= 1 cm/s, |a| <= 0.01 m/s^2 and
-  |j| <= 0.05 m/s^3 to the end);
+  |j| <= 0.01 m/s^3 to the end);
 * the string amplification is the last vehicle's peak |a| over the first's (`string_amplification`).
 """
 

@@ -45,13 +45,14 @@ line each, naming the file that set the key::
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
 from profiles import VelocityProfile
 
 from .composition import ScenarioError, apply_overrides, display, read, resolve
-from .model import Platoon
+from .model import MAX_DELAY, Platoon
 from .response import ConvoyResponse
 from .schema import SIMULATION_KEYS, TOP_KEYS, Checker, show, validate_platoon, validate_profile
 from .simulate import default_duration, simulate
@@ -131,8 +132,9 @@ def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[
     prof = validate_profile(ck, top, dt, path.parent)
     if dt is not None:
         for key, delay in ck.delays:
-            if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not delay >= 0:
-                continue
+            if (isinstance(delay, bool) or not isinstance(delay, (int, float)) or not 0 <= delay <= MAX_DELAY
+                    or not math.isfinite(delay)):
+                continue  # out of range: the vehicle's own check names it
             steps = delay / dt
             if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
                 ck.add(("simulation", "dt"), f"{dt:g} s does not divide the delay {delay:g} s "

@@ -2,7 +2,7 @@
 
 A vehicle is **at rest** at a sample when its motion has settled: its speed, acceleration and
 jerk are all negligible, |v| <= `REST_SPEED` (1 cm/s, 0.036 km/h), |a| <= `REST_ACCEL`
-(0.01 m/s^2, a tenth of what an occupant perceives) and |j| <= `REST_JERK` (0.05 m/s^3), jerk
+(0.01 m/s^2, a tenth of what an occupant perceives) and |j| <= `REST_JERK` (0.01 m/s^3), jerk
 being the forward difference of acceleration. It **arrives** at the first sample after which it
 stays at rest to the end of the trace (`arrival_time`). The travel time of a lead profile
 (`VelocityProfile.travel_time`), the arrival of every simulated vehicle (`platoon.simulate`
@@ -15,10 +15,12 @@ with a deliberate braking phase: the paper's cubic profile reaches rest with its
 the square of the time left (below 1 cm/s for its last 0.2 s) and its acceleration linearly, but
 its jerk stays at 6 v / T_f^2 (0.51 m/s^3) until the stop, and a jerk-limited optimal profile
 brakes at its jerk limit to the end. A vehicle still braking that hard is not at rest: with the
-jerk condition every planned stop (step, ramp, cubic, optimal with a jerk limit above
-0.05 m/s^3) arrives at its exact stop, to the sample. The jerk bound is a tenth of the cubic's
-final jerk and a fortieth of the paper's acceptable 2 m/s^3, so a follower ringing down at up to
-5 rad/s has its arrival set by the speed and acceleration conditions, not by the jerk one.
+jerk condition every planned stop whose final jerk exceeds 0.01 m/s^3 (step, ramp, the cubic
+with falls up to about 100 s, optimal profiles) arrives at its exact stop, to the sample. The
+price is paid by followers that ring down: their jerk (about omega times their acceleration)
+can outlast the speed and acceleration conditions, so their arrival is where the ringing, not
+only the creep, has died away (fig05's vehicle 1: speed below 1 cm/s from 63.3 s, acceleration
+below 0.01 m/s^2 from 65.3 s, jerk from 66.3 s, its arrival).
 Arrival times are rounded to 1e-9 s, so that a grid time k dt prints as it reads.
 """
 
@@ -31,7 +33,7 @@ REST_SPEED = 1e-2
 #: Largest |acceleration| [m/s^2] of a vehicle at rest.
 REST_ACCEL = 1e-2
 #: Largest |jerk| [m/s^3] of a vehicle at rest.
-REST_JERK = 5e-2
+REST_JERK = 1e-2
 
 #: Samples examined per step of the backward search (a stopped convoy rests over a long tail).
 _CHUNK = 1 << 14

@@ -5,8 +5,7 @@ status 2 and exactly one line on stderr naming the flag, file or key (and the al
 and writes nothing; a library function raises a ValueError subclass naming the parameter.
 Resource bombs are refused before anything is allocated.
 
-Commands run in-process through each package's ``main(argv)`` (fast). Cases that fail because
-of files owned elsewhere are ``xfail(strict=True)`` with what is wrong.
+Commands run in-process through each package's ``main(argv)`` (fast).
 """
 
 from __future__ import annotations
@@ -176,14 +175,7 @@ def test_profiles_show_speed_trace(kind, capsys, tmp_path):
             "trace.csv", out_name="out.csv")
 
 
-_LIMITS_XFAIL = {
-    "binary": "evaluation/scoring.py: a binary limits file gives the codec's message \"'utf-8' codec can't decode "
-              "byte 0x89 in position 0: invalid start byte\" without the file name",
-}
-
-
-@pytest.mark.parametrize("kind", [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=_LIMITS_XFAIL[k]))
-                                  if k in _LIMITS_XFAIL else k for k in FILE_KINDS])
+@pytest.mark.parametrize("kind", FILE_KINDS)
 def test_evaluation_limits_file(kind, capsys, tmp_path):
     src = _write(kind, tmp_path / "lim.yaml", GOOD_LIMITS.read_text())
     if kind == "truncated":  # cut inside the last key name
@@ -327,16 +319,9 @@ SET_CASES = [
     ("platoon.vehicles", "--set"),
     ("=1", "--set"),
 ]
-_SET_XFAIL = {
-    "platoon.vehicle.delay=1e308": "platoon/model.py or schema.py: delay 1e308 is accepted by the schema and "
-                                   "the simulator raises OverflowError (cannot convert float infinity to integer) "
-                                   "instead of a range error",
-}
 
 
-@pytest.mark.parametrize("item, name", SET_CASES + [
-    pytest.param(k, "platoon.vehicle.delay", marks=pytest.mark.xfail(strict=True, reason=r)) for k, r in
-    _SET_XFAIL.items()])
+@pytest.mark.parametrize("item, name", SET_CASES + [("platoon.vehicle.delay=1e308", "platoon.vehicle.delay")])
 def test_set_on_a_packaged_scenario(item, name, capsys, tmp_path):
     refused(pcli.main, ["simulate", "fig16", "--out", str(tmp_path / "out"), "--no-plot", "--set", item], capsys,
             tmp_path, name)

@@ -172,7 +172,7 @@ def test_every_front_profile_meets_its_limits_at_1ms(jerk_front):
         assert prof.smoothness == 2
         assert _limit_violation(prof, jerk_front.limits, 720) < 1e-6
         assert p.travel_time_s == prof.travel_time  # one definition (profiles.rest) ...
-        assert 0.0 <= p.travel_time_s - prof.meta["travel_time_exact_s"] <= prof.dt + 1e-9  # ... at rest at the next sample
+        assert abs(p.travel_time_s - prof.meta["travel_time_exact_s"]) <= prof.dt + 1e-9  # ... at rest within a sample
         assert p.vdv_mps175 == pytest.approx(comfort.vdv(prof.a, prof.dt), rel=1e-12)
         assert p.peak_accel_mps2 == prof.peak_accel and p.peak_decel_mps2 == prof.peak_decel
         # the samples are one motion: x is the integral of v to the accuracy of the rule

@@ -366,7 +366,9 @@ def test_string_stability_predicts_platoon_simulate(gains, h, ff):
     ss = _ss(gains, h, ff)
     conv = plat.Platoon.uniform(20, controller=plat.Controller(kp=gains[0], kd=gains[1], headway=h, feedforward=ff))
     resp = plat.simulate(profiles.ramp(dt=5e-3), conv, dt=5e-3, duration=90.0)
-    peaks = np.abs(resp.a).max(axis=1)
+    # over the samples simulated: a string-unstable convoy this long leaves |a| <= 100 m/s^2, and
+    # the simulator stops each vehicle there (diverged)
+    peaks = np.array([s["peak_abs_accel_mps2"] for s in resp.summaries])
     ratios = peaks[1:] / peaks[:-1]
     if ss.string_stable:
         # Gap, documented: with sup|Gamma| = 1 only at w -> 0 (ideal feedforward, h = 0.6 s) the
@@ -375,7 +377,9 @@ def test_string_stability_predicts_platoon_simulate(gains, h, ff):
         assert ratios.max() <= _l1_norm(*gains, h, ff) + 2e-3
         assert ratios[-3:].max() <= 1 + 1e-3 and peaks[-1] <= 1.05 * peaks[0]
     else:
-        assert ratios[-5:].min() > 1.0 and peaks[-1] > 1.2 * peaks[0]
+        grown = ~resp.diverged[1:]  # among the vehicles still in bound, peaks grow down the convoy
+        assert ratios[grown][-5:].min() > 1.0
+        assert resp.diverged[-1] or peaks[-1] > 1.2 * peaks[0]  # and the end of the string grew or diverged
 
 
 @pytest.mark.parametrize("gains", [NEW, ORIGINAL])
