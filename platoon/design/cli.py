@@ -133,7 +133,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help=f"settling bound: poles at Re s <= -sigma [1/s] ({PAPER_SIGMA:g})")
     p.add_argument("--zeta", type=in_range(ZETA_RANGE), default=PAPER_ZETA,
                    help=f"damping bound, in (0, 1] [-] ({PAPER_ZETA:g}: theta 30 deg)")
-    p.add_argument("--omega-max", type=in_range(OMEGA_MAX_RANGE), default=PAPER_OMEGA_MAX,
+    p.add_argument("--omega-max", "--bandwidth", type=in_range(OMEGA_MAX_RANGE), default=PAPER_OMEGA_MAX,
                    help=f"bandwidth bound: |s| <= omega_max [rad/s], > sigma ({PAPER_OMEGA_MAX:g})")
     p.add_argument("--kp", type=in_range(KP_RANGE), default=NEW_GAINS["kp"],
                    help=f"gain kP to analyse [1/s^2] (paper: {NEW_GAINS['kp']:g})")
@@ -146,11 +146,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--lag", type=in_range(LAG_RANGE), default=_VEHICLE.lag, help=f"vehicle lag tau [s] ({_VEHICLE.lag:g})")
     p.add_argument("--delay", type=in_range(DELAY_RANGE), default=_VEHICLE.delay,
                    help=f"delay phi [s] ({_VEHICLE.delay:g})")
-    p.add_argument("--pade-order", type=integer(1, 12), default=1,
+    p.add_argument("--pade-order", "--pade", type=integer(1, 12), default=1,
                    help="Pade order of the delay in the design polynomial (1)")
     p.add_argument("--loop", choices=LOOPS, default="kg",
                    help="design loop: kg = 1 + K G (fits the paper's Fig. 13), hkg = 1 + H K G")
-    p.add_argument("--n-points", type=integer(8, MAX_N_POINTS), default=400, help="samples per boundary curve (400)")
+    p.add_argument("--n-points", "--points", type=integer(8, MAX_N_POINTS), default=400, help="samples per boundary curve (400)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--out", metavar="DIR", default=None, help="write figures and design.json into DIR")
     p.set_defaults(func=run)

@@ -162,3 +162,14 @@ def test_json_keys_carry_units(capsys):
     for k, path in keys(d):
         # "coefficients/kp" are polynomial coefficients (mixed units per power), not gains
         assert k.endswith(units) or k in plain, f"{path}/{k}"
+
+
+def test_the_flags_of_before_the_rename_still_work(capsys):
+    """--bandwidth, --pade and --points (the names before they were spelt as the library's
+    parameters) are aliases of --omega-max, --pade-order and --n-points: same output."""
+    from platoon.cli import main
+
+    assert main(["design", "--omega-max", "20.5", "--pade-order", "1", "--n-points", "200", "--json"]) == 0
+    new = capsys.readouterr().out
+    assert main(["design", "--bandwidth", "20.5", "--pade", "1", "--points", "200", "--json"]) == 0
+    assert capsys.readouterr().out == new
