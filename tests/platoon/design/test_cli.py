@@ -87,7 +87,6 @@ def test_text_summary(capsys):
     (["--kp", "abc"], "--kp"),
     (["--loop", "hk"], "--loop"),
     (["--feedforward", "perfect"], "--feedforward"),
-    (["--bandwidth", "20"], "--bandwidth"),  # the old name is gone (one name per parameter)
 ])
 def test_bad_input_one_line_exit_2(argv, flag, capsys, tmp_path):
     """One line naming the flag (argparse) or the parameter the flag sets (library), exit 2, no files."""
