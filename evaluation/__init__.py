@@ -14,7 +14,23 @@ Layers, after the package's design notes:
 It depends on `profiles` and `platoon`; neither depends on it.
 """
 
-from . import driveability, scoring
+from importlib import import_module
+from typing import Any
+
+from profiles import __version__
+
 from .errors import EvaluationError, LimitsError
 
-__all__ = ["driveability", "scoring", "EvaluationError", "LimitsError"]
+#: Submodules loaded on first use (the measures import scipy.signal through profiles.comfort;
+#: a command's --help should not pay for it).
+_LAZY_MODULES = ("driveability", "scoring", "compare", "pareto", "convoy_optimal", "claims", "figures", "report",
+                 "document")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY_MODULES:
+        return import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'evaluation' has no attribute {name!r}")
+
+
+__all__ = ["driveability", "scoring", "EvaluationError", "LimitsError", "__version__"]

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Sequence
 
 from profiles import atomic_write_text
-from profiles.cliutil import OneLineParser, bounded_integer, console_entry, ranged
+from profiles.cliutil import add_version, OneLineParser, bounded_integer, console_entry, ranged
 
 #: Most points of a front (`evaluation.pareto.MAX_POINTS`, kept equal by a test; not imported here so
 #: that parsing does not load the study).
@@ -22,10 +22,7 @@ MAX_POINTS = 50
 _POINTS = bounded_integer(2, MAX_POINTS, "each point is an optimisation and a convoy simulation, about a second each")
 from profiles.output import to_json
 
-from . import compare as cmp
-from . import figures
 from profiles.fileio import atomic_dir
-from .scoring import load_limits
 
 PROG = "evaluation"
 
@@ -33,6 +30,7 @@ PROG = "evaluation"
 def build_parser() -> argparse.ArgumentParser:
     p = OneLineParser(prog=PROG, description="Driveability of CACC convoys: compare scenarios, the travel-time / "
                 "driveability Pareto front, and the paper-reproduction report.")
+    add_version(p)
     sub = p.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
     c = sub.add_parser("compare", help="driveability table of one or more scenarios (one row per scenario and vehicle)")
@@ -73,6 +71,9 @@ def _say(msg: str) -> None:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    from . import compare as cmp, figures
+    from .scoring import load_limits
+
     limits = load_limits(args.limits)
     results = cmp.compare(args.scenarios, limits, progress=_say if args.out else None)
     rows = cmp.all_rows(results)
@@ -94,7 +95,9 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _pareto(args: argparse.Namespace) -> int:
+    from . import compare as cmp, figures
     from .pareto import DEFAULT_JMAX, dominating_smooth, pareto_study
+    from .scoring import load_limits
 
     given = hasattr(args, "jmax")  # absent: the default 0.4 and the convoy-aware profile's own 0.5
     jmax = args.jmax if given else DEFAULT_JMAX
@@ -124,6 +127,7 @@ def _pareto(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     from .report import build_report
+    from .scoring import load_limits
 
     limits = load_limits(args.limits)
     res = build_report(args.out, limits, pareto_points=args.points, progress=None if args.quiet else _say)
@@ -141,6 +145,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: interrupted; nothing written", file=sys.stderr)
         return 130
     except OSError as exc:  # an unwritable --out or unreadable file: a user error, not a crash
+        if isinstance(exc, BrokenPipeError):  # the reader left (`... | head`): not an error
+            raise
         where = f" {exc.filename}" if exc.filename else ""
         print(f"{PROG} {args.command}: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2

@@ -7,6 +7,8 @@ discretisation (`platoon.zoh`, `platoon.recursion`, `platoon.simulate`) and retu
 one per paper figure (`platoon.scenario`). Depends on `profiles`, never on `evaluation`.
 """
 
+from profiles import __version__
+
 from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, NEW_GAINS, ORIGINAL_GAINS, Controller,
                     Platoon, PlatoonError, Vehicle, string_transfer)
 from .response import ConvoyResponse, VehicleTrace
@@ -14,6 +16,6 @@ from .composition import ScenarioError
 from .scenario import Scenario, load_scenario
 from .simulate import simulate
 
-__all__ = ["Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",
+__all__ = ["__version__", "Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",
            "Scenario", "ScenarioError", "load_scenario", "string_transfer", "FEEDFORWARDS", "LEADS",
            "ORIGINAL_GAINS", "NEW_GAINS", "GAIN_SETS", "DEFAULT_FEEDFORWARD"]

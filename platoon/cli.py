@@ -7,7 +7,7 @@ Thin layer over the library (argument parsing, printing, writing files)::
     platoon design ...            (see `platoon.design.cli`)
 
 SCENARIO is a YAML file or a packaged scenario name (``fig14``; ``platoon simulate --list``).
-``simulate`` writes into DIR (default ``out/<scenario name>``): ``trajectories.npz`` (or .csv;
+``simulate --out DIR`` writes into DIR (without ``--out`` nothing is written): ``trajectories.npz`` (or .csv;
 columns ``time_s``, ``lead_*``, ``x1_m``, ``v1_mps``, ``a1_mps2``, ``j1_mps3``, ``u1_mps2``, ``gap1_m``,
 ``spacing_error1_m``, ... per vehicle), ``convoy.png`` (position, velocity, acceleration and jerk
 of every vehicle, like the paper's Fig. 14) and ``summary.json`` / ``summary.md`` (per vehicle:
@@ -27,7 +27,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from profiles.cliutil import OneLineParser, console_entry, positive_int
+from profiles.cliutil import add_version, OneLineParser, console_entry, positive_int
 from profiles.errors import ProfileError
 from profiles.fileio import atomic_dir, atomic_write_text
 from profiles.output import to_json
@@ -70,25 +70,30 @@ def _simulate(args: argparse.Namespace) -> int:
         return 2
     try:
         scenario = load_scenario(args.scenario, overrides=args.set or [])
-        out = Path(args.out) if args.out else Path("out") / scenario.name
-        if out.exists() and not out.is_dir():
+        out = Path(args.out) if args.out else None
+        if out is not None and out.exists() and not out.is_dir():
             raise ScenarioError([f"--out {out}: exists and is not a folder"])
-        response = scenario.simulate(store=True)
+        # without --out only the summary is wanted: no trajectories are kept (memory O(samples))
+        response = scenario.simulate(store=out is not None)
     except (ScenarioError, PlatoonError, ProfileError) as exc:
         for line in str(exc).splitlines():
             sys.stderr.write(f"{line}\n")
         return 2
     doc = summary_document(scenario, response)
-    try:
-        _write_outputs(out, scenario, response, doc, args.format, not args.no_plot, args.every)
-    except OSError as exc:
-        sys.stderr.write(f"--out {out}: cannot write ({exc.strerror or exc})\n")
-        return 2
+    if out is not None:
+        try:
+            _write_outputs(out, scenario, response, doc, args.format, not args.no_plot, args.every)
+        except OSError as exc:
+            if isinstance(exc, BrokenPipeError):  # the reader left (`... | head`): not an error
+                raise
+            sys.stderr.write(f"--out {out}: cannot write ({exc.strerror or exc})\n")
+            return 2
     if args.json:
         print(to_json(doc))
     else:
         sys.stdout.write(summary_markdown(doc))
-        print(f"\nwrote {out}/")
+    if out is not None:
+        sys.stderr.write(f"{PROG} simulate: wrote {out}/\n")  # on stderr: stdout is the table or the JSON
     return 0
 
 
@@ -96,11 +101,13 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``platoon`` parser with its subcommands."""
     parser = OneLineParser(prog=PROG, description="CACC convoy simulation and PD gain design "
                                                    "(after Tamilarasan & Guvenc, SAE 2017-01-0111).")
+    add_version(parser)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     p = sub.add_parser("simulate", help="simulate a scenario and write trajectories, a figure and a summary",
                        description="Simulate a convoy scenario (YAML file or packaged name such as fig14).")
     p.add_argument("scenario", nargs="?", help="YAML file or packaged scenario name (see --list)")
-    p.add_argument("--out", metavar="DIR", help="output folder (default out/<scenario name>)")
+    p.add_argument("--out", metavar="DIR", help="write trajectories, convoy.png and the summary into DIR "
+                                                "(without it only the summary is printed)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--set", metavar="KEY=VALUE", action="append",
                    help="override a scenario key, e.g. --set platoon.controller.headway=0.3 (repeatable)")

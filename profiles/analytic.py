@@ -39,10 +39,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import polynomial as P
-from scipy.interpolate import PPoly
 
 from .errors import InfeasibleProfileError, ProfileError
-from .profile import MIN_MOTION_SAMPLES, VelocityProfile, check_motion_samples, grid_size
+from .profile import VelocityProfile, check_motion_samples, grid_size
 from .ranges import check as _check
 
 #: Distance between the paper's two stop signs [m].
@@ -66,6 +65,27 @@ class _Segment:
     duration: float
     accel: tuple[float, ...]
     start_speed: float | None = None  # set to force a speed jump at the segment start
+
+
+def _piecewise(coeffs: np.ndarray, breaks: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """x, v, a, j at times t of the piecewise polynomial x(t) = sum_k coeffs[i, k] (t - breaks[i])^k
+    on [breaks[i], breaks[i+1]) (a time on a break belongs to the later piece).
+
+    Horner's scheme on each sample's own piece, for x and its first three derivatives; plain
+    NumPy (scipy.interpolate's PPoly did this before, and importing it cost a second of every
+    command's start-up).
+    """
+    piece = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, coeffs.shape[0] - 1)
+    tau = t - breaks[piece]
+    c = coeffs[piece]  # (samples, powers), ascending
+    out = []
+    for _ in range(4):
+        val = np.zeros_like(t)
+        for k in range(c.shape[1] - 1, -1, -1):
+            val = val * tau + c[:, k]
+        out.append(val)
+        c = c[:, 1:] * np.arange(1, c.shape[1])  # the derivative's coefficients
+    return tuple(out)
 
 
 def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta: dict,
@@ -97,9 +117,7 @@ def _build(segments: list[_Segment], name: str, smoothness: int, dt: float, meta
         coeffs.append(np.pad(xpoly, (0, 6 - len(xpoly))))
         x0 = float(P.polyval(seg.duration, xpoly))
         v0 = float(P.polyval(seg.duration, P.polyder(xpoly)))
-    c = np.array(coeffs).T[::-1]  # PPoly wants descending powers, shape (order, segments)
-    pp = PPoly(c, breaks, extrapolate=True)
-    x, v, a, j = (pp.derivative(k)(t) if k else pp(t) for k in range(4))
+    x, v, a, j = _piecewise(np.array(coeffs), breaks, t)
     v[0] = 0.0  # at rest at the start stop, before any jump at t = 0+
     v[np.abs(v) < 1e-12] = 0.0
     if smoothness < 1:

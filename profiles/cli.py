@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Sequence
 
 from . import analytic, cycles
-from .cliutil import OneLineParser, console_entry, ranged
+from .cliutil import add_version, OneLineParser, console_entry, ranged
 from .errors import ProfileError
 from .output import format_value, to_json, unbounded_keys
 from .profile import VelocityProfile
@@ -155,6 +155,7 @@ def cmd_table2(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog=PROG, description="Lead-vehicle velocity profiles between two stop signs "
                                                   "(Tamilarasan & Guvenc, SAE 2017-01-0111).")
+    add_version(parser)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     p = sub.add_parser("list", help="the analytic profiles and drive cycles available")
     p.set_defaults(func=cmd_list)
@@ -190,6 +191,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"{PROG} {args.command}: interrupted; nothing written\n")
         return 130
     except OSError as exc:  # an unwritable --out or --plot: a user error, not a crash
+        if isinstance(exc, BrokenPipeError):  # the reader left (`... | head`): not an error
+            raise
         sys.stderr.write(f"{PROG} {args.command}: error: cannot write {exc.filename or ''}: {exc.strerror or exc}\n")
         return 2
 

@@ -76,10 +76,12 @@ positive_int = integer(1)
 
 
 def console_entry(main: Callable[[Sequence[str] | None], int]) -> Callable[[Sequence[str] | None], int]:
-    """Wrap a console-script `main` so that a closed stdout (``... | head``) ends it quietly.
+    """Wrap a console-script `main` so that a closed stdout (``... | head``) ends it quietly, exit 0.
 
     Python raises BrokenPipeError on the next write, and again when it flushes stdout at exit; the
-    second is avoided by pointing stdout at /dev/null. Exit status 141 is the shell's 128 + SIGPIPE.
+    second is avoided by pointing stdout at /dev/null. The reader asked for no more output: that
+    is not an error of the command, so the status is 0 (commands' own OSError handlers re-raise
+    BrokenPipeError to reach this one: `reraise_broken_pipe`).
     """
 
     @functools.wraps(main)
@@ -89,9 +91,17 @@ def console_entry(main: Callable[[Sequence[str] | None], int]) -> Callable[[Sequ
         except BrokenPipeError:
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())
-            return 141
+            return 0
 
     return wrapper
+
+
+def add_version(parser: argparse.ArgumentParser) -> None:
+    """``--version``: the toolkit's version (`profiles.__version__`, one source for all three commands)."""
+    from ._version import __version__
+
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
+                        help="print the version and exit")
 
 
 def in_range(rng: "Any", none: str | None = None) -> Callable[[str], float | None]:

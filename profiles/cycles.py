@@ -45,7 +45,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator, make_interp_spline
 
 from .errors import ProfileError
 from .profile import VelocityProfile, grid_size
@@ -165,6 +164,8 @@ def to_grid(t: Any, v: Any, dt: float = 1e-3, method: str = "smoothed", name: st
         For arrays that are not 1-D of equal length >= 2, not finite, times not strictly
         increasing, negative speeds, a dt out of range, an unknown method.
     """
+    from scipy.interpolate import PchipInterpolator, make_interp_spline  # here: `import profiles` stays light
+
     from .profile import _readonly
     from .ranges import DT
 

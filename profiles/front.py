@@ -40,7 +40,6 @@ from typing import Any
 
 import numpy as np
 
-from . import comfort
 from .limits import ProfileLimits
 from .profile import VelocityProfile
 
@@ -92,6 +91,8 @@ class FrontPoint:
         """The point of a profile; travel time and solver report read from its ``meta`` when there."""
         m = profile.meta
         T = profile.travel_time
+        from . import comfort  # scipy.signal: loaded when a point is measured, not with the CLI's parser
+
         fine = profile.is_uniform and 1.0 / profile.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
         return cls(profile=profile, travel_time_s=math.nan if T is None else float(T),
                    peak_accel_mps2=profile.peak_accel, peak_decel_mps2=profile.peak_decel,

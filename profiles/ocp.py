@@ -66,7 +66,7 @@ import casadi as ca
 import numpy as np
 from scipy.linalg import expm
 
-from .errors import ProfileError, positive_number
+from .errors import ProfileError
 from .kinematics import flow
 from .limits import OBJECTIVES, ProfileLimits
 

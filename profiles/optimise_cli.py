@@ -200,6 +200,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"{PROG}: interrupted; nothing written\n")
         return 130
     except OSError as exc:
+        if isinstance(exc, BrokenPipeError):  # the reader left (`... | head`): not an error
+            raise
         sys.stderr.write(f"{PROG}: error: --out: cannot write {exc.filename or args.out}: {exc.strerror or exc}\n")
         return 2
     except OptimisationError as exc:

@@ -35,16 +35,19 @@ limits:
       measure penalises. No rise (0 m/s^3) scores 0. Toolkit choice.
   kick_mps2:
     best: 0.0
-    worst: 2.5
+    worst: 5.0
     source: >-
-      Toolkit default (no primary source at hand): a drop as large as the paper's comfortable
-      acceleration band, 2.5 m/s^2 (text around its Fig. 14), scores 0; no drop scores 10.
+      Toolkit default (no primary source at hand), by the file's convention: a drop as large as
+      the paper's comfortable acceleration band, 2.5 m/s^2 (text around its Fig. 14), scores 5,
+      twice it scores 0; no drop scores 10. (The drop is measured to the first trough, not
+      within a fixed window, so a whole overshoot-undershoot counts: 2.5 m/s^2 as the worst
+      value would score every ramp behind the new gains 0.)
   stumble_mps2:
     best: 0.0
-    worst: 2.5
+    worst: 5.0
     source: >-
       Toolkit default (no primary source at hand): as for the kick, a drop as large as the
-      paper's comfortable acceleration band, 2.5 m/s^2, scores 0.
+      paper's comfortable acceleration band, 2.5 m/s^2, scores 5, twice it scores 0.
   peak_jerk_mps3:
     best: 0.0
     worst: 4.0

@@ -114,6 +114,8 @@ def run(args) -> int:
         try:
             _write_folder(res, text, args.out)
         except OSError as exc:
+            if isinstance(exc, BrokenPipeError):  # the reader left (`... | head`): not an error
+                raise
             return _fail(f"--out: cannot write {exc.filename or args.out}: {exc.strerror or exc}")
         except KeyboardInterrupt:
             return _fail(f"--out {args.out}: interrupted; nothing written")

@@ -139,5 +139,5 @@ def test_bad_user_files_name_file_and_key(tmp_path, text, match):
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(LimitsError, match="cannot read"):
+    with pytest.raises(LimitsError, match="no such file"):
         scoring.load_limits(tmp_path / "nope.yaml")

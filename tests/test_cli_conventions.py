@@ -1,0 +1,60 @@
+"""What the three command lines share: --version from one source, quiet broken pipes, no files or
+chatter unless asked for, and a --help that does not load the numerics."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import evaluation
+import platoon
+import profiles
+
+BIN = Path(sys.executable).parent
+COMMANDS = ("profiles", "platoon", "evaluation")
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_version_from_one_source(command):
+    """`--version` of every command and `__version__` of every package are the distribution's."""
+    from importlib import metadata
+
+    proc = subprocess.run([str(BIN / command), "--version"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"{command} {metadata.version('convoy-driveability')}"
+    assert profiles.__version__ == platoon.__version__ == evaluation.__version__ == metadata.version("convoy-driveability")
+
+
+def test_a_closed_pipe_ends_quietly_with_status_0():
+    """`profiles show us06 --json | head -c 100`: the reader leaves early; no error, status 0."""
+    proc = subprocess.Popen([str(BIN / "profiles"), "show", "us06", "--json"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.read(10)
+    proc.stdout.close()
+    assert proc.wait(timeout=120) == 0
+    assert proc.stderr.read() == b""
+
+
+def test_simulate_writes_files_only_with_out_and_keeps_stdout_clean(tmp_path):
+    """Without --out nothing is written and stdout is the table; with --out the note goes to stderr."""
+    proc = subprocess.run([str(BIN / "platoon"), "simulate", "fig16", "--set", "simulation.dt=0.01", "--no-plot"],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0 and os.listdir(tmp_path) == []
+    assert proc.stdout.startswith("# fig16") and "wrote" not in proc.stdout
+    out = tmp_path / "sim"
+    proc = subprocess.run([str(BIN / "platoon"), "simulate", "fig16", "--set", "simulation.dt=0.01", "--no-plot",
+                           "--json", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and (out / "summary.json").is_file()
+    assert proc.stdout.lstrip().startswith("{") and proc.stderr.strip() == f"platoon simulate: wrote {out}/"
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_help_does_not_load_the_numerics(command):
+    """--help imports neither scipy.signal, scipy.interpolate, matplotlib, numba nor casadi (they
+    cost seconds on a busy machine)."""
+    code = (f"import sys; from {command}.cli import build_parser; build_parser(); "
+            "print(' '.join(m for m in ('scipy.signal', 'scipy.interpolate', 'matplotlib', 'numba', 'casadi') "
+            "if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == ""
