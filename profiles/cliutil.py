@@ -25,34 +25,6 @@ class OneLineParser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def number(unit: str = "", low: float = 0.0, *, strict: bool = True, high: float | None = None,
-           none: str | None = None) -> Callable[[str], float | None]:
-    """An argparse type: a finite number above `low` (and at most `high`), in `unit`.
-
-    With ``none="none"`` the word itself parses as None (e.g. ``--jmax none``: no jerk limit).
-    argparse puts the flag in front of the message, so an error reads
-    ``argument --vmax: must be a finite number > 0 m/s, got 'x'``.
-    """
-    rel = ">" if strict else ">="
-    rng = f"{rel} {low:g}" + (f" and <= {high:g}" if high is not None else "") + (f" {unit}" if unit else "")
-    alt = f" (or {none})" if none else ""
-
-    def parse(text: str) -> float | None:
-        if none is not None and text.strip().lower() == none:
-            return None
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if (not math.isfinite(value) or (value <= low if strict else value < low)
-                or (high is not None and value > high)):
-            raise argparse.ArgumentTypeError(f"must be a finite number {rng}{alt}, got {text!r}")
-        return value
-
-    parse.__name__ = "number"  # argparse names the type in some messages
-    return parse
-
-
 def integer(low: int = 1, high: int | None = None) -> Callable[[str], int]:
     """An argparse type: an integer in [low, high]."""
     rng = f">= {low}" + (f" and <= {high}" if high is not None else "")
@@ -70,8 +42,7 @@ def integer(low: int = 1, high: int | None = None) -> Callable[[str], int]:
     return parse
 
 
-#: argparse types of the common cases.
-positive = number()
+#: argparse type of the common case.
 positive_int = integer(1)
 
 

@@ -1,6 +1,6 @@
 """`profiles optimise`: the travel-time / comfort Pareto front of optimal lead profiles.
 
-Thin layer: arguments are parsed and checked by argparse types (`profiles.cliutil.number`,
+Thin layer: arguments are parsed and checked by argparse types (`profiles.cliutil.ranged`,
 `integer`), so each bad value is one line naming its flag; the front is computed by
 `profiles.optimal`, compared with the paper's profiles by `profiles.front` and drawn by
 `profiles.plotting.pareto_figure`; this module formats the table, JSON (`profiles.output`) and
