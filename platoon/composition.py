@@ -164,13 +164,28 @@ def read(path: Path, chain: tuple[Path, ...], problems: list[str]) -> tuple[dict
         if not isinstance(ext, str):
             problems.append(f"{src}: extends: must be a file name, got {ext!r}")
         else:
-            target = (path.parent / ext)
-            if not target.is_file():
-                problems.append(f"{src}: extends: no such file {display(target)}")
+            target = _base_file(path, ext)
+            if target is None:
+                problems.append(f"{src}: extends: no such file {display(path.parent / ext)}, and no packaged "
+                                f"scenario of that name (packaged: base, {', '.join(packaged_names())})")
             else:
                 base, prov = read(target, (*chain, path.resolve()), problems)
     _merge(base, doc, prov, src, ())
     return base, prov
+
+
+def _base_file(path: Path, ext: str) -> Path | None:
+    """The file an ``extends`` names: beside the extending file if there is one (a local file
+    wins), else the packaged scenario of that name (``base``, ``base.yaml``, ``fig16`` ...), so
+    that a user's scenario anywhere can build on the paper's."""
+    for name in (ext,) if ext.endswith(".yaml") else (ext, f"{ext}.yaml"):
+        local = path.parent / name
+        if local.is_file():
+            return local
+    if "/" in ext or os.sep in ext:
+        return None
+    packaged = scenario_folder() / (ext if ext.endswith(".yaml") else f"{ext}.yaml")
+    return Path(str(packaged)) if packaged.is_file() else None
 
 
 def _read_text(path: Path, src: str) -> str:

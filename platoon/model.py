@@ -58,7 +58,9 @@ A lead that starts at speed v0 (a drive-cycle window, a highway trace) is follow
 equilibrium: every follower at v0 with the spacing its policy asks for, r + h v0 (+ L), and its
 filters and delay line at their steady state (`platoon.simulate`). The paper's linear model lets a
 vehicle that overshoots its stop drive backwards; ``Vehicle(standstill="hold")`` adds a brake
-hold instead. A vehicle whose acceleration leaves the physical bound |a| <= 100 m/s^2 (or whose
+hold instead. The hold stops the vehicle at once: its acceleration drops to zero within one
+step, so the jerk at that sample is an impulse of a / dt (grid-dependent, like a ramp's corners),
+and a held vehicle's peak jerk measures that stop, not its ride. A vehicle whose acceleration leaves the physical bound |a| <= 100 m/s^2 (or whose
 input stops being finite) is reported as diverged and not simulated further.
 
 Glossary (units)

@@ -33,7 +33,9 @@ Keys by section (units as in `platoon.model`):
 * ``simulation``: dt [s] (default 1 ms), duration [s] (default: `platoon.simulate.default_duration`).
 * ``description``: free text (the paper's figure caption); ``name``: label (default: file stem).
 
-Composition: ``extends`` names a base file (relative to the extending file); mappings merge key
+Composition: ``extends`` names a base file (relative to the extending file; where there is no such
+file, a packaged scenario of that name: ``extends: base.yaml`` or ``extends: fig16`` works from
+anywhere, a local file of the same name winning); mappings merge key
 by key, the extending file winning; a key set to ``null`` is removed (back to the default).
 ``--set key=value`` overrides (`load_scenario`'s ``overrides``) apply last, values parsed as YAML.
 

@@ -191,3 +191,20 @@ def test_exponent_floats_read_as_numbers(tmp_path):
     sc = load_scenario(tmp_path / "s.yaml")
     assert sc.dt == 0.001
     assert load_scenario("fig14", ["simulation.dt=5e-3"]).dt == 0.005
+
+
+def test_a_users_scenario_extends_a_packaged_one_by_name(tmp_path):
+    """``extends: base.yaml`` / ``extends: fig16`` from a folder of one's own take the packaged
+    scenario; a local file of the same name wins; an unknown name is one line naming both."""
+    import platoon
+
+    (tmp_path / "mine.yaml").write_text("extends: fig16\nplatoon: {vehicles: 3}\n")
+    mine = platoon.load_scenario(tmp_path / "mine.yaml")
+    assert mine.platoon.n == 3 and mine.platoon.controllers[0].kp == 0.1609 and mine.profile.name == "smooth"
+    (tmp_path / "from_base.yaml").write_text("extends: base.yaml\nprofile: {kind: step, distance: 100, vmax: 10}\n")
+    assert platoon.load_scenario(tmp_path / "from_base.yaml").platoon.n == 5
+    (tmp_path / "fig16.yaml").write_text("extends: base.yaml\nprofile: {kind: ramp, distance: 100, vmax: 10}\n")
+    assert platoon.load_scenario(tmp_path / "mine.yaml").profile.name == "ramp"  # the local fig16 wins
+    (tmp_path / "bad.yaml").write_text("extends: nosuch\n")
+    with pytest.raises(platoon.ScenarioError, match=r"bad.yaml: extends: no such file .*nosuch, and no packaged"):
+        platoon.load_scenario(tmp_path / "bad.yaml")
