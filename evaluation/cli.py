@@ -62,6 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--limits", metavar="FILE", help="scoring limits file")
     r.add_argument("--points", type=_POINTS, default=12, help="points of each front")
     r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    r.add_argument("--self-contained", action="store_true",
+                   help="embed the figures in index.html, so the one file stands alone")
     r.set_defaults(func=_report)
     return p
 
@@ -130,7 +132,8 @@ def _report(args: argparse.Namespace) -> int:
     from .scoring import load_limits
 
     limits = load_limits(args.limits)
-    res = build_report(args.out, limits, pareto_points=args.points, progress=None if args.quiet else _say)
+    res = build_report(args.out, limits, pareto_points=args.points, progress=None if args.quiet else _say,
+                       self_contained=args.self_contained)
     print(f"{res.out}/index.html: {res.n_hold} claims hold, {res.n_fail} do not, {res.n_na} n/a")
     return 0
 
