@@ -24,7 +24,7 @@ from profiles.output import format_value
 
 from . import driveability as d
 from .errors import EvaluationError
-from .scoring import Limits, default_limits
+from .scoring import Limits, default_limits, score_key
 
 #: Columns of the compact Markdown table, in order.
 MARKDOWN_COLUMNS = ("scenario", "vehicle", "response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2",
@@ -98,25 +98,20 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
         if k >= 2:
             m = d.driveability_measures(t[:k], acc[i, :k], t_request=min(t_request, float(t[k - 1])))
         else:
-            m = {key: None for key in d.driveability_measures(np.arange(4) * 1e-3, np.zeros(4))}  # nothing measurable
+            m = dict.fromkeys(d.DRIVEABILITY_KEYS)  # nothing measurable
         m.update({key: summary[key] for key in SUMMARY_KEYS})
         no_pred = summary["min_gap_m"] is None  # a cruise-controlled first vehicle has no predecessor
         row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
                                "min_time_gap_s": None if no_pred or k < 1 else d.min_time_gap(gap[i, :k], vel[i, :k])}
         if summary["collided"] or summary["diverged"]:
             # a collision or a divergence is a result, not a number: every axis scores 0
-            row.update({key: 0.0 for key in limits.score(_finite_stand_in(m))})
+            row.update({score_key(lim.measure): 0.0 for lim in limits.limits if lim.measure in m})
             row["driveability_score"] = 0.0
         else:
             row.update(limits.score(m))
             row["driveability_score"] = limits.overall(m)
         rows.append(row)
     return rows
-
-
-def _finite_stand_in(measures: dict[str, Any]) -> dict[str, float]:
-    """The measures with None as 0, only to learn which score keys exist."""
-    return {k: (0.0 if v is None else v) for k, v in measures.items() if not isinstance(v, bool)}
 
 
 def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:

@@ -488,6 +488,11 @@ __all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "COMFORT_ACCEL", "check_tr
 PAPER_MEASURES = ("response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2", "peak_jerk_mps3", "vdv_mps175")
 
 
+#: The keys of `driveability_measures`, in order.
+DRIVEABILITY_KEYS = ("response_time_s", "initial_bump_mps3", "kick_mps2", "stumble_mps2", "vdv_mps175",
+                     "rms_weighted_accel_mps2", "time_outside_comfort_s", "sign_reversals")
+
+
 def driveability_measures(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float | None]:
     """The measures of one acceleration trace that only driveability needs, keyed with their units.
 
@@ -528,4 +533,4 @@ def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str
             "peak_jerk_mps2_per_ms": pj * 1e-3, "rms_jerk_mps3": rms_jerk(t, a), "peak_abs_accel_mps2": peak_abs_accel(t, a)}
 
 
-__all__ += ["PAPER_MEASURES", "measure_trace", "driveability_measures"]
+__all__ += ["PAPER_MEASURES", "DRIVEABILITY_KEYS", "measure_trace", "driveability_measures"]

@@ -225,25 +225,20 @@ def validate_platoon(ck: Checker, cfg: dict) -> Platoon | None:
     ok = True
     for i in range(1, n + 1):
         vspec, cspec = specs.get(i, (veh, ctl))
-        vpath = (*path, "per_vehicle", i, "vehicle") if i in specs and vspec is not veh else (*path, "vehicle")
-        cpath = (*path, "per_vehicle", i, "controller") if i in specs and cspec is not ctl else (*path, "controller")
         if vspec is None or cspec is None:
             ok = False
             continue
-        try:
-            vehicles.append(Vehicle(**vspec))
-        except PlatoonError as exc:
-            ok = False
-            if i == 1 or vpath != (*path, "vehicle"):
-                for f, msg in exc.problems:
-                    ck.add((*vpath, f), msg)
-        try:
-            controllers.append(Controller(**cspec))
-        except PlatoonError as exc:
-            ok = False
-            if i == 1 or cpath != (*path, "controller"):
-                for f, msg in exc.problems:
-                    ck.add((*cpath, f), msg)
+        for cls, spec, common, key, out in ((Vehicle, vspec, veh, "vehicle", vehicles),
+                                            (Controller, cspec, ctl, "controller", controllers)):
+            own = i in specs and spec is not common
+            where = (*path, "per_vehicle", i, key) if own else (*path, key)
+            try:
+                out.append(cls(**spec))
+            except PlatoonError as exc:
+                ok = False
+                if i == 1 or own:  # a problem of the common settings is named once, at vehicle 1
+                    for f, msg in exc.problems:
+                        ck.add((*where, f), msg)
     if not ok:
         return None
     try:

@@ -28,8 +28,10 @@ sample by sample, before it enters the delay line.
 
 The lead and the horizon
 ------------------------
-Vehicles start at rest at standstill spacing: x_1(0) = x_d(0) - (L_0 + r_1), L_0 = L_1 for the
-virtual lead. The default duration is the profile's plus a settling tail of
+Vehicles start where the lead's first sample puts them in equilibrium: at rest at standstill
+spacing, x_1(0) = x_d(0) - (L_0 + r_1), L_0 = L_1 for the virtual lead, behind a lead at rest;
+at the lead's speed v0 and the spacing r + h v0 (+ L), with acceleration, feedforward filter and
+delay line at the lead's initial acceleration, behind a lead already in motion. The default duration is the profile's plus a settling tail of
 ``20 s + 4 s x N``, long enough for the paper's string-stable settings (h = 0.6 s, both gain sets)
 to bring the last vehicle to rest, so that ``arrival_time_s`` is set for every vehicle; a
 string-unstable convoy (h = 0.3 s, Fig. 5) may still ring at the end, and its last vehicles then

@@ -37,6 +37,12 @@ def test_log_clipped_interpolation():
 def test_smoother_profiles_score_higher_on_vdv():
     """VDV scores discriminate: the smooth profile's convoy above the ramp's, far above the step's."""
     lims = scoring.default_limits()
+    # the limits are ISO 2631-1's, carried to a 60 s dose with eVDV = 1.4 a_w T^(1/4) (hand
+    # calculation): the perception threshold, 0.015 m/s^2 peak (r.m.s. 0.015 / sqrt 2), and
+    # "extremely uncomfortable", a_w = 2 m/s^2
+    dose = 1.4 * 60.0 ** 0.25
+    assert lims["vdv_mps175"].best == pytest.approx(dose * 0.015 / math.sqrt(2), rel=2e-3)
+    assert lims["vdv_mps175"].worst == pytest.approx(dose * 2.0, rel=2e-3)
     # worst vehicle's band-limited VDV [m/s^1.75] of the packaged fig16 (smooth), fig14 (ramp),
     # both new gains, and of a step lead through the same convoy (evaluation.pareto), measured
     smooth, ramp, step = lims["vdv_mps175"].score(0.0136), lims["vdv_mps175"].score(0.159), lims["vdv_mps175"].score(2.86)

@@ -171,3 +171,18 @@ def _oracle_accel_fixture():
 def _step_loop_fixture():
     """`step_loop` (module notes)."""
     return step_loop
+
+
+def _fields(res) -> list:
+    return [res.x, res.v, res.a, res.u, res.a_next, res.min_gap] + [list(s.items()) for s in res.summaries]
+
+
+@pytest.fixture
+def bit_identical():
+    """A function telling whether two ConvoyResponses hold the same numbers bit for bit
+    (trajectories, the samples past the horizon, min gaps and every summary)."""
+    def same(a, b) -> bool:
+        fa, fb = _fields(a), _fields(b)
+        return len(fa) == len(fb) and all(np.array_equal(p, q) if isinstance(p, np.ndarray) else p == q
+                                          for p, q in zip(fa, fb))
+    return same

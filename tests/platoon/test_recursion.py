@@ -19,14 +19,6 @@ SMALL = Platoon((Vehicle(), Vehicle(max_accel=1.0), Vehicle(delay=0.0)),
                 (Controller.new(0.6), Controller.original(0.6, "none"), Controller.original(0.6, "ideal")))
 
 
-def _fields(res):
-    return [res.x, res.v, res.a, res.u, res.a_next, res.min_gap] + [list(s.items()) for s in res.summaries]
-
-
-def _same(a, b) -> bool:
-    return all(np.array_equal(p, q) if isinstance(p, np.ndarray) else p == q for p, q in zip(a, b))
-
-
 @pytest.fixture
 def fresh_stepper(monkeypatch):
     """`recursion.stepper` with an empty cache, emptied again afterwards so that later tests get
@@ -127,13 +119,14 @@ def _falls_back_once(stepper, match: str) -> None:
 
 
 def test_without_numba_simulate_runs_the_python_source_with_the_same_results(monkeypatch, fresh_stepper,
-                                                                             compiled_result):
+                                                                             compiled_result, bit_identical):
     monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
     _falls_back_once(fresh_stepper, r"numba cannot be imported .*plain Python")
-    assert _same(_fields(simulate(RAMP, SMALL, dt=0.01)), _fields(compiled_result))
+    assert bit_identical(simulate(RAMP, SMALL, dt=0.01), compiled_result)
 
 
-def test_numba_that_cannot_compile_leaves_the_python_source(monkeypatch, fresh_stepper, compiled_result):
+def test_numba_that_cannot_compile_leaves_the_python_source(monkeypatch, fresh_stepper, compiled_result,
+                                                             bit_identical):
     numba = pytest.importorskip("numba")
 
     def broken(*args, **kw):
@@ -141,16 +134,17 @@ def test_numba_that_cannot_compile_leaves_the_python_source(monkeypatch, fresh_s
 
     monkeypatch.setattr(numba, "njit", broken)
     _falls_back_once(fresh_stepper, r"numba cannot compile platoon.recursion \(no target for this CPU\)")
-    assert _same(_fields(simulate(RAMP, SMALL, dt=0.01)), _fields(compiled_result))
+    assert bit_identical(simulate(RAMP, SMALL, dt=0.01), compiled_result)
 
 
-def test_numba_disable_jit_asks_for_the_python_source_silently(monkeypatch, fresh_stepper, compiled_result):
+def test_numba_disable_jit_asks_for_the_python_source_silently(monkeypatch, fresh_stepper, compiled_result,
+                                                               bit_identical):
     numba = pytest.importorskip("numba")
     monkeypatch.setattr(numba.config, "DISABLE_JIT", True)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert fresh_stepper() is recursion.vehicle_steps
-        assert _same(_fields(simulate(RAMP, SMALL, dt=0.01)), _fields(compiled_result))
+        assert bit_identical(simulate(RAMP, SMALL, dt=0.01), compiled_result)
 
 
 def test_the_compiled_stepper_is_back_after_a_fallback():

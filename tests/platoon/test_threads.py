@@ -9,7 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import profiles
@@ -22,14 +21,6 @@ sim = importlib.import_module("platoon.simulate")
 RAMP = profiles.ramp(distance=200.0, vmax=12.0, accel=2.0)
 
 
-def _fields(res):
-    return [res.x, res.v, res.a, res.u, res.a_next, res.min_gap] + [list(s.items()) for s in res.summaries]
-
-
-def _same(a, b) -> bool:
-    return all(np.array_equal(p, q) if isinstance(p, np.ndarray) else p == q for p, q in zip(a, b))
-
-
 @pytest.fixture
 def worker(monkeypatch):
     """A worker thread for this test, whatever the CPU budget of the machine (internal on purpose)."""
@@ -40,7 +31,7 @@ def worker(monkeypatch):
     return pool
 
 
-def test_finishing_on_the_worker_thread_is_bit_identical_to_inline(monkeypatch, worker):
+def test_finishing_on_the_worker_thread_is_bit_identical_to_inline(monkeypatch, worker, bit_identical):
     """Each vehicle's absolute position, gap and summary are finished on the worker while the next
     vehicle runs; the last vehicle's finish is split between the threads. Mixed convoy: a clipped
     vehicle and a longer delay among plain ones."""
@@ -53,7 +44,7 @@ def test_finishing_on_the_worker_thread_is_bit_identical_to_inline(monkeypatch, 
             mp.setenv(THREADS_ENV, "1")
             assert isinstance(finisher(), Inline)
             inline = simulate(RAMP, plat, dt=0.01, store=store)
-        assert _same(_fields(threaded), _fields(inline)) and _same(_fields(threaded), _fields(again))
+        assert bit_identical(threaded, inline) and bit_identical(threaded, again)
 
 
 def _child_simulates(conn) -> None:
@@ -81,7 +72,7 @@ def test_simulate_works_in_a_forked_child_after_the_worker_started(worker):
 
 
 @pytest.mark.parametrize("setting", ["", "1", " 1 ", "2"])
-def test_threads_environment_variable_values(monkeypatch, setting):
+def test_threads_environment_variable_values(monkeypatch, setting, bit_identical):
     """PLATOON_THREADS unset, empty or 2: the process's pool; 1: inline. Same numbers either way."""
     plat = Platoon.uniform(3)
     monkeypatch.delenv(THREADS_ENV, raising=False)
@@ -92,7 +83,7 @@ def test_threads_environment_variable_values(monkeypatch, setting):
         assert isinstance(pool, Inline)
     else:
         assert pool is threads._POOL and isinstance(pool, Worker if threads.cpu_budget() > 1 else Inline)
-    assert _same(_fields(simulate(RAMP, plat, dt=0.01)), _fields(default))
+    assert bit_identical(simulate(RAMP, plat, dt=0.01), default)
 
 
 @pytest.mark.parametrize("setting", ["four", "0", "3", "1.0"])
