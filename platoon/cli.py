@@ -4,9 +4,14 @@ Thin layer over the library (argument parsing, printing, writing files)::
 
     platoon simulate SCENARIO [--out DIR] [--json] [--set key=value ...] [--format npz|csv] [--every K]
                      [--no-plot]
+    platoon simulate --list [--json]
+    platoon show SCENARIO [--set key=value ...] [--json]
     platoon design ...            (see `platoon.design.cli`)
 
 SCENARIO is a YAML file or a packaged scenario name (``fig14``; ``platoon simulate --list``).
+``show`` prints the scenario resolved (``extends`` merged, ``--set`` applied, the default
+duration filled in) as YAML that can be saved and edited: ``platoon simulate`` of the saved file
+gives the same numbers as of the original.
 ``simulate --out DIR`` writes into DIR (without ``--out`` nothing is written): ``trajectories.npz`` (or .csv;
 columns ``time_s``, ``lead_*``, ``x1_m``, ``v1_mps``, ``a1_mps2``, ``j1_mps3``, ``u1_mps2``, ``gap1_m``,
 ``spacing_error1_m``, ... per vehicle), ``convoy.png`` (position, velocity, acceleration and jerk
@@ -60,10 +65,64 @@ def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc:
                         dpi=100)
 
 
+def _listing(as_json: bool) -> int:
+    """The packaged scenarios: names, or with ``--json`` name, file and description of each."""
+    names = packaged_names()
+    if not as_json:
+        print("\n".join(names))
+        return 0
+    rows = []
+    for name in names:
+        scenario = load_scenario(name)
+        rows.append({"name": name, "file": f"{name}.yaml", "description": scenario.description})
+    print(to_json(rows))
+    return 0
+
+
+def resolved_config(scenario: Scenario) -> dict:
+    """The scenario's configuration, composed and complete: what `platoon show` prints.
+
+    ``extends`` is already merged into ``scenario.config``; the grid's defaults (dt [s], and the
+    duration [s] `platoon.simulate.default_duration` gave) are written out, so the result loads
+    into the same scenario wherever it is saved. Keys in the order a scenario file lists them.
+    """
+    cfg = {k: v for k, v in scenario.config.items() if k != "extends"}
+    profile = cfg.get("profile", {})
+    if profile.get("kind") == "csv" and not Path(str(profile.get("file", ""))).is_absolute():
+        # a trace is named relative to the scenario file: keep it found wherever the copy is saved
+        cfg["profile"] = {**profile, "file": str((Path(scenario.source).resolve().parent / profile["file"]))}
+    cfg["name"] = scenario.name
+    cfg["simulation"] = {**cfg.get("simulation", {}), "dt": scenario.dt, "duration": scenario.duration}
+    order = ("name", "description", "profile", "platoon", "simulation")
+    return {k: cfg[k] for k in (*order, *sorted(set(cfg) - set(order))) if k in cfg}
+
+
+def _show(args: argparse.Namespace) -> int:
+    import yaml
+
+    try:
+        scenario = load_scenario(args.scenario, overrides=args.set or [])
+    except (ScenarioError, PlatoonError, ProfileError) as exc:
+        for line in str(exc).splitlines():
+            sys.stderr.write(f"{line}\n")
+        return 2
+    cfg = resolved_config(scenario)
+    if args.json:
+        print(to_json(cfg))
+        return 0
+    sys.stdout.write(f"# {scenario.name}: resolved from {scenario.source} (extends merged, defaults filled in).\n"
+                     f"# Save it as a file and edit it; `platoon simulate FILE` gives the same numbers.\n")
+    sys.stdout.write(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True, width=100))
+    return 0
+
+
 def _simulate(args: argparse.Namespace) -> int:
     if args.list:
-        print("\n".join(packaged_names()))
-        return 0
+        try:
+            return _listing(args.json)
+        except (ScenarioError, PlatoonError, ProfileError) as exc:  # a broken installation
+            sys.stderr.write(f"{str(exc).splitlines()[0]}\n")
+            return 2
     if args.scenario is None:
         sys.stderr.write(f"{PROG} simulate: error: SCENARIO is required (a YAML file or one of "
                          f"{', '.join(packaged_names())})\n")
@@ -115,8 +174,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--every", type=positive_int, default=1, metavar="K",
                    help="write every K-th sample of the trajectories (default 1: all; summaries use all)")
     p.add_argument("--no-plot", action="store_true", help="do not draw convoy.png")
-    p.add_argument("--list", action="store_true", help="list the packaged scenarios and exit")
+    p.add_argument("--list", action="store_true", help="list the packaged scenarios (with --json: and their "
+                                                        "descriptions) and exit")
     p.set_defaults(func=_simulate)
+    s = sub.add_parser("show", help="print a scenario resolved (extends merged, --set applied) as YAML to copy",
+                       description="Print a scenario (YAML file or packaged name) with extends merged, --set "
+                                   "applied and the defaults filled in, as YAML that loads into the same scenario.")
+    s.add_argument("scenario", help="YAML file or packaged scenario name (see platoon simulate --list)")
+    s.add_argument("--set", metavar="KEY=VALUE", action="append",
+                   help="override a scenario key before printing (repeatable)")
+    s.add_argument("--json", action="store_true", help="print the resolved configuration as JSON")
+    s.set_defaults(func=_show)
     try:
         from .design import cli as design_cli
     except ImportError as exc:  # the design subcommand is optional; simulate must work without it

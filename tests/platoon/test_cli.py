@@ -131,3 +131,55 @@ def test_python_dash_m_entry_point(tmp_path):
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.strip() == "--set: platoon.vehicles: must be an integer in 1..10,000 (the budget: the work grows as vehicles x samples), got -1"
     assert not (tmp_path / "out").exists()
+
+
+def _same_scenario(a, b) -> None:
+    assert (a.name, a.description, a.dt, a.duration) == (b.name, b.description, b.dt, b.duration)
+    assert a.platoon == b.platoon
+    np.testing.assert_array_equal(a.profile.v, b.profile.v)
+    np.testing.assert_array_equal(a.profile.a, b.profile.a)
+
+
+@pytest.mark.parametrize("name", ["fig05", "fig09", "fig16", "fig19", "fig21"])
+def test_show_prints_yaml_that_loads_into_the_same_scenario(name, tmp_path, capsys):
+    from platoon.scenario import load_scenario
+
+    assert main(["show", name]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith(f"# {name}: resolved from") and "\nextends:" not in text
+    saved = tmp_path / "copy.yaml"  # saved elsewhere: nothing may depend on the packaged folder
+    saved.write_text(text)
+    _same_scenario(load_scenario(saved), load_scenario(name))
+
+
+def test_show_applies_set_and_keeps_a_csv_trace_found(tmp_path, capsys):
+    from platoon.scenario import load_scenario
+
+    (tmp_path / "data").mkdir()
+    t = np.arange(0, 31.0)
+    v = np.clip(np.minimum(t, 30 - t), 0, 8)
+    (tmp_path / "data" / "trace.csv").write_text("time_s,speed_mps\n" + "".join(f"{a},{b}\n" for a, b in zip(t, v)))
+    user = tmp_path / "user.yaml"
+    user.write_text("extends: fig16\nprofile: {kind: csv, file: data/trace.csv, distance: null, vmax: null}\nsimulation: {duration: 60}\n")
+    assert main(["show", str(user), "--set", "platoon.controller.headway=0.9", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["platoon"]["controller"]["headway"] == 0.9 and doc["simulation"] == {"dt": 0.001, "duration": 60}
+    assert doc["profile"]["file"] == str(tmp_path / "data" / "trace.csv")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    assert main(["show", str(user), "--set", "platoon.controller.headway=0.9"]) == 0
+    (elsewhere / "copy.yaml").write_text(capsys.readouterr().out)
+    _same_scenario(load_scenario(elsewhere / "copy.yaml"),
+                   load_scenario(user, overrides=["platoon.controller.headway=0.9"]))
+
+
+def test_show_bad_input_and_list_json(tmp_path, capsys):
+    assert main(["show", "nosuchscenario"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nosuchscenario: no such scenario file" in err
+    assert main(["show", "fig16", "--set", "platoon.controller.headway=-1"]) == 2
+    assert "platoon.controller.headway: must be >= 0 s" in capsys.readouterr().err
+    assert main(["simulate", "--list", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in rows][:2] == ["fig05", "fig06"] and len(rows) == 10
+    assert all(r["file"] == f"{r['name']}.yaml" and r["description"].startswith("Fig") for r in rows)
