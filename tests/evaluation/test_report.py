@@ -86,3 +86,107 @@ def test_cli_report_bad_limits(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and str(lim) in err[0] and "limits.jerk" in err[0]
     assert not (tmp_path / "r").exists()
+
+
+# --- the page in a real browser (issue 15 item 4) -------------------------------------------------
+# Headless Chromium loads a copy of index.html with a probe script that records, after every image
+# has loaded or failed, what a reader would see; --dump-dom hands the record back. .ci/run installs
+# Debian's chromium and sets REQUIRE_BROWSER=1, so CI runs these; elsewhere they skip without one.
+
+PROBE = """<script>
+window.__errors = [];
+window.addEventListener("error", e => window.__errors.push(String(e.message || (e.target && e.target.src) || e)), true);
+const __consoleError = console.error;
+console.error = (...a) => { window.__errors.push(a.join(" ")); __consoleError(...a); };
+window.addEventListener("load", () => {
+  const imgs = [...document.images];
+  const record = {
+    width: window.innerWidth,
+    scroll_width: document.documentElement.scrollWidth,
+    images: imgs.length,
+    broken: imgs.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.getAttribute("src").slice(0, 60)),
+    tables: [...document.querySelectorAll("table")].map(t => t.querySelectorAll("tbody tr, tr").length),
+    text_backticks: (document.body.innerText.match(/`/g) || []).length,
+    errors: window.__errors,
+  };
+  parent.postMessage(JSON.stringify(record), "*");
+});
+</script>"""
+
+# Headless Chromium will not open a window narrower than 500 px, so the page is viewed in a frame
+# of the exact width; the frame posts its record to this host page, which --dump-dom returns.
+HOST = """<html><body style="margin:0">
+<iframe src="{src}" width="{width}" height="900" style="border:0"></iframe>
+<script>
+window.addEventListener("message", e => {{
+  const pre = document.createElement("pre");
+  pre.id = "probe";
+  pre.textContent = e.data;
+  document.body.appendChild(pre);
+}});
+</script></body></html>"""
+
+
+def _chromium():
+    import os
+    import shutil
+
+    exe = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+    if exe is None:
+        if os.environ.get("REQUIRE_BROWSER") == "1":
+            pytest.fail("REQUIRE_BROWSER=1 but no chromium on PATH (.ci/run installs Debian's chromium)")
+        pytest.skip("no headless browser (chromium) on this machine")
+    return exe
+
+
+def _view(page, width: int) -> dict:
+    import subprocess
+
+    html = page.read_text()
+    probe = page.with_name(f"_probe_{width}.html")  # beside index.html: relative image paths resolve
+    host = page.with_name(f"_host_{width}.html")
+    probe.write_text(html.replace("<head>", "<head>" + PROBE, 1))
+    host.write_text(HOST.format(src=probe.name, width=width))
+    try:
+        out = subprocess.run([_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                              "--disable-extensions", "--disable-background-networking",
+                              "--allow-file-access-from-files", f"--window-size={width + 100},1000",
+                              "--virtual-time-budget=20000", "--dump-dom", host.as_uri()],
+                             capture_output=True, text=True, timeout=120)
+    finally:
+        probe.unlink()
+        host.unlink()
+    m = re.search(r'<pre id="probe">(.*?)</pre>', out.stdout, re.S)
+    assert m, f"the probe did not report (chromium exit {out.returncode}): {out.stderr[-500:]}"
+    return json.loads(htmllib.unescape(m.group(1)))
+
+
+@pytest.mark.parametrize("width", [400, 1600])
+def test_report_in_headless_chromium(built, width):
+    out, res, _ = built
+    assert '<meta name="viewport"' in (out / "index.html").read_text()
+    seen = _view(out / "index.html", width)
+    assert seen["width"] == width and seen["errors"] == []
+    assert seen["broken"] == [] and seen["images"] >= 2 * len(report.PAPER_SCENARIOS) + 4
+    assert seen["scroll_width"] <= seen["width"], f"horizontal scroll at {width} px: page is {seen['scroll_width']} px"
+    assert seen["text_backticks"] == 0                                   # code spans, not literal markup
+    assert max(seen["tables"]) >= len(res.claims) + 1                    # every claim row (plus the header)
+
+
+def test_self_contained_page_in_headless_chromium(tmp_path, built):
+    # the embedding that `evaluation report --self-contained` uses, on the report's own figures:
+    # the page is viewed in a folder of its own, with nothing beside it
+    from evaluation.document import Document
+
+    out, _, _ = built
+    pngs = sorted(p.name for p in out.glob("*.png"))[:3]
+    doc = Document("embedded")
+    doc.para("Figures embedded as data URIs, `code` as code.")
+    for name in pngs:
+        doc.image(name, name)
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    (alone / "index.html").write_text(doc.html(embed_from=out))
+    seen = _view(alone / "index.html", 400)
+    assert seen["broken"] == [] and seen["errors"] == [] and seen["images"] == len(pngs) == 3
+    assert seen["scroll_width"] <= seen["width"] and seen["text_backticks"] == 0
