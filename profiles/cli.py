@@ -93,16 +93,28 @@ def _show_lines(prof: VelocityProfile) -> list[str]:
     return lines
 
 
+#: The analytic profiles of `profiles list`: name and what it is.
+ANALYTIC = (("step", "speed limit reached instantly: the theoretical fastest (paper's reference)"),
+            ("ramp", "constant acceleration, cruise, constant deceleration (--accel, --decel)"),
+            ("smooth", "cubic-polynomial rise and fall, alias cubic (--peak-accel or --rise-time, ...)"))
+
+
 def cmd_list(args: argparse.Namespace) -> int:
-    print("analytic profiles (rest to rest over --distance under --vmax):")
-    print("  step     speed limit reached instantly: the theoretical fastest (paper's reference)")
-    print("  ramp     constant acceleration, cruise, constant deceleration (--accel, --decel)")
-    print("  smooth   cubic-polynomial rise and fall, alias cubic (--peak-accel or --rise-time, ...)")
-    print("drive cycles (1 Hz schedules, see profiles/data/cycles/README.md):")
+    drive = []
     for name in cycles.names():
         prof = cycles.load(name, dt=0.1)
-        print(f"  {name:<8} {prof.duration:7.0f} s  {prof.distance / 1609.344:6.2f} mi  "
-              f"peak {prof.peak_speed / 0.44704:5.1f} mph")
+        drive.append({"name": name, "duration_s": prof.duration, "distance_m": prof.distance,
+                      "peak_speed_mps": prof.peak_speed})
+    if args.json:
+        print(to_json({"analytic": [{"name": n, "description": d} for n, d in ANALYTIC], "cycles": drive}))
+        return 0
+    print("analytic profiles (rest to rest over --distance under --vmax):")
+    for name, text in ANALYTIC:
+        print(f"  {name:<8} {text}")
+    print("drive cycles (1 Hz schedules, see profiles/data/cycles/README.md):")
+    for c in drive:
+        print(f"  {c['name']:<8} {c['duration_s']:7.0f} s  {c['distance_m'] / 1609.344:6.2f} mi  "
+              f"peak {c['peak_speed_mps'] / 0.44704:5.1f} mph")
     return 0
 
 
@@ -117,8 +129,8 @@ def cmd_show(args: argparse.Namespace) -> int:
         print(to_json({**s, "unbounded": unbounded_keys(s)}))
     else:
         print("\n".join(_show_lines(prof)))
-        if args.plot:
-            print(f"  plot written to {args.plot}")
+        if args.plot:  # on stderr: stdout holds the table
+            sys.stderr.write(f"profiles show: wrote {args.plot}\n")
     return 0
 
 
@@ -158,6 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_version(parser)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     p = sub.add_parser("list", help="the analytic profiles and drive cycles available")
+    p.add_argument("--json", action="store_true", help="print one JSON object (analytic profiles, drive cycles)")
     p.set_defaults(func=cmd_list)
     p = sub.add_parser("show", help="headline numbers of one profile")
     _add_profile_options(p)

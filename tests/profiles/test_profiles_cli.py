@@ -50,6 +50,11 @@ def test_table2_and_list(capsys):
     assert "60.2573" in out and "60.184" in out and "-0.12" in out
     assert main(["list"]) == 0
     assert "us06" in capsys.readouterr().out
+    assert main(["list", "--json"]) == 0
+    listing = json.loads(capsys.readouterr().out)
+    assert [a["name"] for a in listing["analytic"]] == ["step", "ramp", "smooth"]
+    us06 = next(c for c in listing["cycles"] if c["name"] == "us06")
+    assert us06["duration_s"] == 600.0 and us06["distance_m"] / 1609.344 == pytest.approx(8.01, abs=0.01)
 
 
 def test_export_round_trip(tmp_path):
@@ -59,10 +64,12 @@ def test_export_round_trip(tmp_path):
     assert prof.travel_time == pytest.approx(51.89, abs=0.01)
 
 
-def test_show_plot_writes_png(tmp_path):
+def test_show_plot_writes_png(tmp_path, capsys):
     png = tmp_path / "p.png"
     assert main(["show", "us06", "--dt", "0.01", "--plot", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    out, err = capsys.readouterr()
+    assert "wrote" not in out and err == f"profiles show: wrote {png}\n"   # stdout holds only the table
 
 
 @pytest.mark.parametrize("argv, flag", [
