@@ -48,12 +48,59 @@ def request_time(response: Any) -> float:
     the end of the idle, so response times measure the convoy, not the cycle's idle period. This
     is the instant motion is requested, not a threshold of perception: any departure counts.
     """
-    t = np.asarray(response.t, dtype=float)
-    lead = getattr(response, "lead", None)
+    return _request_time(np.asarray(response.t, dtype=float), getattr(response, "lead", None))
+
+
+def _request_time(t: np.ndarray, lead: Any) -> float:
+    """`request_time` from the grid t [s] and the lead profile on it (None: the first sample)."""
     if lead is None or np.shape(lead.v) != t.shape:
         return float(t[0])
     moving = np.flatnonzero((np.asarray(lead.v) != 0.0) | (np.asarray(lead.a) != 0.0))
     return float(t[max(int(moving[0]) - 1, 0)]) if moving.size else float(t[0])
+
+
+def vehicle_measures(t: np.ndarray, k: int, a: np.ndarray, v: np.ndarray, gap: np.ndarray | None,
+                     t_request: float) -> tuple[dict[str, Any], float | None]:
+    """(driveability measures, min time gap [s] or None) of one vehicle from trusted samples.
+
+    t [s] the grid, a [m/s^2], v [m/s] and gap [m] (None: no predecessor) the vehicle's samples,
+    of which the first k are measured (all, or those before it diverged). The arrays must already
+    be valid (`_checked_rows` in `evaluate`; the simulator's own, in `platoon.simulate`'s
+    ``on_vehicle``). The grid step is that of the first k samples, as `driveability.check_trace`
+    computes it, so that the numbers are those of the public measures bit for bit.
+    """
+    if k >= 2:
+        tk, ak = t[:k], a[:k]
+        dt = float((tk[-1] - tk[0]) / (k - 1))
+        t0, k0 = d._request_index(tk, min(t_request, float(tk[-1])))
+        m = d.measures_trusted(tk, ak, dt, t0, k0)
+    else:
+        m = dict.fromkeys(d.DRIVEABILITY_KEYS)  # nothing measurable
+    tgap = None if gap is None or k < 1 else d._min_time_gap(gap[:k], v[:k], d.MOVING_SPEED)
+    return m, tgap
+
+
+def _row(i: int, summary: dict[str, Any], measured: tuple[dict[str, Any], float | None], limits: Limits,
+         scenario: str) -> dict[str, Any]:
+    """The row of vehicle i + 1 from its simulator summary and `vehicle_measures`."""
+    m = dict(measured[0])
+    m.update({key: summary[key] for key in SUMMARY_KEYS})
+    no_pred = summary["min_gap_m"] is None  # a cruise-controlled first vehicle has no predecessor
+    row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
+                           "min_time_gap_s": None if no_pred else measured[1]}
+    if summary["collided"] or summary["diverged"]:
+        # a collision or a divergence is a result, not a number: every axis scores 0
+        row.update({score_key(lim.measure): 0.0 for lim in limits.limits if lim.measure in m})
+        row["driveability_score"] = 0.0
+    else:
+        row.update(limits.score(m))
+        row["driveability_score"] = limits.overall(m)
+    return row
+
+
+def _valid_samples(t: np.ndarray, summary: dict[str, Any]) -> int:
+    """Samples of a vehicle that are measured: all, or those before it diverged."""
+    return t.size if not summary["diverged"] else int(np.searchsorted(t, summary["diverged_at_s"] - 1e-12))
 
 
 def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
@@ -64,7 +111,9 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     ----------
     response : platoon.ConvoyResponse
         With trajectories (``store=True``): ``t`` [s], (vehicles, samples) ``a`` [m/s^2],
-        ``v`` [m/s], ``gap`` [m], and the per-vehicle summaries.
+        ``v`` [m/s], ``gap`` [m], and the per-vehicle summaries; or without them, simulated with
+        ``on_vehicle=`` `measure_vehicle` (`run_scenario` with ``store=False``), whose measures
+        it then holds.
     limits : Limits, optional
         Scoring limits; default the packaged ones.
     scenario : str
@@ -79,39 +128,62 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
         every key of `driveability.driveability_measures`, ``min_time_gap_s``, the scores
         ``score_<measure>`` [0-10] (`scoring.score_key`) and ``driveability_score`` [0-10]
         (mean of the six paper measures' scores).
+
+    Notes
+    -----
+    Each trace is validated once (finite, on a uniform grid: the checks of
+    `driveability.check_trace`, with its messages) and every measure is then taken from the same
+    arrays (`vehicle_measures`), so the rows are those of the public measure functions bit for bit.
     """
     limits = limits or default_limits()
+    measured = getattr(response, "vehicle_results", None)
     if getattr(response, "a", None) is None:
-        raise EvaluationError(f"{scenario or 'response'}: trajectories were not stored (simulate with store=True)")
+        if measured is None or any(not isinstance(r, tuple) or len(r) != 2 for r in measured):
+            raise EvaluationError(f"{scenario or 'response'}: trajectories were not stored (simulate with store=True)")
+        if t_request is not None:
+            raise EvaluationError(f"{scenario or 'response'}: t_request: the measures were taken at the lead's "
+                                  "request when simulated; simulate with store=True to measure from another time")
+        return [_row(i, s, measured[i], limits, scenario) for i, s in enumerate(response.summaries)]
     t = np.asarray(response.t, dtype=float)
     if t_request is None:
         t_request = request_time(response)
     acc = np.asarray(response.a, dtype=float)
     vel = np.asarray(response.v, dtype=float)
-    gap = np.asarray(response.gap, dtype=float)
     if acc.ndim != 2 or acc.shape[0] == 0:
         raise EvaluationError(f"{scenario or 'response'}: no vehicles to evaluate")
+    gap = None
+    grids: set[int] = set()  # prefixes t[:k] already validated
     rows = []
     for i, summary in enumerate(response.summaries):
         # a diverged vehicle is measured over the samples before it left the physical bound
-        k = t.size if not summary["diverged"] else int(np.searchsorted(t, summary["diverged_at_s"] - 1e-12))
+        k = _valid_samples(t, summary)
         if k >= 2:
-            m = d.driveability_measures(t[:k], acc[i, :k], t_request=min(t_request, float(t[k - 1])))
-        else:
-            m = dict.fromkeys(d.DRIVEABILITY_KEYS)  # nothing measurable
-        m.update({key: summary[key] for key in SUMMARY_KEYS})
-        no_pred = summary["min_gap_m"] is None  # a cruise-controlled first vehicle has no predecessor
-        row: dict[str, Any] = {"scenario": scenario, "vehicle": i + 1, **m,
-                               "min_time_gap_s": None if no_pred or k < 1 else d.min_time_gap(gap[i, :k], vel[i, :k])}
-        if summary["collided"] or summary["diverged"]:
-            # a collision or a divergence is a result, not a number: every axis scores 0
-            row.update({score_key(lim.measure): 0.0 for lim in limits.limits if lim.measure in m})
-            row["driveability_score"] = 0.0
-        else:
-            row.update(limits.score(m))
-            row["driveability_score"] = limits.overall(m)
-        rows.append(row)
+            _check_row(t, acc[i], k, grids)
+        no_pred = summary["min_gap_m"] is None
+        if not no_pred and k >= 1:
+            if gap is None:
+                gap = np.asarray(response.gap, dtype=float)
+            _check_gap(gap[i, :k], vel[i, :k])
+        rows.append(_row(i, summary, vehicle_measures(t, k, acc[i], vel[i], None if no_pred else gap[i], t_request),
+                         limits, scenario))
     return rows
+
+
+def _check_row(t: np.ndarray, a: np.ndarray, k: int, grids: set[int]) -> None:
+    """`driveability.check_trace` of (t[:k], a[:k]): the acceleration every time, the grid once per k."""
+    ak = a[:k]
+    if k in grids and np.isfinite(ak).all():
+        return
+    d.check_trace(t[:k], ak)
+    grids.add(k)
+
+
+def _check_gap(gap: np.ndarray, v: np.ndarray) -> None:
+    """The checks of `driveability.min_time_gap`, with its messages."""
+    if gap.shape != v.shape or gap.size == 0:
+        raise EvaluationError(f"gap and v: need equal, non-empty shapes, got {gap.shape} and {v.shape}")
+    if not (np.isfinite(gap).all() and np.isfinite(v).all()):
+        raise EvaluationError("gap and v: contain NaN or infinite values")
 
 
 def convoy_summary(response: Any, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:

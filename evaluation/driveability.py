@@ -194,6 +194,11 @@ def response_time(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, t_re
     """
     t, a, _ = check_trace(t, a)
     t0, k0 = _request_index(t, t_request)
+    return _response_time(t, a, threshold, t0, k0)
+
+
+def _response_time(t: np.ndarray, a: np.ndarray, threshold: float, t0: float, k0: int) -> float:
+    """`response_time` of a validated trace, from the request at t0 [s] (sample k0)."""
     tc, _ = _crossing_time(t, a, threshold, k0)
     return max(tc - t0, 0.0)
 
@@ -271,10 +276,14 @@ def initial_bump(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_
     if not 0 < fraction <= 1:
         raise EvaluationError(f"fraction: must be in (0, 1], got {fraction!r}")
     t0, k0 = _request_index(t, t_request)
-    peak = first_peak(t, a, threshold=threshold, dead_band=dead_band, t_request=t_request)
-    if peak is None:
+    return _initial_bump(t, a, t0, k0, _peak_index(t, a, threshold, dead_band, k0), fraction)
+
+
+def _initial_bump(t: np.ndarray, a: np.ndarray, t0: float, k0: int, kp: int, fraction: float) -> float:
+    """`initial_bump` of a validated trace whose first peak is sample kp (-1: none), request at t0 [s]."""
+    if kp < 0:
         return 0.0
-    level = fraction * peak[1]
+    level = fraction * float(a[kp])
     a0 = float(np.interp(t0, t, a))
     tf, _ = _crossing_time(t, a, level, k0)
     if tf <= t0:
@@ -351,6 +360,11 @@ def kick(t: Any, a: Any, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND, rest_band
     float [m/s^2], >= 0.
     """
     t, a, _ = check_trace(t, a)
+    return _kick(t, a, dead_band, rest_band)
+
+
+def _kick(t: np.ndarray, a: np.ndarray, dead_band: float, rest_band: float) -> float:
+    """`kick` of a validated trace."""
     km = _plateau_start(a, float(a.max()))
     return float(a[km] - a[_trough_index(t, a, km, dead_band, rest_band)])
 
@@ -379,7 +393,11 @@ def stumble(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band:
     """
     t, a, _ = check_trace(t, a)
     _, k0 = _request_index(t, t_request)
-    kp = _peak_index(t, a, threshold, dead_band, k0)
+    return _stumble(t, a, _peak_index(t, a, threshold, dead_band, k0), dead_band, rest_band)
+
+
+def _stumble(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float) -> float:
+    """`stumble` of a validated trace whose first peak is sample kp (-1: none)."""
     if kp < 0:
         return 0.0
     return float(a[kp] - a[_trough_index(t, a, kp, dead_band, rest_band)])
@@ -393,6 +411,11 @@ def sign_reversals(a: Any, *, dead_band: float = DEFAULT_SIGN_DEAD_BAND) -> int:
     each further reversal is an oscillation the occupant feels as shuffle.
     """
     _, arr, _ = check_trace(np.arange(np.size(a), dtype=float), a)
+    return _sign_reversals(arr, dead_band)
+
+
+def _sign_reversals(arr: np.ndarray, dead_band: float) -> int:
+    """`sign_reversals` of a validated trace."""
     sign = np.sign(arr) * (np.abs(arr) > dead_band)
     sign = sign[sign != 0]
     return int(np.count_nonzero(np.diff(sign))) if sign.size > 1 else 0
@@ -446,6 +469,11 @@ def time_outside(t: Any, a: Any, *, limit: float = COMFORT_ACCEL) -> float:
     _, a, dt = check_trace(t, a)
     if not (math.isfinite(limit) and limit >= 0):
         raise EvaluationError(f"limit: must be a finite number >= 0 m/s^2, got {limit!r}")
+    return _time_outside(a, dt, limit)
+
+
+def _time_outside(a: np.ndarray, dt: float, limit: float) -> float:
+    """`time_outside` of a validated trace [s]."""
     return float(np.count_nonzero(np.abs(a) > limit) * dt)
 
 
@@ -472,6 +500,11 @@ def min_time_gap(gap: Any, v: Any, *, moving_speed: float = MOVING_SPEED) -> flo
         raise EvaluationError(f"gap and v: need equal, non-empty shapes, got {g.shape} and {s.shape}")
     if not (np.all(np.isfinite(g)) and np.all(np.isfinite(s))):
         raise EvaluationError("gap and v: contain NaN or infinite values")
+    return _min_time_gap(g, s, moving_speed)
+
+
+def _min_time_gap(g: np.ndarray, s: np.ndarray, moving_speed: float) -> float:
+    """`min_time_gap` of validated, equal-shaped gap [m] and speed [m/s] traces [s]."""
     moving = s > moving_speed
     if not np.any(moving):
         return math.inf
@@ -507,16 +540,42 @@ def driveability_measures(t: Any, a: Any, *, t_request: float | None = None) -> 
     coarser grid they are None (null in JSON, no score) rather than a wrong number.
     """
     t, a, dt = check_trace(t, a)
+    t0, k0 = _request_index(t, t_request)
+    return measures_trusted(t, a, dt, t0, k0)
+
+
+def weightings_needed(dt: float) -> tuple[bool, bool]:
+    """Whether a grid of step dt [s] is fine enough for the VDV's band filter and for Wd (the
+    gates of `driveability_measures`)."""
     fs = 1.0 / dt * (1 + 1e-9)
+    return fs >= comfort.min_sample_rate("band"), fs >= comfort.min_sample_rate("wd")
+
+
+def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int,
+                     weighted: tuple[np.ndarray | None, np.ndarray | None] | None = None) -> dict[str, float | None]:
+    """`driveability_measures` of a trace already validated (`check_trace`: float arrays, uniform
+    grid of step dt [s]) with its request at t0 [s], sample k0 (`_request_index`).
+
+    The one implementation behind `driveability_measures` and `evaluation.compare.evaluate`: each
+    measure computed once from the same arrays, the first peak shared by bump and stumble.
+    `weighted`, optional: the trace already filtered by the band and by Wd (`comfort.filter_trusted`,
+    None where the grid is too coarse), e.g. for several vehicles in one call.
+    """
+    band_ok, wd_ok = weightings_needed(dt)
+    if weighted is None:
+        weighted = (comfort.filter_trusted(a, dt, "band") if band_ok else None,
+                    comfort.filter_trusted(a, dt, "wd") if wd_ok else None)
+    aw_band, aw_wd = weighted
+    kp = _peak_index(t, a, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, k0)
     return {
-        "response_time_s": response_time(t, a, t_request=t_request),
-        "initial_bump_mps3": initial_bump(t, a, t_request=t_request),
-        "kick_mps2": kick(t, a),
-        "stumble_mps2": stumble(t, a, t_request=t_request),
-        "vdv_mps175": vdv(t, a) if fs >= comfort.min_sample_rate("band") else None,
-        "rms_weighted_accel_mps2": rms_weighted_accel(t, a) if fs >= comfort.min_sample_rate("wd") else None,
-        "time_outside_comfort_s": time_outside(t, a),
-        "sign_reversals": sign_reversals(a),
+        "response_time_s": _response_time(t, a, RESPONSE_THRESHOLD, t0, k0),
+        "initial_bump_mps3": _initial_bump(t, a, t0, k0, kp, 0.9),
+        "kick_mps2": _kick(t, a, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND),
+        "stumble_mps2": _stumble(t, a, kp, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND),
+        "vdv_mps175": comfort.dose(aw_band, dt) if band_ok else None,
+        "rms_weighted_accel_mps2": float(np.sqrt(np.mean(aw_wd**2))) if wd_ok else None,
+        "time_outside_comfort_s": _time_outside(a, dt, COMFORT_ACCEL),
+        "sign_reversals": _sign_reversals(a, DEFAULT_SIGN_DEAD_BAND),
     }
 
 
@@ -533,4 +592,5 @@ def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str
             "peak_jerk_mps2_per_ms": pj * 1e-3, "rms_jerk_mps3": rms_jerk(t, a), "peak_abs_accel_mps2": peak_abs_accel(t, a)}
 
 
-__all__ += ["PAPER_MEASURES", "DRIVEABILITY_KEYS", "measure_trace", "driveability_measures"]
+__all__ += ["PAPER_MEASURES", "DRIVEABILITY_KEYS", "measure_trace", "driveability_measures", "measures_trusted",
+            "weightings_needed"]

@@ -31,7 +31,10 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
+import stat
 from dataclasses import dataclass
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -205,8 +208,10 @@ def _read_yaml(text: str, origin: str) -> Any:
         raise LimitsError(f"{origin}: not valid YAML{where}") from None
 
 
+@lru_cache(maxsize=1)
 def default_limits() -> Limits:
-    """The packaged limits (``evaluation/data/limits.yaml``)."""
+    """The packaged limits (``evaluation/data/limits.yaml``), read and validated once per process
+    (a `Limits` is immutable, so every caller may share it)."""
     text = resources.files("evaluation").joinpath("data/limits.yaml").read_text()
     return parse_limits(_read_yaml(text, DEFAULT_LIMITS_NAME), DEFAULT_LIMITS_NAME)
 
@@ -214,11 +219,20 @@ def default_limits() -> Limits:
 def load_limits(path: str | Path | None = None) -> Limits:
     """Limits from a user file merged over the defaults, or the defaults when `path` is None.
 
+    A file is parsed once while it stays the same: the result is kept under its resolved path,
+    size and modification time (`_FILE_CACHE`), so a sweep that passes the same file to every
+    case reads it once, and an edited file is read again. Errors are not kept: a bad file fails
+    each time with the same message.
+
     Raises `LimitsError` (a `ValueError`) naming the file and the key for any problem.
     """
     base = default_limits()
     if path is None:
         return base
+    key = _file_key(path)
+    hit = _FILE_CACHE.get(key) if key is not None else None
+    if hit is not None:
+        return hit
     from profiles.errors import ProfileError
     from profiles.fileio import read_text_file
 
@@ -226,7 +240,31 @@ def load_limits(path: str | Path | None = None) -> Limits:
         text = read_text_file(path, MAX_LIMITS_BYTES, "limits file")
     except ProfileError as exc:  # missing, a folder, over the budget, not UTF-8: the message names the file
         raise LimitsError(str(exc)) from None
-    return parse_limits(_read_yaml(text, str(path)), str(path), base)
+    limits = parse_limits(_read_yaml(text, str(path)), str(path), base)
+    if key is not None and key == _file_key(path):  # unchanged while it was read
+        if len(_FILE_CACHE) >= _FILE_CACHE_SIZE:
+            _FILE_CACHE.pop(next(iter(_FILE_CACHE)))
+        _FILE_CACHE[key] = limits
+    return limits
+
+
+#: Limits parsed from files, by `_file_key`; a few files at most in one process.
+_FILE_CACHE: dict[tuple, Limits] = {}
+_FILE_CACHE_SIZE = 16
+
+
+def _file_key(path: Any) -> tuple | None:
+    """(the path as given, its resolved path, size [bytes], mtime [ns], ctime [ns]) of a regular
+    file, or None (not a path, missing, not a regular file: left to the reader's errors). The path
+    as given is part of the key because the result's ``origin`` names it."""
+    try:
+        given = os.fspath(path)
+        st = os.stat(given)
+        if not stat.S_ISREG(st.st_mode):
+            return None
+        return given, os.path.realpath(given), st.st_size, st.st_mtime_ns, st.st_ctime_ns
+    except (OSError, TypeError, ValueError):
+        return None
 
 
 #: Largest limits file read [bytes] (the packaged one is 4 kB).

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -127,13 +128,26 @@ def min_sample_rate(name: str | None) -> float:
 
 
 def digital_weighting(name: str, fs: float) -> np.ndarray:
-    """Second-order sections of the weighting discretised at sample rate fs [Hz] (bilinear)."""
+    """Second-order sections of the weighting discretised at sample rate fs [Hz] (bilinear).
+
+    A fresh copy of `_sections` (the design is cached: a sweep filters thousands of traces at
+    one rate, and the design costs more than filtering a trace).
+    """
     if not (math.isfinite(fs) and fs > 0):
         raise ProfileError(f"sample rate: must be > 0 Hz, got {fs!r}")
+    _weighting(name)  # a bad name fails here with its message, before the cache sees it
+    return _sections(name, float(fs)).copy()
+
+
+@lru_cache(maxsize=32)
+def _sections(name: str | None, fs: float) -> np.ndarray:
+    """`digital_weighting` of a validated name and rate, computed once per (name, fs), read-only."""
     num, den = analog_weighting(name)
     z, p, k = signal.tf2zpk(num, den)
     zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
-    return signal.zpk2sos(zd, pd, kd)
+    sos = np.ascontiguousarray(signal.zpk2sos(zd, pd, kd), dtype=np.float64)
+    sos.flags.writeable = False
+    return sos
 
 
 def digital_gain(name: str, f: Any, fs: float) -> np.ndarray:
@@ -165,12 +179,124 @@ def weighted(a: Any, dt: float, weighting: str | None = "band") -> np.ndarray:
     arr = _check_trace(a, dt)
     if _weighting(weighting) is None:
         return arr.copy()
+    check_sample_rate(dt, weighting)
+    return filter_trusted(arr, dt, weighting)
+
+
+def check_sample_rate(dt: float, weighting: str) -> None:
+    """`ProfileError` unless 1 / dt [Hz] reaches `min_sample_rate` of the weighting (module notes)."""
     fs = 1.0 / dt
     need = min_sample_rate(weighting)
     if fs < need * (1 - 1e-9):
         raise ProfileError(f"dt: {dt:g} s is too coarse for the {weighting!r} weighting; "
                            f"it needs a sample rate >= {need:g} Hz (dt <= {1 / need:g} s); resample first")
-    return signal.sosfilt(digital_weighting(weighting, fs), arr)
+
+
+def filter_trusted(a: np.ndarray, dt: float, weighting: str, out: np.ndarray | None = None) -> np.ndarray:
+    """`weighted` without the checks, for callers that validated the trace, dt and the rate.
+
+    a : float64 array (n,) or (rows, n), filtered along its last axis, each row from rest; the
+    result (`out` if given, same shape) is bit for bit `scipy.signal.sosfilt` of the cached
+    sections (`_sections`): the same transposed direct form II, in the same order, compiled
+    (`_sos_kernel`) so that a row costs one pass with no copies.
+    """
+    sos = _sections(weighting, 1.0 / dt)
+    kernel = _sos_kernel() if sos.shape[0] <= MAX_SECTIONS else None
+    if kernel is None:  # numba missing: scipy's own loop (the same arithmetic)
+        y = signal.sosfilt(sos, a, axis=-1)
+        if out is None:
+            return y
+        out[...] = y
+        return out
+    x = np.ascontiguousarray(a, dtype=np.float64)
+    y = np.empty_like(x) if out is None else out
+    kernel(sos, x.reshape(-1, x.shape[-1]), y.reshape(-1, x.shape[-1]))
+    return y
+
+
+def sos_steps(sos, x, y):
+    """y[r] = the cascade of second-order sections `sos` (1 to 4 of them) applied to x[r] from
+    rest, every row r (numba kernel; x, y shaped (rows, samples)).
+
+    The loop of scipy's ``_sosfilt`` (scipy/signal/_sosfilt.pyx), written out in the same order
+    of operations so that each row is the same to the bit (tested): transposed direct form II,
+    x_new = b0 x + z0, z0 = b1 x - a1 x_new + z1, z1 = b2 x - a2 x_new. The filter state lives in
+    scalars, not an array, so that it stays in registers (an array of state costs a store and a
+    load on the recursion's critical path: twice the time); hence the fixed number of sections,
+    enough for every weighting here (band 2, Wd 3, Wk 4).
+    """
+    ns = sos.shape[0]
+    b00, b01, b02, a01, a02 = sos[0, 0], sos[0, 1], sos[0, 2], sos[0, 4], sos[0, 5]
+    b10 = b11 = b12 = a11 = a12 = b20 = b21 = b22 = a21 = a22 = b30 = b31 = b32 = a31 = a32 = 0.0
+    if ns > 1:
+        b10, b11, b12, a11, a12 = sos[1, 0], sos[1, 1], sos[1, 2], sos[1, 4], sos[1, 5]
+    if ns > 2:
+        b20, b21, b22, a21, a22 = sos[2, 0], sos[2, 1], sos[2, 2], sos[2, 4], sos[2, 5]
+    if ns > 3:
+        b30, b31, b32, a31, a32 = sos[3, 0], sos[3, 1], sos[3, 2], sos[3, 4], sos[3, 5]
+    for r in range(x.shape[0]):
+        z00 = z01 = z10 = z11 = z20 = z21 = z30 = z31 = 0.0
+        for n in range(x.shape[1]):
+            x_cur = x[r, n]
+            x_new = b00 * x_cur + z00
+            z00 = b01 * x_cur - a01 * x_new + z01
+            z01 = b02 * x_cur - a02 * x_new
+            x_cur = x_new
+            if ns > 1:
+                x_new = b10 * x_cur + z10
+                z10 = b11 * x_cur - a11 * x_new + z11
+                z11 = b12 * x_cur - a12 * x_new
+                x_cur = x_new
+            if ns > 2:
+                x_new = b20 * x_cur + z20
+                z20 = b21 * x_cur - a21 * x_new + z21
+                z21 = b22 * x_cur - a22 * x_new
+                x_cur = x_new
+            if ns > 3:
+                x_new = b30 * x_cur + z30
+                z30 = b31 * x_cur - a31 * x_new + z31
+                z31 = b32 * x_cur - a32 * x_new
+                x_cur = x_new
+            y[r, n] = x_cur
+
+
+#: Sections `sos_steps` takes at most.
+MAX_SECTIONS = 4
+
+
+@lru_cache(maxsize=1)
+def _sos_kernel():
+    """`sos_steps` compiled by numba (cached on disk beside this file, like `platoon.recursion`),
+    or None when numba is missing, disabled or fails: `filter_trusted` then calls scipy."""
+    try:
+        import numba
+        from numba import types
+    except Exception:
+        return None
+    if numba.config.DISABLE_JIT:
+        return None
+    f8 = types.float64
+    sig = types.void(types.Array(f8, 2, "C", readonly=True), types.Array(f8, 2, "C", readonly=True),
+                     types.Array(f8, 2, "C"))
+    try:
+        try:
+            return numba.njit(sig, cache=True, nogil=True)(sos_steps)
+        except RuntimeError:  # no writable cache location
+            return numba.njit(sig, nogil=True)(sos_steps)
+    except Exception:
+        return None
+
+
+def dose(aw: np.ndarray, dt: float) -> float:
+    """(integral of aw^4 dt)^(1/4) [m/s^1.75] of an already weighted trace aw [m/s^2] (eq. 4).
+
+    aw^4 is formed as (aw^2)^2, two IEEE products: the same bits on every machine, where NumPy's
+    ``aw**4`` calls a pow() whose last bit depends on the CPU's SIMD library and which runs about
+    60 times slower on negative values (SVML's slow path).
+    """
+    sq = np.square(aw)
+    np.square(sq, out=sq)
+    return float((np.sum(sq) * dt) ** 0.25)
 
 
 def vdv(a: Any, dt: float, weighting: str | None = "band") -> float:
@@ -185,8 +311,7 @@ def vdv(a: Any, dt: float, weighting: str | None = "band") -> float:
     weighting : {"band", "wd", "wk", None}
         Filter applied first (module notes). Default: the paper's 1-32 Hz band limiting.
     """
-    aw = weighted(a, dt, weighting)
-    return float((np.sum(aw**4) * dt) ** 0.25)
+    return dose(weighted(a, dt, weighting), dt)
 
 
 def jerk(a: Any, dt: float) -> np.ndarray:
@@ -217,5 +342,5 @@ def jerk_sq_integral(a: Any, dt: float) -> float:
 
 
 __all__ = ["WEIGHTINGS", "analog_weighting", "analog_gain", "digital_weighting", "digital_gain",
-           "min_sample_rate", "weighted", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
+           "min_sample_rate", "weighted", "check_sample_rate", "filter_trusted", "dose", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
            "rms_jerk", "jerk_sq_integral"]
