@@ -56,6 +56,8 @@ GAP_TOL = 1e-8
 SOLVED = "Solve_Succeeded"
 #: Status when a solver stopped at its iteration cap.
 MAX_ITER = "Maximum_Iterations_Exceeded"
+#: Status when a solver proved the problem infeasible.
+INFEASIBLE = "infeasible"
 #: Solvers of `solve_qp`.
 QP_SOLVERS = ("daqp", "piqp")
 
@@ -184,7 +186,7 @@ def _daqp(P, q, A, l, u, lb, ub, warm, max_iter):
                                   dual_start=dual)
     wall = time.perf_counter() - t0
     lam = np.asarray(info["lam"], dtype=float)
-    status = SOLVED if flag in (1, 2) else (MAX_ITER if flag == -4 else f"daqp exitflag {flag}")
+    status = {1: SOLVED, 2: SOLVED, -1: INFEASIBLE, -4: MAX_ITER}.get(flag, f"daqp exitflag {flag}")
     return np.asarray(x, dtype=float), lam[n:], lam[:n], status, int(info["iterations"]), wall
 
 
@@ -198,7 +200,7 @@ def _piqp(P, q, A, l, u, lb, ub, warm, max_iter):
     s.settings.max_iter = int(max_iter)
     s.settings.eps_abs, s.settings.eps_rel = 1e-10, 1e-11
     s.settings.eps_duality_gap_abs, s.settings.eps_duality_gap_rel = 1e-10, 1e-11
-    F = lambda a: np.asfortranarray(a)  # noqa: E731  (PIQP wants column-major matrices)
+    F = lambda a: np.asfortranarray(a)  # PIQP wants column-major matrices
     t0 = time.perf_counter()
     s.setup(F(P), q, F(A[eq]) if eq.any() else None, u[eq] if eq.any() else None,
             F(A[ineq]) if ineq.any() else None, l[ineq] if ineq.any() else None, u[ineq] if ineq.any() else None,
@@ -212,7 +214,8 @@ def _piqp(P, q, A, l, u, lb, ub, warm, max_iter):
     if ineq.any():
         y[ineq] = np.asarray(r.z_u) - np.asarray(r.z_l)
     z = np.asarray(r.z_bu) - np.asarray(r.z_bl)
-    status = SOLVED if st == piqp.PIQP_SOLVED else (MAX_ITER if st == piqp.PIQP_MAX_ITER_REACHED else str(st))
+    status = {piqp.PIQP_SOLVED: SOLVED, piqp.PIQP_MAX_ITER_REACHED: MAX_ITER,
+              piqp.PIQP_PRIMAL_INFEASIBLE: INFEASIBLE}.get(st, str(st))
     return np.asarray(r.x, dtype=float), y, z, status, int(r.info.iter), wall
 
 
@@ -251,8 +254,8 @@ def solve_qp(P: np.ndarray, q: np.ndarray, A: np.ndarray, l: np.ndarray, u: np.n
     Raises
     ------
     OptimisationError
-        When the solver reports failure (``status`` its status, `MAX_ITER` at the iteration cap)
-        or its point fails verification (``status`` "verification failed").
+        When the solver reports failure (``status`` its status: `MAX_ITER` at the iteration cap,
+        `INFEASIBLE` for a proven infeasible problem) or its point fails verification (``status`` "verification failed").
     """
     if solver not in _SOLVE:
         raise ValueError(f"solver: must be one of {', '.join(QP_SOLVERS)}, got {solver!r}")
@@ -327,7 +330,7 @@ class LPModel:
         h, n, m = self._h, self.A.shape[1], self.A.shape[0]
         c, l, u = (np.asarray(a, dtype=float).ravel() for a in (c, l, u))
         lb, ub = _bounds(n, lb, ub)
-        clip = lambda a: np.clip(a, -self._inf, self._inf)  # noqa: E731  (HiGHS's infinity)
+        clip = lambda a: np.clip(a, -self._inf, self._inf)  # HiGHS's infinity
         idx_n, idx_m = np.arange(n, dtype=np.int32), np.arange(m, dtype=np.int32)
         h.changeColsCost(n, idx_n, c)
         h.changeColsBounds(n, idx_n, clip(lb), clip(ub))
@@ -339,7 +342,8 @@ class LPModel:
         ms = h.getModelStatus()
         iters = int(h.getInfo().simplex_iteration_count)
         if ms != highspy.HighsModelStatus.kOptimal:
-            status = MAX_ITER if ms == highspy.HighsModelStatus.kIterationLimit else h.modelStatusToString(ms)
+            status = {highspy.HighsModelStatus.kIterationLimit: MAX_ITER,
+                      highspy.HighsModelStatus.kInfeasible: INFEASIBLE}.get(ms) or h.modelStatusToString(ms)
             raise OptimisationError(f"{label}: HiGHS failed: {status} after {iters} iterations", status)
         sol = h.getSolution()
         x = np.asarray(sol.col_value, dtype=float)
@@ -351,4 +355,4 @@ class LPModel:
 
 
 __all__ = ["solve_qp", "LPModel", "QPResult", "Residuals", "residuals", "check", "OptimisationError",
-           "PRIMAL_TOL", "DUAL_TOL", "GAP_TOL", "SOLVED", "MAX_ITER", "QP_SOLVERS"]
+           "PRIMAL_TOL", "DUAL_TOL", "GAP_TOL", "SOLVED", "MAX_ITER", "INFEASIBLE", "QP_SOLVERS"]
