@@ -7,14 +7,53 @@ discretisation (`platoon.zoh`, `platoon.recursion`, `platoon.simulate`) and retu
 one per paper figure (`platoon.scenario`). Depends on `profiles`, never on `evaluation`.
 """
 
-from profiles import __version__
+import sys
+import types
+from importlib import import_module
+from typing import Any
 
-from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, NEW_GAINS, ORIGINAL_GAINS, Controller,
-                    Platoon, PlatoonError, Vehicle, string_transfer)
-from .response import ConvoyResponse, VehicleTrace
-from .composition import ScenarioError
-from .scenario import Scenario, load_scenario
-from .simulate import simulate
+from profiles._version import __version__
+
+# Loaded on first use (numpy, numba and yaml are not needed by `platoon --help`).
+_LAZY = {**{name: "model" for name in ("DEFAULT_FEEDFORWARD", "FEEDFORWARDS", "GAIN_SETS", "LEADS", "NEW_GAINS",
+                                      "ORIGINAL_GAINS", "Controller", "Platoon", "PlatoonError", "Vehicle",
+                                      "string_transfer")},
+         "ConvoyResponse": "response", "VehicleTrace": "response", "ScenarioError": "composition",
+         "Scenario": "scenario", "load_scenario": "scenario"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'platoon' has no attribute {name!r}")
+
+
+class _Package(types.ModuleType):
+    """`platoon.simulate` is the function, as it was when this package imported it eagerly.
+
+    Importing the submodule ``platoon.simulate`` makes the import system set the package's
+    attribute ``simulate`` to the module; eagerly, ``from .simulate import simulate`` then put the
+    function back. Lazily nothing would, so the attribute is a property whose setter keeps the
+    function in place (the submodule stays reachable as ``sys.modules["platoon.simulate"]``).
+    """
+
+    @property
+    def simulate(self) -> Any:
+        return import_module(".simulate", __name__).simulate
+
+    @simulate.setter
+    def simulate(self, value: Any) -> None:
+        pass
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = ["__version__", "Vehicle", "Controller", "Platoon", "PlatoonError", "simulate", "ConvoyResponse", "VehicleTrace",
            "Scenario", "ScenarioError", "load_scenario", "string_transfer", "FEEDFORWARDS", "LEADS",

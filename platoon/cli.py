@@ -32,24 +32,45 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+from typing import TYPE_CHECKING
+
 from profiles.cliutil import add_version, OneLineParser, console_entry, positive_int
 from profiles.errors import ProfileError
-from profiles.fileio import atomic_dir, atomic_write_text
-from profiles.output import to_json
 
-from .model import PlatoonError
-from .composition import ScenarioError, packaged_names
-from .scenario import Scenario, load_scenario
-from .response import ConvoyResponse
-from .summary import summary_document, summary_markdown
+if TYPE_CHECKING:
+    from .response import ConvoyResponse
+    from .scenario import Scenario
 
 PROG = "platoon"
+
+
+def _user_errors() -> tuple[type[Exception], ...]:
+    """The exceptions that mean bad input (one line each, exit 2); numpy loads with the model."""
+    from .composition import ScenarioError
+    from .model import PlatoonError
+
+    return ScenarioError, PlatoonError, ProfileError
+
+
+def load_scenario(*args, **kwargs) -> "Scenario":
+    from .scenario import load_scenario as load
+
+    return load(*args, **kwargs)
+
+
+def to_json(obj) -> str:
+    from profiles.output import to_json as dumps
+
+    return dumps(obj)
 FORMATS = ("npz", "csv")
 
 
 def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc: dict, fmt: str,
                    plot: bool, every: int = 1) -> None:
     """Write everything into a temporary folder beside `out`, then rename it into place."""
+    from profiles.fileio import atomic_dir, atomic_write_text
+
+    from .summary import summary_markdown
     with atomic_dir(out) as tmp:
         if fmt == "csv":
             response.to_csv(tmp / "trajectories.csv", every)
@@ -67,6 +88,8 @@ def _write_outputs(out: Path, scenario: Scenario, response: ConvoyResponse, doc:
 
 def _listing(as_json: bool) -> int:
     """The packaged scenarios: names, or with ``--json`` name, file and description of each."""
+    from .composition import packaged_names
+
     names = packaged_names()
     if not as_json:
         print("\n".join(names))
@@ -102,7 +125,7 @@ def _show(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_scenario(args.scenario, overrides=args.set or [])
-    except (ScenarioError, PlatoonError, ProfileError) as exc:
+    except _user_errors() as exc:
         for line in str(exc).splitlines():
             sys.stderr.write(f"{line}\n")
         return 2
@@ -117,10 +140,12 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
+    from .composition import ScenarioError, packaged_names
+
     if args.list:
         try:
             return _listing(args.json)
-        except (ScenarioError, PlatoonError, ProfileError) as exc:  # a broken installation
+        except _user_errors() as exc:  # a broken installation
             sys.stderr.write(f"{str(exc).splitlines()[0]}\n")
             return 2
     if args.scenario is None:
@@ -134,10 +159,12 @@ def _simulate(args: argparse.Namespace) -> int:
             raise ScenarioError([f"--out {out}: exists and is not a folder"])
         # without --out only the summary is wanted: no trajectories are kept (memory O(samples))
         response = scenario.simulate(store=out is not None)
-    except (ScenarioError, PlatoonError, ProfileError) as exc:
+    except _user_errors() as exc:
         for line in str(exc).splitlines():
             sys.stderr.write(f"{line}\n")
         return 2
+    from .summary import summary_document, summary_markdown
+
     doc = summary_document(scenario, response)
     if out is not None:
         try:

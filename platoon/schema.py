@@ -358,8 +358,10 @@ def _optimal(ck: Checker, node: dict, path: tuple, kw: dict, dt: float) -> Veloc
     try:
         from profiles.limits import ProfileLimits
         from profiles.optimal import solve_profile
-    except ImportError:
-        ck.add((*path, "kind"), "optimal needs profiles.optimal, which is not installed")
+    except ImportError as exc:
+        if exc.name not in ("casadi", "profiles.optimal", "profiles.limits"):
+            raise  # a broken module, not a missing one: say so with its own traceback
+        ck.add((*path, "kind"), f"optimal needs {exc.name}, which is not installed")
         return None
     limits = ProfileLimits(**vals)
     try:

@@ -12,18 +12,18 @@ from importlib import import_module
 from typing import Any
 
 from ._version import __version__
-from .analytic import (ANALYTIC, PAPER_DISTANCE, PAPER_PEAK_ACCEL, PAPER_TEXT_RAMP_ACCEL, PAPER_VMAX,
-                       TABLE2_TIMES, cubic, ramp, step, table2)
-from .errors import InfeasibleProfileError, ProfileError
-from .fileio import atomic_dir, atomic_write_text
-from .limits import COMFORT_ACCEL, ProfileLimits
-from .profile import VelocityProfile
 
-# Loaded on first use, not with every `import profiles` (which a command's --help pays for):
-# the comfort filters import scipy.signal (seconds on a busy machine), the drive cycles
-# scipy.interpolate, the optimiser casadi.
-_LAZY_MODULES = ("comfort", "cycles", "kinematics", "front", "optimal", "ocp")
-_LAZY = {"optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal",
+# Every name is loaded on first use, not with `import profiles`: a command's --help must not pay
+# for numpy (the analytic profiles), scipy.signal (the comfort filters, seconds on a busy
+# machine), scipy.interpolate (the drive cycles) or casadi (the optimiser).
+_LAZY_MODULES = ("analytic", "comfort", "cycles", "kinematics", "front", "optimal", "ocp", "profile", "limits",
+                 "fileio", "errors")
+_LAZY = {**{name: "analytic" for name in ("ANALYTIC", "PAPER_DISTANCE", "PAPER_PEAK_ACCEL", "PAPER_TEXT_RAMP_ACCEL",
+                                         "PAPER_VMAX", "TABLE2_TIMES", "cubic", "ramp", "step", "table2")},
+         "InfeasibleProfileError": "errors", "ProfileError": "errors",
+         "atomic_dir": "fileio", "atomic_write_text": "fileio",
+         "COMFORT_ACCEL": "limits", "ProfileLimits": "limits", "VelocityProfile": "profile",
+         "optimise": "optimal", "solve_profile": "optimal", "minimum_time": "optimal",
          "OptimisationError": "ocp", "build_ocp": "ocp", "OCP": "ocp", "Front": "front", "FrontPoint": "front"}
 
 
@@ -31,11 +31,14 @@ def __getattr__(name: str) -> Any:
     if name in _LAZY_MODULES:
         return import_module(f".{name}", __name__)
     if name in _LAZY:
-        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value  # later look-ups skip this function
+        return value
     raise AttributeError(f"module 'profiles' has no attribute {name!r}")
 
 
-__all__ = ["VelocityProfile", "step", "ramp", "cubic", "ANALYTIC", "ProfileError", "InfeasibleProfileError",
-           "TABLE2_TIMES", "table2", "PAPER_DISTANCE", "PAPER_VMAX", "PAPER_PEAK_ACCEL", "PAPER_TEXT_RAMP_ACCEL",
-           "atomic_write_text", "atomic_dir", "ProfileLimits", "COMFORT_ACCEL", "__version__", *_LAZY_MODULES,
-           *_LAZY]
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_MODULES))
+
+
+__all__ = ["__version__", *_LAZY_MODULES, *_LAZY]
