@@ -80,6 +80,23 @@ def vehicle_measures(t: np.ndarray, k: int, a: np.ndarray, v: np.ndarray, gap: n
     return m, tgap
 
 
+class VehicleMeasurer:
+    """`platoon.simulate`'s ``on_vehicle`` that takes `vehicle_measures` of each vehicle as it
+    finishes, so that `evaluate` needs no trajectories (`run_scenario` with ``store=False``).
+
+    The request time (`request_time`) is found from the lead at the first vehicle; one instance
+    serves one simulation.
+    """
+
+    def __init__(self) -> None:
+        self.t_request: float | None = None
+
+    def __call__(self, samples: Any) -> tuple[dict[str, Any], float | None]:
+        if self.t_request is None:
+            self.t_request = _request_time(samples.t, samples.lead)
+        return vehicle_measures(samples.t, samples.valid, samples.a, samples.v, samples.gap, self.t_request)
+
+
 def _row(i: int, summary: dict[str, Any], measured: tuple[dict[str, Any], float | None], limits: Limits,
          scenario: str) -> dict[str, Any]:
     """The row of vehicle i + 1 from its simulator summary and `vehicle_measures`."""
@@ -112,8 +129,8 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     response : platoon.ConvoyResponse
         With trajectories (``store=True``): ``t`` [s], (vehicles, samples) ``a`` [m/s^2],
         ``v`` [m/s], ``gap`` [m], and the per-vehicle summaries; or without them, simulated with
-        ``on_vehicle=`` `measure_vehicle` (`run_scenario` with ``store=False``), whose measures
-        it then holds.
+        ``on_vehicle=VehicleMeasurer()`` (`run_scenario` with ``store=False``), whose measures
+        it then holds (the same numbers bit for bit).
     limits : Limits, optional
         Scoring limits; default the packaged ones.
     scenario : str
@@ -237,12 +254,21 @@ def _load(source: Any) -> Any:
     return source
 
 
-def run_scenario(source: Any, limits: Limits | None = None) -> ScenarioResult:
-    """Load (a path, a packaged name or a loaded scenario), simulate and evaluate one scenario."""
+def run_scenario(source: Any, limits: Limits | None = None, *, store: bool = True) -> ScenarioResult:
+    """Load (a path, a packaged name or a loaded scenario), simulate and evaluate one scenario.
+
+    ``store=False`` (for sweeps) keeps no trajectories: each vehicle is measured as the simulator
+    finishes it (`VehicleMeasurer`), from memory still in cache, and the result's response holds
+    only summaries. The rows are the same bit for bit either way.
+    """
     import platoon
 
     sc = _load(source)
-    resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration)
+    if store:
+        resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration)
+    else:
+        resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration, store=False,
+                                on_vehicle=VehicleMeasurer())
     name = getattr(sc, "name", "") or str(source)
     rows = evaluate(resp, limits, scenario=name)
     return ScenarioResult(name, sc, resp, tuple(rows), convoy_summary(resp, rows))
@@ -306,5 +332,5 @@ def to_csv(rows: Sequence[dict[str, Any]], path: Any) -> None:
     atomic_write_text(path, csv_text(rows))
 
 
-__all__ = ["request_time", "evaluate", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows",
+__all__ = ["request_time", "evaluate", "vehicle_measures", "VehicleMeasurer", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows",
            "to_markdown", "csv_text", "to_csv", "flags_text", "MARKDOWN_COLUMNS", "SUMMARY_KEYS", "FLAGS"]

@@ -98,7 +98,10 @@ ISO 2631-1:1997, whole-body vibration (VDV, frequency weightings; see `profiles.
 
 from __future__ import annotations
 
+import functools
 import math
+import types as types_
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -153,9 +156,13 @@ def _crossing_time(t: np.ndarray, a: np.ndarray, level: float, start: int = 0) -
     Returns (inf, -1) when a never reaches the level.
     """
     hit = np.flatnonzero(a[start:] >= level)
-    if hit.size == 0:
+    return _crossing_at(t, a, level, start, start + int(hit[0]) if hit.size else -1)
+
+
+def _crossing_at(t: np.ndarray, a: np.ndarray, level: float, start: int, k: int) -> tuple[float, int]:
+    """`_crossing_time` given k, the first sample at or after `start` with a >= level (-1: none)."""
+    if k < 0:
         return math.inf, -1
-    k = start + int(hit[0])
     if k == start or a[k] == a[k - 1]:
         return float(t[k]), k
     frac = (level - a[k - 1]) / (a[k] - a[k - 1])
@@ -566,17 +573,202 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
         weighted = (comfort.filter_trusted(a, dt, "band") if band_ok else None,
                     comfort.filter_trusted(a, dt, "wd") if wd_ok else None)
     aw_band, aw_wd = weighted
-    kp = _peak_index(t, a, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, k0)
+    scan = _scan_kernel()
+    if scan is None:  # numba missing: the measure functions' own NumPy code
+        kp = _peak_index(t, a, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, k0)
+        response, bump = _response_time(t, a, RESPONSE_THRESHOLD, t0, k0), _initial_bump(t, a, t0, k0, kp, 0.9)
+        kick_, stumble_ = _kick(t, a, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND), \
+            _stumble(t, a, kp, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND)
+        outside, reversals = _time_outside(a, dt, COMFORT_ACCEL), _sign_reversals(a, DEFAULT_SIGN_DEAD_BAND)
+    else:
+        kr, kp, kb, km, kt_max, kt_peak, n_out, reversals = scan(
+            t, a, k0, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, PLATEAU_TOLERANCE, 0.9,
+            COMFORT_ACCEL)
+        response = max(_crossing_at(t, a, RESPONSE_THRESHOLD, k0, kr)[0] - t0, 0.0)
+        if kp < 0:
+            bump = stumble_ = 0.0
+        else:
+            level = 0.9 * float(a[kp])
+            tf, _ = _crossing_at(t, a, level, k0, kb)
+            bump = math.inf if tf <= t0 else float((level - float(np.interp(t0, t, a))) / (tf - t0))
+            stumble_ = float(a[kp] - a[kt_peak])
+        kick_ = float(a[km] - a[kt_max])
+        outside = float(n_out * dt)
     return {
-        "response_time_s": _response_time(t, a, RESPONSE_THRESHOLD, t0, k0),
-        "initial_bump_mps3": _initial_bump(t, a, t0, k0, kp, 0.9),
-        "kick_mps2": _kick(t, a, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND),
-        "stumble_mps2": _stumble(t, a, kp, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND),
+        "response_time_s": response,
+        "initial_bump_mps3": bump,
+        "kick_mps2": kick_,
+        "stumble_mps2": stumble_,
         "vdv_mps175": comfort.dose(aw_band, dt) if band_ok else None,
         "rms_weighted_accel_mps2": float(np.sqrt(np.mean(aw_wd**2))) if wd_ok else None,
-        "time_outside_comfort_s": _time_outside(a, dt, COMFORT_ACCEL),
-        "sign_reversals": _sign_reversals(a, DEFAULT_SIGN_DEAD_BAND),
+        "time_outside_comfort_s": outside,
+        "sign_reversals": int(reversals),
     }
+
+
+# ---------------------------------------------------------------------------------------- compiled scan
+def trace_scan(t, a, k0, threshold, dead_band, rest_band, tol, fraction, limit):
+    """The sample indices and counts behind the measures of one trace, in a few loops that stop
+    where the definitions stop (numba kernel of `measures_trusted`; tested equal to the NumPy
+    functions above on every packaged trace and on random ones).
+
+    Returns (kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals): kr the first sample at or
+    after k0 with a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`),
+    kb the first sample at or after k0 reaching fraction * a[kp] (the bump's level), km the
+    global maximum's plateau start (`kick`), kt_max and kt_peak the first troughs after km and
+    kp (`_trough_index`; -1 where kp is -1), n_outside the samples with |a| > limit
+    (`_time_outside`), reversals the sign reversals beyond +-rest_band (`_sign_reversals`, whose
+    dead band is the rest band's default, 0.1 m/s^2).
+    """
+    n = a.shape[0]
+    kr = -1
+    for k in range(k0, n):
+        if a[k] >= threshold:
+            kr = k
+            break
+    kp = -1
+    kb = -1
+    if kr >= 0:
+        kp = _rise_peak(a, kr, dead_band, tol)
+        level = fraction * a[kp]
+        for k in range(k0, n):
+            if a[k] >= level:
+                kb = k
+                break
+    amax = a[0]
+    for k in range(1, n):
+        if a[k] > amax:
+            amax = a[k]
+    km = _first_near(a, 0, n, amax, tol)
+    kt_max = _trough(t, a, km, dead_band, rest_band, tol)
+    kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
+    n_outside = 0
+    reversals = 0
+    last = 0
+    for k in range(n):
+        x = a[k]
+        if abs(x) > limit:
+            n_outside += 1
+        if x > rest_band:
+            sign = 1
+        elif x < -rest_band:
+            sign = -1
+        else:
+            continue
+        if last != 0 and sign != last:
+            reversals += 1
+        last = sign
+    return kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals
+
+
+def _first_near(a, lo, hi, value, tol):
+    """First index in [lo, hi) with |a - value| <= tol (`_plateau_start`); hi - 1 if none (cannot
+    happen: value is a sample of the range)."""
+    for k in range(lo, hi):
+        if abs(a[k] - value) <= tol:
+            return k
+    return hi - 1
+
+
+def _rise_peak(a, kr, dead_band, tol):
+    """`_peak_index` from the crossing at kr: the rise ends before a first falls more than
+    dead_band below its running maximum; the peak is the plateau start of the rise's maximum."""
+    n = a.shape[0]
+    top = a[kr]
+    end = n
+    for k in range(kr, n):
+        if a[k] > top:
+            top = a[k]
+        if top - a[k] > dead_band:
+            end = k
+            break
+    top = a[kr]
+    for k in range(kr, end):
+        if a[k] > top:
+            top = a[k]
+    return _first_near(a, kr, end, top, tol)
+
+
+def _trough(t, a, kp, dead_band, rest_band, tol):
+    """`_trough_index`: the first trough after sample kp, within the event (`_event_end`)."""
+    n = a.shape[0]
+    last_rest = 0
+    for k in range(kp, -1, -1):
+        if abs(a[k]) <= rest_band:
+            last_rest = k
+            break
+    rise = t[kp] - t[last_rest]
+    eps = 1e-9 * max(rise, 1.0)
+    end = n
+    k = kp
+    while k < n:  # stretches at rest [start, stop) from kp on: the first one as long as the rise
+        if abs(a[k]) <= rest_band:
+            start = k
+            while k < n and abs(a[k]) <= rest_band:
+                k += 1
+            if t[k - 1] - t[start] >= rise - eps:
+                target = t[start] + rise - eps
+                lo, hi = 0, n  # np.searchsorted(t, target) (side "left") over the whole grid
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    if t[mid] < target:
+                        lo = mid + 1
+                    else:
+                        hi = mid
+                end = lo + 1
+                break
+        else:
+            k += 1
+    low = a[kp]
+    stop = end
+    for k in range(kp, end):
+        if a[k] < low:
+            low = a[k]
+        if a[k] - low > dead_band:
+            stop = k
+            break
+    low = a[kp]
+    for k in range(kp, stop):
+        if a[k] < low:
+            low = a[k]
+    return _first_near(a, kp, stop, low, tol)
+
+
+@lru_cache(maxsize=1)
+def _scan_kernel():
+    """`trace_scan` compiled by numba (machine code cached on disk), or None when numba is
+    missing, disabled or fails: `measures_trusted` then runs the NumPy functions."""
+    try:
+        import numba
+        from numba import types
+    except Exception:
+        return None
+    if numba.config.DISABLE_JIT:
+        return None
+    f8, i8 = types.float64, types.int64
+    arr = types.Array(f8, 1, "C", readonly=True)
+    anyarr = types.Array(f8, 1, "A", readonly=True)
+    try:
+        jit = functools.partial(numba.njit, cache=True, nogil=True)
+        try:
+            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
+        except RuntimeError:  # no writable cache location: compile for this process only
+            jit = functools.partial(numba.njit, nogil=True)
+            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
+        g = dict(globals(), **helpers)
+        rise = jit(types.intp(anyarr, i8, f8, f8))(_with_globals(_rise_peak, g))
+        g["_rise_peak"] = rise
+        g["_trough"] = jit(types.intp(anyarr, anyarr, i8, f8, f8, f8))(_with_globals(_trough, g))
+        sig = types.UniTuple(types.intp, 8)(anyarr, anyarr, i8, f8, f8, f8, f8, f8, f8)
+        return jit(sig)(_with_globals(trace_scan, g))
+    except Exception:
+        return None
+
+
+def _with_globals(fn, g):
+    """fn with its global names looked up in g (numba resolves a callee by its global name when
+    it compiles the caller, so the compiled helpers are put there, not into this module)."""
+    return types_.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
 
 
 def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float]:

@@ -128,6 +128,8 @@ class ConvoyResponse:
     the bumper-to-bumper gap x_{i-1} - x_i - L_{i-1} [m], ``spacing_error`` gap - r - h v [m].
     With ``store=False`` the trajectory arrays are ``None`` and only ``min_gap``, ``collided``
     and `summary` are kept. ``lead`` is the desired profile on the simulation grid.
+    ``vehicle_results``: what `platoon.simulate`'s ``on_vehicle`` returned for each vehicle (None
+    without one).
     """
 
     t: np.ndarray
@@ -142,6 +144,7 @@ class ConvoyResponse:
     a: np.ndarray | None = None
     u: np.ndarray | None = None
     a_next: np.ndarray | None = field(default=None, repr=False)  # a one step past the horizon
+    vehicle_results: tuple | None = field(default=None, repr=False)  # of simulate's on_vehicle, per vehicle
 
     @property
     def n_vehicles(self) -> int:

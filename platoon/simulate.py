@@ -49,7 +49,7 @@ import math
 import weakref
 from concurrent.futures import Future, wait
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -162,26 +162,61 @@ class _FinishJob:
     xi: np.ndarray
     a_next: float
     valid: int  # samples simulated: all, or those before the vehicle diverged
+    on_vehicle: "Callable[[VehicleSamples], Any] | None" = None
+    lead: VelocityProfile | None = None
 
 
-def _finish_position(job: _FinishJob) -> float | None:
-    """x in time order (job.outs[0], absolute [m]) and the min gap to the predecessor [m]."""
+@dataclass(frozen=True)
+class VehicleSamples:
+    """What `simulate`'s ``on_vehicle`` sees of one finished vehicle (valid only during the call:
+    without stored trajectories the arrays are scratch memory that the next vehicle reuses).
+
+    index : vehicle number, 1..N; t : the grid [s]; dt : its step [s]; lead : the desired profile
+    on the grid; valid : samples simulated (all, or those before the vehicle diverged; later ones
+    are NaN); v [m/s], a [m/s^2] : the vehicle's samples; gap : bumper-to-bumper gap to the
+    predecessor [m], x_{i-1} - x_i - L_{i-1}, over the first `valid` samples (None without a
+    predecessor: a cruise lead, or nothing simulated).
+    """
+
+    index: int
+    t: np.ndarray
+    dt: float
+    lead: VelocityProfile
+    valid: int
+    v: np.ndarray
+    a: np.ndarray
+    gap: np.ndarray | None
+
+
+def _finish_position(job: _FinishJob) -> tuple[float | None, Any]:
+    """x in time order (job.outs[0], absolute [m]), the min gap to the predecessor [m] (None
+    without one), and the result of ``on_vehicle`` (None without one), which runs here, on the
+    thread that holds the gap."""
     x = job.outs[0]
     np.add(job.xi, job.x0, out=x)
-    if job.prev_x is None or job.valid == 0:
-        return None
-    # gap = x_{i-1} - x_i - L_{i-1}, over the samples simulated
+    gap_min = gap = None
     k = job.valid
-    gap = thread_scratch().get("gap", (k,))
-    return float(np.subtract(job.prev_x[:k], x[:k], out=gap).min()) - job.prev_length
-
-
-def _finish_motion(job: _FinishJob, gap_min: "float | None | Future") -> tuple[dict, float | None, float]:
-    """(summary, min gap [m] or None, a_next [m/s^2]); gap_min may be the pending result of
-    `_finish_position` on another thread (waited for only when the summary needs it)."""
+    if job.prev_x is not None and k > 0:
+        # gap = x_{i-1} - x_i - L_{i-1}, over the samples simulated
+        diff = thread_scratch().get("gap", (k,))
+        gap_min = float(np.subtract(job.prev_x[:k], x[:k], out=diff).min()) - job.prev_length
+        if job.on_vehicle is not None:
+            gap = np.subtract(diff, job.prev_length, out=diff)  # as ConvoyResponse.gap computes it
+    if job.on_vehicle is None:
+        return gap_min, None
     _, v, a, _ = job.outs
-    if isinstance(gap_min, Future):
-        gap_min = gap_min.result()
+    return gap_min, job.on_vehicle(VehicleSamples(index=job.index, t=job.t, dt=job.dt, lead=job.lead, valid=k,
+                                                  v=v, a=a, gap=gap))
+
+
+def _finish_motion(job: _FinishJob, position: "tuple | Future") -> tuple[dict, float | None, float, Any]:
+    """(summary, min gap [m] or None, a_next [m/s^2], on_vehicle's result); position may be the
+    pending result of `_finish_position` on another thread (waited for only when the summary
+    needs it)."""
+    _, v, a, _ = job.outs
+    if isinstance(position, Future):
+        position = position.result()
+    gap_min, extra = position
     k = job.valid
     scratch = thread_scratch().get("da", (a.size,))
     if k == a.size:
@@ -189,10 +224,10 @@ def _finish_motion(job: _FinishJob, gap_min: "float | None | Future") -> tuple[d
     else:  # diverged at sample k: the summary of what came before, flagged
         summary = vehicle_summary(job.index, job.t[:k], v[:k], a[:k], a[k - 1] if k else 0.0, gap_min, job.dt,
                                   scratch, diverged_at=float(job.t[k]))
-    return summary, gap_min, job.a_next
+    return summary, gap_min, job.a_next, extra
 
 
-def _finish(job: _FinishJob) -> tuple[dict, float | None, float]:
+def _finish(job: _FinishJob) -> tuple[dict, float | None, float, Any]:
     """Both halves of a vehicle's finish in turn. Reads only its own arrays and its predecessor's
     x (finished before it: the worker runs jobs in order)."""
     return _finish_motion(job, _finish_position(job))
@@ -253,7 +288,7 @@ def _check(profile: VelocityProfile, platoon: Platoon, dt: Any, duration: Any, s
 
 
 def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, duration: float | None = None,
-             store: bool = True) -> ConvoyResponse:
+             store: bool = True, *, on_vehicle: "Callable[[VehicleSamples], Any] | None" = None) -> ConvoyResponse:
     """Simulate the convoy following the desired lead profile (module notes).
 
     Parameters
@@ -269,6 +304,11 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     store : bool
         Keep trajectories (default). False keeps only per-vehicle summaries, min gaps and collision
         flags: memory O(samples) instead of O(vehicles x samples), for sweeps.
+    on_vehicle : callable, optional
+        Called once per vehicle, in order, as soon as it is finished, with its `VehicleSamples`
+        (on the simulator's worker thread when there is one); its results are the response's
+        ``vehicle_results``. A sweep measures each vehicle here, from memory still in cache and
+        without storing trajectories (`evaluation.compare.run_scenario` with ``store=False``).
 
     Returns
     -------
@@ -326,7 +366,8 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
                                    float(lo), float(hi), TINY, (v0, a0, a0, a0), veh.standstill == "hold",
                                    DIVERGENCE_ACCEL, xi, outs[1], outs[2], outs[3])
             job = _FinishJob(index=i + 1, t=t, dt=float(dt), x0=x0, prev_x=None if cruise else prev.x,
-                             prev_length=prev.length, outs=outs, xi=xi, a_next=float(a_next), valid=int(k_stop))
+                             prev_length=prev.length, outs=outs, xi=xi, a_next=float(a_next), valid=int(k_stop),
+                             on_vehicle=on_vehicle, lead=lead)
             _submit_finish(pool, job, done, last=i == N - 1)
             prev = _Prev(x=outs[0], xi=xi, v=outs[1], a=outs[2], x0=x0, length=veh.length)
     finally:  # a failed run leaves no job behind that could still write scratch the next run reuses
@@ -335,9 +376,11 @@ def simulate(profile: VelocityProfile, platoon: Platoon, dt: float = 1e-3, durat
     summaries = tuple(res[0] for res in results)
     min_gap = np.array([np.inf if res[1] is None else res[1] for res in results])
     kw = dict(x=X, v=V, a=A, u=U, a_next=np.array([res[2] for res in results])) if store else {}
+    if on_vehicle is not None:
+        kw["vehicle_results"] = tuple(res[3] for res in results)
     return ConvoyResponse(t=t, lead=lead, platoon=platoon, dt=float(dt), min_gap=min_gap,
                           collided=min_gap <= 0.0, summaries=summaries, **kw)
 
 
-__all__ = ["simulate", "default_duration", "lead_on_grid", "TAIL_BASE", "TAIL_PER_VEHICLE", "TINY", "DIVERGENCE_ACCEL",
+__all__ = ["simulate", "VehicleSamples", "default_duration", "lead_on_grid", "TAIL_BASE", "TAIL_PER_VEHICLE", "TINY", "DIVERGENCE_ACCEL",
            "MAX_TRAJECTORY_BYTES", "MAX_VEHICLE_STEPS"]
