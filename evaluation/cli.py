@@ -1,7 +1,7 @@
-"""Command line of the `evaluation` package: ``compare``, ``pareto`` and ``report`` (the main job).
+"""Command line of the `evaluation` package: ``compare``, ``pareto``, ``report`` (the main job) and ``sweep``.
 
-Thin: argument parsing and printing over `evaluation.compare`, `evaluation.pareto` and
-`evaluation.report`. Bad input (a missing scenario, an unknown key in a limits file, a bad
+Thin: argument parsing and printing over `evaluation.compare`, `evaluation.pareto`,
+`evaluation.report` and `evaluation.sweep` (whose arguments live in `evaluation.sweep.cli`). Bad input (a missing scenario, an unknown key in a limits file, a bad
 number) prints one line per problem on stderr and exits with status 2, writing nothing; a solver
 failure exits with status 1.
 """
@@ -38,6 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--limits", metavar="FILE", help="scoring limits file (default: the packaged one)")
     c.add_argument("--json", action="store_true", help="print JSON instead of a Markdown table")
     c.add_argument("--out", metavar="DIR", help="write compare.csv, compare.md and figures into DIR")
+    c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                   help="override a scenario key in every scenario, as platoon simulate --set (repeatable)")
     c.set_defaults(func=_compare)
 
     q = sub.add_parser("pareto", help="optimised lead profiles plus step/ramp/smooth through a convoy")
@@ -65,6 +67,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--self-contained", action="store_true",
                    help="embed the figures in index.html, so the one file stands alone")
     r.set_defaults(func=_report)
+
+    from .sweep.cli import add_parser as add_sweep  # light: the sweep's numerics load when it runs
+
+    add_sweep(sub)
     return p
 
 
@@ -77,7 +83,12 @@ def _compare(args: argparse.Namespace) -> int:
     from .scoring import load_limits
 
     limits = load_limits(args.limits)
-    results = cmp.compare(args.scenarios, limits, progress=_say if args.out else None)
+    scenarios = args.scenarios
+    if args.overrides:
+        import platoon
+
+        scenarios = [platoon.load_scenario(src, args.overrides) for src in scenarios]
+    results = cmp.compare(scenarios, limits, progress=_say if args.out else None)
     rows = cmp.all_rows(results)
     if args.out:
         with atomic_dir(args.out) as tmp:

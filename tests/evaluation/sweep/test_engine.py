@@ -1,0 +1,149 @@
+"""Running sweeps: a packaged case equals the simulator, the same table bit for bit from the
+in-process scheduler, a LocalCluster and a two-worker cluster on 127.0.0.1, resume after SIGKILL
+of the driver, completion after a worker is killed mid-run, and one-line errors with nothing written."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+import platoon
+from evaluation import compare
+from evaluation.cli import main as evaluation
+from evaluation.sweep import SweepError, read_results, run
+
+from .conftest import BIN, write_spec
+
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The grid sweep run in this process: (spec file, table)."""
+    from .conftest import GRID
+
+    spec = write_spec(tmp_path_factory.mktemp("ref"), GRID)
+    return spec, run(spec, scheduler="synchronous")
+
+
+def test_table_columns_and_types(reference):
+    _, df = reference
+    assert len(df) == 12
+    assert list(df.columns[:5]) == ["case_id", "case_index", "platoon.controller.kp", "platoon.controller.kd",
+                                    "platoon.controller.headway"]
+    assert list(df["case_id"]) == sorted(df["case_id"])
+    assert str(df["collided"].dtype) == "boolean" and str(df["worst_vdv_mps175"].dtype) == "Float64"
+    assert df["error"].isna().all()
+    assert df["peak_gain"].notna().all() and df["min_headway_s"].isna().all()  # stability: fast
+    # the paper's new gains: string stable from h = 1.2464 s on (platoon design)
+    new = df[(df["platoon.controller.kp"] == 0.1609) & (df["platoon.controller.kd"] == 0.6575)]
+    assert list(new.sort_values("platoon.controller.headway")["string_stable"]) == [False, True]
+
+
+def test_packaged_case_equals_platoon_simulate():
+    df = run({"base": "fig16", "axes": {"platoon.controller.headway": [0.6]}, "stability": "full"},
+             scheduler="synchronous")
+    sc = platoon.load_scenario("fig16")
+    resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration)
+    rows = compare.evaluate(resp)
+    s = compare.convoy_summary(resp, rows)
+    row = df.iloc[0]
+    for key in ("worst_driveability_score", "mean_driveability_score", "worst_peak_jerk_mps3", "worst_vdv_mps175",
+                "string_amplification", "min_gap_m", "min_time_gap_s", "last_arrival_time_s"):
+        assert row[key] == s[key], key
+    assert row["travel_time_s"] == sc.profile.travel_time
+    assert row["peak_gain"] == pytest.approx(1.1476, abs=1e-4) and row["min_headway_s"] == pytest.approx(1.2464, abs=1e-3)
+    assert not row["d_stable"] and row["d_stability_margin"] < 0  # the paper's gains are just outside D
+
+
+def test_local_cluster_gives_the_same_table(reference, tmp_path):
+    spec, ref = reference
+    df = run(spec, tmp_path / "out", scheduler="local", workers=2)
+    pd.testing.assert_frame_equal(df, ref)
+    pd.testing.assert_frame_equal(read_results(tmp_path / "out" / "results.parquet"), ref)
+
+
+def test_two_worker_cluster_gives_the_same_table(reference, cluster, tmp_path):
+    spec, ref = reference
+    address, _ = cluster
+    pd.testing.assert_frame_equal(run(spec, tmp_path / "out", scheduler=address), ref)
+
+
+def test_worker_killed_mid_run_completes(reference, cluster, tmp_path):
+    spec, ref = reference
+    address, workers = cluster
+    killed = []
+
+    def kill_one(_msg: str) -> None:  # at the first finished chunk, while the others are in flight
+        if not killed:
+            os.kill(workers[0], signal.SIGKILL)
+            killed.append(workers[0])
+
+    df = run(spec, tmp_path / "out", scheduler=address, progress=kill_one)
+    assert killed
+    pd.testing.assert_frame_equal(df, ref)
+
+
+def test_resume_after_sigkill_of_the_driver(reference, tmp_path):
+    spec, ref = reference
+    out = tmp_path / "out"
+    proc = subprocess.Popen([str(BIN / "evaluation"), "sweep", str(spec), "--out", str(out), "--scheduler",
+                             "synchronous", "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while len(list((out / "parts").glob("part-*.parquet")) if (out / "parts").is_dir() else []) < 2:
+            assert proc.poll() is None and time.monotonic() < deadline, "the sweep ended before it could be killed"
+            time.sleep(0.02)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    before = {p.name: p.stat().st_mtime_ns for p in (out / "parts").glob("part-*.parquet")}
+    assert 2 <= len(before) < 6 and not (out / "results.parquet").exists()
+    assert not [p for p in (out / "parts").iterdir() if not p.name.endswith(".parquet")]  # no half-written part
+    df = run(spec, out, scheduler="synchronous")
+    pd.testing.assert_frame_equal(df, ref)
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "parts").glob("part-*.parquet") if p.name in before} == before
+
+
+def test_another_sweep_in_the_folder_is_refused(reference, tmp_path):
+    spec, _ = reference
+    run(spec, tmp_path / "out", scheduler="synchronous")
+    with pytest.raises(SweepError, match="holds the results of another sweep"):
+        run(spec, tmp_path / "out", scheduler="synchronous", overrides=["platoon.controller.feedforward=ideal"])
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--scheduler", "tcp://127.0.0.1:9"], "cannot reach the scheduler"),
+    (["--max-cases", "5"], "12 cases, more than --max-cases 5"),
+    (["--set", "platoon.controler.kp=1"], "unknown key (did you mean controller?)"),
+])
+def test_bad_input_one_line_exit_2_nothing_written(reference, tmp_path, capsys, argv, needle):
+    spec, _ = reference
+    out = tmp_path / "out"
+    assert evaluation(["sweep", str(spec), "--out", str(out), "--quiet", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+    assert not out.exists()
+
+
+def test_cli_runs_and_plots(reference, tmp_path, capsys):
+    spec, ref = reference
+    out = tmp_path / "out"
+    assert evaluation(["sweep", str(spec), "--out", str(out), "--scheduler", "synchronous", "--quiet", "--csv",
+                       "--plot"]) == 0
+    assert "12 cases, 0 failed" in capsys.readouterr().out
+    assert (out / "results.csv").is_file() and list(out.glob("*.png"))
+    pd.testing.assert_frame_equal(read_results(out / "results.parquet"), ref)
+    assert evaluation(["sweep", "plot", str(out / "results.parquet"), "--out", str(tmp_path / "figs")]) == 0
+    assert list((tmp_path / "figs").glob("*.png"))
+
+
+def test_compare_takes_set(capsys):
+    assert evaluation(["compare", "fig16", "--set", "platoon.vehicles=2", "--json"]) == 0
+    assert '"n_vehicles": 2' in capsys.readouterr().out
