@@ -35,7 +35,7 @@ acceleration, deceleration or jerk limit).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -65,9 +65,9 @@ class FrontPoint:
     travel_time_s, peak_accel_mps2, peak_decel_mps2, peak_jerk_mps3, jerk_sq_integral_m2ps5, vdv_mps175
         The measures of the module notes, with the units their names carry.
     status : str
-        IPOPT's return status ("analytic" for closed-form motions).
+        The solver's status ("Solve_Succeeded" when verified, "analytic" for closed-form motions).
     iterations : int
-        IPOPT iterations.
+        Solver iterations (DAQP, HiGHS simplex or IPOPT).
     solve_time_s : float [s]
         Wall time of the solve(s) behind this point.
     label : str
@@ -87,20 +87,58 @@ class FrontPoint:
     label: str = ""
 
     @classmethod
-    def from_profile(cls, profile: VelocityProfile, label: str = "") -> "FrontPoint":
-        """The point of a profile; travel time and solver report read from its ``meta`` when there."""
+    def from_profile(cls, profile: VelocityProfile, label: str = "", *, _vdv_only: bool = False) -> "FrontPoint":
+        """The point of a profile; travel time and solver report read from its ``meta`` when there.
+
+        (``_vdv_only``: leave the other measures NaN, for `from_motion`, which computes them exactly.)
+        """
         m = profile.meta
         T = profile.travel_time
         from . import comfort  # scipy.signal: loaded when a point is measured, not with the CLI's parser
 
         fine = profile.is_uniform and 1.0 / profile.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
+        nan = math.nan
         return cls(profile=profile, travel_time_s=math.nan if T is None else float(T),
-                   peak_accel_mps2=profile.peak_accel, peak_decel_mps2=profile.peak_decel,
-                   peak_jerk_mps3=profile.peak_jerk, jerk_sq_integral_m2ps5=profile.jerk_sq_integral,
+                   peak_accel_mps2=nan if _vdv_only else profile.peak_accel,
+                   peak_decel_mps2=nan if _vdv_only else profile.peak_decel,
+                   peak_jerk_mps3=nan if _vdv_only else profile.peak_jerk,
+                   jerk_sq_integral_m2ps5=nan if _vdv_only else profile.jerk_sq_integral,
                    vdv_mps175=comfort.vdv(profile.a, profile.dt) if fine else math.nan,
                    status=str(m.get("status", "analytic" if "kind" in m else "")),
                    iterations=int(m.get("iterations", 0)), solve_time_s=float(m.get("solve_time_s", 0.0)),
                    label=label)
+
+    @classmethod
+    def from_motion(cls, profile: VelocityProfile, h: np.ndarray, j: np.ndarray, a_nodes: np.ndarray,
+                    label: str = "") -> "FrontPoint":
+        """The point of a piecewise-constant-jerk motion, its measures exact (module notes).
+
+        Parameters
+        ----------
+        profile : VelocityProfile
+            The motion sampled on its grid (for the travel time, the VDV and the point's profile).
+        h : array (N) [s]
+            Interval lengths of the mesh.
+        j : array (N) [m/s^3]
+            Jerk held over each interval.
+        a_nodes : array (N + 1) [m/s^2]
+            Acceleration at the nodes.
+
+        Notes
+        -----
+        The acceleration is linear on each interval, so its extremes are at nodes: peak
+        acceleration max a_k, peak deceleration max -a_k; peak jerk max |j_k| over intervals of
+        positive length; integral of j^2 dt = sum j_k^2 h_k. The sampled profile can only miss
+        an extreme between samples (by at most peak jerk x dt); these are the exact values.
+        The travel time and VDV are those of `from_profile`.
+        """
+        h, j, a_nodes = (np.asarray(q, dtype=float) for q in (h, j, a_nodes))
+        base = cls.from_profile(profile, label, _vdv_only=True)
+        live = h > 0
+        return replace(base, peak_accel_mps2=max(float(a_nodes.max()), 0.0),
+                       peak_decel_mps2=max(float(-a_nodes.min()), 0.0),
+                       peak_jerk_mps3=float(np.abs(j[live]).max(initial=0.0)),
+                       jerk_sq_integral_m2ps5=float(np.sum(j * j * h)))
 
     def measures(self) -> dict[str, float]:
         """The measures keyed as in `MEASURES` (``inf`` for unbounded ones, NaN for VDV not computed)."""

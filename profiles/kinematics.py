@@ -112,12 +112,18 @@ def sample(t: Any, h: Any, j: Any, x: Any = None, v: Any = None,
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
     h = np.asarray(h, dtype=float)
+    nodes = node_times(h)
+    k = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, h.size - 1)
+    return _sample_at(t, k, nodes, h, j, x, v, a)
+
+
+def _sample_at(t: np.ndarray, k: np.ndarray, nodes: np.ndarray, h: np.ndarray, j: Any, x: Any, v: Any,
+               a: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`sample` with each time's interval index k already known."""
     j = np.asarray(j, dtype=float)
     if x is None or v is None or a is None:
         x, v, a = node_states(j, h)
     x, v, a = (np.asarray(q, dtype=float) for q in (x, v, a))
-    nodes = node_times(h)
-    k = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, h.size - 1)
     jk = j[k]
     xs, vs, as_ = flow(x[k], v[k], a[k], jk, t - nodes[k])
     after = t >= nodes[-1]
@@ -132,8 +138,15 @@ def sample_uniform(h: Any, j: Any, dt: float, x: Any = None, v: Any = None,
     The grid runs from 0 to the first multiple of dt at or after the last node
     (`profiles.profile.grid_size`, which refuses absurd sizes).
     """
+    h = np.asarray(h, dtype=float)
     t = np.arange(grid_size(float(np.sum(h)), dt)) * dt
-    return (t, *sample(t, h, j, x, v, a))
+    nodes = node_times(h)
+    # The grid is sorted: locating the N nodes in it (N binary searches, then runs of equal
+    # indices) gives the same interval of every sample as `sample`'s search of each sample
+    # among the nodes (the same comparisons t >= node), at a fraction of the cost.
+    first = np.searchsorted(t, nodes[1:-1], side="right")
+    k = np.repeat(np.arange(h.size), np.diff(np.concatenate(([0], first, [t.size]))))
+    return (t, *_sample_at(t, k, nodes, h, j, x, v, a))
 
 
 def pulse_response(t: Any, h: float) -> tuple[Any, Any, Any]:

@@ -1,58 +1,70 @@
-"""The rest-to-rest optimal-control problem of a lead vehicle, and its transcriptions for IPOPT.
+"""The rest-to-rest optimal-control problem of a lead vehicle, declared in CasADi, solved as what it is.
 
-Problem (declared by `build_ocp`, solved by the transcriptions below)
---------------------------------------------------------------------
+Problem
+-------
 States position x [m], speed v [m/s], acceleration a [m/s^2]; control jerk j [m/s^3], piecewise
 constant over the N intervals of a time mesh t_0 = 0 < t_1 < ... < t_N = T. Rest to rest::
 
     x(0) = 0, v(0) = a(0) = 0,   x(T) = D, v(T) = a(T) = 0,
     0 <= v <= max_speed,  -max_decel <= a <= max_accel,  |j| <= max_jerk (if given).
 
-Objectives: ``"time"`` (T, free), ``"jerk"`` (integral of j^2 dt), ``"peak-jerk"`` (max |j|, as
-an epigraph variable s with -s <= j <= s) and ``"vdv"`` (a smooth surrogate of the vibration dose
-value, eq. (4) of Tamilarasan & Guvenc 2017; see `ComfortTranscription`).
+The flow of the triple integrator over an interval of length h is exact (`profiles.kinematics.flow`,
+applied to CasADi symbols)::
 
-Transcription: multiple shooting with the exact flow of the triple integrator over each interval
-of length h (jerk u held constant; `profiles.kinematics.flow`, applied to CasADi symbols)::
+    x+ = x + v h + a h^2/2 + u h^3/6,   v+ = v + a h + u h^2/2,   a+ = a + u h,
 
-    x+ = x + v h + a h^2/2 + u h^3/6,   v+ = v + a h + u h^2/2,   a+ = a + u h.
+so any solution is a true motion. The acceleration is linear inside an interval, so its bounds
+at the nodes bound it everywhere; the speed is quadratic, with Bernstein coefficients (v_k,
+v_k + a_k h / 2, v_{k+1}) on [t_k, t_k + h], and a quadratic lies in the convex hull of its
+Bernstein coefficients, so 0 <= v_k + a_k h / 2 <= max_speed keeps v within bounds at every
+instant (exact, not conservative, where v reaches max_speed with a -> 0).
 
-No integration error, so any profile the solver returns is a true motion. The acceleration is
-linear inside an interval, so its bounds at the nodes bound it everywhere. The speed is quadratic
-inside an interval and can peak between nodes; its Bernstein coefficients on [t_k, t_k + h] are
-(v_k, v_k + a_k h / 2, v_{k+1}) and a quadratic lies in the convex hull of its Bernstein
-coefficients, so requiring 0 <= v_k + a_k h / 2 <= max_speed as well keeps v within bounds at every
-instant. This is exact, not conservative, at the time-optimal solution: where v reaches
-max_speed with a -> 0 the middle coefficient equals the end value.
+Convexity at a fixed travel time (issue 13)
+-------------------------------------------
+On a fixed mesh the states are linear in the jerks, so at a fixed T the integral of j^2 is a QP,
+the peak |j| an LP and the VDV surrogate a convex program. In T-normalised variables (time
+s = t / T, position xi = x / D, jerk w = u T^3 / D, mesh fractions f = h / T) the constraint
+matrix does not depend on T at all; only the bounds do::
 
-Two transcriptions, each compiled once per (objective, N) and re-solved with new bounds and
-parameters (cached by `time_transcription` / `comfort_transcription`):
+    xi(1) = 1, xi'(1) = xi''(1) = 0,   0 <= xi' <= max_speed T / D,
+    -max_decel T^2 / D <= xi'' <= max_accel T^2 / D,   |w| <= max_jerk T^3 / D,
 
-`TimeTranscription` (minimum time)
-    The interval lengths h_k are decision variables. With the mesh held uniform (h_k = h_{k-1},
-    imposed through the bounds of a constraint) this is the textbook fixed-N transcription, whose
-    optimum T_N lies above the true minimum because the switching times of the bang-bang jerk
-    fall between nodes. Released (h_k >= 0 free), the nodes move onto the switching times: the
-    time-optimal motion under speed, acceleration and jerk limits has at most seven phases of
-    constant jerk (+J, 0, -J, 0, -J, 0, +J), so with N >= 7 it is feasible for the transcription,
-    and since the transcription is exact no feasible point beats it: the free-mesh optimum IS the
-    continuous minimum time (to IPOPT's tolerance). The uniform solve only provides the starting
-    point of the free one.
+and integral j^2 dt = D^2 / T^5 sum f_k w_k^2. So each problem is declared once per mesh
+(`ConvexMesh`: CasADi SX symbols for the multiple-shooting form, whose sparse Jacobians and
+Hessian are evaluated once; the states are then eliminated, `S` mapping w to the node states)
+and re-solved along a front by changing bounds, warm started:
 
-`ComfortTranscription` (jerk, peak jerk, VDV surrogate)
-    The interval lengths are parameters, so the problem for ``"jerk"`` is a convex QP. The mesh
-    used by `profiles.optimal` is the time-optimal mesh stretched to the requested travel time T:
-    the time-optimal profile slowed down by T_min / T (x(t) -> x(t T_min / T)) then lies on the
-    mesh and satisfies every limit, so the problem is feasible for every T >= T_min and the
-    stretched profile is a ready warm start.
+``"jerk"`` (`JerkQP`)
+    min 1/2 w' P w, P = 2 diag(f), subject to the condensed rows: a dense QP solved by DAQP
+    (`profiles.qp.solve_qp`), warm started from the previous point's working set.
+``"peak-jerk"`` (`PeakJerkLP`)
+    min s subject to -s <= w_k <= s and the rows: an LP, one HiGHS model (dual simplex, in the
+    sparse multiple-shooting form) re-solved with changed bounds from the previous basis
+    (`profiles.qp.LPModel`). Where several profiles share the least peak |j| the simplex returns a
+    vertex; a second stage picking the least integral of j^2 among them (as the former IPOPT
+    objective's 1e-6 tie-break did) changed that integral by < 1e-7 relative on the paper's trip
+    (measured along a 20-point front) and doubled the cost, so it is not done.
+``"vdv"`` (`VdvTranscription`)
+    integral of a_hp^4 dt, a_hp the acceleration through the 1 Hz two-pole Butterworth
+    high-pass of the paper's band limiting, integrated by Simpson's rule between nodes and
+    mid-intervals (see the class).
+
+The mesh used by `profiles.optimal` is the time-optimal mesh (`profiles.mintime`) stretched to
+T: the time-optimal motion slowed by T_min / T then lies on it and satisfies every limit, so the
+problem is feasible for every T >= T_min.
+
+Every returned solution is verified (`profiles.qp`: primal violation, stationarity and duality
+gap below stated tolerances), else `OptimisationError` naming the travel time.
 
 References
 ----------
 Tamilarasan, S., Guvenc, L., "Impact of Different Desired Velocity Profiles and Controller Gains on
 Convoy Driveability of CACC Operated Platoons", SAE 2017-01-0111, eq. (4) (VDV).
 J. Andersson et al., "CasADi: a software framework for nonlinear optimization and optimal
-control", Math. Prog. Comp. 11 (2019). A. Waechter, L. Biegler, "On the implementation of an
-interior-point filter line-search algorithm", Math. Prog. 106 (2006) (IPOPT).
+control", Math. Prog. Comp. 11 (2019). D. Arnstroem, A. Bemporad, D. Axehill, "A dual
+active-set solver for embedded quadratic programming using recursive LDL' updates", IEEE TAC 67
+(2022) (DAQP). Q. Huangfu, J. Hall, "Parallelizing the dual revised simplex method", Math. Prog.
+Comp. 10 (2018) (HiGHS).
 """
 
 from __future__ import annotations
@@ -61,38 +73,29 @@ import functools
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
-import casadi as ca
 import numpy as np
-from scipy.linalg import expm
 
 from .errors import ProfileError
 from .kinematics import flow
 from .limits import OBJECTIVES, ProfileLimits
+from .qp import SOLVED, LPModel, OptimisationError, QPResult, solve_qp
 
-#: Objectives of `build_ocp`.
-#: Comfort objectives (minimised at a fixed travel time by `ComfortTranscription`).
+#: Comfort objectives (minimised at a fixed travel time).
 COMFORT_OBJECTIVES = ("jerk", "peak-jerk", "vdv")
 
-#: IPOPT return statuses accepted as a solution.
-ACCEPTED_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: Statuses accepted as a solution (`profiles.qp.SOLVED`; IPOPT's "Solve_Succeeded" for the VDV).
+ACCEPTED_STATUSES = (SOLVED, "Solved_To_Acceptable_Level")
 
 #: Band-limiting high-pass of `profiles.comfort` ("band"): two-pole Butterworth at 1 Hz.
 _HP_OMEGA = 2 * math.pi * 1.0
 _HP_ZETA = math.sqrt(2) / 2
 
-_IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
 _INF = math.inf
-#: Most solves of one comfort problem with the objective rescaled (see `ComfortTranscription.solve`).
+_IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
+#: Most solves of the VDV problem with the objective rescaled (see `VdvTranscription.solve`).
 _RESCALE_ROUNDS = 4
-
-
-class OptimisationError(RuntimeError):
-    """IPOPT did not solve the problem; ``status`` holds its return status (e.g. "Maximum_Iterations_Exceeded")."""
-
-    def __init__(self, message: str, status: str):
-        super().__init__(message)
-        self.status = status
 
 
 @dataclass(frozen=True)
@@ -128,11 +131,13 @@ def build_ocp(distance: float, limits: ProfileLimits, objective: str = "jerk") -
 
 @dataclass(frozen=True, eq=False)
 class MeshSolution:
-    """A solution of a transcription: node states, interval jerks and the solver's report.
+    """A motion on a mesh: node states, interval jerks and the solver's report.
 
     ``h`` [s] (N), ``x`` [m], ``v`` [m/s], ``a`` [m/s^2] (N + 1 nodes), ``u`` [m/s^3] (N).
-    ``status`` is IPOPT's return status, ``iterations`` its iteration count, ``solve_time_s`` the
-    wall time of the solve [s]. ``primal``, ``lam_x``, ``lam_g`` are kept for warm starts.
+    ``status`` is the solver's status (`ACCEPTED_STATUSES` when solved), ``iterations`` its
+    iteration count, ``solve_time_s`` the wall time of the solve [s], ``objective_value`` the
+    optimum in physical units. ``extra`` keeps what a warm start needs (``"qp"``: the
+    `profiles.qp.QPResult` in normalised variables).
     """
 
     h: np.ndarray
@@ -155,15 +160,187 @@ class MeshSolution:
     def success(self) -> bool:
         return self.status in ACCEPTED_STATUSES
 
-    def stretched(self, travel_time: float) -> "MeshSolution":
-        """The same motion slowed (or sped) to `travel_time` [s]: x(t) -> x(t T / T')."""
-        r = self.travel_time / travel_time
-        return MeshSolution(self.h / r, self.x.copy(), self.v * r, self.a * r**2, self.u * r**3,
-                            self.status, self.iterations, self.solve_time_s, self.objective_value,
-                            {k: v for k, v in self.extra.items() if k in ("z",)})
+
+@functools.lru_cache(maxsize=8)
+def _declaration(n: int):
+    """The CasADi declaration on N intervals, as a function of the mesh fractions f (module notes).
+
+    Variables: the node states x, v, a at nodes 1..N (node 0 is the start at rest) and the jerks
+    u, all T-normalised. Returns a `casadi.Function` f -> (d dyn / d states, d dyn / d u,
+    d path / d states, d end / d states, d^2 energy / d u^2), sparse; every expression is linear
+    (quadratic for the energy), so these matrices are the whole problem.
+    """
+    import casadi as ca
+
+    Xs, Vs, As = (ca.SX.sym(s, n) for s in "xva")
+    U, F = ca.SX.sym("u", n), ca.SX.sym("f", n)
+    X, V, A = (ca.vertcat(ca.SX.zeros(1), s) for s in (Xs, Vs, As))
+    xn, vn, an = flow(X[:-1], V[:-1], A[:-1], U, F)
+    states = ca.vertcat(Xs, Vs, As)
+    dyn = ca.vertcat(Xs - xn, Vs - vn, As - an)
+    path = ca.vertcat(Vs[:-1], V[:-1] + A[:-1] * F / 2, As[:-1])  # node speeds, Bernstein mid, node accels
+    end = ca.vertcat(Xs[-1], Vs[-1], As[-1])
+    energy = ca.sum1(U**2 * F)
+    return ca.Function(f"mesh{n}", [F], [ca.jacobian(dyn, states), ca.jacobian(dyn, U), ca.jacobian(path, states),
+                                          ca.jacobian(end, states), ca.hessian(energy, U)[0]])
 
 
-def _stats(solver: ca.Function, t0: float) -> tuple[str, int, float]:
+def _dense(m: Any) -> np.ndarray:
+    """A sparse casadi.DM as a dense numpy array (DM.full() is ~100x slower on 600 x 600)."""
+    rows, cols = m.sparsity().get_triplet()
+    out = np.zeros(m.shape)
+    out[np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)] = np.asarray(m.nonzeros())
+    return out
+
+
+def _condense(d_s: np.ndarray, d_u: np.ndarray) -> np.ndarray:
+    """S with states = S u from the dynamics rows d_s states + d_u u = 0 (states ordered x, v, a).
+
+    The rows of node k + 1 read state_{k+1} - Phi_k state_k - Gamma_k u_k = 0: block forward
+    substitution over the nodes, O(N^2), reading Phi_k and Gamma_k off the declared Jacobians
+    (dense: a sparse solver would cost scipy.sparse's second of import time in the command line).
+    """
+    n = d_u.shape[1]
+    out = np.zeros((3, n, n))  # (component, node 1..N, jerk)
+    prev = np.zeros((3, n))
+    for k in range(n):
+        rows = np.array([k, n + k, 2 * n + k])
+        cur = -d_u[rows, k][:, None] * (np.arange(n) == k)[None, :]
+        if k:
+            cur = cur - d_s[np.ix_(rows, rows - 1)] @ prev
+        out[:, k] = cur
+        prev = cur
+    return out.reshape(3 * n, n)
+
+
+class ConvexMesh:
+    """The condensed rest-to-rest constraints on one mesh, in T-normalised variables (module notes).
+
+    Parameters
+    ----------
+    fractions : array (N)
+        Interval lengths as fractions of the travel time (sum 1).
+
+    Attributes
+    ----------
+    S : array (3N, N)
+        Node states (xi, xi', xi'' at nodes 1..N, in that order) as a linear map of the jerks w.
+    A : array (3 + 3N - 2, N)
+        Rows: the end conditions (3), node speeds (N - 1), Bernstein mid-interval speeds (N),
+        node accelerations (N - 1).
+    P : array (N, N)
+        Hessian of sum f_k w_k^2 (= 2 diag f).
+    """
+
+    def __init__(self, fractions: np.ndarray):
+        f = np.asarray(fractions, dtype=float)
+        n = self.n = f.size
+        self.fractions = f
+        d_s, d_u, p_s, e_s, hess = (_dense(m) for m in _declaration(n)(f))
+        self.S = _condense(d_s, d_u)
+        self.sparse_rows = (d_s, d_u, p_s, e_s)  # the uncondensed (multiple-shooting) rows, for the LP
+        self.A = np.vstack([e_s @ self.S, p_s @ self.S])
+        self.P = hess
+        self._rows = (n - 1, n, n - 1)
+
+    def bounds(self, ocp: OCP, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(l, u) of the rows of `A` and the jerk bound |w| <= (third) at travel time T [s]."""
+        lim, D = ocp.limits, ocp.distance
+        vn = lim.max_speed * T / D
+        nv, nm, na = self._rows
+        lo = np.concatenate([[1.0, 0.0, 0.0], np.zeros(nv + nm), np.full(na, -lim.max_decel * T * T / D)])
+        hi = np.concatenate([[1.0, 0.0, 0.0], np.full(nv + nm, vn), np.full(na, lim.max_accel * T * T / D)])
+        jn = _INF if lim.max_jerk is None else lim.max_jerk * T**3 / D
+        return lo, hi, np.full(self.n, jn)
+
+    def solution(self, ocp: OCP, T: float, w: np.ndarray, status: str, iterations: int, wall: float,
+                 objective: float, extra: dict) -> MeshSolution:
+        """The physical motion of normalised jerks w at travel time T [s] (end state set exactly)."""
+        n, D = self.n, ocp.distance
+        s = self.S @ w
+        x = np.concatenate(([0.0], D * s[:n]))
+        v = np.concatenate(([0.0], D / T * s[n:2 * n]))
+        a = np.concatenate(([0.0], D / T**2 * s[2 * n:]))
+        x[-1], v[-1], a[-1] = D, 0.0, 0.0  # the end conditions hold to rounding: state them exactly
+        return MeshSolution(self.fractions * T, x, v, a, D / T**3 * w, status, iterations, wall, objective, extra)
+
+
+def _label(T: float) -> str:
+    return f"travel time {T:.4f} s"
+
+
+class JerkQP:
+    """Minimum integral of j^2 at a travel time T on a `ConvexMesh`: a dense QP for DAQP (module notes)."""
+
+    def __init__(self, mesh: ConvexMesh):
+        self.mesh = mesh
+
+    def solve(self, ocp: OCP, T: float, warm: QPResult | None = None, max_iter: int = 10_000) -> MeshSolution:
+        """Solve at T [s], DAQP starting from `warm`'s working set (the previous point's solution)."""
+        m = self.mesh
+        lo, hi, jn = m.bounds(ocp, T)
+        r = solve_qp(m.P, np.zeros(m.n), m.A, lo, hi, lb=-jn, ub=jn, warm=warm, solver="daqp", label=_label(T),
+                     max_iter=max_iter)
+        value = ocp.distance**2 / T**5 * r.objective  # 1/2 w' P w = sum f w^2
+        return m.solution(ocp, T, r.x, r.status, r.iterations, r.solve_time_s, value, {"qp": r})
+
+
+class PeakJerkLP:
+    """Minimum peak |j| at a travel time T on a `ConvexMesh`: an LP for HiGHS (module notes)."""
+
+    def __init__(self, mesh: ConvexMesh):
+        n = mesh.n
+        self.mesh = mesh
+        # HiGHS is a sparse simplex: the LP keeps the multiple-shooting form (states as variables,
+        # a few nonzeros a row) rather than the dense condensed rows, which made each solve ~5x
+        # slower (measured). Variables: states (3N), w (N), s.
+        d_s, d_u, p_s, e_s = mesh.sparse_rows
+        eye, one, z3 = np.eye(n), np.ones((n, 1)), np.zeros((3 * n, 1))
+        zs = np.zeros((n, 3 * n))
+        A = np.block([[d_s, d_u, z3], [e_s, np.zeros((3, n + 1))], [p_s, np.zeros((p_s.shape[0], n + 1))],
+                      [zs, eye, -one], [zs, eye, one]])
+        self._lp = LPModel(A)
+        self._c = np.concatenate([np.zeros(4 * n), [1.0]])
+
+    def solve(self, ocp: OCP, T: float, max_iter: int = 100_000) -> MeshSolution:
+        """Least peak |j| at T [s]; HiGHS starts from the previous solve's basis."""
+        m, n = self.mesh, self.mesh.n
+        lo, hi, jn = m.bounds(ocp, T)
+        l = np.concatenate([np.zeros(3 * n), lo, np.full(n, -_INF), np.zeros(n)])
+        u = np.concatenate([np.zeros(3 * n), hi, np.zeros(n), np.full(n, _INF)])
+        lb = np.concatenate([np.full(3 * n, -_INF), -jn, [0.0]])
+        ub = np.concatenate([np.full(3 * n, _INF), jn, [_INF]])
+        lp = self._lp.solve(self._c, l, u, lb, ub, label=_label(T), max_iter=max_iter)
+        value = ocp.distance / T**3 * lp.x[-1]
+        return m.solution(ocp, T, lp.x[3 * n:4 * n], lp.status, lp.iterations, lp.solve_time_s, value, {"lp": lp})
+
+
+def _filter_maps(h: np.ndarray) -> np.ndarray:
+    """Exact discrete maps of the 1 Hz high-pass driven by a(t) = a_k + u_k tau, per interval.
+
+    The filter z' = F z + e2 a (controllable form of s^2 / (s^2 + 2 zeta w s + w^2), output
+    a - w^2 z1 - 2 zeta w z2) is augmented with a' = u, u' = 0, and the 4x4 matrix exponential
+    gives z(tau) = P_zz z_k + P_za a_k + P_zu u_k. Returns shape (N, 2, 2, 4): for each interval
+    the rows of z at tau = h/2 and tau = h ([P_zz | P_za | P_zu]).
+    """
+    from scipy.linalg import expm
+
+    w, zeta = _HP_OMEGA, _HP_ZETA
+    m = np.zeros((4, 4))
+    m[0, 1] = 1.0
+    m[1, 0], m[1, 1], m[1, 2] = -w * w, -2 * zeta * w, 1.0
+    m[2, 3] = 1.0
+    out = np.empty((h.size, 2, 2, 4))
+    cache: dict[float, np.ndarray] = {}
+    for k, hk in enumerate(h):
+        key = round(float(hk), 15)
+        if key not in cache:
+            cache[key] = np.stack([expm(m * hk / 2)[:2], expm(m * hk)[:2]])
+        out[k] = cache[key]
+    return out
+
+
+def _stats(solver: Any, t0: float) -> tuple[str, int, float]:
     st = solver.stats()
     return str(st.get("return_status", "unknown")), int(st.get("iter_count", -1)), time.perf_counter() - t0
 
@@ -198,94 +375,32 @@ def _state_bounds(ocp: OCP, n: int) -> tuple[list[np.ndarray], list[np.ndarray]]
     return [lx, lv, la, lu], [ux, uv, ua, uu]
 
 
-class TimeTranscription:
-    """Minimum-time transcription with N interval lengths as variables (module notes).
+class VdvTranscription:
+    """Fixed-mesh transcription minimising the VDV surrogate at a given travel time, for IPOPT.
 
-    Variables, in order: x (N+1), v (N+1), a (N+1), u (N), h (N). Constraints: the exact flow
-    (3N), the Bernstein speed bound (N) and the mesh-uniformity rows h_k - h_{k-1} (N - 1), whose
-    bounds are [0, 0] for a uniform mesh and (-inf, inf) for a free one.
+    Parameters of the compiled NLP: the interval lengths h [s] (N), an objective scale (1) and
+    the filter maps of `_filter_maps` (16 N). Variables: x, v, a (N + 1), u (N) and the filter
+    states z1, z2 (N + 1).
+
+    Objective: the integral of a_hp^4 dt, where a_hp is the acceleration through the 1 Hz
+    two-pole Butterworth high-pass of the paper's 1-32 Hz band limiting (`profiles.comfort`,
+    "band"), integrated exactly between nodes (filter states are variables, propagated by the
+    matrix exponential) and sampled at nodes and mid-intervals (Simpson's rule). The 32 Hz
+    low-pass is left out: its effect below 1 Hz is < 0.1 %, and on intervals of ~0.3 s it cannot
+    be resolved anyway. The VDV that `profiles.optimal` reports is `profiles.comfort.vdv` of the
+    1 ms resampled acceleration, never this surrogate.
+
+    Why IPOPT still: the problem is convex, and a conic form (power cones t >= a_hp^4 for
+    Clarabel) reached the same optimum (to 2.5e-8) but was slower than IPOPT started from the
+    jerk-QP optimum on the same mesh and failed ("insufficient progress") unless the cone
+    variables were scaled to the answer (measured on 2026-12-16).
     """
 
-    def __init__(self, n_intervals: int = 40, max_iter: int = 3000):
-        if n_intervals < 7:
-            raise ProfileError(f"n_intervals: the time-optimal motion has up to 7 phases; need >= 7, got {n_intervals}")
-        n = self.n = int(n_intervals)
-        X, V, A = (ca.SX.sym(s, n + 1) for s in "xva")
-        U, H = ca.SX.sym("u", n), ca.SX.sym("h", n)
-        xn, vn, an = flow(X[:-1], V[:-1], A[:-1], U, H)
-        g = [X[1:] - xn, V[1:] - vn, A[1:] - an, V[:-1] + A[:-1] * H / 2, H[1:] - H[:-1]]
-        nlp = {"x": ca.vertcat(X, V, A, U, H), "f": ca.sum1(H), "g": ca.vertcat(*g)}
-        self._solvers = {w: ca.nlpsol(f"mintime{n}_{w}", "ipopt", nlp, _ipopt_options(w, max_iter))
-                         for w in (False, True)}
-        self._sizes = [n + 1, n + 1, n + 1, n, n]
+    def __init__(self, objective: str = "vdv", n_intervals: int = 200, max_iter: int = 3000):
+        import casadi as ca
 
-    def solve(self, ocp: OCP, guess: MeshSolution, free_mesh: bool, warm: dict | None = None) -> MeshSolution:
-        """Minimise T from `guess` (any motion on N intervals); ``free_mesh`` releases the h_k."""
-        n = self.n
-        lo, hi = _state_bounds(ocp, n)
-        lbx = np.concatenate([*lo, np.zeros(n)])
-        ubx = np.concatenate([*hi, np.full(n, _INF)])
-        lbg = np.concatenate([np.zeros(3 * n), np.zeros(n), np.full(n - 1, -_INF if free_mesh else 0.0)])
-        ubg = np.concatenate([np.zeros(3 * n), np.full(n, ocp.limits.max_speed), np.full(n - 1, _INF if free_mesh else 0.0)])
-        x0 = np.concatenate([guess.x, guess.v, guess.a, guess.u, guess.h])
-        args = {"x0": x0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
-        solver = self._solvers[warm is not None]
-        if warm is not None:
-            args.update(lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
-        t0 = time.perf_counter()
-        res = solver(**args)
-        status, iters, wall = _stats(solver, t0)
-        w = np.asarray(res["x"]).ravel()
-        x, v, a, u, h = np.split(w, np.cumsum(self._sizes)[:-1])
-        return MeshSolution(h, x, v, a, u, status, iters, wall, float(res["f"]),
-                            {"lam_x": np.asarray(res["lam_x"]).ravel(), "lam_g": np.asarray(res["lam_g"]).ravel()})
-
-
-def _filter_maps(h: np.ndarray) -> np.ndarray:
-    """Exact discrete maps of the 1 Hz high-pass driven by a(t) = a_k + u_k tau, per interval.
-
-    The filter z' = F z + e2 a (controllable form of s^2 / (s^2 + 2 zeta w s + w^2), output
-    a - w^2 z1 - 2 zeta w z2) is augmented with a' = u, u' = 0, and the 4x4 matrix exponential
-    gives z(tau) = P_zz z_k + P_za a_k + P_zu u_k. Returns shape (N, 2, 2, 4): for each interval
-    the rows of z at tau = h/2 and tau = h ([P_zz | P_za | P_zu]).
-    """
-    w, zeta = _HP_OMEGA, _HP_ZETA
-    m = np.zeros((4, 4))
-    m[0, 1] = 1.0
-    m[1, 0], m[1, 1], m[1, 2] = -w * w, -2 * zeta * w, 1.0
-    m[2, 3] = 1.0
-    out = np.empty((h.size, 2, 2, 4))
-    cache: dict[float, np.ndarray] = {}
-    for k, hk in enumerate(h):
-        key = round(float(hk), 15)
-        if key not in cache:
-            cache[key] = np.stack([expm(m * hk / 2)[:2], expm(m * hk)[:2]])
-        out[k] = cache[key]
-    return out
-
-
-class ComfortTranscription:
-    """Fixed-mesh transcription minimising a comfort objective at a given travel time.
-
-    Parameters of the compiled NLP: the interval lengths h [s] (N), an objective scale (1) and,
-    for ``"vdv"``, the filter maps of `_filter_maps` (16 N).
-
-    ``"jerk"``: sum of u_k^2 h_k, the exact integral of j^2 dt.
-    ``"peak-jerk"``: epigraph variable s with -s <= u_k <= s; objective s plus a tie-break of
-    1e-6 times the scaled integral of j^2 that picks, among the many profiles of equal peak
-    jerk, the one with the least jerk energy.
-    ``"vdv"``: integral of a_hp^4 dt, where a_hp is the acceleration through the 1 Hz two-pole
-    Butterworth high-pass of the paper's 1-32 Hz band limiting (`profiles.comfort`, "band"),
-    integrated exactly between nodes (filter states are variables, propagated by the matrix
-    exponential) and sampled at nodes and mid-intervals (Simpson's rule). The 32 Hz low-pass is
-    left out: its effect below 1 Hz is < 0.1 %, and on intervals of ~0.3 s it cannot be resolved
-    anyway. The VDV that `profiles.optimal` reports is `profiles.comfort.vdv` of the 1 ms
-    resampled acceleration, never this surrogate.
-    """
-
-    def __init__(self, objective: str, n_intervals: int = 200, max_iter: int = 3000):
-        if objective not in COMFORT_OBJECTIVES:
-            raise ProfileError(f"objective: comfort objective must be one of {', '.join(COMFORT_OBJECTIVES)}, got {objective!r}")
+        if objective != "vdv":
+            raise ProfileError(f"objective: VdvTranscription minimises vdv, got {objective!r}")
         n = self.n = int(n_intervals)
         self.objective = objective
         X, V, A = (ca.SX.sym(s, n + 1) for s in "xva")
@@ -293,90 +408,52 @@ class ComfortTranscription:
         H, scale = ca.SX.sym("h", n), ca.SX.sym("scale")
         xn, vn, an = flow(X[:-1], V[:-1], A[:-1], U, H)
         g = [X[1:] - xn, V[1:] - vn, A[1:] - an, V[:-1] + A[:-1] * H / 2]
-        variables, params = [X, V, A, U], [H, scale]
-        energy = ca.sum1(U**2 * H)
-        if objective == "jerk":
-            f = scale * energy
-        elif objective == "peak-jerk":
-            s = ca.SX.sym("s")
-            variables.append(s)
-            g += [U - s, U + s]
-            self._escale = ca.SX.sym("escale")
-            params.append(self._escale)
-            f = scale * s + 1e-6 * self._escale * energy
-        else:
-            Z1, Z2 = ca.SX.sym("z1", n + 1), ca.SX.sym("z2", n + 1)
-            P = ca.SX.sym("P", n, 16)
-            variables += [Z1, Z2]
-            params.append(ca.vec(P))
-            w, zeta = _HP_OMEGA, _HP_ZETA
+        Z1, Z2 = ca.SX.sym("z1", n + 1), ca.SX.sym("z2", n + 1)
+        P = ca.SX.sym("P", n, 16)
+        variables = [X, V, A, U, Z1, Z2]
+        params = [H, scale, ca.vec(P)]
+        w, zeta = _HP_OMEGA, _HP_ZETA
 
-            def out(z1, z2, acc):
-                return acc - w * w * z1 - 2 * zeta * w * z2
+        def out(z1, z2, acc):
+            return acc - w * w * z1 - 2 * zeta * w * z2
 
-            def prop(r0, z1, z2, acc, u):  # row r0 of the flattened (2 taus x 2 rows x 4 cols)
-                return [P[:, r0 + 4 * i] * z1 + P[:, r0 + 4 * i + 1] * z2 + P[:, r0 + 4 * i + 2] * acc
-                        + P[:, r0 + 4 * i + 3] * u for i in range(2)]
+        def prop(r0, z1, z2, acc, u):  # row r0 of the flattened (2 taus x 2 rows x 4 cols)
+            return [P[:, r0 + 4 * i] * z1 + P[:, r0 + 4 * i + 1] * z2 + P[:, r0 + 4 * i + 2] * acc
+                    + P[:, r0 + 4 * i + 3] * u for i in range(2)]
 
-            z1k, z2k, ak = Z1[:-1], Z2[:-1], A[:-1]
-            zm1, zm2 = prop(0, z1k, z2k, ak, U)
-            ze1, ze2 = prop(8, z1k, z2k, ak, U)
-            g += [Z1[1:] - ze1, Z2[1:] - ze2]
-            y0, ym, y1 = out(z1k, z2k, ak), out(zm1, zm2, ak + U * H / 2), out(Z1[1:], Z2[1:], A[1:])
-            f = scale * ca.sum1(H / 6 * (y0**4 + 4 * ym**4 + y1**4))
+        z1k, z2k, ak = Z1[:-1], Z2[:-1], A[:-1]
+        zm1, zm2 = prop(0, z1k, z2k, ak, U)
+        ze1, ze2 = prop(8, z1k, z2k, ak, U)
+        g += [Z1[1:] - ze1, Z2[1:] - ze2]
+        y0, ym, y1 = out(z1k, z2k, ak), out(zm1, zm2, ak + U * H / 2), out(Z1[1:], Z2[1:], A[1:])
+        f = scale * ca.sum1(H / 6 * (y0**4 + 4 * ym**4 + y1**4))
         nlp = {"x": ca.vertcat(*variables), "p": ca.vertcat(*params), "f": f, "g": ca.vertcat(*g)}
-        self._solvers = {wm: ca.nlpsol(f"comfort_{objective.replace('-', '_')}{n}_{wm}", "ipopt", nlp,
-                                       _ipopt_options(wm, max_iter, linear=True, quadratic=objective != "vdv"))
+        self._solvers = {wm: ca.nlpsol(f"vdv{n}_{wm}", "ipopt", nlp, _ipopt_options(wm, max_iter, linear=True))
                          for wm in (False, True)}
         self._measure = ca.Function("measure", [nlp["x"], nlp["p"]], [f])
-        self._sizes = [n + 1, n + 1, n + 1, n] + ([1] if objective == "peak-jerk" else []) \
-            + ([n + 1, n + 1] if objective == "vdv" else [])
-        self._s_index = 4 * n + 3  # the epigraph variable of "peak-jerk"
+        self._sizes = [n + 1, n + 1, n + 1, n, n + 1, n + 1]
 
-    def _params(self, h: np.ndarray, scale: float, escale: float = 1.0) -> np.ndarray:
-        parts = [h, [scale]]
-        if self.objective == "peak-jerk":
-            parts.append([escale])
-        if self.objective == "vdv":
-            maps = _filter_maps(h)  # (N, tau, row, col) -> columns r0 + 4 i + c with r0 = 8 tau + 4 row
-            parts.append(maps.reshape(self.n, 16).ravel(order="F"))
-        return np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts])
-
-    def _primal(self, guess: MeshSolution) -> np.ndarray:
-        parts = [guess.x, guess.v, guess.a, guess.u]
-        if self.objective == "peak-jerk":
-            parts.append([float(np.max(np.abs(guess.u)))])
-        if self.objective == "vdv":
-            z = guess.extra.get("z")
-            parts += list(z) if z is not None else [np.zeros(self.n + 1), np.zeros(self.n + 1)]
-        return np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts])
+    def _params(self, h: np.ndarray, scale: float) -> np.ndarray:
+        maps = _filter_maps(h)  # (N, tau, row, col) -> columns r0 + 4 i + c with r0 = 8 tau + 4 row
+        return np.concatenate([h, [scale], maps.reshape(self.n, 16).ravel(order="F")])
 
     def solve(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None = None) -> MeshSolution:
-        """Minimise the objective on the mesh ``h`` [s] (N lengths) from ``guess`` (a motion on that mesh)."""
+        """Minimise the surrogate on the mesh ``h`` [s] (N lengths) from ``guess`` (a motion on that mesh)."""
         n = self.n
         h = np.asarray(h, dtype=float)
         if h.shape != (n,):
             raise ProfileError(f"mesh: expected {n} interval lengths, got {h.shape}")
         lo, hi = _state_bounds(ocp, n)
-        if self.objective == "peak-jerk":
-            lo.append(np.zeros(1))
-            hi.append(np.full(1, _INF))
-        if self.objective == "vdv":
-            zl, zu = np.full(n + 1, -_INF), np.full(n + 1, _INF)
-            zl[0] = zu[0] = 0.0  # the filter starts from rest with the vehicle
-            lo += [zl, zl]
-            hi += [zu, zu]
-        lbx, ubx = np.concatenate(lo), np.concatenate(hi)
-        lbg = [np.zeros(3 * n), np.zeros(n)]
-        ubg = [np.zeros(3 * n), np.full(n, ocp.limits.max_speed)]
-        if self.objective == "peak-jerk":
-            lbg += [np.full(n, -_INF), np.zeros(n)]
-            ubg += [np.zeros(n), np.full(n, _INF)]
-        if self.objective == "vdv":
-            lbg += [np.zeros(2 * n)]
-            ubg += [np.zeros(2 * n)]
-        bounds = {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
-        x0 = self._primal(guess)
+        zl, zu = np.full(n + 1, -_INF), np.full(n + 1, _INF)
+        zl[0] = zu[0] = 0.0  # the filter starts from rest with the vehicle
+        lo += [zl, zl]
+        hi += [zu, zu]
+        bounds = {"lbx": np.concatenate(lo), "ubx": np.concatenate(hi),
+                  "lbg": np.concatenate([np.zeros(3 * n), np.zeros(n), np.zeros(2 * n)]),
+                  "ubg": np.concatenate([np.zeros(3 * n), np.full(n, ocp.limits.max_speed), np.zeros(2 * n)])}
+        z = guess.extra.get("z")
+        x0 = np.concatenate([guess.x, guess.v, guess.a, guess.u,
+                             *(z if z is not None else (np.zeros(n + 1), np.zeros(n + 1)))])
         lam = None if warm is None else (warm["lam_x"], warm["lam_g"])
         iters, wall = 0, 0.0
         # The objective is scaled to ~1 at the starting point, so that IPOPT's tolerances mean the
@@ -386,13 +463,9 @@ class ComfortTranscription:
         # stops falling by more than a factor 2 (a log objective would do this in one solve but
         # makes the Hessian dense).
         for _ in range(_RESCALE_ROUNDS):
-            raw = float(self._measure(x0, self._params(h, 1.0, 1.0)))
-            if self.objective == "peak-jerk":
-                e = float(np.sum(x0[3 * (n + 1):3 * (n + 1) + n] ** 2 * h))
-                scale, escale = 1.0 / max(x0[self._s_index], 1e-12), 1.0 / max(e, 1e-12)
-            else:
-                scale, escale = 1.0 / max(raw, 1e-300), 1.0
-            args = {"x0": x0, "p": self._params(h, scale, escale), **bounds}
+            raw = float(self._measure(x0, self._params(h, 1.0)))
+            scale = 1.0 / max(raw, 1e-300)
+            args = {"x0": x0, "p": self._params(h, scale), **bounds}
             solver = self._solvers[lam is not None]
             if lam is not None:
                 args.update(lam_x0=lam[0], lam_g0=lam[1])
@@ -404,26 +477,16 @@ class ComfortTranscription:
             lam = (np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
             if status not in ACCEPTED_STATUSES or float(res["f"]) > 0.5:
                 break
-        parts = np.split(x0, np.cumsum(self._sizes)[:-1])
-        x, v, a, u = parts[:4]
-        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale}
-        if self.objective == "vdv":
-            extra["z"] = (parts[4], parts[5])
+        x, v, a, u, z1, z2 = np.split(x0, np.cumsum(self._sizes)[:-1])
+        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale, "z": (z1, z2)}
         return MeshSolution(h.copy(), x, v, a, u, status, iters, wall, float(res["f"]) / scale, extra)
 
 
-@functools.lru_cache(maxsize=8)
-def time_transcription(n_intervals: int = 40, max_iter: int = 3000) -> TimeTranscription:
-    """The compiled minimum-time transcription on N intervals (built once per N and iteration cap)."""
-    return TimeTranscription(n_intervals, max_iter)
-
-
 @functools.lru_cache(maxsize=16)
-def comfort_transcription(objective: str, n_intervals: int = 200, max_iter: int = 3000) -> ComfortTranscription:
-    """The compiled comfort transcription for an objective on N intervals (built once per triple)."""
-    return ComfortTranscription(objective, n_intervals, max_iter)
+def vdv_transcription(n_intervals: int = 200, max_iter: int = 3000) -> VdvTranscription:
+    """The compiled VDV transcription on N intervals (built once per pair)."""
+    return VdvTranscription("vdv", n_intervals, max_iter)
 
 
-__all__ = ["OCP", "build_ocp", "OBJECTIVES", "COMFORT_OBJECTIVES", "MeshSolution", "TimeTranscription",
-           "ComfortTranscription", "time_transcription", "comfort_transcription", "OptimisationError",
-           "ACCEPTED_STATUSES"]
+__all__ = ["OCP", "build_ocp", "OBJECTIVES", "COMFORT_OBJECTIVES", "MeshSolution", "ConvexMesh", "JerkQP",
+           "PeakJerkLP", "VdvTranscription", "vdv_transcription", "OptimisationError", "ACCEPTED_STATUSES"]

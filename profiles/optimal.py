@@ -1,4 +1,4 @@
-"""Optimal rest-to-rest lead profiles and their travel-time / comfort Pareto fronts (CasADi + IPOPT).
+"""Optimal rest-to-rest lead profiles and their travel-time / comfort Pareto fronts (CasADi-declared convex programs).
 
 Answers "how much travel time does comfort cost between these two stop signs?": `optimise`
 returns a front of optimal profiles, each a full `VelocityProfile`, from the minimum feasible
@@ -7,34 +7,34 @@ travel time. The problem and its transcriptions are in `profiles.ocp`.
 
 Method
 ------
-1. Minimum time. With a jerk limit: IPOPT on a uniform 40-interval mesh, then again with the
-   interval lengths released (`profiles.ocp.TimeTranscription`), which recovers the exact
-   continuous minimum (the nodes move onto the jerk switching times). Without a jerk limit the
-   time-optimal motion is the bang-bang-acceleration ramp, whose jerk is infinite: no finite-jerk
-   transcription attains it, so its closed form is used, T = D/v + v/(2 a) + v/(2 d) (a triangle
-   below the speed limit on short trips).
-2. Comfort at a travel time T (`profiles.ocp.ComfortTranscription`): the time-optimal mesh,
-   subdivided into N intervals and stretched by T / T_min, so the slowed time-optimal motion is
-   feasible on it (the problem is feasible for every T >= T_min) and serves as the first starting
-   point. Without a jerk limit the ramp's mesh is infeasible just above T_min (its corners need
-   acceleration jumps); there the mesh of a jerk-limited time-optimal motion arriving by T is used
+1. Minimum time: the closed form of `profiles.mintime` (the rest-to-rest seven-phase motion with
+   a jerk limit, the trapezoid or triangle without one), equal to ruckig's to rounding; its phase
+   boundaries give the mesh.
+2. Comfort at a travel time T (`profiles.ocp`): the time-optimal mesh, subdivided into N
+   intervals and stretched by T / T_min, so the slowed time-optimal motion is feasible on it
+   (the problem is feasible for every T >= T_min). There the problem is convex and is solved as
+   what it is: integral j^2 as a QP (DAQP), peak |j| as an LP (HiGHS), the VDV surrogate by
+   IPOPT started from the jerk QP's optimum on the same mesh. Without a jerk limit the ramp's
+   mesh is infeasible just above T_min (its corners need acceleration jumps); when the solver
+   proves it infeasible the mesh of a jerk-limited time-optimal motion arriving by T is used
    instead (`_finite_jerk_time_optimal`).
 3. Front, by the epsilon-constraint method: minimise the comfort objective subject to
    T <= T_k on an even grid of T_k from T_min to ``slack`` x T_min. The constraint is imposed as
    T = T_k: every comfort objective is non-increasing in T (a motion arriving at T' < T_k,
    preceded by a wait at the start stop, is a motion of duration T_k with the same objective:
    waiting at rest adds no jerk and no acceleration), so the bound is active and fixing it loses
-   nothing while keeping the jerk problem a convex QP. Each solve starts from the
-   previous solution, slowed to the next T_k (exactly a motion on the next mesh), with its
-   multipliers (IPOPT warm start). Points dominated in (travel time, reported objective) are
-   dropped. Without a jerk limit the objective is unbounded at T_min itself, so the grid starts
-   one step above it.
+   nothing while keeping the problem convex. In T-normalised variables the constraint matrix is
+   the same for every T_k (`profiles.ocp` notes): it is built once per mesh, and each solve only
+   changes bounds, starting from the previous point's working set (QP) or basis (LP). Points
+   dominated in (travel time, reported objective) are dropped. Without a jerk limit the
+   objective is unbounded at T_min itself, so the grid starts one step above it.
 
-Reported numbers come from the profile sampled exactly (not interpolated) at 1 ms from the
-piecewise-constant jerk (`profiles.kinematics.sample_uniform`): the measures of
-`profiles.front.FrontPoint` -- peak acceleration and deceleration, peak |j|, integral of j^2 and
-the VDV of `profiles.comfort.vdv` (1-32 Hz band limiting, eq. (4) of the paper), also for the
-``"vdv"`` objective, which optimises a surrogate. The fronts themselves (`Front`, `FrontPoint`)
+Reported numbers (`profiles.front.FrontPoint.from_motion`): peak acceleration and deceleration,
+peak |j| and the integral of j^2 are exact functions of the piecewise-constant jerk (its node
+accelerations and interval jerks); the travel time is the profile's on its grid (the first
+sample at rest for good); the VDV is `profiles.comfort.vdv` (1-32 Hz band limiting, eq. (4) of
+the paper) of the profile sampled exactly (not interpolated) at 1 ms, also for the ``"vdv"``
+objective, which optimises a surrogate. The fronts themselves (`Front`, `FrontPoint`)
 and the comparison with the paper's profiles live in `profiles.front`.
 """
 
@@ -42,34 +42,33 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
+
 import numpy as np
 
-from . import comfort, kinematics
+from . import comfort, kinematics, mintime
 from .errors import InfeasibleProfileError, ProfileError
 from .front import OBJECTIVE_MEASURE, Front, FrontPoint
 from .limits import ProfileLimits
 from .ocp import (ACCEPTED_STATUSES, COMFORT_OBJECTIVES, OBJECTIVES, OCP, MeshSolution, OptimisationError,
-                  build_ocp, comfort_transcription, time_transcription)
+                  build_ocp)
 from .profile import VelocityProfile
+from .qp import INFEASIBLE
 from .ranges import check as check_range, check_budget
 
-#: Intervals of the comfort transcription (default).
+#: Intervals of the comfort problems (default).
 DEFAULT_INTERVALS = 200
-#: Intervals of the minimum-time transcription (>= 7 phases; more only slows it down).
-TIME_INTERVALS = 40
-#: Slow-downs of the starting guess tried in turn by the minimum-time solve.
-_START_SLOWDOWNS = (1.2, 1.6, 2.4)
-#: Most re-mesh-and-solve rounds of the minimum-time solve.
-_REMESH_ROUNDS = 3
 #: Doublings of the stand-in jerk limit tried by `_finite_jerk_time_optimal`.
 _FALLBACK_DOUBLINGS = 16
 #: Default upper end of a front, as a multiple of the minimum travel time.
 DEFAULT_SLACK = 1.5
 #: Grid of the resampled profiles [s].
 DEFAULT_DT = 1e-3
-#: IPOPT's iteration cap for each comfort solve.
+#: Iteration cap of each comfort solve (DAQP, HiGHS simplex or IPOPT iterations).
 DEFAULT_MAX_ITER = 3000
+#: Phases shorter than this fraction of the minimum time are merged into their neighbours when
+#: the mesh is laid out (a phase of 1e-12 T would get an interval of its own).
+_PHASE_REL = 1e-9
 
 def _resample(sol: MeshSolution, name: str, meta: dict, dt: float = DEFAULT_DT) -> VelocityProfile:
     """The mesh solution on a uniform grid of step dt [s], exact from the piecewise-constant jerk."""
@@ -77,119 +76,14 @@ def _resample(sol: MeshSolution, name: str, meta: dict, dt: float = DEFAULT_DT) 
     return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=2, meta=meta)
 
 
-def _on_mesh(sol: MeshSolution, h: np.ndarray) -> MeshSolution:
-    """The motion of `sol` written on another mesh h [s] whose nodes include all of sol's nodes."""
-    nodes = kinematics.node_times(h)
-    x, v, a, _ = kinematics.sample(nodes, sol.h, sol.u, sol.x, sol.v, sol.a)
-    x[-1], v[-1], a[-1] = sol.x[-1], sol.v[-1], sol.a[-1]
-    u = kinematics.sample(nodes[:-1] + h / 2, sol.h, sol.u, sol.x, sol.v, sol.a)[3]
-    return MeshSolution(h.copy(), x, v, a, u, sol.status, sol.iterations, sol.solve_time_s, sol.objective_value)
-
-
-# ---------------------------------------------------------------------------------------------- minimum time
-@dataclass(frozen=True, eq=False)
-class _TimeOptimal:
-    travel_time: float
-    breakpoints: np.ndarray  # phase boundaries [s], 0 ... T
-    solution: MeshSolution | None  # None for the closed-form ramp
-    status: str
-    iterations: int
-    solve_time_s: float
-
-
-def _ramp_time(distance: float, lim: ProfileLimits) -> tuple[float, np.ndarray]:
-    """Closed-form minimum time without a jerk limit and its phase boundaries [s]."""
-    vmax, acc, dec = lim.max_speed, lim.max_accel, lim.max_decel
-    if distance >= vmax**2 / (2 * acc) + vmax**2 / (2 * dec):
-        vp = vmax
-    else:
-        vp = math.sqrt(2 * distance * acc * dec / (acc + dec))
-    t1 = vp / acc
-    cruise = (distance - vp**2 / (2 * acc) - vp**2 / (2 * dec)) / vp
-    T = t1 + max(cruise, 0.0) + vp / dec
-    bps = [0.0, t1] + ([t1 + cruise] if cruise > 1e-12 * T else []) + [T]
-    return T, np.array(bps)
-
-
-def _initial_guess(ocp: OCP, n: int) -> MeshSolution:
-    """A motion on a uniform mesh of n intervals: the paper's cubic profile within the accel limits."""
-    from .analytic import cubic
-
-    lim = ocp.limits
-    # a grid fine enough for the cubic's 100-sample minimum (it lasts longer than the ramp)
-    t_ramp = _ramp_time(ocp.distance, lim)[0]
-    dt = max(min(1e-2, t_ramp / 200), t_ramp / 100_000)
-    p = cubic(ocp.distance, lim.max_speed, peak_accel=lim.max_accel, peak_decel=lim.max_decel, dt=dt)
-    T = p.meta["travel_time_exact_s"]
-    if lim.max_jerk is not None:  # slow down until the cubic's jerk is within the limit too
-        T *= max(1.0, (float(np.abs(p.j).max()) / lim.max_jerk) ** (1 / 3))
-    h = np.full(n, T / n)
-    r = p.meta["travel_time_exact_s"] / T
-    s = p.at_time(kinematics.node_times(h) * r)
-    u = np.diff(s["a"] * r**2) / h
-    return MeshSolution(h, s["x"], s["v"] * r, s["a"] * r**2, u, "", 0, 0.0, 0.0)
-
-
 @functools.lru_cache(maxsize=64)
-def _time_optimal(distance: float, limits: ProfileLimits) -> _TimeOptimal:
-    if limits.max_jerk is None:
-        T, bps = _ramp_time(distance, limits)
-        return _TimeOptimal(T, bps, None, "analytic", 0, 0.0)
-    ocp = build_ocp(distance, limits, "time")
-    tt = time_transcription(TIME_INTERVALS)
-    guess = _initial_guess(ocp, TIME_INTERVALS)
-    iters, wall = 0, 0.0
-    # The cubic guess touches the acceleration limits; slowed down it lies strictly inside them,
-    # which IPOPT's restoration phase needs on some short, asymmetric trips (seen: 12 m with
-    # 1.79 / 0.47 m/s^2). Slower starts are tried only if a faster one fails.
-    for slow in _START_SLOWDOWNS:
-        uniform = tt.solve(ocp, guess.stretched(slow * guess.travel_time), free_mesh=False)
-        iters, wall = iters + uniform.iterations, wall + uniform.solve_time_s
-        if uniform.success:
-            break
-    else:
-        raise OptimisationError(f"minimum time: IPOPT failed on the uniform mesh: {uniform.status}", uniform.status)
-    for start in (uniform, uniform.stretched(1.05 * uniform.travel_time)):
-        free = tt.solve(ocp, start, free_mesh=True)
-        iters, wall = iters + free.iterations, wall + free.solve_time_s
-        if free.success:
-            break
-    else:
-        raise OptimisationError(f"minimum time: IPOPT failed on the free mesh: {free.status}", free.status)
-    # The free-mesh problem is not convex: when a phase shorter than the uniform step meets too
-    # few intervals, IPOPT can stop with two phases merged into one interval of intermediate jerk
-    # (seen: 561 m at 4.9 m/s, 3.7e-4 above ruckig). Re-meshing -- the same motion with the
-    # intervals shared equally among its runs of constant jerk -- and solving again removes it;
-    # repeated until the time stops falling.
-    for _ in range(_REMESH_ROUNDS):
-        again = tt.solve(ocp, _remesh(free, TIME_INTERVALS), free_mesh=True)
-        iters, wall = iters + again.iterations, wall + again.solve_time_s
-        if not again.success or again.travel_time >= free.travel_time * (1 - 1e-9):
-            break
-        free = again
-    T = free.travel_time
-    nodes = kinematics.node_times(free.h)
-    # Phase boundaries: the free mesh's nodes, less those of (numerically) empty intervals.
-    keep = np.concatenate(([True], free.h > 1e-7 * T))
-    bps = nodes[keep]
-    bps[-1] = T
-    return _TimeOptimal(T, bps, free, free.status, iters, wall)
+def _time_optimal(distance: float, limits: ProfileLimits) -> mintime.TimeOptimal:
+    return mintime.time_optimal(distance, limits)
 
 
-def _remesh(sol: MeshSolution, n: int) -> MeshSolution:
-    """The motion of `sol` on n intervals shared equally among its runs of constant jerk."""
-    T = sol.travel_time
-    live = sol.h > 1e-9 * T
-    h, u = sol.h[live], sol.u[live]
-    scale = max(float(np.abs(u).max()), 1e-12)
-    starts = np.concatenate(([True], np.abs(np.diff(u)) > 1e-6 * scale))
-    edges = np.concatenate((np.flatnonzero(starts), [h.size]))
-    lengths = np.array([h[i:j].sum() for i, j in zip(edges[:-1], edges[1:])])
-    if lengths.size > n:
-        return sol
-    counts = np.full(lengths.size, n // lengths.size)
-    counts[np.argsort(-lengths)[: n - counts.sum()]] += 1
-    return _on_mesh(sol, np.repeat(lengths / counts, counts))
+def _ramp_time(distance: float, lim: ProfileLimits) -> float:
+    """Minimum time without the jerk limit [s]: a lower bound on every travel time."""
+    return mintime.minimum_time(distance, ProfileLimits(lim.max_speed, lim.max_accel, lim.max_decel))
 
 
 def minimum_time(distance: float, limits: ProfileLimits) -> float:
@@ -204,11 +98,21 @@ def minimum_time(distance: float, limits: ProfileLimits) -> float:
 
     Notes
     -----
-    Exact (to IPOPT's tolerance, ~1e-9 relative) with a jerk limit: see the module notes and
-    `profiles.ocp.TimeTranscription`. Without one: the closed form of the ramp.
+    The closed form of `profiles.mintime` (exact to rounding; equal to ruckig's to 1e-9, tested):
+    the seven-phase motion with a jerk limit, the ramp's D/v + v/(2a) + v/(2d) (or its triangle
+    on short trips) without one.
     """
     ocp = build_ocp(distance, limits, "time")
     return _time_optimal(ocp.distance, ocp.limits).travel_time
+
+
+def _phase_motion(opt: mintime.TimeOptimal) -> MeshSolution:
+    """The jerk-limited time-optimal motion as a MeshSolution on its phases (end state exact)."""
+    keep = opt.durations > 0
+    h, u = opt.durations[keep], opt.jerks[keep]
+    x, v, a = kinematics.node_states(u, h)
+    x[-1], v[-1], a[-1] = opt.distance, 0.0, 0.0
+    return MeshSolution(h, x, v, a, u, "analytic", 0, 0.0, opt.travel_time)
 
 
 def _mesh(bps: np.ndarray, n: int) -> np.ndarray:
@@ -225,20 +129,24 @@ def _mesh(bps: np.ndarray, n: int) -> np.ndarray:
     return np.repeat(lengths / counts, counts) / total
 
 
-def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[FrontPoint, _TimeOptimal]:
+def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[FrontPoint, mintime.TimeOptimal]:
+    import time
+
+    t0 = time.perf_counter()
     opt = _time_optimal(distance, limits)
-    meta = {"kind": "optimal", "objective": "time", "status": opt.status, "iterations": opt.iterations,
-            "solve_time_s": opt.solve_time_s, "travel_time_exact_s": opt.travel_time, "limits": limits.as_dict(),
+    wall = time.perf_counter() - t0
+    meta = {"kind": "optimal", "objective": "time", "status": "analytic", "iterations": 0,
+            "solve_time_s": wall, "travel_time_exact_s": opt.travel_time, "limits": limits.as_dict(),
             "distance_m": distance}
     name = f"optimal-time-{opt.travel_time:.3f}s"
-    if opt.solution is None:
+    if opt.jerks is None:
         from .analytic import ramp
 
         p = ramp(distance, limits.max_speed, accel=limits.max_accel, decel=limits.max_decel, dt=dt)
         prof = VelocityProfile(t=p.t, x=p.x, v=p.v, a=p.a, j=p.j, name=name, smoothness=1, meta={**p.meta, **meta})
-    else:
-        prof = _resample(opt.solution, name, meta, dt)
-    return FrontPoint.from_profile(prof, "min-time"), opt
+        return FrontPoint.from_profile(prof, "min-time"), opt
+    sol = _phase_motion(opt)
+    return FrontPoint.from_motion(_resample(sol, name, meta, dt), sol.h, sol.u, sol.a, "min-time"), opt
 
 
 def _check_dt(dt: float, objective: str) -> float:
@@ -259,7 +167,7 @@ def _check_grid(ocp: OCP, dt: float, longest: float | None) -> None:
     """
     from .profile import MIN_MOTION_SAMPLES, grid_size
 
-    t_low = _ramp_time(ocp.distance, ocp.limits)[0]
+    t_low = _ramp_time(ocp.distance, ocp.limits)
     if t_low / dt < MIN_MOTION_SAMPLES * (1 - 1e-9):
         raise ProfileError(f"distance: {ocp.distance:g} m takes at least {t_low:.3g} s under these limits, fewer than "
                            f"{MIN_MOTION_SAMPLES} samples of dt = {dt:g} s; use a longer distance or dt <= "
@@ -281,25 +189,39 @@ def _check_max_iter(max_iter: int) -> int:
     return check_budget("max_iter", max_iter)
 
 
-def _comfort_attempt(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
-                     warm: bool, max_iter: int) -> MeshSolution:
-    h = _mesh(opt.breakpoints, n) * T
-    same_mesh = prev is not None and np.allclose(prev.h / prev.travel_time, h / T, rtol=1e-12, atol=0.0)
-    if same_mesh:
-        g = prev.stretched(T)
-        guess = MeshSolution(h, g.x, g.v, g.a, g.u, "", 0, 0.0, 0.0, g.extra)
-    elif opt.solution is not None:
-        guess = _on_mesh(opt.solution.stretched(T), h)
-    elif prev is not None:
-        guess = _on_mesh(prev.stretched(T), h)
+@functools.lru_cache(maxsize=16)
+def _mesh_problem(objective: str, fractions: bytes):
+    """The convex problem of `objective` on a mesh (fractions as bytes: hashable), built once."""
+    from .ocp import ConvexMesh, JerkQP, PeakJerkLP
+
+    mesh = ConvexMesh(np.frombuffer(fractions))
+    return PeakJerkLP(mesh) if objective == "peak-jerk" else JerkQP(mesh)
+
+
+def _comfort_attempt(ocp: OCP, bps: np.ndarray, T: float, n: int, prev: MeshSolution | None, warm: bool,
+                     max_iter: int) -> MeshSolution:
+    f = _mesh(bps, n)
+    key = f.tobytes()
+    problem = _mesh_problem(ocp.objective, key)
+    same = prev is not None and prev.extra.get("mesh") == key
+    if ocp.objective == "peak-jerk":
+        sol = problem.solve(ocp, T, max_iter=max_iter)
     else:
-        guess = _on_mesh(_initial_guess(ocp, n).stretched(T), h)
-    tr = comfort_transcription(ocp.objective, n, max_iter)
-    w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and same_mesh) else None
-    return tr.solve(ocp, h, guess, warm=w)
+        qp_warm = prev.extra.get("qp") if (warm and same) else None
+        sol = problem.solve(ocp, T, warm=qp_warm, max_iter=max_iter)
+    if ocp.objective == "vdv":  # IPOPT from the jerk optimum on the same mesh (profiles.ocp notes)
+        from .ocp import vdv_transcription
+
+        w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and same and prev.extra.get("lam_x")
+                                                                              is not None) else None
+        qp = sol.extra["qp"]
+        sol = vdv_transcription(n, max_iter).solve(ocp, sol.h, sol, warm=w)
+        sol.extra["qp"] = qp
+    sol.extra["mesh"] = key
+    return sol
 
 
-def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) -> _TimeOptimal:
+def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) -> mintime.TimeOptimal:
     """A jerk-limited time-optimal motion arriving no later than T [s] (limits without a jerk limit).
 
     Without a jerk limit the ramp's mesh is infeasible just above the minimum time (its corners
@@ -310,7 +232,7 @@ def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) 
     """
     from .ranges import JERK
 
-    t_ramp, _ = _ramp_time(distance, limits)
+    t_ramp = _ramp_time(distance, limits)
     jerk = 1.5 * (limits.max_accel + limits.max_decel) / (2 * max(T - t_ramp, 1e-12 * T))
     for _ in range(_FALLBACK_DOUBLINGS):
         jerk = min(jerk, JERK.high)  # the stand-in limit stays in the range a user may give
@@ -326,14 +248,17 @@ def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) 
         f"{opt.travel_time * (1 + 1e-6):.4f} s (or ask for the minimum itself)")
 
 
-def _comfort_solve(ocp: OCP, opt: _TimeOptimal, T: float, n: int, prev: MeshSolution | None,
+def _comfort_solve(ocp: OCP, opt: mintime.TimeOptimal, T: float, n: int, prev: MeshSolution | None,
                    warm: bool, max_iter: int = DEFAULT_MAX_ITER) -> MeshSolution:
-    """One comfort solve at travel time T [s] on the stretched time-optimal mesh."""
-    sol = _comfort_attempt(ocp, opt, T, n, prev, warm, max_iter)
-    if not sol.success and ocp.limits.max_jerk is None and sol.status == "Infeasible_Problem_Detected":
-        sol = _comfort_attempt(ocp, _finite_jerk_time_optimal(ocp.distance, ocp.limits, T), T, n, None, False,
-                               max_iter)
-    if not sol.success:
+    """One comfort solve at travel time T [s] on the stretched time-optimal mesh (verified)."""
+    try:
+        sol = _comfort_attempt(ocp, opt.breakpoints(_PHASE_REL), T, n, prev, warm, max_iter)
+    except OptimisationError as exc:
+        if ocp.limits.max_jerk is not None or exc.status != INFEASIBLE:
+            raise
+        fallback = _finite_jerk_time_optimal(ocp.distance, ocp.limits, T)
+        sol = _comfort_attempt(ocp, fallback.breakpoints(_PHASE_REL), T, n, None, False, max_iter)
+    if not sol.success:  # IPOPT (vdv) reports its failures by status
         raise OptimisationError(f"optimise: IPOPT failed at travel time {T:.4f} s: {sol.status}", sol.status)
     return sol
 
@@ -344,6 +269,10 @@ def _comfort_profile(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta:
             "solve_time_s": sol.solve_time_s, "travel_time_exact_s": T, "objective_value": sol.objective_value,
             "n_intervals": n, "limits": ocp.limits.as_dict(), "distance_m": ocp.distance, **(extra_meta or {})}
     return _resample(sol, f"optimal-{ocp.objective}-{T:.3f}s", meta, dt)
+
+
+def _comfort_point(ocp: OCP, sol: MeshSolution, n: int, dt: float, label: str) -> FrontPoint:
+    return FrontPoint.from_motion(_comfort_profile(ocp, sol, n, dt), sol.h, sol.u, sol.a, label)
 
 
 def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk", travel_time: float | None = None,
@@ -456,7 +385,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     if not isinstance(warm_start, bool):
         raise ProfileError(f"warm_start: must be True or False, got {warm_start!r}")
     # the front ends at slack x the minimum time, which is within ~(a + d)/(2 J) of the ramp's time
-    t_low = _ramp_time(ocp.distance, ocp.limits)[0]
+    t_low = _ramp_time(ocp.distance, ocp.limits)
     jl = ocp.limits.max_jerk
     _check_grid(ocp, dt, slack * (t_low + (0.0 if jl is None else (ocp.limits.max_accel + ocp.limits.max_decel) / jl)))
     first, opt = _time_point(ocp.distance, ocp.limits, dt)
@@ -477,8 +406,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
             solved.append(replace(first, label=label))
             continue
         sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start, max_iter)
-        prof = _comfort_profile(ocp, sol, n_intervals, dt)
-        solved.append(FrontPoint.from_profile(prof, label))
+        solved.append(_comfort_point(ocp, sol, n_intervals, dt, label))
         prev = sol
     keep, best = [], math.inf
     for p in solved:  # increasing time: a point is dominated iff an earlier one is no worse

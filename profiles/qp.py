@@ -22,8 +22,8 @@ No solver's own "solved" flag is trusted. With the multipliers y (rows) and z (b
 sign convention of the Lagrangian 1/2 x'Px + q'x + y'Ax + z'x (y_i > 0 where the upper bound u_i
 is active, y_i < 0 where the lower bound l_i is), a point is accepted as optimal when
 
-* primal: max violation of l <= Ax <= u and lb <= x <= ub <= `PRIMAL_TOL` x (1 + largest finite
-  bound magnitude);
+* primal: the violation of each bound of l <= Ax <= u and lb <= x <= ub, relative to 1 + that
+  bound's magnitude, <= `PRIMAL_TOL`;
 * dual (stationarity): ||P x + q + A'y + z||_inf <= `DUAL_TOL` x (1 + the largest of ||Px||,
   ||q||, ||A'y||, ||z||), with no multiplier pushing on an infinite bound (the wrong sign);
 * gap: sum over rows and bounds of y+_i (u_i - a_i x) + y-_i (a_i x - l_i), which for a
@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-#: Largest accepted constraint violation, relative to 1 + the largest finite bound magnitude.
+#: Largest accepted violation of any bound, relative to 1 + that bound's magnitude.
 PRIMAL_TOL = 1e-8
 #: Largest accepted stationarity residual ||Px + q + A'y + z||_inf, relative to 1 + the largest
 #: of ||Px||, ||q||, ||A'y||, ||z|| (also bounds a multiplier of the wrong sign).
@@ -131,8 +131,11 @@ def _bounds(n: int, lb: Any, ub: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _side_terms(val: np.ndarray, lo: np.ndarray, hi: np.ndarray, mult: np.ndarray) -> tuple[float, float, float]:
-    """(violation, wrong-sign multiplier, complementarity) of lo <= val <= hi with multiplier mult."""
-    viol = float(np.max(np.maximum(lo - val, val - hi), initial=0.0))
+    """(relative violation, wrong-sign multiplier, complementarity) of lo <= val <= hi with multiplier mult."""
+    with np.errstate(invalid="ignore"):  # inf - inf where a side is unbounded: no violation
+        below = np.where(np.isfinite(lo), (lo - val) / (1.0 + np.abs(lo)), 0.0)
+        above = np.where(np.isfinite(hi), (val - hi) / (1.0 + np.abs(hi)), 0.0)
+    viol = float(np.max(np.maximum(below, above), initial=0.0))
     up, down = np.maximum(mult, 0.0), np.maximum(-mult, 0.0)
     fin_hi, fin_lo = np.isfinite(hi), np.isfinite(lo)
     wrong = float(max(np.max(up[~fin_hi], initial=0.0), np.max(down[~fin_lo], initial=0.0)))
@@ -140,25 +143,50 @@ def _side_terms(val: np.ndarray, lo: np.ndarray, hi: np.ndarray, mult: np.ndarra
     return viol, wrong, comp
 
 
-def residuals(P: np.ndarray | None, q: np.ndarray, A: np.ndarray, l: np.ndarray, u: np.ndarray, x: np.ndarray,
-              y: np.ndarray, z: np.ndarray | None = None, lb: Any = None, ub: Any = None) -> Residuals:
-    """The verification residuals of the module notes for the pair (x; y, z); P None for an LP."""
+class SparseRows:
+    """A matrix kept as its nonzeros (rows, cols, vals), with the two products `residuals` needs.
+
+    For a large sparse LP the dense products would cost more than the solve itself.
+    """
+
+    def __init__(self, A: np.ndarray):
+        A = np.atleast_2d(np.asarray(A, dtype=float))
+        self.shape = A.shape
+        self.rows, self.cols = np.nonzero(A)  # row-major order
+        self.vals = A[self.rows, self.cols]
+
+    def dot(self, x: np.ndarray) -> np.ndarray:
+        """A x."""
+        return np.bincount(self.rows, self.vals * x[self.cols], minlength=self.shape[0])
+
+    def tdot(self, y: np.ndarray) -> np.ndarray:
+        """A' y."""
+        return np.bincount(self.cols, self.vals * y[self.rows], minlength=self.shape[1])
+
+
+def residuals(P: np.ndarray | None, q: np.ndarray, A: np.ndarray | SparseRows, l: np.ndarray, u: np.ndarray,
+              x: np.ndarray, y: np.ndarray, z: np.ndarray | None = None, lb: Any = None, ub: Any = None) -> Residuals:
+    """The verification residuals of the module notes for the pair (x; y, z); P None for an LP.
+
+    `A` dense, or a `SparseRows` for a large sparse one.
+    """
     q, x, y = (np.asarray(a, dtype=float) for a in (q, x, y))
-    A = np.asarray(A, dtype=float)
     l, u = np.asarray(l, dtype=float), np.asarray(u, dtype=float)
     n = x.size
     lb, ub = _bounds(n, lb, ub)
     z = np.zeros(n) if z is None else np.asarray(z, dtype=float)
     Px = np.zeros(n) if P is None else np.asarray(P, dtype=float) @ x
-    Ax, Aty = A @ x, A.T @ y
+    if isinstance(A, SparseRows):
+        Ax, Aty = A.dot(x), A.tdot(y)
+    else:
+        A = np.asarray(A, dtype=float)
+        Ax, Aty = A @ x, A.T @ y
     v1, w1, c1 = _side_terms(Ax, l, u, y)
     v2, w2, c2 = _side_terms(x, lb, ub, z)
-    finite = np.concatenate([b[np.isfinite(b)] for b in (l, u, lb, ub)])
-    bscale = 1.0 + float(np.max(np.abs(finite), initial=0.0))
     stat = Px + q + Aty + z
     dscale = 1.0 + max(float(np.max(np.abs(a), initial=0.0)) for a in (Px, q, Aty, z))
     obj = float(0.5 * x @ Px + q @ x)
-    return Residuals(primal=max(v1, v2) / bscale,
+    return Residuals(primal=max(v1, v2),
                      dual=max(float(np.max(np.abs(stat), initial=0.0)), w1, w2) / dscale,
                      gap=(c1 + c2) / (1.0 + abs(obj)), objective=obj)
 
@@ -302,7 +330,7 @@ class LPModel:
         import highspy
 
         A = np.atleast_2d(np.asarray(A, dtype=float))
-        self.A = A
+        self.A = SparseRows(A)
         m, n = A.shape
         self.n = n if n_vars is None else n_vars
         h = self._h = _quiet(highspy.Highs)
@@ -315,11 +343,9 @@ class LPModel:
         h.setOptionValue("dual_feasibility_tolerance", 1e-10)
         inf = highspy.kHighsInf
         h.addVars(n, np.full(n, -inf), np.full(n, inf))
-        rows = np.nonzero(A)  # A row-wise sparse
-        order = np.lexsort((rows[1], rows[0]))
-        r, c = rows[0][order], rows[1][order]
+        r, c, vals = self.A.rows, self.A.cols, self.A.vals  # row-major: HiGHS's row-wise format
         starts = np.searchsorted(r, np.arange(m)).astype(np.int32)
-        h.addRows(m, np.full(m, -inf), np.full(m, inf), r.size, starts, c.astype(np.int32), A[r, c])
+        h.addRows(m, np.full(m, -inf), np.full(m, inf), r.size, starts, c.astype(np.int32), vals)
         self._inf = inf
 
     def solve(self, c: np.ndarray, l: np.ndarray, u: np.ndarray, lb: Any = None, ub: Any = None, *,
@@ -354,5 +380,5 @@ class LPModel:
         return QPResult(x, y, z, SOLVED, iters, wall, res, "highs")
 
 
-__all__ = ["solve_qp", "LPModel", "QPResult", "Residuals", "residuals", "check", "OptimisationError",
+__all__ = ["solve_qp", "LPModel", "QPResult", "Residuals", "residuals", "SparseRows", "check", "OptimisationError",
            "PRIMAL_TOL", "DUAL_TOL", "GAP_TOL", "SOLVED", "MAX_ITER", "INFEASIBLE", "QP_SOLVERS"]

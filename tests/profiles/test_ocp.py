@@ -1,4 +1,10 @@
-"""Tests of profiles.ocp and profiles.limits: the problem declaration and its transcriptions."""
+"""Tests of profiles.ocp and profiles.limits: the problem declaration and its convex forms.
+
+Oracles: the exact node states of `profiles.kinematics` (for the condensed map), the T-scaling of
+the problem (a motion slowed by r has r^-5 the integral of j^2), a fine sampling of the returned
+motion (for the speed bound between nodes), and hand-made wrong answers that verification must
+reject.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +13,11 @@ import math
 import numpy as np
 import pytest
 
+from profiles import qp
 from profiles.errors import ProfileError
+from profiles.kinematics import node_states, node_times
 from profiles.limits import ProfileLimits
-from profiles.kinematics import node_times
-from profiles.ocp import MeshSolution, build_ocp, comfort_transcription, time_transcription
-from profiles.optimal import _initial_guess  # internal on purpose: the cubic starting point
+from profiles.ocp import ConvexMesh, JerkQP, OptimisationError, PeakJerkLP, build_ocp
 
 
 @pytest.mark.parametrize("field, value", [("max_speed", 0.0), ("max_accel", -1.0), ("max_decel", math.nan),
@@ -43,28 +49,21 @@ def test_build_ocp_validates():
         build_ocp(720, {"max_speed": 15.4})
 
 
-def test_uniform_mesh_overestimates_minimum_time_and_free_mesh_removes_the_error():
-    """Why the minimum-time solve releases the mesh (profiles.ocp notes).
-
-    Closed form for these limits (amax and vmax both reached): T = D/v + v/a + a/J = 54.16325 s.
-    On a uniform mesh the jerk switching times fall between nodes: 40 intervals overshoot by
-    > 0.1 %; with the interval lengths free the transcription recovers the closed form.
-    """
-    lim = ProfileLimits(15.4, 2.5, 2.5, 2.0)
-    exact = 720 / 15.4 + 15.4 / 2.5 + 2.5 / 2.0
-    ocp = build_ocp(720, lim, "time")
-    tt = time_transcription(40)
-    uniform = tt.solve(ocp, _initial_guess(ocp, 40), free_mesh=False)
-    free = tt.solve(ocp, uniform, free_mesh=True)
-    assert uniform.travel_time / exact - 1 > 1e-3
-    assert free.travel_time == pytest.approx(exact, rel=1e-8)
-    np.testing.assert_allclose(uniform.h, uniform.h[0], rtol=1e-9)
-    assert free.h.min() >= -1e-12
-
-
-def test_comfort_transcription_is_built_once_and_reused():
-    assert comfort_transcription("jerk", 50) is comfort_transcription("jerk", 50)
-    assert time_transcription(40) is time_transcription(40)
+def test_condensed_map_is_the_exact_flow_and_independent_of_travel_time():
+    rng = np.random.default_rng(5)
+    f = rng.uniform(0.5, 2.0, 40)
+    f /= f.sum()
+    mesh = ConvexMesh(f)
+    w = rng.normal(size=40)
+    x, v, a = node_states(w, f)  # normalised: T = 1, D = 1
+    s = mesh.S @ w
+    np.testing.assert_allclose(s, np.concatenate([x[1:], v[1:], a[1:]]), atol=1e-13)
+    # the jerk-optimal motion at T and at 2 T (all limits inactive) is the same normalised motion:
+    # the physical integral of j^2 scales as T^-5
+    lim = ProfileLimits(100.0, 50.0, 50.0)
+    ocp = build_ocp(100.0, lim, "jerk")
+    qp1, qp2 = JerkQP(mesh).solve(ocp, 30.0), JerkQP(mesh).solve(ocp, 60.0)
+    assert qp2.objective_value == pytest.approx(qp1.objective_value / 32, rel=1e-12)
 
 
 def test_speed_stays_within_bounds_between_nodes():
@@ -76,15 +75,94 @@ def test_speed_stays_within_bounds_between_nodes():
     lim = ProfileLimits(10.0, 2.0, 2.0)
     ocp = build_ocp(1000, lim, "jerk")
     n, T = 60, 115.0
-    h = np.full(n, T / n)
-    tr = comfort_transcription("jerk", n)
-    g = _initial_guess(ocp, n).stretched(T)
-    sol = tr.solve(ocp, h, MeshSolution(h, g.x, g.v, g.a, g.u, "", 0, 0.0, 0.0))
+    sol = JerkQP(ConvexMesh(np.full(n, 1 / n))).solve(ocp, T)
     assert sol.success
-    nodes = node_times(sol.h)
     tau = np.linspace(0, 1, 101)[:, None] * sol.h[None, :]
     v = sol.v[:-1] + sol.a[:-1] * tau + sol.u * tau**2 / 2
     assert v.max() <= lim.max_speed + 1e-7
     assert v.min() >= -1e-7
     assert sol.v.max() > lim.max_speed - 1e-3  # the bound is active: the test can fail
-    assert nodes[-1] == pytest.approx(T)
+    assert node_times(sol.h)[-1] == pytest.approx(T)
+
+
+def _uniform_case():
+    lim = ProfileLimits(15.4, 2.5, 2.5, 2.0)
+    return build_ocp(720, lim, "jerk"), ConvexMesh(np.full(50, 1 / 50))
+
+
+def test_a_perturbed_qp_answer_is_rejected_naming_the_point(monkeypatch):
+    """DAQP made to return its optimum nudged by 1e-6 (relative), still called "solved":
+    verification must refuse it and say which travel time and which residual failed."""
+    import daqp
+
+    ocp, mesh = _uniform_case()
+    good = JerkQP(mesh).solve(ocp, 61.0)
+    real = daqp.solve
+
+    def nudged(*args, **kwargs):
+        x, f, flag, info = real(*args, **kwargs)
+        return x * (1 + 1e-6), f, flag, info
+
+    monkeypatch.setattr(daqp, "solve", nudged)
+    with pytest.raises(OptimisationError, match=r"^travel time 61\.0000 s: daqp returned a point that fails "
+                                                r"verification: primal violation") as info:
+        JerkQP(mesh).solve(ocp, 61.0)
+    assert info.value.status == "verification failed"
+    assert good.success and good.extra["qp"].residuals.primal < qp.PRIMAL_TOL
+
+
+def test_an_early_stopped_interior_point_answer_is_rejected():
+    """PIQP stopped after 3 iterations but reported as solved would be off by percent; the
+    duality gap and stationarity residuals catch it, while the converged answer passes."""
+    ocp, mesh = _uniform_case()
+    lo, hi, jn = mesh.bounds(ocp, 61.0)
+    args = (mesh.P, np.zeros(mesh.n), mesh.A, lo, hi)
+    full = qp.solve_qp(*args, lb=-jn, ub=jn, solver="piqp")
+    ref = qp.solve_qp(*args, lb=-jn, ub=jn, solver="daqp")
+    assert full.objective == pytest.approx(ref.objective, rel=1e-8)
+    import piqp
+
+    s = piqp.DenseSolver()
+    s.settings.verbose, s.settings.max_iter = False, 3
+    eq = lo == hi
+    s.setup(np.asfortranarray(mesh.P), np.zeros(mesh.n), np.asfortranarray(mesh.A[eq]), hi[eq],
+            np.asfortranarray(mesh.A[~eq]), lo[~eq], hi[~eq], -jn, jn)
+    s.solve()
+    r = s.result
+    y = np.zeros(lo.size)
+    y[eq], y[~eq] = r.y, np.asarray(r.z_u) - np.asarray(r.z_l)
+    res = qp.residuals(mesh.P, np.zeros(mesh.n), mesh.A, lo, hi, np.asarray(r.x), y,
+                       np.asarray(r.z_bu) - np.asarray(r.z_bl), -jn, jn)
+    assert res.failures()
+    with pytest.raises(OptimisationError, match="travel time 61.0000 s"):
+        qp.check(res, "travel time 61.0000 s", "piqp")
+    with pytest.raises(OptimisationError, match="Maximum_Iterations_Exceeded"):
+        qp.solve_qp(*args, lb=-jn, ub=jn, solver="piqp", max_iter=3)
+
+
+def test_lp_verification_and_peak_jerk_against_the_bang_bang_bound():
+    """HiGHS's answer passes verification and equals the four-phase bang-bang bound 32 D / T^3
+    (no limit active); the same answer with its peak variable lowered fails it."""
+    lim = ProfileLimits(15.0, 2.0, 2.0)
+    ocp = build_ocp(100.0, lim, "peak-jerk")
+    lp = PeakJerkLP(ConvexMesh(np.full(40, 1 / 40)))
+    sol = lp.solve(ocp, 30.0)
+    assert sol.objective_value == pytest.approx(32 * 100 / 30**3, rel=1e-9)
+    r = sol.extra["lp"]
+    assert max(r.residuals.primal, r.residuals.dual, r.residuals.gap) < 1e-8
+    x = r.x.copy()
+    x[-1] *= 1 - 1e-4
+    n = 40
+    lo, hi, jn = lp.mesh.bounds(ocp, 30.0)
+    l = np.concatenate([np.zeros(3 * n), lo, np.full(n, -np.inf), np.zeros(n)])
+    u = np.concatenate([np.zeros(3 * n), hi, np.zeros(n), np.full(n, np.inf)])
+    res = qp.residuals(None, lp._c, lp._lp.A, l, u, x, r.y, r.z)
+    assert res.failures() and "primal violation" in res.failures()[0]
+
+
+def test_bad_solver_name_and_unsolvable_problem():
+    with pytest.raises(ValueError, match="solver"):
+        qp.solve_qp(np.eye(1), [0.0], [[1.0]], [0.0], [1.0], solver="osqp")
+    with pytest.raises(OptimisationError) as info:  # x >= 1 and x <= 0
+        qp.solve_qp(np.eye(1), [0.0], [[1.0]], [1.0], [np.inf], ub=[0.0], label="case 7")
+    assert info.value.status == qp.INFEASIBLE and str(info.value).startswith("case 7: daqp failed: infeasible")

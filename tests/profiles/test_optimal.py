@@ -75,9 +75,9 @@ def test_minimum_time_matches_ruckig_within_0p1_percent():
         ours = minimum_time(distance, lim)
         theirs = ruckig_trajectory(distance, lim).duration
         errors.append(abs(ours / theirs - 1))
-    # The free-mesh transcription is exact (profiles.ocp): we get ~1e-9, far inside the 0.1 % asked.
+    # The closed form (profiles.mintime) is exact: equal to ruckig's to rounding, far inside the 0.1 % asked.
     assert max(errors) < 1e-3
-    assert max(errors) < 1e-7, f"worst relative error {max(errors):.2e}"
+    assert max(errors) < 1e-9, f"worst relative error {max(errors):.2e}"
 
 
 def test_short_trips_do_not_reach_vmax():
@@ -99,8 +99,7 @@ def test_time_optimal_profile_follows_ruckig():
     assert np.abs(s["x"] - ref[:, 0]).max() < 1e-2  # 1 ms grid interpolation of x, v, a
     assert np.abs(s["v"] - ref[:, 1]).max() < 5e-3
     assert np.abs(s["a"] - ref[:, 2]).max() < 2e-3
-    assert prof.meta["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-    assert prof.meta["iterations"] > 0
+    assert prof.meta["status"] == "analytic" and prof.meta["iterations"] == 0  # the closed form of profiles.mintime
 
 
 def test_minimum_time_without_jerk_limit_is_the_ramp_and_matches_ruckig():
@@ -174,7 +173,12 @@ def test_every_front_profile_meets_its_limits_at_1ms(jerk_front):
         assert p.travel_time_s == prof.travel_time  # one definition (profiles.rest) ...
         assert abs(p.travel_time_s - prof.meta["travel_time_exact_s"]) <= prof.dt + 1e-9  # ... at rest within a sample
         assert p.vdv_mps175 == pytest.approx(comfort.vdv(prof.a, prof.dt), rel=1e-12)
-        assert p.peak_accel_mps2 == prof.peak_accel and p.peak_decel_mps2 == prof.peak_decel
+        # the point's peaks are the exact ones of the piecewise-linear acceleration: the 1 ms
+        # samples lie below them by at most peak jerk x dt, and meet them where a node is sampled
+        for exact, sampled in ((p.peak_accel_mps2, prof.peak_accel), (p.peak_decel_mps2, prof.peak_decel)):
+            assert sampled <= exact + 1e-12 and exact - sampled <= p.peak_jerk_mps3 * prof.dt + 1e-12
+        assert p.peak_jerk_mps3 == pytest.approx(prof.peak_jerk, rel=1e-9)
+        assert p.jerk_sq_integral_m2ps5 == pytest.approx(prof.jerk_sq_integral, rel=2e-2)
         # the samples are one motion: x is the integral of v to the accuracy of the rule
         assert abs(np.trapezoid(prof.v, prof.t) - prof.x[-1]) < 1e-6
 
@@ -219,12 +223,15 @@ def test_travel_time_below_minimum_is_infeasible():
     assert at_min.meta["objective"] == "time"
 
 
-def test_solver_failure_is_typed_and_carries_ipopt_status():
+def test_solver_failure_is_typed_and_carries_the_status():
     with pytest.raises(OptimisationError) as info:
         optimise(720, ProfileLimits(15.4, 2.5, 2.5, 2.0), "jerk", points=3, n_intervals=50, max_iter=2)
     assert info.value.status == "Maximum_Iterations_Exceeded"
-    assert "Maximum_Iterations_Exceeded" in str(info.value)
+    assert "Maximum_Iterations_Exceeded" in str(info.value) and "travel time 59.5" in str(info.value)
     assert isinstance(info.value, RuntimeError)
+    for objective in ("peak-jerk", "vdv"):  # the LP's simplex and IPOPT have their caps too
+        with pytest.raises(OptimisationError, match="Maximum_Iterations_Exceeded"):
+            solve_profile(720, ProfileLimits(15.4, 2.5, 2.5, 2.0), objective, 60.0, n_intervals=50, max_iter=2)
 
 
 def test_bad_arguments_name_the_parameter():
@@ -282,8 +289,8 @@ def test_minimum_time_matches_ruckig_on_random_limits():
 
     A fixed seed over a wide range found two failure modes while this was written (an IPOPT
     restoration failure from a start on the limits, and a merged-phase local minimum 3.7e-4 above
-    ruckig); both are handled in `profiles.optimal._time_optimal`. Over 150 seeds the worst
-    relative error is 2e-8.
+    ruckig) with the former IPOPT free-mesh solve. The closed form of `profiles.mintime` agrees
+    with ruckig to 2e-15 over 3000 such draws.
     """
     rng = np.random.default_rng(20170111)
     worst = 0.0
@@ -292,7 +299,7 @@ def test_minimum_time_matches_ruckig_on_random_limits():
         lim = ProfileLimits(float(rng.uniform(3, 40)), float(rng.uniform(0.3, 5)), float(rng.uniform(0.3, 8)),
                             float(10 ** rng.uniform(-1, 1.3)))
         worst = max(worst, abs(minimum_time(distance, lim) / ruckig_trajectory(distance, lim).duration - 1))
-    assert worst < 1e-6
+    assert worst < 1e-9
 
 
 def test_no_jerk_limit_just_above_minimum_time_is_solved():
