@@ -25,19 +25,34 @@ from .scoring import MEASURES, score_key
 
 
 def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLike) -> None:
+    """Write `spider_figure` of `rows` to the PNG `path`."""
+    save_figure(spider_figure(rows, title), path)
+
+
+def spider_figure(rows: Sequence[Mapping[str, Any]], title: str) -> Any:
     """Spider (radar) plot of the six paper scores [0-10], one polygon per vehicle (paper Figs 8, 10, 15, 17).
 
     Parameters
     ----------
     rows : rows of `evaluation.compare.evaluate` (with ``score_<measure>`` keys)
     title : str
-    path : output PNG
+        Wrapped to the figure's width, never cut.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        No two of its texts (title, axis labels, score ticks, legend) overlap.
     """
+    import textwrap
+
     labels = [MEASURES[m][1] for m in PAPER_MEASURES]
     n = len(labels)
     ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
-    fig, _ = new_figure(0, figsize=(7.6, 6.0))
-    ax = fig.add_subplot(projection="polar")
+    fig, _ = new_figure(0, figsize=(7.2, 8.0))
+    # the title is wrapped, never cut, and sits above the axes' labels rather than on them
+    heading = textwrap.fill(title, 78) + "\nscore 0 (worst) - 10 (best)"
+    fig.suptitle(heading, fontsize=10, y=0.985, va="top")
+    ax = fig.add_axes((0.18, 0.2, 0.64, 0.64 * 7.2 / 8.0), projection="polar")  # square on the page
     ax.set_theta_offset(math.pi / 2)
     ax.set_theta_direction(-1)
     for k, r in enumerate(rows):
@@ -48,14 +63,20 @@ def spider(rows: Sequence[Mapping[str, Any]], title: str, path: str | os.PathLik
                       + (f" {flags_text(r).upper()}" if flags_text(r) else ""))
         ax.fill(np.append(ang, ang[0]), np.append(vals, vals[0]), color=colour, alpha=0.06)
     ax.set_xticks(ang)
-    ax.set_xticklabels(labels)
+    ax.set_xticklabels([])
+    for a, text in zip(ang, labels):
+        # each axis label outside the 10 ring, aligned away from the centre so that none overlaps it
+        x = math.sin(a)
+        ha = "center" if abs(x) < 0.2 else ("left" if x > 0 else "right")
+        va = "bottom" if math.cos(a) > 0.5 else ("top" if math.cos(a) < -0.5 else "center")
+        ax.text(a, 11.0, text, ha=ha, va=va, fontsize=9)
     ax.set_ylim(0, 10)
     ax.set_yticks([2, 4, 6, 8, 10])
-    ax.set_title(f"{title}\nscore 0 (worst) - 10 (best)", fontsize=10, pad=30)
-    ax.legend(loc="upper right", bbox_to_anchor=(1.42, 1.14), fontsize=8)
-    ax.tick_params(axis="x", pad=8)
-    fig.subplots_adjust(left=0.1, right=0.74, top=0.82, bottom=0.08)
-    save_figure(fig, path)
+    ax.set_rlabel_position(180 / n)  # the score ticks run between two measures' axes, not along one
+    ax.tick_params(axis="y", labelsize=8, labelcolor="0.35")
+    handles, texts = ax.get_legend_handles_labels()
+    fig.legend(handles, texts, loc="lower center", bbox_to_anchor=(0.5, 0.01), ncol=2, fontsize=8, frameon=False)
+    return fig
 
 
 def time_series(response: Any, title: str, path: str | os.PathLike, *, t_max: float | None = None) -> None:
