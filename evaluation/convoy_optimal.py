@@ -6,7 +6,8 @@ The lead-only optimum of `profiles.optimal` minimises the comfort of the *desire
 Behind the paper's new gains (h = 0.6 s) the convoy amplifies sustained low-frequency jerk by
 about 12 % per vehicle, so a lead profile with a low but long jerk plateau ends up with a higher
 worst-vehicle peak jerk than the paper's cubic "smooth" profile (see `evaluation.pareto`). This
-module optimises the lead profile for the convoy behind it.
+module optimises the lead profile for the convoy behind it, at one travel time
+(`convoy_optimal_profile`) or along a front of travel times (`convoy_optimal_front`).
 
 Why the problem is linear
 -------------------------
@@ -30,13 +31,19 @@ per mesh step) is
 
     j_i(m delta) = sum_k g_i(m delta - k Dl) J_k = (H_i J)_m,
 
-H_i a Toeplitz matrix with columns shifted by q rows. The lead's kinematics at the mesh nodes
-follow by exact triple integration of the piecewise-constant jerk (from rest, m = n - k):
+H_i a Toeplitz matrix with columns shifted by q rows. Neither g nor H depends on T: the map is
+built once per convoy (`JerkMap`, for the longest travel time asked for) and a travel time of N
+mesh steps uses its first N columns and the rows up to T + tail. The lead's kinematics at the
+mesh nodes follow by exact triple integration of the piecewise-constant jerk (from rest,
+m = n - k; `profiles.kinematics.jerk_maps`):
 
     a_n = Dl sum_{k<n} J_k,   v_n = Dl^2 sum_{k<n} (m - 1/2) J_k,
     x_n = Dl^3 sum_{k<n} (m^2/2 - m/2 + 1/6) J_k.
 
-Problem (a convex QP, solved by qpOASES through `casadi.conic`)::
+All matrices are built with numpy from `profiles.kinematics` (exact) and the simulated kernel:
+the problem is a QP stated directly in matrices, which is clearer here than declaring it in
+CasADi and extracting them again (no CasADi in this module; `benchmarks/bench_convoy_optimal.py`
+keeps the former CasADi ``conic``/qpOASES path for comparison). Problem (convex QP)::
 
     minimise   s + w_smooth sum_k (J_{k+1} - J_k)^2 / Dl + w_energy sum_i,m (H_i J)_m^2 delta / T
     subject to -s <= H_i J <= s              (every follower, every sample up to T + tail)
@@ -56,31 +63,47 @@ Dl / speed_points): v <= vmax holds at every instant, not only at the points.
 Solving
 -------
 Only the samples near the followers' jerk peaks are active at the optimum. The QP is solved by
-constraint generation: start from the follower-jerk samples 1 s apart, solve, add the (at most
-200) most violated samples, repeat until no sample exceeds s (relative 1e-6); a few rounds and a
-fraction of the samples suffice (the profile's ``meta`` records both). Solving the full problem
-at once was far slower with every solver tried (HiGHS's QP solver and DAQP failed on it).
+constraint generation: start from the follower-jerk samples 4 s apart (and, along a front, the
+samples active at the previous travel time: the warm start), solve the restricted QP with PIQP's
+dense interior-point solver (Schwan et al. 2023), add the (at most 100) most violated samples,
+repeat until no sample exceeds s by more than `ROW_TOL` relative; a few rounds and a fraction of
+the samples suffice (the profile's ``meta`` records both). PIQP was chosen by measurement (issue
+13): the former path, qpOASES re-created through ``casadi.conic`` every round, took 3-7 s behind
+fig16, PIQP dense in the same loop 0.25 s with the same optimum to 3e-14.
+
+Verification (`verify_kkt`): every returned solution satisfies, on the row-scaled problem (each
+row divided by its largest coefficient), primal feasibility of every constraint of the FULL
+problem (all follower samples, not only the generated ones) to `PRIMAL_TOL` (follower rows:
+`ROW_TOL` relative to s), stationarity of the Lagrangian with the solver's multipliers (zero for
+the samples never generated) to `DUAL_TOL`, multipliers of the right sign and complementarity
+(multiplier x slack) to `COMPLEMENTARITY_TOL`. Those are the KKT conditions of the full convex
+problem, so the point is its optimum; otherwise `profiles.ocp.OptimisationError` names the travel
+time and the failed condition.
+
+Whether the lead's own jerk cap binds: the cap's multipliers at the optimum say whether relaxing
+|J_k| <= jmax would lower the objective. ``meta["lead_jerk_cap_active"]`` is True when some
+interval sits at the cap with a multiplier above `CAP_MULTIPLIER_TOL`, and ``meta["note"]`` then
+says so with the hint that a larger jerk limit may lower the followers' jerk.
 
 The QP's follower jerks are sampled, so they are not the final word: the returned profile is
-built exactly on the dt grid and the caller drives it through `platoon.simulate` (tests and
-`evaluation.pareto` judge the real, simulated peak jerk and VDV).
+built exactly on the dt grid, and `convoy_optimal_front` drives each through `platoon.simulate`
+and reports the simulated worst follower's peak jerk and VDV beside the QP's predicted peak.
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
-import os
-import sys
 import time
-from typing import Any, Iterator
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from profiles import VelocityProfile, kinematics
 from profiles.errors import InfeasibleProfileError, ProfileError
 from profiles.limits import ProfileLimits
+from profiles.qp import INFEASIBLE, OptimisationError, QPResult
+from profiles.qp import solve_qp as _solve_qp
 
 from .errors import EvaluationError
 
@@ -94,51 +117,28 @@ DEFAULT_TAIL = 20.0
 DEFAULT_W_SMOOTH = 0.05
 #: Default weight of the followers' mean-square jerk [s^3/m].
 DEFAULT_W_ENERGY = 0.0
-#: The QP solver (module notes, "Solving").
-_QP = "qpoases"
-_QP_OPTS = {"error_on_fail": False, "printLevel": "none", "nWSR": 100000}
-#: Tiny ridge on J [s^5/m^2 ...]: keeps the Hessian definite for the active-set solver.
+#: Tiny ridge on J: keeps the Hessian definite in J (s enters linearly).
 _REGULARISATION = 1e-9
 #: Spacing of the follower-jerk samples the constraint generation starts from [s].
-_SEED_SPACING = 1.0
-#: Relative excess over s at which a follower-jerk sample is added.
-_ROW_TOL = 1e-6
+_SEED_SPACING = 4.0
+#: Relative excess over s at which a follower-jerk sample is added (and the verified bound).
+ROW_TOL = 1e-6
 #: Samples added per round, and the cap on rounds.
-_ROWS_PER_ROUND = 200
+_ROWS_PER_ROUND = 100
+#: Neighbours on each side added with each violated peak [rows].
+_PEAK_NEIGHBOURS = 2
+#: Every this many lead rows (a and v bounds) are in the first restricted problem.
+_LEAD_SEED = 8
 _MAX_ROUNDS = 30
 #: Lead jerk bound imposed when the limits have none [m/s^3] (the speed margin needs one).
 _FALLBACK_JMAX = 2.0
-
-
-@contextlib.contextmanager
-def _quiet_stdout() -> Iterator[None]:
-    """Silence file descriptor 1: qpOASES prints its licence banner on first use whatever
-    ``printLevel`` says, which would corrupt ``evaluation pareto --json`` on stdout."""
-    sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:  # no real stdout (embedded interpreter): nothing to protect
-        with contextlib.redirect_stdout(io.StringIO()):
-            yield
-        return
-    try:
-        # both: CasADi routes its plugins' printing to Python's sys.stdout when it can
-        with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
-            os.dup2(null.fileno(), 1)
-            yield
-    finally:
-        _flush_c_stdio()  # the banner sits in C's stdout buffer: flush it into /dev/null, not after
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
-def _flush_c_stdio() -> None:
-    try:
-        import ctypes
-
-        ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError):  # no C library to flush (not POSIX): nothing buffered there
-        pass
+#: Verification tolerances on the row-scaled problem (module notes, "Solving"): constraint
+#: violation, Lagrangian gradient (the objective's gradient in s is 1), multiplier x slack.
+PRIMAL_TOL = 1e-7
+DUAL_TOL = 1e-6
+COMPLEMENTARITY_TOL = 1e-6
+#: A jerk-cap multiplier above this (objective per scaled unit) counts as binding.
+CAP_MULTIPLIER_TOL = 1e-5
 
 
 def _exact_kinematics(jerk: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -234,11 +234,410 @@ def toeplitz_rows(kernel: np.ndarray, n: int, shift: int, sub: int, rows: int) -
     return H.reshape(nveh * rows, n)
 
 
+@dataclass(frozen=True)
+class JerkMap:
+    """The follower-jerk map of one convoy (module notes, "Transcription"), built once.
+
+    ``H`` has shape (vehicles, rows, columns): H[i, m, k] = g_i(m delta - k Dl) [m/s^3 per
+    m/s^3], for samples m delta up to `horizon_s` and up to `columns` mesh jerks; a travel time
+    of N mesh steps uses ``matrix(N)``, a slice of it (the map does not depend on T).
+    """
+
+    H: np.ndarray
+    dt: float                 # [s] simulation step of the kernel
+    mesh_step: float          # [s] Dl
+    samples_per_step: int     # q: delta = Dl / q
+    horizon_s: float          # [s] last sample time
+    build_time_s: float       # [s] kernel simulation and Toeplitz assembly
+
+    @property
+    def vehicles(self) -> int:
+        return int(self.H.shape[0])
+
+    @property
+    def delta(self) -> float:
+        """Sample spacing of the follower jerk [s]."""
+        return self.mesh_step / self.samples_per_step
+
+    @property
+    def columns(self) -> int:
+        return int(self.H.shape[2])
+
+    def rows(self, n: int, tail: float) -> int:
+        """Samples per vehicle up to N Dl + tail [s]."""
+        return min(self.H.shape[1], int(round((n * self.mesh_step + tail) / self.delta)) + 1)
+
+    def matrix(self, n: int, tail: float) -> np.ndarray:
+        """The stacked Toeplitz matrix for N mesh steps, shape (vehicles x rows(N), N)."""
+        if n > self.columns or n * self.mesh_step + tail > self.horizon_s + 1e-9:
+            raise EvaluationError(f"travel time {n * self.mesh_step:g} s: beyond the map's horizon "
+                                  f"{self.horizon_s:g} s (build it for the longest travel time)")
+        return np.ascontiguousarray(self.H[:, :self.rows(n, tail), :n]).reshape(-1, n)
+
+
+def jerk_map(platoon: Any, longest_time: float, *, dt: float = 1e-3, mesh_step: float = DEFAULT_MESH_STEP,
+             samples_per_step: int = DEFAULT_SAMPLES_PER_STEP, tail: float = DEFAULT_TAIL) -> JerkMap:
+    """Build the follower-jerk map of `platoon` for travel times up to `longest_time` [s].
+
+    One simulation of a unit lead-jerk pulse (`convoy_kernel`) over longest_time + tail, sampled
+    every Dl / samples_per_step, and its Toeplitz matrix for floor(longest_time / Dl) columns.
+    """
+    t0 = time.perf_counter()
+    k_step = _steps(mesh_step, dt)
+    q = _samples(samples_per_step, k_step)
+    h = k_step * dt
+    n_max = int(math.floor(float(longest_time) / h + 1e-9))
+    horizon = n_max * h + float(tail)
+    kernel = convoy_kernel(platoon, dt, h, horizon)
+    g = kernel[:, ::k_step // q]
+    nveh, rows = g.shape
+    H = np.zeros((nveh, rows, n_max))
+    for k in range(n_max):  # column k is the kernel delayed by k mesh steps (q samples each)
+        H[:, k * q:, k] = g[:, :rows - k * q]
+    return JerkMap(H, float(dt), h, q, horizon, time.perf_counter() - t0)
+
+
+def _samples(samples_per_step: Any, k_step: int) -> int:
+    if isinstance(samples_per_step, bool) or not isinstance(samples_per_step, (int, np.integer)):
+        raise EvaluationError(f"samples_per_step: must be an integer dividing mesh_step / dt = {k_step}, "
+                              f"got {samples_per_step!r}")
+    q = int(samples_per_step)
+    if q < 1 or k_step % q:
+        raise EvaluationError(f"samples_per_step: must divide mesh_step / dt = {k_step}, got {samples_per_step!r}")
+    return q
+
+
+# --------------------------------------------------------------------------------------------
+# The QP for one travel time
+
+
+@dataclass
+class _Problem:
+    """The row-scaled QP of one travel time (module notes): z = [J (N), s].
+
+    Equalities ``Aeq z = beq`` (a_N, v_N, x_N); bounds ``lb <= z <= ub``; and a catalogue of
+    inequality rows ``lo <= G z <= hi``, each divided by its largest coefficient: first the
+    ``nF`` lead rows (a at the nodes, v at the speed points), then the follower rows
+    hs (H J - s) <= 0 and hs (H J + s) >= 0 for every sample (H unscaled, hs the row scaling).
+    The constraint generation hands the solver a subset of the catalogue.
+    """
+
+    N: int
+    P: np.ndarray
+    c: np.ndarray
+    Aeq: np.ndarray
+    beq: np.ndarray
+    G: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    nF: int
+    H: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    jcap: float
+    vehicles: int
+    samples_per_step: int
+
+    def excess(self, z: np.ndarray) -> np.ndarray:
+        """Violation of every catalogue row at z: lead rows in their scaled units, follower rows
+        as (|H J| - s (1 + ROW_TOL)) relative to s, so that > 0 means "violated"."""
+        Gz = self.G[:self.nF] @ z
+        lead = np.maximum(Gz - self.hi[:self.nF], self.lo[:self.nF] - Gz) - PRIMAL_TOL / 10
+        y = self.H @ z[:self.N]
+        s = z[self.N]
+        scale = max(s, 1e-12)
+        return np.concatenate([lead, (y - s * (1 + ROW_TOL)) / scale, (-y - s * (1 + ROW_TOL)) / scale])
+
+
+def _problem(jm: JerkMap, N: int, D: float, limits: ProfileLimits, tail: float, w_smooth: float,
+             w_energy: float, speed_points: int) -> _Problem:
+    h = jm.mesh_step
+    T = N * h
+    H = jm.matrix(N, tail)
+    a_n, v_n, x_n = node_matrices(N, h)
+    jcap = limits.max_jerk if limits.max_jerk is not None else _FALLBACK_JMAX
+    v_sub = speed_matrix(N, h, speed_points)
+    margin = jcap * (h / speed_points) ** 2 / 8
+    col = lambda m: np.zeros((m.shape[0], 1))  # noqa: E731
+    # a at nodes 1..N-1 (piecewise linear: exact bounds); v at speed_points points per interval
+    # except the last (node N, which carries v_N = 0)
+    F = np.vstack([np.hstack([a_n[:-1], col(a_n[:-1])]), np.hstack([v_sub[:-1], col(v_sub[:-1])])])
+    lo = np.concatenate([np.full(N - 1, -limits.max_decel), np.zeros(v_sub.shape[0] - 1)])
+    hi = np.concatenate([np.full(N - 1, limits.max_accel), np.full(v_sub.shape[0] - 1, limits.max_speed - margin)])
+    Aeq = np.vstack([np.append(a_n[-1], 0.0), np.append(v_n[-1], 0.0), np.append(x_n[-1], 0.0)])
+    beq = np.array([0.0, 0.0, D])
+    # row scaling: x_N's coefficients are ~Dl^3 N^2, H's ~1e-2; rows before the response starts are ~0
+    fs = 1.0 / np.abs(F).max(axis=1)
+    es = 1.0 / np.abs(Aeq).max(axis=1)
+    hrow = np.abs(H).max(axis=1)
+    hs = 1.0 / np.maximum(hrow, 1e-3 * hrow.max())
+    nH = H.shape[0]
+    G = np.vstack([F * fs[:, None], np.hstack([H * hs[:, None], -hs[:, None]]), np.hstack([H * hs[:, None], hs[:, None]])])
+    g_lo = np.concatenate([lo * fs, np.full(nH, -np.inf), np.zeros(nH)])
+    g_hi = np.concatenate([hi * fs, np.zeros(nH), np.full(nH, np.inf)])
+    nz = N + 1
+    lb = np.full(nz, -np.inf)
+    ub = np.full(nz, np.inf)
+    lb[:N], ub[:N] = -jcap, jcap
+    lb[N] = 0.0
+    P = np.zeros((nz, nz))
+    Dm = np.diff(np.eye(N), axis=0)
+    P[:N, :N] += 2 * w_smooth / h * Dm.T @ Dm + 2 * _REGULARISATION * np.eye(N)
+    if w_energy:
+        P[:N, :N] += 2 * w_energy * jm.delta / T * (H.T @ H)
+    c = np.zeros(nz)
+    c[N] = 1.0
+    return _Problem(N, P, c, Aeq * es[:, None], beq * es, G, g_lo, g_hi, F.shape[0], H, lb, ub, float(jcap),
+                    jm.vehicles, jm.samples_per_step)
+
+
+def solve_restricted(pb: _Problem, active: np.ndarray, label: str) -> QPResult:
+    """The restricted QP (rows `active` of the catalogue) by PIQP's dense interior point through
+    `profiles.qp.solve_qp`, which verifies the answer on the restricted problem (its residuals)."""
+    A = np.vstack([pb.Aeq, pb.G[active]])
+    lo = np.concatenate([pb.beq, pb.lo[active]])
+    hi = np.concatenate([pb.beq, pb.hi[active]])
+    return _solve_qp(pb.P, pb.c, A, lo, hi, lb=pb.lb, ub=pb.ub, solver="piqp", label=label)
+
+
+@dataclass(frozen=True)
+class KKTResiduals:
+    """Residuals of a solution on the row-scaled full problem (module notes, "Solving")."""
+
+    primal: float             # largest violation of a fixed row, bound or end condition
+    follower: float           # largest (|H_i J| - s) / s over every follower sample
+    stationarity: float       # inf-norm of the Lagrangian's gradient
+    sign: float               # most negative multiplier (as a positive number)
+    complementarity: float    # largest multiplier x slack
+
+    def failures(self) -> list[str]:
+        out = []
+        if not self.primal <= PRIMAL_TOL:
+            out.append(f"constraint violation {self.primal:.3g} > {PRIMAL_TOL:g}")
+        if not self.follower <= ROW_TOL:
+            out.append(f"follower jerk above the bound s by {self.follower:.3g} (relative) > {ROW_TOL:g}")
+        if not self.stationarity <= DUAL_TOL:
+            out.append(f"stationarity residual {self.stationarity:.3g} > {DUAL_TOL:g}")
+        if not self.sign <= DUAL_TOL:
+            out.append(f"multiplier of the wrong sign {-self.sign:.3g}")
+        if not self.complementarity <= COMPLEMENTARITY_TOL:
+            out.append(f"complementarity residual {self.complementarity:.3g} > {COMPLEMENTARITY_TOL:g}")
+        return out
+
+
+def verify_kkt(pb: _Problem, active: np.ndarray, sol: QPResult) -> KKTResiduals:
+    """KKT residuals of `sol` (solved with the catalogue rows `active`) for the full problem `pb`.
+
+    Primal feasibility is checked on every row of the catalogue; the multipliers of rows never
+    handed to the solver are zero, so the conditions are those of the full problem. Multipliers
+    in `profiles.qp`'s convention: the Lagrangian is 1/2 z'Pz + c'z + y'(A z) + w'z, y > 0 where
+    the upper side of a row binds, < 0 where the lower does; w likewise for the bounds.
+    """
+    N = pb.N
+    z = sol.x
+    J, s = z[:N], z[N]
+    neq = pb.Aeq.shape[0]
+    y_eq, y_g, w = sol.y[:neq], sol.y[neq:], sol.z
+    G, g_lo, g_hi = pb.G[active], pb.lo[active], pb.hi[active]
+    Gz = G @ z
+    GF = pb.G[:pb.nF] @ z
+    fixed_viol = max(float(np.max(np.maximum(GF - pb.hi[:pb.nF], pb.lo[:pb.nF] - GF), initial=0.0)),
+                     float(np.max(np.abs(pb.Aeq @ z - pb.beq))),
+                     float(np.max(np.maximum(z - pb.ub, pb.lb - z))))
+    follower = float(np.max(np.abs(pb.H @ J) - s) / max(s, 1e-12))
+    grad = pb.P @ z + pb.c + pb.Aeq.T @ y_eq + G.T @ y_g + w
+    up, dn = np.maximum(y_g, 0.0), np.maximum(-y_g, 0.0)
+    wu, wd = np.maximum(w, 0.0), np.maximum(-w, 0.0)
+    # a multiplier pushing on a side that does not exist is of the wrong sign
+    sign = float(max(np.max(up[~np.isfinite(g_hi)], initial=0.0), np.max(dn[~np.isfinite(g_lo)], initial=0.0),
+                     np.max(wu[~np.isfinite(pb.ub)], initial=0.0), np.max(wd[~np.isfinite(pb.lb)], initial=0.0)))
+    comp = max(_slack_products(up, g_hi - Gz), _slack_products(dn, Gz - g_lo),
+               _slack_products(wu, pb.ub - z), _slack_products(wd, z - pb.lb))
+    return KKTResiduals(fixed_viol, max(follower, 0.0), float(np.max(np.abs(grad))), sign, comp)
+
+
+def _slack_products(mult: np.ndarray, slack: np.ndarray) -> float:
+    finite = np.isfinite(slack)
+    return float(np.max(np.abs(mult[finite] * slack[finite]), initial=0.0))
+
+
+@dataclass
+class _Solved:
+    """The outcome of the constraint generation at one travel time."""
+
+    z: np.ndarray             # [J (N) m/s^3, s m/s^3]
+    sol: QPResult             # the last restricted solve (verified by profiles.qp)
+    active: np.ndarray        # catalogue rows in it
+    rounds: int
+    iterations: int
+    solve_time_s: float       # [s]
+    residuals: KKTResiduals   # on the full problem
+
+
+def _seed(pb: _Problem, delta: float) -> np.ndarray:
+    """The catalogue rows the constraint generation starts from: follower samples `_SEED_SPACING`
+    apart (both sides) and every `_LEAD_SEED`-th lead row."""
+    active = np.zeros(pb.G.shape[0], dtype=bool)
+    active[:pb.nF:_LEAD_SEED] = True
+    fol = active[pb.nF:].reshape(2, -1)  # a view: [H J <= s, H J >= -s] per sample
+    fol[:, ::max(1, int(round(_SEED_SPACING / delta)))] = True
+    return active
+
+
+def _peaks(excess: np.ndarray, bounds: Sequence[int]) -> np.ndarray:
+    """Indices of the violated rows that are local maxima of the violation within their group
+    (a group: the lead rows, or one side of one vehicle's samples), most violated first, ties by
+    index (reproducible). Neighbouring samples of one peak are nearly parallel rows: adding the
+    peak alone adds what the others would."""
+    e = excess
+    left = np.concatenate(([-np.inf], e[:-1]))
+    right = np.concatenate((e[1:], [-np.inf]))
+    starts = np.asarray(bounds[:-1])
+    ends = np.asarray(bounds[1:]) - 1
+    left[starts] = -np.inf
+    right[ends] = -np.inf
+    idx = np.flatnonzero((e > 0) & (e >= left) & (e >= right))
+    return idx[np.lexsort((idx, -e[idx]))]
+
+
+def _solve_time(pb: _Problem, D: float, warm: np.ndarray | None, delta: float) -> _Solved:
+    """Constraint generation (module notes) for one travel time; the residuals of the full problem
+    are computed, the caller judges them."""
+    h = delta * pb.samples_per_step
+    label = f"convoy-optimal lead, travel time {pb.N * h:g} s"
+    active = _seed(pb, delta)
+    if warm is not None:
+        active |= warm
+    nH = pb.H.shape[0]
+    per = nH // pb.vehicles
+    bounds = [0, pb.nF, *(pb.nF + per * np.arange(1, 2 * pb.vehicles + 1))]
+    t0 = time.perf_counter()
+    rounds = iters = 0
+    while True:
+        rounds += 1
+        try:
+            sol = solve_restricted(pb, active, label)
+        except OptimisationError as exc:
+            if exc.status == INFEASIBLE:
+                raise InfeasibleProfileError(f"infeasible: no lead profile covers {D:g} m in {pb.N * h:g} s (N = "
+                                             f"{pb.N} mesh steps of {h:g} s) under these limits") from None
+            raise
+        iters += sol.iterations
+        excess = pb.excess(sol.x)
+        excess[active] = -np.inf
+        new = _peaks(excess, bounds)[:_ROWS_PER_ROUND]
+        if new.size == 0 or rounds >= _MAX_ROUNDS:
+            break
+        for d in range(-_PEAK_NEIGHBOURS, _PEAK_NEIGHBOURS + 1):  # a peak moves a little as rows are added
+            nb = new + d
+            active[nb[(nb >= 0) & (nb < active.size)]] = True
+    return _Solved(sol.x, sol, active, rounds, iters, time.perf_counter() - t0, verify_kkt(pb, active, sol))
+
+
+def _cap_binding(pb: _Problem, sol: QPResult) -> tuple[bool, int]:
+    """Whether the lead's jerk cap binds: intervals at |J_k| = jmax whose bound multiplier
+    exceeds `CAP_MULTIPLIER_TOL` (relaxing the cap there would lower the objective)."""
+    N = pb.N
+    J = sol.x[:N]
+    mult = np.abs(sol.z[:N])
+    at_cap = (np.abs(J) >= pb.jcap * (1 - 1e-6)) & (mult > CAP_MULTIPLIER_TOL)
+    return bool(at_cap.any()), int(at_cap.sum())
+
+
+def cap_note(active: bool, jcap: float, given: bool = True) -> str:
+    """The one-line statement about the lead's jerk cap at the optimum (module notes)."""
+    if active:
+        where = "limit" if given else "fallback bound (the limits have no jerk limit)"
+        return (f"the lead's jerk cap ({jcap:g} m/s^3, its {where}) binds at the optimum; a larger --jmax "
+                f"may lower the followers' jerk")
+    return f"the lead's jerk cap ({jcap:g} m/s^3) does not bind at the optimum"
+
+
+def _check_options(distance: Any, limits: Any, dt: float, mesh_step: float, samples_per_step: Any,
+                   speed_points: Any, w_smooth: Any, w_energy: Any, tail: Any) -> tuple[float, int, int]:
+    if not isinstance(limits, ProfileLimits):
+        raise EvaluationError(f"limits: must be a ProfileLimits, got {type(limits).__name__}")
+    try:
+        D = float(distance)
+    except (TypeError, ValueError):
+        raise ProfileError(f"distance: must be a number, got {distance!r}") from None
+    if not math.isfinite(D) or D <= 0:
+        raise ProfileError(f"distance: must be a finite number > 0 m, got {D:g}")
+    k_step = _steps(mesh_step, dt)
+    q = _samples(samples_per_step, k_step)
+    if isinstance(speed_points, bool) or not (isinstance(speed_points, int) and speed_points >= 1):
+        raise EvaluationError(f"speed_points: must be an integer >= 1, got {speed_points!r}")
+    for key, w in (("w_smooth", w_smooth), ("w_energy", w_energy), ("tail", tail)):
+        if isinstance(w, bool) or not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+            raise EvaluationError(f"{key}: must be a finite number >= 0, got {w!r}")
+    return D, k_step, q
+
+
+def _mesh_intervals(travel_time: Any, h: float) -> int:
+    try:
+        T_target = float(travel_time)
+    except (TypeError, ValueError):
+        raise ProfileError(f"travel_time: must be a number, got {travel_time!r}") from None
+    if not math.isfinite(T_target) or T_target <= 0:
+        raise ProfileError(f"travel_time: must be a finite number > 0 s, got {T_target:g}")
+    N = int(math.floor(T_target / h + 1e-9))
+    if N < 4:
+        raise InfeasibleProfileError(f"infeasible: travel time {T_target:g} s is under 4 mesh steps of {h:g} s")
+    return N
+
+
+def _profile(jm: JerkMap, pb: _Problem, solved: _Solved, D: float, limits: ProfileLimits, k_step: int,
+             tail: float, w_smooth: float, w_energy: float, name: str, build_s: float) -> VelocityProfile:
+    N, h, dt = pb.N, jm.mesh_step, jm.dt
+    J = solved.z[:N]
+    # project onto the three end conditions exactly (the solver meets them to its tolerance)
+    a_n, v_n, x_n = node_matrices(N, h)
+    E = np.vstack([a_n[-1], v_n[-1], x_n[-1]])
+    J = J + E.T @ np.linalg.solve(E @ E.T, np.array([0.0, 0.0, D]) - E @ J)
+    jt = np.zeros(N * k_step + 1)
+    jt[:N * k_step] = np.repeat(J, k_step)
+    x, v, a = _exact_kinematics(jt, dt)
+    # exact zeros at the stop (the rounding of the cumulative sums is ~1e-13)
+    a[-1], v[-1], x[-1] = 0.0, 0.0, D
+    v = np.where(np.abs(v) < 1e-9, np.maximum(v, 0.0), v)
+    cap_active, cap_n = _cap_binding(pb, solved.sol)
+    res = solved.residuals
+    desc = (f"min s + {w_smooth:g} sum (dJ)^2/Dl + {w_energy:g} sum_i int j_i^2 dt/T, |j_i| <= s sampled every "
+            f"{jm.delta:g} s to T + {tail:g} s")
+    meta = {"status": solved.sol.status, "solver": "piqp (dense)", "iterations": solved.iterations,
+            "rounds": solved.rounds, "active_samples": int(solved.active[pb.nF:].sum()),
+            "active_lead_rows": int(solved.active[:pb.nF].sum()), "samples": int(pb.H.shape[0]),
+            "solve_time_s": solved.solve_time_s, "build_time_s": build_s, "objective": desc,
+            "qp_worst_peak_jerk_mps3": float(solved.z[N]), "mesh_step_s": h, "mesh_intervals": N,
+            "travel_time_exact_s": N * h, "distance_m": D,
+            "lead_jerk_cap_mps3": pb.jcap, "lead_jerk_cap_active": cap_active, "lead_jerk_cap_intervals": cap_n,
+            "note": cap_note(cap_active, pb.jcap, limits.max_jerk is not None),
+            "kkt_primal": res.primal, "kkt_follower": res.follower, "kkt_stationarity": res.stationarity,
+            "kkt_complementarity": res.complementarity,
+            **{f"limit_{k}": val for k, val in limits.as_dict().items()}}
+    return VelocityProfile(t=np.arange(jt.size) * dt, x=x, v=v, a=a, j=jt, name=name, smoothness=2, meta=meta)
+
+
+def _solve_verified(jm: JerkMap, N: int, D: float, limits: ProfileLimits, tail: float, w_smooth: float,
+                    w_energy: float, speed_points: int, warm: np.ndarray | None) -> tuple[_Problem, _Solved]:
+    pb = _problem(jm, N, D, limits, tail, w_smooth, w_energy, speed_points)
+    solved = _solve_time(pb, D, warm, jm.delta)
+    T = N * jm.mesh_step
+    fails = solved.residuals.failures()
+    if solved.rounds >= _MAX_ROUNDS and solved.residuals.follower > ROW_TOL:
+        fails.insert(0, f"constraint generation stopped after {_MAX_ROUNDS} rounds")
+    if fails:
+        raise OptimisationError(f"convoy-optimal lead, travel time {T:g} s ({D:g} m, N = {N}): the QP's point "
+                                "fails verification on the full problem: " + "; ".join(fails), "verification failed")
+    return pb, solved
+
+
 def convoy_optimal_profile(distance: float, limits: ProfileLimits, platoon: Any, travel_time: float, *,
                            dt: float = 1e-3, mesh_step: float = DEFAULT_MESH_STEP,
                            samples_per_step: int = DEFAULT_SAMPLES_PER_STEP, tail: float = DEFAULT_TAIL,
                            w_smooth: float = DEFAULT_W_SMOOTH, w_energy: float = DEFAULT_W_ENERGY,
-                           speed_points: int = 2, name: str = "convoy-optimal") -> VelocityProfile:
+                           speed_points: int = 2, name: str = "convoy-optimal",
+                           jmap: JerkMap | None = None) -> VelocityProfile:
     """Rest-to-rest lead profile minimising the worst follower's peak jerk (module notes).
 
     Parameters
@@ -270,145 +669,238 @@ def convoy_optimal_profile(distance: float, limits: ProfileLimits, platoon: Any,
         Points per mesh interval at which v <= vmax - margin is imposed.
     name : str
         Name of the returned profile.
+    jmap : JerkMap, optional
+        A map of this platoon already built (`jerk_map`) with the same dt, mesh_step,
+        samples_per_step, covering travel_time + tail; default: built here.
 
     Returns
     -------
     VelocityProfile
         Uniform dt grid from 0 to N Dl, integrated exactly from the piecewise-constant jerk
         (smoothness 2), at rest at x = distance at the end. ``meta``: ``status``, ``iterations``,
-        ``solve_time_s`` [s] (QP only), ``build_time_s`` [s] (kernel and matrices),
-        ``objective``, ``qp_worst_peak_jerk_mps3`` (the sampled bound s), ``mesh_step_s``,
-        ``travel_time_exact_s``, and the limits.
+        ``rounds``, ``solve_time_s`` [s] (QP only), ``build_time_s`` [s] (map and matrices),
+        ``objective``, ``qp_worst_peak_jerk_mps3`` (the sampled bound s), ``lead_jerk_cap_mps3``,
+        ``lead_jerk_cap_active``, ``lead_jerk_cap_intervals``, ``note``, the verified residuals
+        ``kkt_*``, ``mesh_step_s``, ``travel_time_exact_s``, and the limits.
 
     Raises
     ------
     InfeasibleProfileError
         When no profile reaches `distance` in N Dl under the limits (travel time too short).
+    profiles.ocp.OptimisationError
+        When the solution fails its verification (names the travel time and the condition).
     EvaluationError
-        Invalid options, a saturating convoy, or a solver failure other than infeasibility.
+        Invalid options or a saturating convoy.
     """
-    import casadi as ca
-
     t_build = time.perf_counter()
-    if not isinstance(limits, ProfileLimits):
-        raise EvaluationError(f"limits: must be a ProfileLimits, got {type(limits).__name__}")
-    try:
-        D = float(distance)
-        T_target = float(travel_time)
-    except (TypeError, ValueError):
-        raise ProfileError(f"distance/travel_time: must be numbers, got {distance!r}, {travel_time!r}") from None
-    if not math.isfinite(D) or D <= 0:
-        raise ProfileError(f"distance: must be a finite number > 0 m, got {D:g}")
-    if not math.isfinite(T_target) or T_target <= 0:
-        raise ProfileError(f"travel_time: must be a finite number > 0 s, got {T_target:g}")
-    k_step = _steps(mesh_step, dt)
-    q = int(samples_per_step)
-    if q < 1 or k_step % q:
-        raise EvaluationError(f"samples_per_step: must divide mesh_step / dt = {k_step}, got {samples_per_step!r}")
-    if not (isinstance(speed_points, int) and speed_points >= 1):
-        raise EvaluationError(f"speed_points: must be an integer >= 1, got {speed_points!r}")
-    for key, w in (("w_smooth", w_smooth), ("w_energy", w_energy), ("tail", tail)):
-        if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
-            raise EvaluationError(f"{key}: must be a finite number >= 0, got {w!r}")
+    D, k_step, q = _check_options(distance, limits, dt, mesh_step, samples_per_step, speed_points, w_smooth,
+                                  w_energy, tail)
     h = k_step * dt
-    N = int(math.floor(T_target / h + 1e-9))
-    if N < 4:
-        raise InfeasibleProfileError(f"infeasible: travel time {T_target:g} s is under 4 mesh steps of {h:g} s")
-    T = N * h
-    horizon = T + float(tail)
-    kernel = convoy_kernel(platoon, dt, h, horizon)
-    rows = int(round(horizon / (h / q))) + 1
-    H = toeplitz_rows(kernel, N, k_step, k_step // q, rows)
-    delta = h / q
-    a_n, v_n, x_n = node_matrices(N, h)
-    jmax = limits.max_jerk
-    jcap = jmax if jmax is not None else _FALLBACK_JMAX
-    v_sub = speed_matrix(N, h, speed_points)
-    margin = jcap * (h / speed_points) ** 2 / 8
-
-    # variables z = [J (N), s]; the minimax rows are generated lazily (below)
-    nz = N + 1
-    inf = np.inf
-    zcol = lambda m: np.zeros((m.shape[0], 1))  # noqa: E731
-    # a at the nodes (piecewise linear: exact bounds); v at speed_points points per interval, the
-    # last of which is node n + 1 (so node N carries v_N = 0); x_N = D
-    fixed = np.vstack([np.hstack([a_n, zcol(a_n)]), np.hstack([v_sub, zcol(v_sub)]), np.hstack([x_n[-1:], [[0.0]]])])
-    f_lo = np.concatenate([np.full(N, -limits.max_decel), np.zeros(v_sub.shape[0]), [D]])
-    f_hi = np.concatenate([np.full(N, limits.max_accel), np.full(v_sub.shape[0], limits.max_speed - margin), [D]])
-    f_lo[N - 1] = f_hi[N - 1] = 0.0  # a_N = 0
-    f_lo[N + v_sub.shape[0] - 1] = f_hi[N + v_sub.shape[0] - 1] = 0.0  # v_N = 0
-    fs = 1.0 / np.abs(fixed).max(axis=1)  # row scaling: x_N's coefficients are ~Dl^3 N^2, H's ~1e-2
-    fixed, f_lo, f_hi = fixed * fs[:, None], f_lo * fs, f_hi * fs
-    hrow = np.abs(H).max(axis=1)
-    hs = 1.0 / np.maximum(hrow, 1e-3 * hrow.max())  # rows before the response starts are ~0
-    lbx = np.full(nz, -inf)
-    ubx = np.full(nz, inf)
-    lbx[:N], ubx[:N] = -jcap, jcap
-    lbx[N] = 0.0
-    Q = np.zeros((nz, nz))
-    Dm = np.diff(np.eye(N), axis=0)
-    Q[:N, :N] += 2 * w_smooth / h * Dm.T @ Dm + 2 * _REGULARISATION * np.eye(N)
-    if w_energy:
-        Q[:N, :N] += 2 * w_energy * delta / T * (H.T @ H)
-    g = np.zeros(nz)
-    g[N] = 1.0
-    Qd = ca.DM(Q)
-    build_s = time.perf_counter() - t_build
-
-    # Constraint generation: few follower-jerk samples are active at the optimum (the peaks), and
-    # the dense active-set QP is cheap with few rows; start from a sparse subset, add the most
-    # violated samples until none exceeds the bound s by more than `_ROW_TOL`.
-    active = np.zeros(H.shape[0], dtype=bool)
-    active[::max(1, int(round(_SEED_SPACING / delta)))] = True
-    solve_s, iters, rounds, status = 0.0, 0, 0, ""
-    z = None
-    while True:
-        rounds += 1
-        Hk = H[active] * hs[active, None]
-        A = np.vstack([np.hstack([Hk, -hs[active, None]]), np.hstack([Hk, hs[active, None]]), fixed])
-        lba = np.concatenate([np.full(Hk.shape[0], -inf), np.zeros(Hk.shape[0]), f_lo])
-        uba = np.concatenate([np.zeros(Hk.shape[0]), np.full(Hk.shape[0], inf), f_hi])
-        Ad = ca.DM(A)
-        t0 = time.perf_counter()
-        with _quiet_stdout():
-            solver = ca.conic("convoy_qp", _QP, {"h": Qd.sparsity(), "a": Ad.sparsity()}, _QP_OPTS)
-            sol = solver(h=Qd, g=ca.DM(g), a=Ad, lba=ca.DM(lba), uba=ca.DM(uba), lbx=ca.DM(lbx), ubx=ca.DM(ubx))
-        solve_s += time.perf_counter() - t0
-        stats = solver.stats()
-        status = str(stats.get("return_status", ""))
-        iters += int(stats.get("iter_count", 0) or 0)
-        if not stats.get("success", False):
-            if "nfeasib" in status:
-                raise InfeasibleProfileError(
-                    f"infeasible: no lead profile covers {D:g} m in {T:g} s (N = {N} mesh steps of {h:g} s) "
-                    f"under these limits (qpOASES: {status})")
-            raise EvaluationError(f"convoy-optimal QP failed: qpOASES status {status!r}")
-        z = np.asarray(sol["x"], dtype=float).ravel()
-        excess = np.abs(H @ z[:N]) - z[N] * (1 + _ROW_TOL)
-        excess[active] = -inf
-        bad = np.flatnonzero(excess > 0)
-        if bad.size == 0 or rounds >= _MAX_ROUNDS:
-            break
-        active[bad[np.argsort(excess[bad])[::-1][:_ROWS_PER_ROUND]]] = True
-    J = z[:N]
-    # project onto the three end conditions exactly (the solver meets them to its tolerance)
-    E = np.vstack([a_n[-1], v_n[-1], x_n[-1]])
-    J = J + E.T @ np.linalg.solve(E @ E.T, np.array([0.0, 0.0, D]) - E @ J)
-    jt = np.zeros(N * k_step + 1)
-    jt[:N * k_step] = np.repeat(J, k_step)
-    x, v, a = _exact_kinematics(jt, dt)
-    # exact zeros at the stop (the rounding of the cumulative sums is ~1e-13)
-    a[-1], v[-1], x[-1] = 0.0, 0.0, D
-    v = np.where(np.abs(v) < 1e-9, np.maximum(v, 0.0), v)
-    desc = (f"min s + {w_smooth:g} sum (dJ)^2/Dl + {w_energy:g} sum_i int j_i^2 dt/T, |j_i| <= s sampled every "
-            f"{delta:g} s to T + {tail:g} s")
-    meta = {"status": status, "iterations": iters, "rounds": rounds, "active_samples": int(active.sum()),
-            "samples": int(H.shape[0]), "solve_time_s": solve_s,
-            "build_time_s": build_s, "objective": desc, "qp_worst_peak_jerk_mps3": float(z[N]),
-            "mesh_step_s": h, "mesh_intervals": N, "travel_time_exact_s": T, "distance_m": D,
-            **{f"limit_{k}": val for k, val in limits.as_dict().items()}}
-    return VelocityProfile(t=np.arange(jt.size) * dt, x=x, v=v, a=a, j=jt, name=name, smoothness=2, meta=meta)
+    N = _mesh_intervals(travel_time, h)
+    if jmap is None:
+        jmap = jerk_map(platoon, N * h, dt=dt, mesh_step=h, samples_per_step=q, tail=tail)
+    _check_map(jmap, dt, h, q)
+    pb, solved = _solve_verified(jmap, N, D, limits, float(tail), w_smooth, w_energy, speed_points, None)
+    build_s = time.perf_counter() - t_build - solved.solve_time_s
+    return _profile(jmap, pb, solved, D, limits, k_step, float(tail), w_smooth, w_energy, name, build_s)
 
 
-__all__ = ["convoy_kernel", "convoy_optimal_profile", "pulse_profile", "node_matrices", "speed_matrix",
-           "toeplitz_rows", "DEFAULT_MESH_STEP"]
+def _check_map(jm: Any, dt: float, h: float, q: int) -> None:
+    if not isinstance(jm, JerkMap):
+        raise EvaluationError(f"jmap: must be a JerkMap (evaluation.convoy_optimal.jerk_map), got {type(jm).__name__}")
+    if abs(jm.dt - dt) > 1e-12 or abs(jm.mesh_step - h) > 1e-12 or jm.samples_per_step != q:
+        raise EvaluationError(f"jmap: built for dt {jm.dt:g} s, mesh_step {jm.mesh_step:g} s, samples_per_step "
+                              f"{jm.samples_per_step}; asked for {dt:g} s, {h:g} s, {q}")
+
+
+# --------------------------------------------------------------------------------------------
+# The convoy-aware front
+
+
+@dataclass(frozen=True)
+class ConvoyFrontPoint:
+    """One convoy-optimal lead of a front, verified by a full simulation of the convoy.
+
+    ``worst_peak_jerk_mps3`` and ``worst_vdv_mps175`` are the simulated worst follower's
+    (`platoon.simulate` on the dt grid, `profiles.comfort.peak_jerk` and `profiles.comfort.vdv`
+    with its 1-32 Hz band weighting); ``qp_worst_peak_jerk_mps3`` the QP's predicted (sampled)
+    peak, a lower bound of the simulated one.
+    """
+
+    travel_time_s: float
+    profile: VelocityProfile
+    qp_worst_peak_jerk_mps3: float
+    worst_peak_jerk_mps3: float
+    worst_vdv_mps175: float
+    worst_vehicle: int
+    lead_jerk_cap_active: bool
+    response: Any = field(default=None, repr=False, compare=False)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready record (keys with units)."""
+        m = self.profile.meta
+        return {"travel_time_s": self.travel_time_s, "qp_worst_peak_jerk_mps3": self.qp_worst_peak_jerk_mps3,
+                "worst_peak_jerk_mps3": self.worst_peak_jerk_mps3, "worst_vdv_mps175": self.worst_vdv_mps175,
+                "worst_vehicle": self.worst_vehicle, "lead_peak_jerk_mps3": self.profile.peak_jerk,
+                "lead_jerk_cap_mps3": m["lead_jerk_cap_mps3"], "lead_jerk_cap_active": self.lead_jerk_cap_active,
+                "lead_jerk_cap_intervals": m["lead_jerk_cap_intervals"], "rounds": m["rounds"],
+                "active_samples": m["active_samples"]}
+
+
+#: Relative agreement demanded between the simulated follower jerk at the QP's samples and H J.
+SIMULATION_TOL = 1e-6
+
+
+def verify_by_simulation(profile: VelocityProfile, platoon: Any, jm: JerkMap, tail: float) -> tuple[Any, float]:
+    """Drive `profile` through `platoon` (1 ms simulation) and check the QP's follower-jerk map on it.
+
+    Returns the response and the largest |simulated jerk - H J| at the QP's samples relative to
+    the peak [-]; raises `OptimisationError` when it exceeds `SIMULATION_TOL` (the map would not
+    describe this convoy).
+    """
+    import platoon as pl
+
+    N = profile.meta["mesh_intervals"]
+    resp = pl.simulate(profile, platoon, dt=jm.dt, duration=N * jm.mesh_step + tail)
+    k_step = int(round(jm.mesh_step / jm.dt))
+    J = profile.j[:N * k_step:k_step]
+    H = jm.matrix(N, tail).reshape(jm.vehicles, -1, N)
+    pred = H @ J
+    sim = np.asarray(resp.j, dtype=float)[:, ::k_step // jm.samples_per_step][:, :pred.shape[1]]
+    m = min(sim.shape[1], pred.shape[1])
+    err = float(np.max(np.abs(sim[:, :m] - pred[:, :m]))) / max(float(np.max(np.abs(pred))), 1e-12)
+    if not err <= SIMULATION_TOL:
+        raise OptimisationError(f"convoy-optimal lead at travel time {N * jm.mesh_step:g} s: the simulated follower "
+                                f"jerk differs from the QP's map by {err:.3g} (relative) > {SIMULATION_TOL:g}",
+                                "simulation mismatch")
+    return resp, err
+
+
+def convoy_optimal_front(distance: float, limits: ProfileLimits, platoon: Any, times: Sequence[float], *,
+                         dt: float = 1e-3, mesh_step: float = DEFAULT_MESH_STEP,
+                         samples_per_step: int = DEFAULT_SAMPLES_PER_STEP, tail: float = DEFAULT_TAIL,
+                         w_smooth: float = DEFAULT_W_SMOOTH, w_energy: float = DEFAULT_W_ENERGY,
+                         speed_points: int = 2, skip_infeasible: bool = True,
+                         progress: Callable[[str], None] | None = None) -> list[ConvoyFrontPoint]:
+    """Convoy-optimal leads at several travel times, each verified by a full simulation.
+
+    The follower-jerk map is built once for the longest time; the QPs are solved in increasing T,
+    each warm started with the follower samples active at the previous one (module notes).
+
+    Parameters
+    ----------
+    distance, limits, platoon, dt, mesh_step, samples_per_step, tail, w_smooth, w_energy, speed_points
+        As `convoy_optimal_profile`.
+    times : sequence of float [s]
+        Travel times (each rounded down to a whole number of mesh steps; duplicates after the
+        rounding are solved once).
+    skip_infeasible : bool
+        Leave out travel times too short for the limits (default) instead of raising.
+    progress : callable, optional
+        Called with one line per point.
+
+    Returns
+    -------
+    list of ConvoyFrontPoint in increasing travel time: the profile (meta as
+    `convoy_optimal_profile`), the QP's predicted and the simulated worst follower's peak jerk
+    [m/s^3], the simulated worst VDV [m/s^1.75], whether the lead's jerk cap binds.
+    """
+    from profiles import comfort
+
+    D, k_step, q = _check_options(distance, limits, dt, mesh_step, samples_per_step, speed_points, w_smooth,
+                                  w_energy, tail)
+    h = k_step * dt
+    try:
+        seq = list(times)
+    except TypeError:
+        raise EvaluationError(f"times: must be a sequence of travel times [s], got {times!r}") from None
+    if not seq:
+        raise EvaluationError("times: must hold at least one travel time [s]")
+    Ns = sorted(set(_mesh_intervals(t, h) for t in seq))
+    say = progress or (lambda _msg: None)
+    t0 = time.perf_counter()
+    jm = jerk_map(platoon, Ns[-1] * h, dt=dt, mesh_step=h, samples_per_step=q, tail=tail)
+    build_s = time.perf_counter() - t0
+    out: list[ConvoyFrontPoint] = []
+    warm: np.ndarray | None = None
+    prev_N = 0
+    for k, N in enumerate(Ns, 1):
+        if warm is not None:
+            warm = _shift_active(warm, jm, prev_N, N, float(tail), (N - 1) + (speed_points * N - 1))
+        try:
+            pb, solved = _solve_verified(jm, N, D, limits, float(tail), w_smooth, w_energy, speed_points, warm)
+        except InfeasibleProfileError:
+            if not skip_infeasible:
+                raise
+            say(f"[{k}/{len(Ns)}] T = {N * h:g} s: infeasible under these limits, left out")
+            continue
+        prof = _profile(jm, pb, solved, D, limits, k_step, float(tail), w_smooth, w_energy,
+                        f"convoy-optimal T={N * h:.2f} s", build_s if not out else 0.0)
+        warm, prev_N = _binding(pb, solved), N
+        resp, _ = verify_by_simulation(prof, platoon, jm, float(tail))
+        pj = [comfort.peak_jerk(resp.a[i], dt) for i in range(resp.a.shape[0])]
+        vd = [comfort.vdv(resp.a[i], dt) for i in range(resp.a.shape[0])]
+        worst = int(np.argmax(pj))
+        pt = ConvoyFrontPoint(N * h, prof, prof.meta["qp_worst_peak_jerk_mps3"], float(pj[worst]), float(max(vd)),
+                              worst + 1, bool(prof.meta["lead_jerk_cap_active"]), resp)
+        say(f"[{k}/{len(Ns)}] T = {N * h:g} s: worst follower peak jerk {pt.worst_peak_jerk_mps3:.4f} m/s^3 "
+            f"(QP {pt.qp_worst_peak_jerk_mps3:.4f}), VDV {pt.worst_vdv_mps175:.5f} m/s^1.75"
+            + ("; jerk cap binds" if pt.lead_jerk_cap_active else ""))
+        out.append(pt)
+    return out
+
+
+#: Relative closeness to the bound s at which a follower sample counts as binding (warm start),
+#: and the neighbours on each side carried with it [samples] (the peaks move as T changes).
+_BINDING_REL = 3e-3
+_BINDING_DILATE = 2
+
+
+def _binding(pb: _Problem, solved: _Solved) -> np.ndarray:
+    """The follower rows (each side) near the bound s at the optimum, with their neighbours, and
+    the lead rows near theirs: the warm start of the next travel time, shape (nF,), (2, vehicles, rows)."""
+    z = solved.z
+    s = z[pb.N]
+    y = (pb.H @ z[:pb.N]).reshape(pb.vehicles, -1)
+    near = np.stack([y >= s * (1 - _BINDING_REL), -y >= s * (1 - _BINDING_REL)])
+    out = near.copy()
+    for d in range(1, _BINDING_DILATE + 1):
+        out[..., d:] |= near[..., :-d]
+        out[..., :-d] |= near[..., d:]
+    GF = pb.G[:pb.nF] @ z
+    lead = (GF >= pb.hi[:pb.nF] - _BINDING_REL) | (GF <= pb.lo[:pb.nF] + _BINDING_REL)
+    return lead, out
+
+
+def _shift_active(warm: tuple[np.ndarray, np.ndarray], jm: JerkMap, n_old: int, n_new: int, tail: float,
+                  nF_new: int) -> np.ndarray:
+    """Carry the warm rows of `_binding` from N_old to N_new mesh steps, as a catalogue mask.
+
+    A motion over a longer time is, to first order, the old one stretched in time: a row at time
+    t <= T_old moves to t T_new / T_old, a row in the tail after the stop moves with the stop.
+    """
+    lead_old, fol = warm
+    r_new = jm.rows(n_new, tail)
+    q = jm.samples_per_step
+
+    def carry(k: np.ndarray, end_old: int, end_new: int, size: int) -> np.ndarray:
+        k = np.where(k <= end_old, np.rint(k * (end_new / end_old)).astype(int), k + (end_new - end_old))
+        return k[(k >= 0) & (k < size)]
+
+    out = np.zeros((2, jm.vehicles, r_new), dtype=bool)
+    side, veh, k = np.nonzero(fol)
+    k = np.where(k <= n_old * q, np.rint(k * (n_new / n_old)).astype(int), k + (n_new - n_old) * q)
+    keep = (k >= 0) & (k < r_new)
+    out[side[keep], veh[keep], k[keep]] = True
+    lead = np.zeros(nF_new, dtype=bool)
+    # the lead rows: a at nodes 1..N-1, then v at speed points 1..(points N - 1), both in time order
+    pts = (lead_old.size - (n_old - 1)) // n_old
+    lead[carry(np.flatnonzero(lead_old[:n_old - 1]), n_old - 1, n_new - 1, n_new - 1)] = True
+    lead[n_new - 1 + carry(np.flatnonzero(lead_old[n_old - 1:]), pts * n_old - 1, pts * n_new - 1,
+                           pts * n_new - 1)] = True
+    return np.concatenate([lead, out.reshape(-1)])
+
+
+__all__ = ["convoy_kernel", "convoy_optimal_profile", "convoy_optimal_front", "ConvoyFrontPoint", "JerkMap",
+           "jerk_map", "pulse_profile", "node_matrices", "speed_matrix", "toeplitz_rows", "verify_kkt",
+           "verify_by_simulation", "cap_note", "DEFAULT_MESH_STEP"]
