@@ -511,7 +511,11 @@ def min_time_gap(gap: Any, v: Any, *, moving_speed: float = MOVING_SPEED) -> flo
 
 
 def _min_time_gap(g: np.ndarray, s: np.ndarray, moving_speed: float) -> float:
-    """`min_time_gap` of validated, equal-shaped gap [m] and speed [m/s] traces [s]."""
+    """`min_time_gap` of validated, equal-shaped gap [m] and speed [m/s] traces [s] (compiled:
+    `time_gap_scan`, where numba is available)."""
+    kernel = _gap_kernel()
+    if kernel is not None and g.ndim == 1:
+        return float(kernel(g, s, float(moving_speed)))
     moving = s > moving_speed
     if not np.any(moving):
         return math.inf
@@ -569,7 +573,9 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
     None where the grid is too coarse), e.g. for several vehicles in one call.
     """
     band_ok, wd_ok = weightings_needed(dt)
-    if weighted is None:
+    if weighted is None and band_ok and wd_ok:
+        weighted = comfort.filter_pair_trusted(a, dt, "band", "wd")
+    elif weighted is None:
         weighted = (comfort.filter_trusted(a, dt, "band") if band_ok else None,
                     comfort.filter_trusted(a, dt, "wd") if wd_ok else None)
     aw_band, aw_wd = weighted
@@ -582,8 +588,8 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
         outside, reversals = _time_outside(a, dt, COMFORT_ACCEL), _sign_reversals(a, DEFAULT_SIGN_DEAD_BAND)
     else:
         kr, kp, kb, km, kt_max, kt_peak, n_out, reversals = scan(
-            t, a, k0, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, PLATEAU_TOLERANCE, 0.9,
-            COMFORT_ACCEL)
+            t, a, k0, float(a.max()), RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND,
+            PLATEAU_TOLERANCE, 0.9, COMFORT_ACCEL)
         response = max(_crossing_at(t, a, RESPONSE_THRESHOLD, k0, kr)[0] - t0, 0.0)
         if kp < 0:
             bump = stumble_ = 0.0
@@ -607,12 +613,13 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
 
 
 # ---------------------------------------------------------------------------------------- compiled scan
-def trace_scan(t, a, k0, threshold, dead_band, rest_band, tol, fraction, limit):
+def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction, limit):
     """The sample indices and counts behind the measures of one trace, in a few loops that stop
     where the definitions stop (numba kernel of `measures_trusted`; tested equal to the NumPy
     functions above on every packaged trace and on random ones).
 
-    Returns (kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals): kr the first sample at or
+    amax is the trace's maximum, a.max() (NumPy's vectorised pass is faster than a loop). Returns
+    (kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals): kr the first sample at or
     after k0 with a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`),
     kb the first sample at or after k0 reaching fraction * a[kp] (the bump's level), km the
     global maximum's plateau start (`kick`), kt_max and kt_peak the first troughs after km and
@@ -635,11 +642,7 @@ def trace_scan(t, a, k0, threshold, dead_band, rest_band, tol, fraction, limit):
             if a[k] >= level:
                 kb = k
                 break
-    amax = a[0]
-    for k in range(1, n):
-        if a[k] > amax:
-            amax = a[k]
-    km = _first_near(a, 0, n, amax, tol)
+    km = _first_near(a, 0, n, amax, tol)  # amax = a.max(), NumPy's (vectorised) pass
     kt_max = _trough(t, a, km, dead_band, rest_band, tol)
     kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
     n_outside = 0
@@ -734,6 +737,39 @@ def _trough(t, a, kp, dead_band, rest_band, tol):
     return _first_near(a, kp, stop, low, tol)
 
 
+def time_gap_scan(g, s, moving_speed):
+    """min of g / s over the samples with s > moving_speed, inf if none (numba kernel of
+    `_min_time_gap`: the same quotients, so the same minimum)."""
+    low = math.inf
+    for k in range(g.shape[0]):
+        if s[k] > moving_speed:
+            q = g[k] / s[k]
+            if q < low:
+                low = q
+    return low
+
+
+@lru_cache(maxsize=1)
+def _gap_kernel():
+    """`time_gap_scan` compiled by numba, or None (see `_scan_kernel`)."""
+    try:
+        import numba
+        from numba import types
+    except Exception:
+        return None
+    if numba.config.DISABLE_JIT:
+        return None
+    arr = types.Array(types.float64, 1, "A", readonly=True)
+    sig = types.float64(arr, arr, types.float64)
+    try:
+        try:
+            return numba.njit(sig, cache=True, nogil=True)(time_gap_scan)
+        except RuntimeError:
+            return numba.njit(sig, nogil=True)(time_gap_scan)
+    except Exception:
+        return None
+
+
 @lru_cache(maxsize=1)
 def _scan_kernel():
     """`trace_scan` compiled by numba (machine code cached on disk), or None when numba is
@@ -759,7 +795,7 @@ def _scan_kernel():
         rise = jit(types.intp(anyarr, i8, f8, f8))(_with_globals(_rise_peak, g))
         g["_rise_peak"] = rise
         g["_trough"] = jit(types.intp(anyarr, anyarr, i8, f8, f8, f8))(_with_globals(_trough, g))
-        sig = types.UniTuple(types.intp, 8)(anyarr, anyarr, i8, f8, f8, f8, f8, f8, f8)
+        sig = types.UniTuple(types.intp, 8)(anyarr, anyarr, i8, f8, f8, f8, f8, f8, f8, f8)
         return jit(sig)(_with_globals(trace_scan, g))
     except Exception:
         return None

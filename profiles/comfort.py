@@ -264,6 +264,83 @@ def sos_steps(sos, x, y):
 MAX_SECTIONS = 4
 
 
+def sos_pair_steps(sa, sb, x, ya, yb):
+    """ya, yb = x filtered by the sections sa (2 of them) and sb (3), from rest, in one pass (numba
+    kernel): each output bit for bit `sos_steps`' (the same operations in the same order).
+
+    Filtering is latency bound (each sample waits for the previous one's result), so two
+    independent filters stepped side by side cost little more than one: the band limiting and
+    Wd of `filter_pair_trusted`, the two weightings every driveability row needs.
+    """
+    p00, p01, p02, q01, q02 = sa[0, 0], sa[0, 1], sa[0, 2], sa[0, 4], sa[0, 5]
+    p10, p11, p12, q11, q12 = sa[1, 0], sa[1, 1], sa[1, 2], sa[1, 4], sa[1, 5]
+    b00, b01, b02, a01, a02 = sb[0, 0], sb[0, 1], sb[0, 2], sb[0, 4], sb[0, 5]
+    b10, b11, b12, a11, a12 = sb[1, 0], sb[1, 1], sb[1, 2], sb[1, 4], sb[1, 5]
+    b20, b21, b22, a21, a22 = sb[2, 0], sb[2, 1], sb[2, 2], sb[2, 4], sb[2, 5]
+    u00 = u01 = u10 = u11 = 0.0
+    z00 = z01 = z10 = z11 = z20 = z21 = 0.0
+    for n in range(x.shape[0]):
+        x0 = x[n]
+        x_cur = x0
+        x_new = p00 * x_cur + u00
+        u00 = p01 * x_cur - q01 * x_new + u01
+        u01 = p02 * x_cur - q02 * x_new
+        x_cur = x_new
+        x_new = p10 * x_cur + u10
+        u10 = p11 * x_cur - q11 * x_new + u11
+        u11 = p12 * x_cur - q12 * x_new
+        ya[n] = x_new
+        x_cur = x0
+        x_new = b00 * x_cur + z00
+        z00 = b01 * x_cur - a01 * x_new + z01
+        z01 = b02 * x_cur - a02 * x_new
+        x_cur = x_new
+        x_new = b10 * x_cur + z10
+        z10 = b11 * x_cur - a11 * x_new + z11
+        z11 = b12 * x_cur - a12 * x_new
+        x_cur = x_new
+        x_new = b20 * x_cur + z20
+        z20 = b21 * x_cur - a21 * x_new + z21
+        z21 = b22 * x_cur - a22 * x_new
+        yb[n] = x_new
+
+
+@lru_cache(maxsize=1)
+def _pair_kernel():
+    """`sos_pair_steps` compiled by numba, or None (see `_sos_kernel`)."""
+    try:
+        import numba
+        from numba import types
+    except Exception:
+        return None
+    if numba.config.DISABLE_JIT:
+        return None
+    f8 = types.float64
+    sec = types.Array(f8, 2, "C", readonly=True)
+    sig = types.void(sec, sec, types.Array(f8, 1, "A", readonly=True), types.Array(f8, 1, "C"), types.Array(f8, 1, "C"))
+    try:
+        try:
+            return numba.njit(sig, cache=True, nogil=True)(sos_pair_steps)
+        except RuntimeError:
+            return numba.njit(sig, nogil=True)(sos_pair_steps)
+    except Exception:
+        return None
+
+
+def filter_pair_trusted(a: np.ndarray, dt: float, first: str = "band", second: str = "wd",
+                        out: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(`filter_trusted` of a 1-D trace by `first`, and by `second`), in one pass when the two
+    have 2 and 3 sections (band and Wd: `sos_pair_steps`); bit for bit the two separate calls."""
+    sa, sb = _sections(first, 1.0 / dt), _sections(second, 1.0 / dt)
+    kernel = _pair_kernel() if sa.shape[0] == 2 and sb.shape[0] == 3 and a.ndim == 1 else None
+    if kernel is None:
+        return (filter_trusted(a, dt, first, None if out is None else out[0]),
+                filter_trusted(a, dt, second, None if out is None else out[1]))
+    ya, yb = (np.empty(a.shape) for _ in range(2)) if out is None else out
+    kernel(sa, sb, np.asarray(a, dtype=np.float64), ya, yb)
+    return ya, yb
+
+
 @lru_cache(maxsize=1)
 def _sos_kernel():
     """`sos_steps` compiled by numba (cached on disk beside this file, like `platoon.recursion`),
@@ -342,5 +419,5 @@ def jerk_sq_integral(a: Any, dt: float) -> float:
 
 
 __all__ = ["WEIGHTINGS", "analog_weighting", "analog_gain", "digital_weighting", "digital_gain",
-           "min_sample_rate", "weighted", "check_sample_rate", "filter_trusted", "dose", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
+           "min_sample_rate", "weighted", "check_sample_rate", "filter_trusted", "filter_pair_trusted", "dose", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
            "rms_jerk", "jerk_sq_integral"]
