@@ -35,7 +35,7 @@ Hessian are evaluated once; the states are then eliminated, `S` mapping w to the
 and re-solved along a front by changing bounds, warm started:
 
 ``"jerk"`` (`JerkQP`)
-    min 1/2 w' P w, P = 2 diag(f), subject to the condensed rows: a dense QP solved by DAQP
+    min sum f_k w_k^2 subject to the condensed rows: a dense QP solved by DAQP
     (`profiles.qp.solve_qp`), warm started from the previous point's working set.
 ``"peak-jerk"`` (`PeakJerkLP`)
     min s subject to -s <= w_k <= s and the rows: an LP, one HiGHS model (dual simplex, in the
@@ -80,7 +80,7 @@ import numpy as np
 from .errors import ProfileError
 from .kinematics import flow
 from .limits import OBJECTIVES, ProfileLimits
-from .qp import SOLVED, LPModel, OptimisationError, QPResult, solve_qp
+from .qp import MAX_ITER, SOLVED, LPModel, OptimisationError, QPResult, solve_qp
 
 #: Comfort objectives (minimised at a fixed travel time).
 COMFORT_OBJECTIVES = ("jerk", "peak-jerk", "vdv")
@@ -91,6 +91,11 @@ ACCEPTED_STATUSES = (SOLVED, "Solved_To_Acceptable_Level")
 #: Band-limiting high-pass of `profiles.comfort` ("band"): two-pole Butterworth at 1 Hz.
 _HP_OMEGA = 2 * math.pi * 1.0
 _HP_ZETA = math.sqrt(2) / 2
+
+#: Largest accepted complementarity gap of IPOPT's VDV answer, relative to 1 + |grad f . x| of the
+#: objective scaled to ~1 (`profiles.qp.residuals`): IPOPT stops (tol 1e-9) with a gap of
+#: 5e-9 to 1.2e-8 on the paper's trip, i.e. the surrogate within ~1e-8 of its optimum.
+IPOPT_GAP_TOL = 1e-7
 
 _INF = math.inf
 _IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
@@ -270,19 +275,44 @@ def _label(T: float) -> str:
 
 
 class JerkQP:
-    """Minimum integral of j^2 at a travel time T on a `ConvexMesh`: a dense QP for DAQP (module notes)."""
+    """Minimum integral of j^2 at a travel time T on a `ConvexMesh`: a dense QP for DAQP (module notes).
+
+    The variables handed to the solver are the changes of normalised acceleration over each
+    interval, d_k = w_k f_k, rather than the jerks w_k: on a mesh with intervals of very different
+    lengths (a 2.6 ms jerk phase beside 6 s ones, as on the stand-in mesh of a motion without a
+    jerk limit) the jerks differ by 1e5 in size and DAQP then reported a feasible problem
+    infeasible; the d_k are all of the size of the acceleration range. Energy: sum d_k^2 / f_k.
+    When DAQP fails, PIQP (interior point, `RETRY_ITER` iterations at most) is tried before the
+    failure is reported (measured: it solved that stand-in mesh in 32 iterations).
+    """
+
+    #: Iteration cap of the PIQP retry.
+    RETRY_ITER = 500
 
     def __init__(self, mesh: ConvexMesh):
         self.mesh = mesh
+        f = mesh.fractions
+        self._A = mesh.A / f[None, :]
+        self._P = np.diag(2.0 / f)
 
     def solve(self, ocp: OCP, T: float, warm: QPResult | None = None, max_iter: int = 10_000) -> MeshSolution:
         """Solve at T [s], DAQP starting from `warm`'s working set (the previous point's solution)."""
         m = self.mesh
+        f = m.fractions
         lo, hi, jn = m.bounds(ocp, T)
-        r = solve_qp(m.P, np.zeros(m.n), m.A, lo, hi, lb=-jn, ub=jn, warm=warm, solver="daqp", label=_label(T),
-                     max_iter=max_iter)
-        value = ocp.distance**2 / T**5 * r.objective  # 1/2 w' P w = sum f w^2
-        return m.solution(ocp, T, r.x, r.status, r.iterations, r.solve_time_s, value, {"qp": r})
+        args = (self._P, np.zeros(m.n), self._A, lo, hi)
+        try:
+            r = solve_qp(*args, lb=-jn * f, ub=jn * f, warm=warm, solver="daqp", label=_label(T), max_iter=max_iter)
+        except OptimisationError as exc:
+            if exc.status == MAX_ITER:  # the caller's cap: respected, not retried
+                raise
+            try:
+                r = solve_qp(*args, lb=-jn * f, ub=jn * f, solver="piqp", label=_label(T),
+                             max_iter=min(max_iter, self.RETRY_ITER))
+            except OptimisationError:
+                raise exc from None
+        value = ocp.distance**2 / T**5 * r.objective  # 1/2 d' P d = sum f w^2
+        return m.solution(ocp, T, r.x / f, r.status, r.iterations, r.solve_time_s, value, {"qp": r})
 
 
 class PeakJerkLP:
@@ -431,6 +461,8 @@ class VdvTranscription:
         self._solvers = {wm: ca.nlpsol(f"vdv{n}_{wm}", "ipopt", nlp, _ipopt_options(wm, max_iter, linear=True))
                          for wm in (False, True)}
         self._measure = ca.Function("measure", [nlp["x"], nlp["p"]], [f])
+        # for verification: the objective's gradient and the (constant) Jacobian of the linear rows
+        self._kkt = ca.Function("kkt", [nlp["x"], nlp["p"]], [ca.gradient(f, nlp["x"]), ca.jacobian(nlp["g"], nlp["x"])])
         self._sizes = [n + 1, n + 1, n + 1, n, n + 1, n + 1]
 
     def _params(self, h: np.ndarray, scale: float) -> np.ndarray:
@@ -477,8 +509,17 @@ class VdvTranscription:
             lam = (np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
             if status not in ACCEPTED_STATUSES or float(res["f"]) > 0.5:
                 break
+        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale}
+        if status in ACCEPTED_STATUSES:  # IPOPT's word is not trusted either (profiles.qp notes)
+            from .qp import check, residuals
+
+            grad, jac = self._kkt(x0, args["p"])
+            kkt = residuals(None, np.asarray(grad).ravel(), _dense(jac), bounds["lbg"], bounds["ubg"], x0, lam[1],
+                            lam[0], bounds["lbx"], bounds["ubx"])
+            check(kkt, _label(float(np.sum(h))), "IPOPT", gap_tol=IPOPT_GAP_TOL)
+            extra["residuals"] = kkt
         x, v, a, u, z1, z2 = np.split(x0, np.cumsum(self._sizes)[:-1])
-        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale, "z": (z1, z2)}
+        extra["z"] = (z1, z2)
         return MeshSolution(h.copy(), x, v, a, u, status, iters, wall, float(res["f"]) / scale, extra)
 
 

@@ -227,17 +227,21 @@ def _finite_jerk_time_optimal(distance: float, limits: ProfileLimits, T: float) 
     Without a jerk limit the ramp's mesh is infeasible just above the minimum time (its corners
     need acceleration jumps, which a mesh interval can only approximate). The time-optimal motion
     under a jerk limit J with T_min(J) <= T, stretched to T, is a finite-jerk motion within all
-    limits; its mesh makes the comfort problem feasible. J starts from T_min(J) ~ T_ramp +
-    (a + d) / (2 J) (cruise at vmax, both acceleration limits reached) and doubles until it fits.
+    limits; its mesh makes the comfort problem feasible. J is chosen so that T_min(J) lies
+    halfway between the ramp's time and T, which leaves the stretched motion strictly inside the
+    limits (a motion arriving just by T would leave the problem's feasible set a sliver, which an
+    active-set solver may declare empty): from T_min(J) ~ T_ramp + (a + d) / (2 J) (cruise at
+    vmax, both acceleration limits reached), doubled until it fits.
     """
     from .ranges import JERK
 
     t_ramp = _ramp_time(distance, limits)
-    jerk = 1.5 * (limits.max_accel + limits.max_decel) / (2 * max(T - t_ramp, 1e-12 * T))
+    target = T - 0.5 * (T - t_ramp)
+    jerk = (limits.max_accel + limits.max_decel) / max(T - t_ramp, 1e-12 * T)
     for _ in range(_FALLBACK_DOUBLINGS):
         jerk = min(jerk, JERK.high)  # the stand-in limit stays in the range a user may give
         opt = _time_optimal(distance, ProfileLimits(limits.max_speed, limits.max_accel, limits.max_decel, jerk))
-        if opt.travel_time <= T * (1 - 1e-7):
+        if opt.travel_time <= target:
             return opt
         if jerk >= JERK.high:
             break

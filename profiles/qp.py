@@ -89,11 +89,11 @@ class Residuals:
     gap: float
     objective: float
 
-    def failures(self) -> list[str]:
-        """Which residuals exceed `PRIMAL_TOL`, `DUAL_TOL`, `GAP_TOL` (empty when accepted)."""
+    def failures(self, gap_tol: float = GAP_TOL) -> list[str]:
+        """Which residuals exceed `PRIMAL_TOL`, `DUAL_TOL`, `GAP_TOL` (or ``gap_tol``); empty when accepted."""
         out = []
         for name, val, tol in (("primal violation", self.primal, PRIMAL_TOL), ("dual residual", self.dual, DUAL_TOL),
-                               ("duality gap", self.gap, GAP_TOL)):
+                               ("duality gap", self.gap, gap_tol)):
             if not val <= tol:  # NaN fails too
                 out.append(f"{name} {val:.2e} > {tol:.0e}")
         return out
@@ -191,9 +191,13 @@ def residuals(P: np.ndarray | None, q: np.ndarray, A: np.ndarray | SparseRows, l
                      gap=(c1 + c2) / (1.0 + abs(obj)), objective=obj)
 
 
-def check(res: Residuals, label: str, solver: str) -> None:
-    """OptimisationError naming `label` when `res` fails any tolerance of the module notes."""
-    bad = res.failures()
+def check(res: Residuals, label: str, solver: str, gap_tol: float = GAP_TOL) -> None:
+    """OptimisationError naming `label` when `res` fails any tolerance of the module notes.
+
+    ``gap_tol`` replaces `GAP_TOL` for an interior-point answer, whose complementarity is the
+    barrier parameter times the number of bounds when it stops (the caller states its own).
+    """
+    bad = res.failures(gap_tol)
     if bad:
         raise OptimisationError(f"{label}: {solver} returned a point that fails verification: {'; '.join(bad)}",
                                 "verification failed")

@@ -92,7 +92,8 @@ def _uniform_case():
 
 def test_a_perturbed_qp_answer_is_rejected_naming_the_point(monkeypatch):
     """DAQP made to return its optimum nudged by 1e-6 (relative), still called "solved":
-    verification must refuse it and say which travel time and which residual failed."""
+    verification must refuse it and say which travel time and which residual failed; the jerk
+    QP then falls back to PIQP, whose verified answer is the true optimum."""
     import daqp
 
     ocp, mesh = _uniform_case()
@@ -104,10 +105,14 @@ def test_a_perturbed_qp_answer_is_rejected_naming_the_point(monkeypatch):
         return x * (1 + 1e-6), f, flag, info
 
     monkeypatch.setattr(daqp, "solve", nudged)
+    lo, hi, jn = mesh.bounds(ocp, 61.0)
     with pytest.raises(OptimisationError, match=r"^travel time 61\.0000 s: daqp returned a point that fails "
                                                 r"verification: primal violation") as info:
-        JerkQP(mesh).solve(ocp, 61.0)
+        qp.solve_qp(mesh.P, np.zeros(mesh.n), mesh.A, lo, hi, lb=-jn, ub=jn, label="travel time 61.0000 s")
     assert info.value.status == "verification failed"
+    rescued = JerkQP(mesh).solve(ocp, 61.0)
+    assert rescued.extra["qp"].solver == "piqp" and good.extra["qp"].solver == "daqp"
+    assert rescued.objective_value == pytest.approx(good.objective_value, rel=1e-8)
     assert good.success and good.extra["qp"].residuals.primal < qp.PRIMAL_TOL
 
 

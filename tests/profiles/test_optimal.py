@@ -161,7 +161,8 @@ def test_front_is_monotone_and_spans_min_time_to_slack(jerk_front):
     assert times[-1] == pytest.approx(1.5 * times[0], rel=1e-9)
     np.testing.assert_allclose(np.diff(times), np.diff(times)[0], rtol=1e-9)  # evenly spread
     assert np.all(np.diff(m) < 0)  # more time, less integral j^2
-    assert all(p.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") for p in f.points)
+    assert f.points[0].status == "analytic"  # the time-optimal motion, in closed form
+    assert all(p.status == "Solve_Succeeded" for p in f.points[1:])  # each verified (profiles.qp)
 
 
 def test_every_front_profile_meets_its_limits_at_1ms(jerk_front):
@@ -227,7 +228,7 @@ def test_solver_failure_is_typed_and_carries_the_status():
     with pytest.raises(OptimisationError) as info:
         optimise(720, ProfileLimits(15.4, 2.5, 2.5, 2.0), "jerk", points=3, n_intervals=50, max_iter=2)
     assert info.value.status == "Maximum_Iterations_Exceeded"
-    assert "Maximum_Iterations_Exceeded" in str(info.value) and "travel time 59.5" in str(info.value)
+    assert "Maximum_Iterations_Exceeded" in str(info.value) and "travel time 67.7041 s" in str(info.value)
     assert isinstance(info.value, RuntimeError)
     for objective in ("peak-jerk", "vdv"):  # the LP's simplex and IPOPT have their caps too
         with pytest.raises(OptimisationError, match="Maximum_Iterations_Exceeded"):
