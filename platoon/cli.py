@@ -29,12 +29,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 from typing import Sequence
 
 from typing import TYPE_CHECKING
 
-from profiles.cliutil import add_version, OneLineParser, console_entry, positive_int
+from profiles.cliutil import add_verbosity, add_version, OneLineParser, Reporter, console_entry, positive_int
 from profiles.errors import ProfileError
 
 if TYPE_CHECKING:
@@ -142,6 +143,7 @@ def _show(args: argparse.Namespace) -> int:
 def _simulate(args: argparse.Namespace) -> int:
     from .composition import ScenarioError, packaged_names
 
+    say = Reporter.from_args(f"{PROG} simulate", args)
     if args.list:
         try:
             return _listing(args.json)
@@ -157,8 +159,12 @@ def _simulate(args: argparse.Namespace) -> int:
         out = Path(args.out) if args.out else None
         if out is not None and out.exists() and not out.is_dir():
             raise ScenarioError([f"--out {out}: exists and is not a folder"])
+        say.progress(f"simulating {scenario.name}: {scenario.platoon.n} vehicles, "
+                     f"{round(scenario.duration / scenario.dt) + 1:,} samples of {scenario.dt:g} s")
+        t0 = time.perf_counter()
         # without --out only the summary is wanted: no trajectories are kept (memory O(samples))
         response = scenario.simulate(store=out is not None)
+        say.detail(f"simulated in {time.perf_counter() - t0:.3f} s")
     except _user_errors() as exc:
         for line in str(exc).splitlines():
             sys.stderr.write(f"{line}\n")
@@ -179,7 +185,7 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(summary_markdown(doc))
     if out is not None:
-        sys.stderr.write(f"{PROG} simulate: wrote {out}/\n")  # on stderr: stdout is the table or the JSON
+        say.note(f"wrote {out}/")  # on stderr: stdout is the table or the JSON
     return 0
 
 
@@ -203,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plot", action="store_true", help="do not draw convoy.png")
     p.add_argument("--list", action="store_true", help="list the packaged scenarios (with --json: and their "
                                                         "descriptions) and exit")
+    add_verbosity(p)
     p.set_defaults(func=_simulate)
     s = sub.add_parser("show", help="print a scenario resolved (extends merged, --set applied) as YAML to copy",
                        description="Print a scenario (YAML file or packaged name) with extends merged, --set "

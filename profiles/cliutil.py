@@ -75,6 +75,60 @@ def add_version(parser: argparse.ArgumentParser) -> None:
                         help="print the version and exit")
 
 
+def add_verbosity(parser: argparse.ArgumentParser) -> None:
+    """``--quiet`` and ``--verbose``, the same two flags on every command (`Reporter` reads them)."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("-q", "--quiet", action="store_true",
+                       help="nothing on stderr but errors (no progress, no notes)")
+    group.add_argument("-v", "--verbose", action="store_true",
+                       help="progress on stderr even when it is not a terminal, and the details of each step")
+
+
+class Reporter:
+    """What a command tells its user on stderr besides errors; stdout holds only its result.
+
+    Three kinds of message, after one rule for every command:
+
+    ``progress``
+        Where a long run stands ("[3/10] simulating fig09"). Shown when stderr is a terminal,
+        as git does, or with ``--verbose``; never with ``--quiet``: a log or a test capturing
+        stderr is not filled with it.
+    ``note``
+        What the user should know about the result: a file written, a limit that binds. Shown
+        unless ``--quiet``.
+    ``detail``
+        Solver statistics, timings: ``--verbose`` only.
+    """
+
+    def __init__(self, prog: str, quiet: bool = False, verbose: bool = False, stream: Any = None):
+        self.prog = prog
+        self.quiet = bool(quiet)
+        self.verbose = bool(verbose) and not self.quiet
+        self.stream = sys.stderr if stream is None else stream
+        tty = getattr(self.stream, "isatty", None)
+        self.show_progress = self.verbose or (not self.quiet and bool(tty and tty()))
+
+    @classmethod
+    def from_args(cls, prog: str, args: argparse.Namespace) -> "Reporter":
+        return cls(prog, getattr(args, "quiet", False), getattr(args, "verbose", False))
+
+    def _say(self, msg: str) -> None:
+        self.stream.write(f"{self.prog}: {msg}\n")
+        self.stream.flush()
+
+    def progress(self, msg: str) -> None:
+        if self.show_progress:
+            self._say(msg)
+
+    def note(self, msg: str) -> None:
+        if not self.quiet:
+            self._say(msg)
+
+    def detail(self, msg: str) -> None:
+        if self.verbose:
+            self._say(msg)
+
+
 def in_range(rng: "Any", none: str | None = None) -> Callable[[str], float | None]:
     """An argparse type: a number in the `profiles.ranges.Range` `rng` (the library's own message).
 

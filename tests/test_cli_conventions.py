@@ -58,3 +58,45 @@ def test_help_does_not_load_the_numerics(command):
             "if m in sys.modules))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and proc.stdout.strip() == ""
+
+
+class _Stream:
+    def __init__(self, tty: bool):
+        self.tty, self.text = tty, ""
+
+    def isatty(self) -> bool:
+        return self.tty
+
+    def write(self, s: str) -> None:
+        self.text += s
+
+    def flush(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("tty, quiet, verbose, shown", [
+    (True, False, False, "progress note"),        # a terminal sees where a long run stands
+    (False, False, False, "note"),                # a log or a test capturing stderr does not
+    (False, False, True, "progress note detail"),
+    (True, True, False, ""),                      # --quiet: errors only
+])
+def test_one_rule_for_what_goes_to_stderr(tty, quiet, verbose, shown):
+    from profiles.cliutil import Reporter
+
+    stream = _Stream(tty)
+    say = Reporter("cmd", quiet, verbose, stream)
+    say.progress("progress")
+    say.note("note")
+    say.detail("detail")
+    assert stream.text == "".join(f"cmd: {w}\n" for w in shown.split())
+
+
+def test_design_writes_its_note_on_stderr_not_into_the_summary(tmp_path):
+    out = tmp_path / "d"
+    proc = subprocess.run([str(BIN / "platoon"), "design", "--n-points", "40", "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and (out / "design.json").is_file()
+    assert "wrote" not in proc.stdout and proc.stderr.startswith(f"platoon design: wrote {out}/")
+    proc = subprocess.run([str(BIN / "platoon"), "design", "--n-points", "40", "--out", str(tmp_path / "e"), "-q"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and proc.stderr == ""

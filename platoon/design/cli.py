@@ -19,8 +19,9 @@ import argparse
 import math
 import os
 import sys
+import time
 
-from profiles.cliutil import OneLineParser, in_range, integer
+from profiles.cliutil import OneLineParser, Reporter, add_verbosity, in_range, integer
 from profiles.fileio import atomic_dir
 from profiles.output import to_json
 from profiles.plotting import save_figure
@@ -99,18 +100,23 @@ def _fail(message: str) -> int:
 
 def run(args) -> int:
     """Execute ``platoon design`` for parsed ``args``; returns the exit status."""
+    say = Reporter.from_args(PROG, args)
     try:
         spec = DSpec(args.sigma, args.zeta, args.omega_max)
         vehicle = Vehicle(lag=args.lag, delay=args.delay)
         controller = Controller(kp=args.kp, kd=args.kd, headway=args.headway, feedforward=args.feedforward)
+        say.progress(f"D-region boundaries ({args.n_points} points a curve), poles and string stability")
+        t0 = time.perf_counter()
         res = run_design(spec, vehicle, controller, loop=args.loop, pade_order=args.pade_order,
                          n_points=args.n_points)
+        say.detail(f"analysed in {time.perf_counter() - t0:.2f} s")
     except (DesignError, PlatoonError) as exc:
         return _fail(str(exc))
     except KeyboardInterrupt:
         return _fail("interrupted; nothing written")
     text = to_json(res.to_dict())
     if args.out is not None:
+        say.progress(f"drawing the figures into {args.out}")
         try:
             _write_folder(res, text, args.out)
         except OSError as exc:
@@ -120,8 +126,8 @@ def run(args) -> int:
         except KeyboardInterrupt:
             return _fail(f"--out {args.out}: interrupted; nothing written")
     print(text if args.json else _summary(res))
-    if args.out is not None and not args.json:
-        print(f"wrote {os.path.join(args.out, '')}{{region,poles,string_gain,string_set}}.png and design.json")
+    if args.out is not None:  # on stderr: stdout holds the summary or the JSON
+        say.note(f"wrote {os.path.join(args.out, '')}{{region,poles,string_gain,string_set}}.png and design.json")
     return 0
 
 
@@ -155,6 +161,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--n-points", "--points", type=integer(8, MAX_N_POINTS), default=400, help="samples per boundary curve (400)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--out", metavar="DIR", default=None, help="write figures and design.json into DIR")
+    add_verbosity(p)
     p.set_defaults(func=run)
     return p
 
