@@ -20,6 +20,7 @@ from profiles.cliutil import add_version, OneLineParser, bounded_integer, consol
 #: that parsing does not load the study).
 MAX_POINTS = 50
 _POINTS = bounded_integer(2, MAX_POINTS, "each point is an optimisation and a convoy simulation, about a second each")
+_CONVOY_POINTS = bounded_integer(0, MAX_POINTS, "each point is a QP and a convoy simulation")
 from profiles.output import to_json
 
 from profiles.fileio import atomic_dir
@@ -54,6 +55,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="front's jerk limit [m/s^3], or none (default 0.4; see evaluation.pareto); when given, "
                         "also the lead's limit for the convoy-aware profile (default 0.5)")
     q.add_argument("--objective", choices=("jerk", "peak-jerk", "vdv"), default="jerk", help="front's comfort objective")
+    q.add_argument("--convoy-points", type=_CONVOY_POINTS, default=12, metavar="N",
+                   help="points of the convoy-aware front: convoy-optimal leads over travel time, each verified by "
+                        "a full simulation (default 12; 0 for none)")
+    q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                   help="override a key of the base scenario, as platoon simulate --set, e.g. "
+                        "--set platoon.vehicles=10 (repeatable)")
     q.add_argument("--limits", metavar="FILE", help="scoring limits file")
     q.add_argument("--json", action="store_true", help="print JSON with a 'points' list")
     q.add_argument("--out", metavar="DIR", help="write pareto.csv, pareto.md and pareto.png into DIR")
@@ -109,7 +116,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 def _pareto(args: argparse.Namespace) -> int:
     from . import compare as cmp, figures
-    from .pareto import DEFAULT_JMAX, dominating_smooth, pareto_study
+    from .pareto import CONVOY_JMAX, DEFAULT_JMAX, convoy_notes, dominating_smooth, pareto_study
     from .scoring import load_limits
 
     given = hasattr(args, "jmax")  # absent: the default 0.4 and the convoy-aware profile's own 0.5
@@ -117,24 +124,36 @@ def _pareto(args: argparse.Namespace) -> int:
     limits = load_limits(args.limits)
     pts = pareto_study(args.distance, args.vmax, points=args.points, base=args.scenario, max_accel=args.amax,
                        max_decel=args.dmax, max_jerk=jmax, objective=args.objective, limits=limits,
-                       convoy_max_jerk=jmax if given else None, progress=None if args.json else _say)
+                       convoy_max_jerk=jmax if given else None, convoy_points=args.convoy_points,
+                       overrides=args.overrides, progress=None if args.json else _say)
     recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
     dom = [p.label for p in dominating_smooth(pts)]
+    notes = convoy_notes(pts)
+    if args.json:  # the JSON carries them as "notes"; said on stderr too, where a reader of the terminal sees them
+        for note in notes:
+            _say(f"note: {note}")
     cols = ["label", "travel_time_s", "last_arrival_time_s", "worst_driveability_score", "worst_peak_jerk_mps3",
-            "worst_peak_jerk_mps2_per_ms", "worst_vdv_mps175", "dominated"]
+            "worst_peak_jerk_mps2_per_ms", "worst_vdv_mps175", "qp_worst_peak_jerk_mps3", "lead_jerk_cap_active",
+            "dominated"]
     table = cmp.to_markdown(recs, cols)
+    md = table + ("\n" + "".join(f"note: {n}\n" for n in notes) if notes else "")
     if args.out:
         with atomic_dir(args.out) as tmp:
             atomic_write_text(Path(tmp) / "pareto.csv", cmp.csv_text(recs))
-            atomic_write_text(Path(tmp) / "pareto.md", table)
+            atomic_write_text(Path(tmp) / "pareto.md", md)
             figures.pareto(recs, Path(tmp) / "pareto.png")
     if args.json:
         print(to_json({"distance_m": args.distance, "vmax_mps": args.vmax, "objective": args.objective,
                        "max_accel_mps2": args.amax, "max_decel_mps2": args.dmax, "max_jerk_mps3": jmax,
-                       "base": args.scenario or "fig16", "points": recs, "dominating_smooth": dom}, indent=1))
+                       "convoy_max_jerk_mps3": jmax if given and jmax is not None else CONVOY_JMAX,
+                       "convoy_points": args.convoy_points,
+                       "base": args.scenario or "fig16", "overrides": list(args.overrides), "points": recs,
+                       "dominating_smooth": dom, "notes": notes}, indent=1))
     else:
         print(table, end="")
         print(f"optimised profiles dominating the smooth profile: {', '.join(dom) if dom else 'none'}")
+        for note in notes:
+            print(f"note: {note}")
     return 0
 
 

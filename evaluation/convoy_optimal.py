@@ -547,8 +547,8 @@ def _cap_binding(pb: _Problem, sol: QPResult) -> tuple[bool, int]:
 def cap_note(active: bool, jcap: float, given: bool = True) -> str:
     """The one-line statement about the lead's jerk cap at the optimum (module notes)."""
     if active:
-        where = "limit" if given else "fallback bound (the limits have no jerk limit)"
-        return (f"the lead's jerk cap ({jcap:g} m/s^3, its {where}) binds at the optimum; a larger --jmax "
+        where = "" if given else ", a fallback: the limits have no jerk limit"
+        return (f"the lead's jerk cap ({jcap:g} m/s^3{where}) binds at the optimum; a larger --jmax "
                 f"may lower the followers' jerk")
     return f"the lead's jerk cap ({jcap:g} m/s^3) does not bind at the optimum"
 
@@ -759,9 +759,12 @@ def verify_by_simulation(profile: VelocityProfile, platoon: Any, jm: JerkMap, ta
     describe this convoy).
     """
     import platoon as pl
+    from platoon.simulate import default_duration
 
     N = profile.meta["mesh_intervals"]
-    resp = pl.simulate(profile, platoon, dt=jm.dt, duration=N * jm.mesh_step + tail)
+    # the default horizon (what `evaluation.pareto` simulates), unless shorter than the QP's
+    duration = max(default_duration(profile, platoon), N * jm.mesh_step + tail)
+    resp = pl.simulate(profile, platoon, dt=jm.dt, duration=duration)
     k_step = int(round(jm.mesh_step / jm.dt))
     J = profile.j[:N * k_step:k_step]
     H = jm.matrix(N, tail).reshape(jm.vehicles, -1, N)

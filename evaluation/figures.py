@@ -89,8 +89,12 @@ def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: 
 
     Parameters
     ----------
-    points : dicts with ``label``, ``kind`` ('optimal' or the analytic name), ``travel_time_s``,
-        ``worst_peak_jerk_mps3``, ``worst_vdv_mps175``, ``worst_driveability_score``, ``dominated``.
+    points : dicts with ``label``, ``kind`` ('optimal', 'convoy-optimal', 'convoy-front' or the
+        analytic name), ``travel_time_s``, ``worst_peak_jerk_mps3``, ``worst_vdv_mps175``,
+        ``worst_driveability_score``, ``dominated``; for the convoy-aware kinds also
+        ``qp_worst_peak_jerk_mps3`` and ``lead_jerk_cap_active``. The convoy-aware front is drawn
+        as a line (simulated; the QP's predicted peak jerk dashed), its points where the lead's
+        jerk cap binds filled.
     """
     fig, axes = new_figure(1, 3, figsize=(14, 4.6))
     keys = (("worst_peak_jerk_mps3", "worst-vehicle peak jerk [m/s$^3$]"),
@@ -99,10 +103,25 @@ def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: 
     opt = sorted((p for p in points if p["kind"] == "optimal"), key=lambda p: p["travel_time_s"])
     markers = {"convoy-optimal": ("*", "tab:purple"), "step": ("s", "tab:red"), "ramp": ("^", "tab:orange"),
                "smooth": ("D", "tab:green")}
+    cfront = sorted((p for p in points if p["kind"] == "convoy-front"), key=lambda p: p["travel_time_s"])
     for ax, (key, label) in zip(axes, keys):
         if opt:
             ax.plot([p["travel_time_s"] for p in opt], [p[key] for p in opt], "-o", color="tab:blue",
                     markersize=4, linewidth=1.2, label="lead-optimal profiles (profiles.optimal)")
+        if cfront:
+            tt = [p["travel_time_s"] for p in cfront]
+            ax.plot(tt, [p[key] for p in cfront], "-", color="tab:purple", linewidth=1.4,
+                    label="convoy-optimal leads (evaluation.convoy_optimal), simulated")
+            bind = [p for p in cfront if p.get("lead_jerk_cap_active")]
+            free = [p for p in cfront if not p.get("lead_jerk_cap_active")]
+            ax.plot([p["travel_time_s"] for p in free], [p[key] for p in free], "o", mfc="white", mec="tab:purple",
+                    markersize=5, label="convoy front: lead's jerk cap inactive")
+            if bind:
+                ax.plot([p["travel_time_s"] for p in bind], [p[key] for p in bind], "o", color="tab:purple",
+                        markersize=5, label="convoy front: lead's jerk cap binds")
+            if key == "worst_peak_jerk_mps3":
+                ax.plot(tt, [p["qp_worst_peak_jerk_mps3"] for p in cfront], "--", color="tab:purple", linewidth=0.9,
+                        label="convoy front: the QP's predicted (sampled) peak")
         for p in points:
             if p["kind"] in markers:
                 m, c = markers[p["kind"]]
@@ -119,9 +138,13 @@ def pareto(points: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: 
         if key != "worst_driveability_score":
             ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=8)
+    # the legend below the panels: inside the first one it would hide the points at short times
+    handles, texts = axes[0].get_legend_handles_labels()
+    rows = math.ceil(len(texts) / 4)
+    fig.set_size_inches(14, 4.6 + 0.22 * rows)
+    fig.legend(handles, texts, loc="lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(title or "Travel time against convoy driveability", fontsize=10)
-    fig.subplots_adjust(left=0.06, right=0.98, top=0.88, bottom=0.12, wspace=0.3)
+    fig.subplots_adjust(left=0.06, right=0.98, top=0.9, bottom=0.12 + 0.045 * rows, wspace=0.3)
     save_figure(fig, path)
 
 

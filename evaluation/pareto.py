@@ -78,14 +78,22 @@ class ParetoPoint:
     """One lead profile driven through the convoy (see the module notes for the fields)."""
 
     label: str
-    kind: str                    # "optimal", "convoy-optimal", "step", "ramp" or "smooth"
+    kind: str                    # "optimal", "convoy-optimal", "convoy-front", "step", "ramp" or "smooth"
     profile: Any                 # VelocityProfile of the lead
     rows: tuple[dict[str, Any], ...]
     summary: dict[str, Any]
     dominated: bool = False
 
+    @property
+    def convoy(self) -> dict[str, Any]:
+        """For a convoy-optimal lead, the QP's predicted worst follower peak jerk [m/s^3], the
+        lead's jerk cap [m/s^3] and whether it binds at the optimum; None for the others."""
+        m = self.profile.meta if self.kind in CONVOY_KINDS else {}
+        return {"qp_worst_peak_jerk_mps3": m.get("qp_worst_peak_jerk_mps3"),
+                "lead_jerk_cap_mps3": m.get("lead_jerk_cap_mps3"), "lead_jerk_cap_active": m.get("lead_jerk_cap_active")}
+
     def as_dict(self) -> dict[str, Any]:
-        """JSON-ready record (keys with units)."""
+        """JSON-ready record (keys with units; the `convoy` keys None for a lead-only point)."""
         s = self.summary
         return {"label": self.label, "kind": self.kind, "travel_time_s": self.profile.travel_time,
                 "last_arrival_time_s": s["last_arrival_time_s"], "lead_peak_accel_mps2": self.profile.peak_accel,
@@ -96,7 +104,7 @@ class ParetoPoint:
                 "worst_peak_jerk_mps2_per_ms": s["worst_peak_jerk_mps2_per_ms"],
                 "worst_vdv_mps175": s["worst_vdv_mps175"], "peak_abs_accel_mps2": s["peak_abs_accel_mps2"],
                 "string_amplification": s["string_amplification"], "min_gap_m": s["min_gap_m"],
-                "collided": s["collided"], "dominated": self.dominated}
+                "collided": s["collided"], **self.convoy, "dominated": self.dominated}
 
 
 def _objectives(p: dict[str, Any]) -> tuple[float, float, float]:
@@ -109,8 +117,11 @@ def dominates(p: dict[str, Any], q: dict[str, Any]) -> bool:
     return all(x <= y for x, y in zip(a, b)) and any(x < y for x, y in zip(a, b))
 
 
-#: Kinds of point that come from an optimiser.
-OPTIMISED_KINDS = ("optimal", "convoy-optimal")
+#: Kinds of point that come from an optimiser: lead-only, convoy-aware at the smooth profile's
+#: travel time, and the convoy-aware front.
+OPTIMISED_KINDS = ("optimal", "convoy-optimal", "convoy-front")
+#: The convoy-aware kinds (`evaluation.convoy_optimal`).
+CONVOY_KINDS = ("convoy-optimal", "convoy-front")
 
 #: Travel times are known to one grid step; equal within this [s] counts as "no longer".
 TIME_TOLERANCE = 1.5e-3
@@ -131,21 +142,84 @@ def mark_dominated(points: Sequence[dict[str, Any]]) -> list[bool]:
     return [any(dominates(q, p) for j, q in enumerate(points) if j != i) for i, p in enumerate(points)]
 
 
-def _base(base: Any) -> tuple[Any, float]:
+def _base(base: Any, overrides: Sequence[str] = ()) -> tuple[Any, float]:
     import platoon
 
-    sc = platoon.load_scenario(base if base is not None else DEFAULT_BASE)
+    sc = platoon.load_scenario(base if base is not None else DEFAULT_BASE, overrides=list(overrides))
     return sc.platoon, sc.dt
 
 
-def _drive(label: str, kind: str, prof: Any, convoy: Any, dt: float, limits: Limits | None) -> ParetoPoint:
+def _drive(label: str, kind: str, prof: Any, convoy: Any, dt: float, limits: Limits | None,
+           resp: Any = None) -> ParetoPoint:
+    """Evaluate `prof` behind `convoy`: simulated here, or `resp` when the caller has simulated it."""
     import platoon
 
     if abs(prof.dt - dt) > 1e-12:
         prof = prof.resample(dt)
-    resp = platoon.simulate(prof, convoy, dt=dt)
+    if resp is None:
+        resp = platoon.simulate(prof, convoy, dt=dt)
     rows = evaluate(resp, limits, scenario=label)
     return ParetoPoint(label, kind, prof, tuple(rows), convoy_summary(resp, rows))
+
+
+#: The convoy-aware front spans the same range as the lead-only one: from the minimum time under
+#: the limits (with the lead's jerk cap) to this factor of it.
+CONVOY_FRONT_SPAN = 1.5
+
+
+def convoy_front_times(distance: float, limits: Any, points: int, mesh_step: float) -> list[float]:
+    """`points` travel times [s] for the convoy-aware front: evenly from the minimum time under
+    `limits` (`profiles.mintime`, rounded up to a whole mesh step, on which the fixed-mesh
+    problem is feasible or nearly) to `CONVOY_FRONT_SPAN` times it."""
+    import math
+
+    from profiles.mintime import minimum_time
+
+    t_min = minimum_time(distance, limits)
+    lo = math.ceil(t_min / mesh_step - 1e-9) * mesh_step
+    hi = max(lo, CONVOY_FRONT_SPAN * t_min)
+    if points == 1:
+        return [lo]
+    return [lo + (hi - lo) * k / (points - 1) for k in range(points)]
+
+
+def convoy_front(distance: float, limits: Any, convoy: Any, dt: float, points: int,
+                 score_limits: Limits | None = None, progress: Callable[[str], None] | None = None) -> list[ParetoPoint]:
+    """The convoy-aware front (`evaluation.convoy_optimal.convoy_optimal_front`) as Pareto points.
+
+    Each lead is driven through the convoy once (the simulation that verifies it) and evaluated
+    like every other point; kind ``"convoy-front"``. Travel times too short for the limits on
+    the QP's mesh are left out (said through `progress`).
+    """
+    from .convoy_optimal import DEFAULT_MESH_STEP, convoy_optimal_front
+
+    times = convoy_front_times(distance, limits, points, DEFAULT_MESH_STEP)
+    front = convoy_optimal_front(distance, limits, convoy, times, dt=dt, progress=progress)
+    return [_drive(f"convoy-optimal T={p.travel_time_s:.2f} s", "convoy-front", p.profile, convoy, dt, score_limits,
+                   resp=p.response) for p in front]
+
+
+def convoy_notes(points: Sequence[ParetoPoint]) -> list[str]:
+    """One line per convoy-aware result on whether the lead's own jerk cap binds at its optimum
+    (module notes): at the smooth profile's travel time, and over the front."""
+    notes = []
+    at = [p for p in points if p.kind == "convoy-optimal"]
+    smooth = next((p.as_dict() for p in points if p.kind == "smooth"), None)
+    for p in at:
+        m = p.profile.meta
+        beats = smooth is not None and strictly_dominates(p.as_dict(), smooth)
+        lead = f"convoy-optimal lead at the smooth profile's travel time ({'dominates' if beats else 'does not dominate'} smooth)"
+        notes.append(f"{lead}: {m['note']}")
+    front = [p for p in points if p.kind == "convoy-front"]
+    if front:
+        cap = front[0].profile.meta["lead_jerk_cap_mps3"]
+        bind = [p.profile.travel_time for p in front if p.profile.meta["lead_jerk_cap_active"]]
+        if bind:
+            notes.append(f"convoy-aware front: the lead's jerk cap ({cap:g} m/s^3) binds at T = "
+                         f"{', '.join(f'{t:.2f}' for t in bind)} s; a larger --jmax may lower the followers' jerk there")
+        else:
+            notes.append(f"convoy-aware front: the lead's jerk cap ({cap:g} m/s^3) binds at no point")
+    return notes
 
 
 @functools.lru_cache(maxsize=4)
@@ -175,7 +249,7 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
                  max_accel: float = DEFAULT_AMAX, max_decel: float = DEFAULT_DMAX,
                  max_jerk: float | None = DEFAULT_JMAX,
                  objective: str = "jerk", limits: Limits | None = None, convoy_aware: bool = True,
-                 convoy_max_jerk: float | None = None,
+                 convoy_max_jerk: float | None = None, convoy_points: int = 0, overrides: Sequence[str] = (),
                  progress: Callable[[str], None] | None = None) -> list[ParetoPoint]:
     """Optimised front plus step, ramp and smooth, each driven through the base convoy.
 
@@ -204,12 +278,22 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         than the smooth profile's own).
     convoy_max_jerk : float [m/s^3], optional
         The lead's jerk limit for the convoy-aware profile instead of `CONVOY_JMAX` and its
-        fallback: a limit the user sets is kept, and the profile skipped if it cannot be met.
+        fallback: a limit the user sets is kept, and the profile skipped if it cannot be met. Also
+        the cap of the convoy-aware front (default `CONVOY_JMAX`).
+    convoy_points : int
+        Points of the convoy-aware front (`convoy_front`: convoy-optimal leads over travel time,
+        kind ``"convoy-front"``), in [0, `MAX_POINTS`]; 0 (default) for none. Skipped, like the
+        convoy-aware profile, behind a saturating convoy.
+    overrides : sequence of str
+        ``key=value`` overrides of the base scenario (``evaluation pareto --set``), e.g.
+        ``platoon.vehicles=10``.
 
     Returns
     -------
     list of ParetoPoint, the optimised ones in order of travel time, then the one at the smooth
-    profile's travel time, the convoy-aware one, step, ramp, smooth; each with ``dominated`` set.
+    profile's travel time, the convoy-aware one, the convoy-aware front in order of travel time,
+    step, ramp, smooth; each with ``dominated`` set (over all of them). `convoy_notes` says
+    whether the lead's jerk cap binds at the convoy-aware optima.
     """
     import profiles
     from profiles.errors import InfeasibleProfileError
@@ -225,6 +309,10 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         raise EvaluationError(f"objective: must be one of jerk, peak-jerk, vdv, time, got {objective!r}")
     if convoy_max_jerk is not None:
         check_range("max_jerk", convoy_max_jerk, EvaluationError, "convoy_max_jerk")
+    convoy_points = check_integer("convoy_points", convoy_points, 0, MAX_POINTS, "each point is a QP and a convoy "
+                                  "simulation", EvaluationError)
+    if isinstance(overrides, str) or not all(isinstance(o, str) for o in overrides):
+        raise EvaluationError(f"overrides: must be a list of 'key=value' strings, got {overrides!r}")
     if not isinstance(convoy_aware, bool):
         raise EvaluationError(f"convoy_aware: must be True or False, got {convoy_aware!r}")
     if limits is not None and not isinstance(limits, Limits):
@@ -232,7 +320,7 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
     if progress is not None and not callable(progress):
         raise EvaluationError(f"progress: must be callable, got {type(progress).__name__}")
     lim = ProfileLimits(vmax, max_accel, max_decel, max_jerk)  # ranges checked (ProfileError, a ValueError)
-    convoy, dt = _base(base)
+    convoy, dt = _base(base, overrides)
     say = progress or (lambda _msg: None)
     say(f"optimising a {points}-point '{objective}' front over {distance:g} m at vmax {vmax:g} m/s")
     fprofiles = _front(float(distance), lim, objective, points)
@@ -263,6 +351,13 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
         if prof is not None:
             out.append(_drive(f"convoy-optimal at smooth's T<={t_smooth:.2f} s", "convoy-optimal", prof, convoy, dt,
                               limits))
+            say(f"convoy-optimal at smooth's travel time: {prof.meta['note']}")
+    if convoy_points and not any(v.saturated for v in convoy.vehicles):
+        jcap = convoy_max_jerk if convoy_max_jerk is not None else CONVOY_JMAX
+        say(f"convoy-aware front: {convoy_points} convoy-optimal leads with |j| <= {jcap:g} m/s^3, each verified "
+            "by a full simulation")
+        out.extend(convoy_front(float(distance), ProfileLimits(vmax, max_accel, max_decel, jcap), convoy, float(dt),
+                                convoy_points, limits, say))
     for kind, prof in hand.items():
         say(f"convoy behind the {kind} profile")
         out.append(_drive(kind, kind, prof, convoy, dt, limits))
@@ -278,4 +373,5 @@ def dominating_smooth(points: Sequence[ParetoPoint]) -> list[ParetoPoint]:
 
 
 __all__ = ["MAX_POINTS", "ParetoPoint", "dominates", "strictly_dominates", "mark_dominated", "pareto_study", "dominating_smooth",
-           "DEFAULT_BASE", "CONVOY_JMAX", "OPTIMISED_KINDS"]
+           "DEFAULT_BASE", "CONVOY_JMAX", "OPTIMISED_KINDS", "CONVOY_KINDS", "convoy_front", "convoy_front_times",
+           "convoy_notes", "CONVOY_FRONT_SPAN"]
