@@ -83,12 +83,14 @@ def test_bad_flag_is_one_line(capsys):
 
 
 def test_pareto_json(capsys, tmp_path):
-    code, out, _ = run(capsys, "pareto", "--distance", "720", "--vmax", "15.4", "--points", "4", "--json",
-                       "--out", str(tmp_path / "p"))
+    code, out, _ = run(capsys, "pareto", "--distance", "720", "--vmax", "15.4", "--points", "4", "--convoy-points", "2",
+                       "--json", "--out", str(tmp_path / "p"))
     assert code == 0
     doc = json.loads(out)
     labels = [p["label"] for p in doc["points"]]
-    assert {"step", "ramp", "smooth"} <= set(labels) and len(labels) == 4 + 1 + 1 + 3  # front, lead-only and convoy-aware at smooth's T, step/ramp/smooth
+    # front, lead-only and convoy-aware at smooth's T, the convoy-aware front, step/ramp/smooth
+    assert {"step", "ramp", "smooth"} <= set(labels) and len(labels) == 4 + 1 + 1 + 2 + 3
+    assert [p["kind"] for p in doc["points"]].count("convoy-front") == 2 and doc["convoy_points"] == 2
     for p in doc["points"]:
         assert {"label", "travel_time_s", "worst_peak_jerk_mps3", "worst_vdv_mps175", "worst_driveability_score", "dominated"} <= set(p)
     assert doc["max_jerk_mps3"] == 0.4 and doc["base"] == "fig16"
