@@ -596,7 +596,11 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
         else:
             level = 0.9 * float(a[kp])
             tf, _ = _crossing_at(t, a, level, k0, kb)
-            bump = math.inf if tf <= t0 else float((level - float(np.interp(t0, t, a))) / (tf - t0))
+            # a(t0) from the two samples around it: np.interp over the whole trace finds the same
+            # segment and returns the same number, after a pass over all of it
+            lo = max(k0 - 1, 0)
+            a0 = float(np.interp(t0, t[lo:k0 + 2], a[lo:k0 + 2]))
+            bump = math.inf if tf <= t0 else float((level - a0) / (tf - t0))
             stumble_ = float(a[kp] - a[kt_peak])
         kick_ = float(a[km] - a[kt_max])
         outside = float(n_out * dt)

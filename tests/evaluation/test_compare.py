@@ -140,3 +140,60 @@ def test_unstored_response_is_an_error():
     resp.a = None
     with pytest.raises(EvaluationError, match="not stored"):
         c.evaluate(resp)
+
+
+def test_rows_without_trajectories_equal_the_stored_rows_bit_for_bit(monkeypatch):
+    """run_scenario(store=False): each vehicle measured as the simulator finishes it, on one
+    thread or two, gives the stored path's rows and summary exactly (fig16 at 1 ms; fig09 at
+    2 ms, where Wd is not taken; a divergent and a colliding convoy)."""
+    import platoon
+
+    cases = [("fig16", []), ("fig09", ["simulation.dt=0.002"]),
+             ("fig07", ["platoon.controller.kp=40", "platoon.controller.kd=0.01", "platoon.vehicles=3"]),
+             ("fig07", ["platoon.vehicle.standstill_gap=0.5", "platoon.controller.headway=0.1"])]
+    for name, overrides in cases:
+        sc = platoon.load_scenario(name, overrides=overrides)
+        stored = c.run_scenario(sc)
+        for threads in ("1", "2"):
+            monkeypatch.setenv("PLATOON_THREADS", threads)
+            fast = c.run_scenario(sc, store=False)
+            assert not fast.response.stored
+            assert _bits(fast.rows) == _bits(stored.rows), (name, overrides, threads)
+            assert _bits(fast.summary) == _bits(stored.summary)
+
+
+def _bits(x):
+    """x with every float as its exact bit pattern (so that -0.0, nan and the last bit count)."""
+    if isinstance(x, float):
+        return ("float", x.hex())
+    if isinstance(x, dict):
+        return {k: _bits(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_bits(v) for v in x]
+    return x
+
+
+def test_evaluate_of_an_unstored_response_needs_its_measures():
+    import platoon
+
+    sc = platoon.load_scenario("fig16", overrides=["platoon.vehicles=2", "simulation.dt=0.01"])
+    bare = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, store=False)
+    with pytest.raises(EvaluationError, match="not stored"):
+        c.evaluate(bare)
+    measured = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, store=False, on_vehicle=c.VehicleMeasurer())
+    assert len(measured.vehicle_results) == 2 and len(c.evaluate(measured)) == 2
+    with pytest.raises(EvaluationError, match="t_request"):
+        c.evaluate(measured, t_request=1.0)
+
+
+def test_evaluate_validates_each_trace_with_the_measures_messages():
+    resp = fake_response()
+    resp.t = resp.t.copy()
+    resp.t[100] = resp.t[99]
+    with pytest.raises(EvaluationError, match="strictly increasing"):
+        c.evaluate(resp)
+    resp = fake_response()
+    resp.gap = resp.gap.copy()
+    resp.gap[1, 7] = np.inf
+    with pytest.raises(EvaluationError, match="gap and v"):
+        c.evaluate(resp)

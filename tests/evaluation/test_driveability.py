@@ -334,3 +334,74 @@ def test_bad_options_raise():
         d.response_time(t, t, t_request=5.0)
     with pytest.raises(ValueError):
         d.min_gap(np.array([]))
+
+
+# ---------------------------------------------------------------------------------------- one pass
+def _numpy_measures(t, a, dt, t0, k0):
+    """The measures by the NumPy functions one by one (the reference of the compiled scan)."""
+    kp = d._peak_index(t, a, d.RESPONSE_THRESHOLD, d.DEFAULT_PEAK_DEAD_BAND, k0)
+    return (d._response_time(t, a, d.RESPONSE_THRESHOLD, t0, k0), d._initial_bump(t, a, t0, k0, kp, 0.9),
+            d._kick(t, a, 0.05, 0.1), d._stumble(t, a, kp, 0.05, 0.1), d._time_outside(a, dt, d.COMFORT_ACCEL),
+            d._sign_reversals(a, 0.1))
+
+
+def _random_traces(n_traces: int, seed: int = 5):
+    rng = np.random.default_rng(seed)
+    for _ in range(n_traces):
+        n = int(rng.integers(2, 2000))
+        t = np.arange(n) * 10 ** rng.uniform(-3, 0)
+        kind = int(rng.integers(0, 5))
+        if kind == 0:
+            a = rng.standard_normal(n) * rng.uniform(0.01, 3)
+        elif kind == 1:
+            a = np.round(rng.standard_normal(n).cumsum() * 0.1, 1)  # plateaus and flat bottoms
+        elif kind == 2:
+            a = np.interp(t, np.sort(rng.uniform(0, t[-1], 6)), rng.uniform(-3, 3, 6))
+        elif kind == 3:
+            a = np.sin(t * rng.uniform(0.1, 20)) * rng.uniform(0, 4) + rng.standard_normal(n) * 0.02
+        else:  # values on the thresholds and bands themselves
+            a = np.where(rng.random(n) < 0.5, 0.0, rng.choice([0.05, 0.1, -0.1, 0.5, 0.45, 2.5, -2.5], n))
+        yield t, a, int(rng.integers(0, n))
+
+
+def test_compiled_scan_equals_the_numpy_measures_bit_for_bit():
+    """`measures_trusted` (compiled index scans) against the measure functions' NumPy code, on
+    random traces with plateaus, band-edge values and requests on and between samples."""
+    if d._scan_kernel() is None:
+        pytest.skip("numba not available: measures_trusted runs the NumPy code itself")
+    checked = 0
+    for t, a, j in _random_traces(600):
+        dt = float((t[-1] - t[0]) / (t.size - 1))
+        for tr in (None, float(t[j]), float(t[j] + 0.37 * dt) if j < t.size - 1 else None):
+            t0, k0 = d._request_index(t, tr)
+            m = d.measures_trusted(t, a, dt, t0, k0)
+            got = (m["response_time_s"], m["initial_bump_mps3"], m["kick_mps2"], m["stumble_mps2"],
+                   m["time_outside_comfort_s"], m["sign_reversals"])
+            assert got == _numpy_measures(t, a, dt, t0, k0)
+            checked += 1
+    assert checked >= 1200
+
+
+def test_driveability_measures_equal_the_public_measure_functions():
+    """One validated pass gives each public function's number, bit for bit."""
+    t = np.arange(20001) * 1e-3
+    a = np.interp(t, [0, 1.0, 1.5, 2.5, 10.0, 11.0, 12.0], [0, 3.0, 1.0, 2.0, 2.0, -2.0, 0.0]) + 0.3 * np.sin(7 * t)
+    for tr in (None, 0.25):
+        m = d.driveability_measures(t, a, t_request=tr)
+        assert m["response_time_s"] == d.response_time(t, a, t_request=tr)
+        assert m["initial_bump_mps3"] == d.initial_bump(t, a, t_request=tr)
+        assert m["kick_mps2"] == d.kick(t, a)
+        assert m["stumble_mps2"] == d.stumble(t, a, t_request=tr)
+        assert m["vdv_mps175"] == d.vdv(t, a)
+        assert m["rms_weighted_accel_mps2"] == d.rms_weighted_accel(t, a)
+        assert m["time_outside_comfort_s"] == d.time_outside(t, a)
+        assert m["sign_reversals"] == d.sign_reversals(a)
+
+
+def test_min_time_gap_compiled_equals_numpy():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        g, v = rng.uniform(-1, 30, 500), rng.uniform(-2, 20, 500)
+        moving = v > d.MOVING_SPEED
+        assert d.min_time_gap(g, v) == ((g[moving] / v[moving]).min() if moving.any() else math.inf)
+    assert d.min_time_gap(np.ones(3), np.zeros(3)) == math.inf

@@ -147,3 +147,18 @@ def test_bad_user_files_name_file_and_key(tmp_path, text, match):
 def test_missing_file(tmp_path):
     with pytest.raises(LimitsError, match="no such file"):
         scoring.load_limits(tmp_path / "nope.yaml")
+
+
+def test_limits_are_parsed_once_and_an_edited_file_again(tmp_path):
+    assert scoring.load_limits() is scoring.load_limits() is scoring.default_limits()
+    f = tmp_path / "lim.yaml"
+    f.write_text("limits:\n  kick_mps2: {best: 0.1, worst: 4.0, source: test}\n")
+    first = scoring.load_limits(f)
+    assert scoring.load_limits(f) is first and scoring.load_limits(str(f)) == first
+    f.write_text("limits:\n  kick_mps2: {best: 0.2, worst: 5.0, source: test, note: edited}\n")
+    edited = scoring.load_limits(f)
+    assert edited["kick_mps2"].worst == 5.0
+    f.write_text("limits:\n  kick_mps2: {best: 0.2, worst: 5.0, sauce: x}\n")
+    for _ in range(2):  # a bad file fails every time, with its message
+        with pytest.raises(LimitsError, match="sauce"):
+            scoring.load_limits(f)

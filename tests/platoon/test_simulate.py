@@ -140,3 +140,26 @@ def test_float32_parameters_give_the_float64_system():
     f32 = Platoon.uniform(2, vehicle=Vehicle(lag=np.float32(0.5)), controller=Controller(4.0, 2.0, np.float32(0.5)))
     f64 = Platoon.uniform(2, vehicle=Vehicle(lag=0.5), controller=Controller(4.0, 2.0, 0.5))
     assert np.abs(simulate(RAMP, f32, dt=0.01).a - simulate(RAMP, f64, dt=0.01).a).max() < 1e-12
+
+
+def test_on_vehicle_sees_each_finished_vehicle_in_order():
+    """simulate(on_vehicle=f): f gets every vehicle's samples once, in order, with the gap that
+    ConvoyResponse.gap computes, and its results become vehicle_results."""
+    plat = Platoon.uniform(3)
+    seen = []
+
+    def grab(s):
+        k = s.valid
+        seen.append(s.index)
+        return (s.v[:k].copy(), s.a[:k].copy(), None if s.gap is None else s.gap[:k].copy(), s.dt, s.lead.t.size)
+
+    stored = simulate(RAMP, plat, dt=0.01)
+    for store in (True, False):
+        resp = simulate(RAMP, plat, dt=0.01, store=store, on_vehicle=grab)
+        assert [r[3] for r in resp.vehicle_results] == [0.01] * 3
+        for i, (v, a, gap, _, n) in enumerate(resp.vehicle_results):
+            assert n == stored.t.size
+            assert np.array_equal(v, stored.v[i]) and np.array_equal(a, stored.a[i])
+            assert np.array_equal(gap, stored.gap[i])
+    assert seen == [1, 2, 3, 1, 2, 3]
+    assert simulate(RAMP, plat, dt=0.01).vehicle_results is None

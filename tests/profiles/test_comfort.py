@@ -71,3 +71,41 @@ def test_jerk_measures_of_a_linear_acceleration():
     assert comfort.jerk_sq_integral(a, dt) == pytest.approx(0.25 * 2.0)
     # The paper's per-sample convention: jerk x dt at 1 ms.
     assert comfort.peak_jerk_per_sample(a) == pytest.approx(0.5e-3)
+
+
+def test_compiled_filters_are_scipys_sosfilt_bit_for_bit():
+    """`filter_trusted` (compiled sections, rows at once) and `filter_pair_trusted` (band and Wd in
+    one pass) give `scipy.signal.sosfilt`'s numbers exactly, at several rates and magnitudes."""
+    from scipy import signal
+
+    rng = np.random.default_rng(0)
+    rows = np.vstack([rng.standard_normal(3000) * 10.0 ** e for e in (-200, -3, 0, 5, 150)])
+    for fs in (1000.0, 2500.0):
+        for name in ("band", "wd", "wk"):
+            sos = comfort.digital_weighting(name, fs)
+            ref = signal.sosfilt(sos, rows, axis=-1)
+            assert np.array_equal(comfort.filter_trusted(rows, 1 / fs, name), ref)
+            assert np.array_equal(comfort.filter_trusted(rows[2], 1 / fs, name), ref[2])
+        for row in rows:
+            band, wd = comfort.filter_pair_trusted(row, 1 / fs)
+            assert np.array_equal(band, signal.sosfilt(comfort.digital_weighting("band", fs), row))
+            assert np.array_equal(wd, signal.sosfilt(comfort.digital_weighting("wd", fs), row))
+
+
+def test_weighting_design_is_cached_but_handed_out_as_a_copy():
+    first = comfort.digital_weighting("band", 1000.0)
+    first[0, 0] = 99.0  # a caller's copy: the cache is not touched
+    again = comfort.digital_weighting("band", 1000.0)
+    assert again[0, 0] != 99.0 and np.array_equal(again, comfort._sections("band", 1000.0))
+    with pytest.raises(ProfileError, match="weighting"):
+        comfort.digital_weighting("wx", 1000.0)
+    with pytest.raises(ProfileError, match="sample rate"):
+        comfort.digital_weighting("band", -1.0)
+
+
+def test_vdv_fourth_power_is_two_exact_squares():
+    """eq. (4)'s a_w^4 is (a_w^2)^2: IEEE products, the same bits on every CPU (module notes)."""
+    a = np.random.default_rng(1).standard_normal(5000)
+    aw = comfort.weighted(a, 1e-3)
+    assert comfort.vdv(a, 1e-3) == float((np.sum(np.square(np.square(aw))) * 1e-3) ** 0.25)
+    assert comfort.vdv(a, 1e-3) == pytest.approx(float((np.sum(aw**4) * 1e-3) ** 0.25), rel=1e-14)
