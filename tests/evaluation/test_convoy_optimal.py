@@ -151,8 +151,9 @@ def test_bad_mesh_step(convoy):
         C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, samples_per_step=3)
 
 
-def test_solver_banner_kept_off_stdout():
-    """qpOASES prints a licence banner on first use; `evaluation pareto --json` needs a clean stdout."""
+def test_solver_output_kept_off_stdout():
+    """`evaluation pareto --json` needs a clean stdout: no solver may print (qpOASES, the former
+    solver, printed a licence banner whatever its options)."""
     import subprocess
     import sys
 
@@ -162,3 +163,116 @@ def test_solver_banner_kept_off_stdout():
             "except ValueError: print('ok')\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out == "ok\n"
+
+
+# ---------------------------------------------------------------------------------------------
+# The QP machinery: verification, the jerk cap, the warm-started front
+
+
+@pytest.fixture(scope="module")
+def jmap(convoy):
+    return C.jerk_map(convoy, 62.0)
+
+
+def test_a_perturbed_solver_answer_is_refused(convoy, jmap, monkeypatch):
+    """PIQP made to return a point off its optimum (every jerk 1e-3 m/s^3 higher): profiles.qp's
+    residuals refuse it, and the error names the travel time."""
+    from profiles import qp
+    from profiles.qp import OptimisationError
+
+    real = qp._SOLVE["piqp"]
+
+    def perturbed(*args, **kw):
+        x, *rest = real(*args, **kw)
+        x = x.copy()
+        x[:-1] += 1e-3
+        return (x, *rest)
+
+    monkeypatch.setitem(qp._SOLVE, "piqp", perturbed)
+    with pytest.raises(OptimisationError, match="travel time 60 s"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, jmap=jmap)
+
+
+def test_a_feasible_but_wrong_answer_is_refused_on_the_full_problem(convoy, jmap, monkeypatch):
+    """A restricted solve that slipped through with the peak bound s 10 % too high: still primal
+    feasible (every |H J| <= s) and stationary, so a feasibility check alone would pass it, but
+    the followers' multipliers now push on slack rows (complementarity). The module's own check on
+    the full problem refuses it, naming the travel time."""
+    import dataclasses
+
+    from profiles.qp import OptimisationError
+
+    real = C._solve_qp
+
+    def wrong(*args, **kw):
+        res = real(*args, **kw)
+        x = res.x.copy()
+        x[-1] *= 1.1
+        return dataclasses.replace(res, x=x)
+
+    monkeypatch.setattr(C, "_solve_qp", wrong)
+    with pytest.raises(OptimisationError, match="travel time 60 s.*complementarity"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, jmap=jmap)
+
+
+def test_the_verified_residuals_are_reported(solved):
+    _, prof, _, _ = solved
+    m = prof.meta
+    assert m["kkt_primal"] <= C.PRIMAL_TOL and m["kkt_follower"] <= C.ROW_TOL
+    assert m["kkt_stationarity"] <= C.DUAL_TOL and m["kkt_complementarity"] <= C.COMPLEMENTARITY_TOL
+
+
+def test_whether_the_jerk_cap_binds_agrees_with_relaxing_it(convoy, jmap):
+    """'Binds' must mean what it says: relaxing a binding cap lowers the optimum, relaxing a cap
+    that does not bind changes nothing (measured at T = 60 s behind fig16: 0.5 binds, 0.7 not)."""
+    def qp(jc):
+        p = C.convoy_optimal_profile(720.0, ProfileLimits(15.4, 2.5, 2.5, jc), convoy, 60.0, jmap=jmap)
+        return p.meta
+
+    tight, looser, free, freer = qp(0.5), qp(0.55), qp(0.7), qp(0.8)
+    assert tight["lead_jerk_cap_active"] and tight["lead_jerk_cap_intervals"] >= 1
+    assert "binds" in tight["note"] and "--jmax" in tight["note"] and "0.5 m/s^3" in tight["note"]
+    assert looser["qp_worst_peak_jerk_mps3"] < tight["qp_worst_peak_jerk_mps3"] - 1e-3  # measured 0.4851 vs 0.4905
+    assert not free["lead_jerk_cap_active"] and "does not bind" in free["note"]
+    # relaxing a cap that does not bind cannot help (measured 0.4771 at 0.8 against 0.4769 at 0.7:
+    # slightly worse, as the speed margin jmax delta^2 / 8 grows with the cap)
+    assert freer["qp_worst_peak_jerk_mps3"] >= free["qp_worst_peak_jerk_mps3"] - 1e-7
+
+
+def test_front_matches_single_solves_and_the_simulation(convoy, jmap):
+    """The warm-started front gives the optimum of a cold single solve (the warm start changes the
+    path, not the answer); the simulated worst follower's peak jerk is at least the QP's sampled
+    one and close to it; the same call gives the same bits."""
+    times = [60.0, 61.0]
+    front = C.convoy_optimal_front(720.0, LIMITS, convoy, times)
+    again = C.convoy_optimal_front(720.0, LIMITS, convoy, times)
+    assert [p.travel_time_s for p in front] == times
+    for p, q in zip(front, again):
+        assert np.array_equal(p.profile.j, q.profile.j) and p.worst_vdv_mps175 == q.worst_vdv_mps175
+    for p in front:
+        cold = C.convoy_optimal_profile(720.0, LIMITS, convoy, p.travel_time_s, jmap=jmap)
+        assert p.qp_worst_peak_jerk_mps3 == pytest.approx(cold.meta["qp_worst_peak_jerk_mps3"], rel=1e-7)
+        assert p.qp_worst_peak_jerk_mps3 <= p.worst_peak_jerk_mps3 + 1e-9
+        assert p.worst_peak_jerk_mps3 < 1.05 * p.qp_worst_peak_jerk_mps3
+        r = p.response
+        assert p.worst_peak_jerk_mps3 == max(comfort.peak_jerk(r.a[i], DT) for i in range(convoy.n))
+        assert p.lead_jerk_cap_active == p.profile.meta["lead_jerk_cap_active"]
+        assert {"travel_time_s", "qp_worst_peak_jerk_mps3", "worst_peak_jerk_mps3", "worst_vdv_mps175",
+                "lead_jerk_cap_active"} <= set(p.as_dict())
+    assert front[1].worst_peak_jerk_mps3 < front[0].worst_peak_jerk_mps3  # more time, less jerk
+
+
+def test_front_leaves_out_infeasible_times_or_raises(convoy):
+    front = C.convoy_optimal_front(720.0, LIMITS, convoy, [40.0, 60.0])
+    assert [p.travel_time_s for p in front] == [60.0]
+    with pytest.raises(InfeasibleProfileError, match="infeasible"):
+        C.convoy_optimal_front(720.0, LIMITS, convoy, [40.0], skip_infeasible=False)
+    with pytest.raises(EvaluationError, match="times"):
+        C.convoy_optimal_front(720.0, LIMITS, convoy, [])
+
+
+def test_a_map_for_another_grid_is_refused(convoy, jmap):
+    with pytest.raises(EvaluationError, match="jmap"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, mesh_step=0.25, jmap=jmap)
+    with pytest.raises(EvaluationError, match="horizon"):
+        C.convoy_optimal_profile(720.0, LIMITS, convoy, 70.0, jmap=jmap)
