@@ -297,17 +297,18 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
         motion is the only feasible one, whatever the objective). With ``"time"`` it is only
         checked for feasibility: the profile arrives at the minimum time.
     n_intervals : int
-        Intervals of the comfort transcription, in [10, 5000] (budget: `profiles.ranges.MAX_INTERVALS`).
+        Intervals of the comfort problem's mesh, in [10, 5000] (budget: `profiles.ranges.MAX_INTERVALS`).
     dt : float [s]
         Step of the returned profile's grid, in (0, 10].
     max_iter : int
-        IPOPT's iteration cap for the comfort solve, in [1, 100000].
+        Iteration cap of the comfort solve (DAQP, HiGHS simplex or IPOPT iterations), in [1, 100000].
 
     Returns
     -------
     VelocityProfile
         On a uniform grid, computed exactly from the piecewise-constant jerk (smoothness 2; the
-        jerk-unlimited minimum-time ramp has smoothness 1). ``meta`` carries ``status``,
+        jerk-unlimited minimum-time ramp has smoothness 1). ``meta`` carries ``status``
+        ("Solve_Succeeded" once verified, "analytic" for the closed-form minimum-time motion),
         ``iterations``, ``solve_time_s`` [s], ``travel_time_exact_s`` [s] and the limits.
 
     Raises
@@ -321,7 +322,8 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
         profile's grid at dt would hold fewer than 100 samples of the motion or more than
         `profiles.profile.MAX_SAMPLES`.
     OptimisationError
-        If IPOPT fails (``.status`` holds its return status).
+        If the solver fails or its answer fails verification (``.status`` holds the status, the
+        message the travel time; `profiles.qp`).
     """
     ocp = build_ocp(distance, limits, objective)
     dt = _check_dt(dt, objective)
@@ -364,11 +366,12 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     n_intervals : int
         Intervals of the comfort transcription, in [10, 5000] (budget: `profiles.ranges.MAX_INTERVALS`).
     warm_start : bool
-        Start each solve from the previous one (default); ``False`` solves each point cold.
+        Start each solve from the previous one (default: DAQP's working set, IPOPT's multipliers;
+        HiGHS always keeps its basis); ``False`` solves each point cold.
     dt : float [s]
         Step of the returned profiles' grid.
     max_iter : int
-        IPOPT's iteration cap for each comfort solve.
+        Iteration cap of each comfort solve.
 
     Returns
     -------
@@ -378,7 +381,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     Raises
     ------
     OptimisationError
-        If IPOPT fails on any point (no partial front is returned).
+        If a solve fails or fails verification on any point (no partial front is returned).
     """
     ocp = build_ocp(distance, limits, objective)
     points = _check_points(points)

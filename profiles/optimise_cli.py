@@ -19,8 +19,8 @@ paper's "comfortable acceleration range is between +-2.5 m/s^2") and no jerk lim
 Exit status: 0 done; 2 bad input (one line on stderr naming the flag; a ``--time`` below the
 minimum gives "--time: infeasible: the minimum travel time under these limits is X s", and a
 ``--time`` so close above the jerk-unlimited minimum that only infinite jerk attains it gives the
-least time a finite-jerk profile needs); 1 the solver failed (IPOPT's status named), 130
-interrupted. Budgets, checked before any solve: --intervals <= 5000, --points <= 500,
+least time a finite-jerk profile needs); 1 the solver failed or its answer failed verification
+(the status and the travel time named), 130 interrupted. Budgets, checked before any solve: --intervals <= 5000, --points <= 500,
 --max-iter <= 100000; each number in its physical range (`profiles.ranges`). No output folder is written unless everything succeeded.
 """
 
@@ -51,8 +51,9 @@ _SPEC = {"travel_time_s": ".3f", "peak_accel_mps2": ".4f", "peak_decel_mps2": ".
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register the ``optimise`` subcommand on an argparse subparsers object; returns its parser."""
     p = subparsers.add_parser(
-        "optimise", help="Pareto front of optimal profiles: travel time against jerk or VDV (CasADi/IPOPT)",
-        description="Optimal rest-to-rest lead profiles (CasADi + IPOPT) and the Pareto front of travel time "
+        "optimise", help="Pareto front of optimal profiles: travel time against jerk or VDV (convex programs declared in CasADi)",
+        description="Optimal rest-to-rest lead profiles (declared in CasADi; integral j^2 a QP for DAQP, peak jerk an "
+                    "LP for HiGHS, VDV by IPOPT; every answer verified) and the Pareto front of travel time "
                     "against a comfort objective, beside the step, ramp and smooth profiles.")
     p.add_argument("--distance", type=ranged("distance"), default=analytic.PAPER_DISTANCE,
                    help="distance between the stops [m] (default 720)")
@@ -70,7 +71,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="front ends at SLACK x the minimum travel time, > 1 (default 1.5)")
     p.add_argument("--time", type=ranged("travel_time"), default=None, help="one profile with this travel time [s] instead of a front")
     p.add_argument("--intervals", type=budget("n_intervals"), default=200, help="intervals of the transcription (default 200)")
-    p.add_argument("--max-iter", type=budget("max_iter"), default=3000, help="IPOPT iteration cap per solve (default 3000)")
+    p.add_argument("--max-iter", type=budget("max_iter"), default=3000, help="solver iteration cap per solve (DAQP, simplex or IPOPT iterations; default 3000)")
     p.add_argument("--out", default=None, metavar="DIR", help="write front.csv, references.csv, one CSV per profile "
                                                               "and pareto.png into DIR (atomically)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
@@ -113,7 +114,7 @@ def _table(front: Front, refs: list[tuple[FrontPoint, str, str | None]], single:
         what = f"Pareto front: {OBJECTIVE_LABEL[front.objective].split(' [')[0]} against travel time"
     lines = [f"{what} ({front.objective}), {front.distance_m:g} m under {lim.max_speed:g} m/s, "
              f"accel <= {lim.max_accel:g} m/s^2, decel <= {lim.max_decel:g} m/s^2, {jl}"]
-    how = "closed form: no jerk limit" if lim.max_jerk is None else "IPOPT, free mesh"
+    how = "closed form: no jerk limit" if lim.max_jerk is None else "closed form"
     lines.append(f"minimum travel time under these limits: {front.minimum_time_s:.4f} s ({how})")
     if not single and front.objective != "time":
         lines.append(f"{len(front.points)} non-dominated points up to {front.meta.get('slack', 0):g} x the minimum "
@@ -205,7 +206,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"{PROG}: error: --out: cannot write {exc.filename or args.out}: {exc.strerror or exc}\n")
         return 2
     except OptimisationError as exc:
-        sys.stderr.write(f"{PROG}: error: the solver failed (IPOPT status {exc.status}): {exc}\n")
+        sys.stderr.write(f"{PROG}: error: the solver failed (status {exc.status}): {exc}\n")
         return 1
     if args.json:
         print(_json(front, refs))
