@@ -114,3 +114,54 @@ def test_a_jerk_limit_the_user_sets_also_bounds_the_convoy_aware_lead():
     assert len(conv) == 1 and 0.45 - 1e-3 <= conv[0].profile.peak_jerk <= 0.45 + 1e-6
     assert conv[0].as_dict()["lead_peak_jerk_mps3"] == conv[0].profile.peak_jerk
     assert all(p.profile.peak_jerk <= 0.45 + 1e-6 for p in pts if p.kind in P.OPTIMISED_KINDS)
+
+
+def test_behind_ten_vehicles_the_cap_binds_and_the_cli_says_so(capsys):
+    """A new user's case: behind a 10-vehicle stop-and-go convoy (fig16 with --set
+    platoon.vehicles=10) the convoy-optimal lead with the default cap |j| <= 0.5 m/s^3 does not
+    dominate the smooth profile (measured: peak jerk 0.738 < 0.789 m/s^3 but VDV 0.01837 > 0.01829
+    m/s^1.75). The command must say that the lead's jerk cap binds and that a larger --jmax may
+    help; and with the cap at 0.7 the convoy-optimal lead does dominate."""
+    from evaluation.cli import main
+    from evaluation.convoy_optimal import convoy_optimal_front
+    from profiles.limits import ProfileLimits
+    import platoon
+
+    code = main(["pareto", "--points", "2", "--convoy-points", "0", "--set", "platoon.vehicles=10"])
+    out, err = capsys.readouterr()
+    assert code == 0
+    note = next(line for line in out.splitlines() if line.startswith("note: convoy-optimal lead"))
+    assert "does not dominate smooth" in note and "jerk cap (0.5 m/s^3)" in note and "binds" in note
+    assert "a larger --jmax may lower the followers' jerk" in note
+    assert "binds at the optimum" in err  # said on stderr as the study runs
+    assert "optimised profiles dominating the smooth profile: none" in out
+    smooth = next(line for line in out.splitlines() if line.startswith("| smooth |")).split(" | ")
+    pj_smooth, vdv_smooth = float(smooth[4]), float(smooth[6])
+    ten = platoon.load_scenario("fig16", overrides=["platoon.vehicles=10"]).platoon
+    wider = convoy_optimal_front(720.0, ProfileLimits(15.4, 2.5, 2.5, 0.7), ten, [60.18])[0]
+    assert wider.travel_time_s <= 60.18
+    # measured: 0.683 m/s^3 and 0.01666 m/s^1.75 against the smooth profile's 0.789 and 0.01829
+    assert wider.worst_peak_jerk_mps3 < pj_smooth and wider.worst_vdv_mps175 < vdv_smooth
+
+
+def test_the_convoy_aware_front_in_the_study():
+    """convoy_points: the front's points are in the study (kind convoy-front), judged on the same
+    simulated measures as every other point, and `convoy_notes` says where the cap binds."""
+    pts = P.pareto_study(points=2, convoy_aware=False, convoy_points=3)
+    front = [p for p in pts if p.kind == "convoy-front"]
+    assert len(front) == 3
+    times = [p.profile.travel_time for p in front]
+    assert times == sorted(times) and times[-1] <= P.CONVOY_FRONT_SPAN * times[0] + 1e-9
+    for p in front:
+        rec = p.as_dict()
+        assert rec["qp_worst_peak_jerk_mps3"] <= rec["worst_peak_jerk_mps3"] + 1e-9
+        assert rec["lead_jerk_cap_mps3"] == P.CONVOY_JMAX and isinstance(rec["lead_jerk_cap_active"], bool)
+        assert p.profile.peak_jerk <= P.CONVOY_JMAX + 1e-6
+    assert all(p.as_dict()["qp_worst_peak_jerk_mps3"] is None for p in pts if p.kind not in P.CONVOY_KINDS)
+    notes = P.convoy_notes(pts)
+    assert len(notes) == 1 and notes[0].startswith("convoy-aware front: the lead's jerk cap (0.5 m/s^3) binds")
+    # the longest convoy-aware lead beats the longest lead-only one on the convoy's jerk
+    lead_only = max((p for p in pts if p.kind == "optimal"), key=lambda p: p.profile.travel_time).as_dict()
+    assert front[-1].as_dict()["worst_peak_jerk_mps3"] < lead_only["worst_peak_jerk_mps3"]
+    with pytest.raises(ValueError, match="convoy_points"):
+        P.pareto_study(points=2, convoy_points=-1)
