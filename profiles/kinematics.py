@@ -19,7 +19,8 @@ What is built on it
   accumulating the flow's increments (a cumulative sum per component: vectorised, and on a
   uniform grid of jerk held per step it is the exact integration of a sampled jerk).
 * `sample` / `sample_uniform`: x, v, a, j of the motion at any times, or on a uniform grid, by
-  the flow from the node that starts each sample's interval (exact, not interpolated). After the
+  the flow from the node that starts each sample's interval (exact, not interpolated; written in
+  Horner form there, the same polynomial with fewer operations). After the
   last node a rest-to-rest motion stays at rest: x holds x_N and v = a = j = 0.
 * `pulse_response` and `jerk_maps`: the state a time t after the start of a unit jerk pulse of
   length h (the flow over the part of the pulse elapsed, then the flow with zero jerk), and from
@@ -124,8 +125,15 @@ def _sample_at(t: np.ndarray, k: np.ndarray, nodes: np.ndarray, h: np.ndarray, j
     if x is None or v is None or a is None:
         x, v, a = node_states(j, h)
     x, v, a = (np.asarray(q, dtype=float) for q in (x, v, a))
+    # `flow` from each sample's node, in Horner form with the per-interval coefficients formed
+    # once (the same polynomial to rounding, half the array operations on 1 ms grids)
     jk = j[k]
-    xs, vs, as_ = flow(x[k], v[k], a[k], jk, t - nodes[k])
+    tau = t - nodes[k]
+    ak, vk = a[k], v[k]
+    half_a, sixth_j, half_j = a[:-1] / 2, j / 6, j / 2
+    as_ = ak + jk * tau
+    vs = vk + tau * (ak + tau * half_j[k])
+    xs = x[k] + tau * (vk + tau * (half_a[k] + tau * sixth_j[k]))
     after = t >= nodes[-1]
     xs[after], vs[after], as_[after], jk[after] = x[-1], 0.0, 0.0, 0.0
     return xs, vs, as_, jk
