@@ -648,23 +648,19 @@ def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction, l
                 break
     km = _first_near(a, 0, n, amax, tol)  # amax = a.max(), NumPy's (vectorised) pass
     kt_max = _trough(t, a, km, dead_band, rest_band, tol)
-    kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
+    if kp == km:  # a single-peaked rise: one trough serves both
+        kt_peak = kt_max
+    else:
+        kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
     n_outside = 0
+    for k in range(n):  # a loop of its own: it vectorises
+        n_outside += abs(a[k]) > limit
     reversals = 0
     last = 0
-    for k in range(n):
-        x = a[k]
-        if abs(x) > limit:
-            n_outside += 1
-        if x > rest_band:
-            sign = 1
-        elif x < -rest_band:
-            sign = -1
-        else:
-            continue
-        if last != 0 and sign != last:
-            reversals += 1
-        last = sign
+    for k in range(n):  # branch free: the signs of a trace at rest flicker unpredictably
+        sign = (a[k] > rest_band) - (a[k] < -rest_band)
+        reversals += sign * last < 0
+        last = sign + (sign == 0) * last
     return kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals
 
 
