@@ -16,6 +16,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+# docs/_ext: the gallery's scraper, named by its import path so that the configuration pickles
+sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 # The gallery and autodoc import the library: render figures off-screen, and keep the convoy
 # simulator to one thread per process (the docs build may run beside other jobs).
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -122,28 +124,6 @@ myst_enable_extensions = ["dollarmath"]
 myst_heading_anchors = 3
 
 # --- sphinx-gallery -----------------------------------------------------------------------------
-def library_figures(block, block_vars, gallery_conf):
-    """Scrape the figures an example holds in its variables.
-
-    The toolkit draws on Agg canvases without pyplot (`profiles.plotting.new_figure`), so
-    sphinx-gallery's matplotlib scraper, which asks pyplot for its figures, never sees
-    ``fig = platoon.plots.convoy_figure(response)``. This one saves every Figure bound to a
-    name of the example that it has not saved before, in the order the names were bound.
-    """
-    from matplotlib.figure import Figure
-    from sphinx_gallery.scrapers import figure_rst
-
-    seen = block_vars.setdefault("_library_figures_seen", set())
-    paths = []
-    for value in list(block_vars["example_globals"].values()):
-        if isinstance(value, Figure) and id(value) not in seen:
-            seen.add(id(value))
-            path = next(block_vars["image_path_iterator"])
-            value.savefig(path, dpi=100)
-            paths.append(path)
-    return figure_rst(paths, gallery_conf["src_dir"])
-
-
 sphinx_gallery_conf = {
     "examples_dirs": "examples",
     "gallery_dirs": "auto_examples",
@@ -152,7 +132,7 @@ sphinx_gallery_conf = {
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib", library_figures),
+    "image_scrapers": ("matplotlib", "docs_scrapers.library_figures"),
     "reset_modules": ("matplotlib",),
     "show_memory": False,
     "min_reported_time": 1,

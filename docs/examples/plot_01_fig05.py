@@ -28,7 +28,7 @@ response = scenario.simulate()   # keeps the trajectories: we plot them below
 # %%
 # The paper's claim against ours
 # ------------------------------
-# Peak |a| per follower [m/s^2]. The string amplification is the last follower's peak |a| over
+# Peak ``|a|`` per follower [m/s^2]. The string amplification is the last follower's peak ``|a|`` over
 # the first's: above 1 means the convoy amplifies the lead's disturbance (string instability).
 for s in response.summaries:
     print(f"vehicle {s['vehicle']}: peak |a| {s['peak_abs_accel_mps2']:6.2f} m/s^2, "

@@ -18,7 +18,7 @@ cases costs less than starting workers.
 #
 # ``simulation.dt: 0.002`` halves the work: the measures only need the 1-32 Hz band of VDV, which
 # a 2 ms grid (500 samples per second) resolves, and the 0.1 s delay is 50 whole steps.
-# ``stability: fast`` adds sup|Gamma(jw)| and the D-stability margin of each gain pair, without
+# ``stability: fast`` adds ``sup|Gamma(jw)|`` and the D-stability margin of each gain pair, without
 # the minimum string-stable headway search.
 from evaluation import sweep
 
@@ -42,7 +42,7 @@ print(f"{spec.n_cases()} cases")
 # ------
 # One row per case, a pandas DataFrame: the case id, the axis values and the convoy's measures
 # (worst and mean driveability score [0-10], worst peak jerk [m/s^3], worst VDV [m/s^1.75],
-# string amplification, sup|Gamma|, D-stability margin, flags). With ``out=FOLDER`` the rows
+# string amplification, ``sup|Gamma|``, D-stability margin, flags). With ``out=FOLDER`` the rows
 # would also go to Parquet as chunks finish, and a rerun into the folder would resume.
 df = sweep.run(spec, scheduler="synchronous")
 cols = ["platoon.controller.kp", "platoon.controller.kd", "platoon.controller.headway",
@@ -54,7 +54,7 @@ print(df[cols].sort_values("worst_driveability_score", ascending=False).head(8).
 # --------------
 # ``plot_results`` draws the worst driveability score over (kP, kD), one panel per headway, with
 # the paper's Fig. 12 on top: the D-stability boundary curves, the string-stability boundary
-# sup|Gamma(jw)| = 1 at each panel's headway, and the paper's two gain sets. It writes PNGs (no
+# ``sup|Gamma(jw)| = 1`` at each panel's headway, and the paper's two gain sets. It writes PNGs (no
 # pyplot); we show the one it wrote.
 import tempfile
 

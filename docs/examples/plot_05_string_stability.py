@@ -4,9 +4,9 @@ String stability and the D-region for your vehicle
 
 The paper designs its "new" gains (kP = 0.1609 1/s^2, kD = 0.6575 1/s) for Table 1's vehicle
 (lag tau = 0.5 s, delay phi = 0.1 s) by placing the follower loop's poles in a D-region:
-settling Re s <= -0.5 1/s, damping >= 0.866, bandwidth |s| <= 20 rad/s (its Figs 11-13).
+settling Re s <= -0.5 1/s, damping >= 0.866, bandwidth ``|s| <= 20`` rad/s (its Figs 11-13).
 A different vehicle needs its own answer to two questions: does a convoy of it amplify a
-disturbance along the string (sup over w of |Gamma(jw)| above 1), and which gains put its poles
+disturbance along the string (``sup |Gamma(jw)|`` over w above 1), and which gains put its poles
 where the D-region asks. Here: a vehicle with communication link: a quicker powertrain (tau = 0.4 s) behind a longer delay (phi = 0.15 s).
 """
 
@@ -25,10 +25,10 @@ print(f"kP {paper_new.kp} 1/s^2, kD {paper_new.kd} 1/s, h {paper_new.headway} s,
       f"feedforward {paper_new.feedforward}")
 
 # %%
-# String stability: sup |Gamma(jw)|
-# ---------------------------------
+# String stability: the peak of the string gain
+# ---------------------------------------------
 # Gamma(s) = X_i / X_(i-1) is the transfer from one vehicle's position to its follower's (exact
-# delay). |Gamma(jw)| > 1 at some frequency w [rad/s] means a disturbance at that frequency grows
+# delay). ``|Gamma(jw)| > 1`` at some frequency w [rad/s] means a disturbance at that frequency grows
 # from vehicle to vehicle; the minimum string-stable headway is the shortest h at which it does
 # not, for these gains and this feedforward.
 for who, veh in (("Table 1 car", platoon.Vehicle()), ("your vehicle", mine)):
@@ -38,7 +38,7 @@ for who, veh in (("Table 1 car", platoon.Vehicle()), ("your vehicle", mine)):
           f"string stable: {ss.string_stable}; minimum string-stable headway {h_min:.3f} s")
 
 # %%
-# |Gamma(jw)| over frequency on your vehicle, for a few headways. This one uses pyplot, so the
+# ``|Gamma(jw)|`` over frequency on your vehicle, for a few headways. This one uses pyplot, so the
 # gallery shows it like any matplotlib figure.
 import matplotlib.pyplot as plt
 
