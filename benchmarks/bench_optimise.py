@@ -606,12 +606,14 @@ def ruckig_time(limits: ProfileLimits) -> float:
     return traj.duration
 
 
-def agreement(old: list[tuple[float, float]], new: list[tuple[float, float]]) -> float:
-    """Largest relative difference of the optima at equal travel times."""
+def agreement(old: list[tuple[float, float]], new: list[tuple[float, float]]) -> str:
+    """Largest relative difference of the optima at equal travel times, and the largest excess of
+    new over old (negative: the new optimum is lower, i.e. better, at every point)."""
     assert len(old) == len(new), (len(old), len(new))
     for (to, _), (tn, _) in zip(old, new):
         assert abs(to / tn - 1) < 1e-12, (to, tn)
-    return max(abs(n / o - 1) for (_, o), (_, n) in zip(old, new))
+    rel = [n / o - 1 for (_, o), (_, n) in zip(old, new)]
+    return f"{max(abs(r) for r in rel):.1e} relative (new - old at most {max(rel):+.1e})"
 
 
 def command_time(repeat: int) -> list[float]:
@@ -653,7 +655,7 @@ def main() -> None:
                           "new": lambda o=obj: res.__setitem__(("new", o), new_front(o, points))}, rounds)
         agree = agreement(res[("old", obj)], res[("new", obj)])
         target = "100 ms" if obj == "jerk" else "300 ms"
-        row(f"{points}-point {obj} front, end to end", med(t["old"]), med(t["new"]), target, f"{agree:.1e} relative")
+        row(f"{points}-point {obj} front, end to end", med(t["old"]), med(t["new"]), target, agree)
     # per-point cost of the new path: solve and measures apart
     f = optimal.optimise(D, LIM, "jerk", points, n_intervals=N)
     solve = med(p.solve_time_s for p in f.points)
@@ -672,7 +674,7 @@ def main() -> None:
     t = paired_times({"old": lambda: res.__setitem__("vdv_old", old_vdv_point(T)),
                       "new": lambda: res.__setitem__("vdv_new", new_vdv_point(T))}, max(3, rounds - 2))
     row(f"one vdv point (T = {T:g} s)", med(t["old"]), med(t["new"]), "100 ms",
-        f"{abs(res['vdv_new'] / res['vdv_old'] - 1):.1e} relative (surrogate)")
+        f"{abs(res['vdv_new'] / res['vdv_old'] - 1):.1e} relative (surrogate; IPOPT in both)")
 
     cmd = command_time(3 if args.quick else 5)
     row("profiles optimise --distance 720 ... (process)", 5.2, med(cmd), "1500 ms", "old: the issue's 5.2 s")

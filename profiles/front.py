@@ -96,14 +96,16 @@ class FrontPoint:
         T = profile.travel_time
         from . import comfort  # scipy.signal: loaded when a point is measured, not with the CLI's parser
 
-        fine = profile.is_uniform and 1.0 / profile.dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
+        # the grid's uniformity checked once (each check is a pass over the 1 ms grid)
+        dt = profile.duration / (profile.n_samples - 1) if profile.is_uniform else math.nan
+        fine = not math.isnan(dt) and 1.0 / dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
         nan = math.nan
         return cls(profile=profile, travel_time_s=math.nan if T is None else float(T),
                    peak_accel_mps2=nan if _vdv_only else profile.peak_accel,
                    peak_decel_mps2=nan if _vdv_only else profile.peak_decel,
                    peak_jerk_mps3=nan if _vdv_only else profile.peak_jerk,
                    jerk_sq_integral_m2ps5=nan if _vdv_only else profile.jerk_sq_integral,
-                   vdv_mps175=comfort.vdv(profile.a, profile.dt) if fine else math.nan,
+                   vdv_mps175=comfort.vdv(profile.a, dt) if fine else math.nan,
                    status=str(m.get("status", "analytic" if "kind" in m else "")),
                    iterations=int(m.get("iterations", 0)), solve_time_s=float(m.get("solve_time_s", 0.0)),
                    label=label)
