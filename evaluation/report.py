@@ -3,12 +3,14 @@
 `build_report(out)` simulates every packaged paper scenario (fig05 ... fig21), scores every
 vehicle, checks every claim of the paper (`evaluation.claims`), draws the figures (time series,
 spider plots, US06 windows, the D-stability region and pole map when `platoon.design` exists,
-the Pareto front of travel time against convoy driveability) and writes
+the Pareto front of travel time against convoy driveability, the design space of the gains and
+headway: a packaged sweep, `evaluation.sweep.report`) and writes
 
     out/index.md, out/index.html   the report (self-contained: the PNGs sit beside it)
     out/claims.json                every claim with our number, the paper's and the verdict
     out/driveability.csv           one row per scenario and vehicle, every measure and score
     out/pareto.csv                 the Pareto points
+    out/design_space.csv           the design-space sweep (scenarios/sweeps/report_gains.yaml), one row per case
     out/*.png                      the figures
 
 into a temporary folder beside `out`, renamed into place at the end (`profiles.fileio.atomic_dir`).
@@ -109,6 +111,7 @@ class _Study:
     design: Any
     design_figures: list[tuple[str, str]]
     pareto_runs: list[tuple[str, str, list[ParetoPoint]]]
+    design_space: Any = None
 
     @property
     def n_hold(self) -> int:
@@ -145,6 +148,8 @@ def _files(doc: Document, st: "_Study") -> None:
     doc.links([("claims.json", "claims.json: every claim with our number, the paper's and the verdict"),
                ("driveability.csv", "driveability.csv: one row per scenario and vehicle, every measure and score"),
                ("pareto.csv", "pareto.csv: the points of both travel-time / driveability fronts"),
+               *([("design_space.csv", "design_space.csv: the design-space sweep, one row per gain pair and headway")]
+                 if st.design_space is not None else []),
                ("index.md", "index.md: this report in Markdown")])
 
 
@@ -259,6 +264,18 @@ def _design_and_pareto(doc: Document, st: "_Study") -> None:
 
 
 
+def _design_space(doc: Document, st: "_Study") -> None:
+    """The gain plane of the packaged sweep (`evaluation.sweep.report`)."""
+    if st.design_space is None:
+        return
+    from .sweep.report import write_section
+
+    paper = {f"{name} ({label})": st.results[name].summary["worst_driveability_score"]
+             for name, label in (("fig16", "new gains, h 0.6 s"), ("fig09", "original gains, h 0.6 s"))
+             if name in st.results}
+    write_section(doc, st.design_space, paper)
+
+
 def _measures(doc: Document, st: "_Study") -> None:
     """The measures and the scoring limits."""
     doc.heading("Measures")
@@ -339,9 +356,15 @@ def build_report(out: str | Path = "report", limits: Limits | None = None, *, pa
         for base, _label, pts in pareto_runs:
             all_claims += cl.pareto_claims(pts, base)
 
-        st = _Study(limits, results, t2, all_claims, design, design_figs, pareto_runs)
+        # ---------------------------------------------------------------- design space (a sweep)
+        say("design space: the gain plane at two headways (evaluation sweep report_gains)")
+        from .sweep.report import design_space
+
+        space = design_space(tmp, limits, design, progress=say)
+
+        st = _Study(limits, results, t2, all_claims, design, design_figs, pareto_runs, space)
         say("writing the report")
-        for section in (_intro, _table2_and_claims, _scenarios, _design_and_pareto, _measures, _files):
+        for section in (_intro, _table2_and_claims, _scenarios, _design_and_pareto, _design_space, _measures, _files):
             section(doc, st)
         atomic_write_text(tmp / "index.md", doc.markdown())
         atomic_write_text(tmp / "index.html", doc.html(embed_from=tmp if self_contained else None))

@@ -17,6 +17,7 @@ Figures are `profiles.plotting.new_figure` canvases saved atomically by `save_fi
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass
@@ -56,6 +57,7 @@ class DesignContext:
     feedforward: str = "filtered"
     headway: float = 0.6
     dspec: tuple = ()
+    relaxed_omega_max: float | None = None  # [rad/s]; None: 2 % above the smallest that opens the set
 
     def as_dict(self) -> dict:
         return {"lag_s": self.lag, "delay_s": self.delay, "feedforward": self.feedforward, "headway_s": self.headway,
@@ -182,11 +184,19 @@ def _heatmaps(df: Any, x: str, y: str | None, facet: str | None, averaged: list[
     cmap = "viridis" if measure in _HIGHER_BETTER else "viridis_r"
     m = df[measure].astype("float64")
     finite = m[np.isfinite(m)]
-    if "score" in measure:
-        norm = colors.Normalize(0.0, 10.0)
-    elif len(finite):
-        norm = colors.Normalize(float(finite.min()), float(finite.max()) if finite.max() > finite.min() else
-                                float(finite.min()) + 1.0)
+    extend = "neither"
+    if len(finite):
+        # the data's own range, its lowest decile clipped (shown as the end colour, the numbers
+        # printed): a few collided convoys scoring 0 would otherwise flatten every other cell
+        lo, hi = float(np.quantile(finite, 0.1)), float(finite.max())
+        if measure not in _HIGHER_BETTER:
+            lo, hi = float(finite.min()), float(np.quantile(finite, 0.9))
+        if hi <= lo:
+            lo, hi = float(finite.min()), float(finite.max()) if finite.max() > finite.min() else float(finite.min()) + 1
+        else:
+            extend = "min" if measure in _HIGHER_BETTER and lo > finite.min() else \
+                "max" if measure not in _HIGHER_BETTER and hi < finite.max() else "neither"
+        norm = colors.Normalize(lo, hi)
     else:
         norm = colors.Normalize(0, 1)
     mappable = None
@@ -203,7 +213,10 @@ def _heatmaps(df: Any, x: str, y: str | None, facet: str | None, averaged: list[
         ax.set_title(title, fontsize=9)
     for k in range(n, nrows * ncols):
         axes[k // ncols][k % ncols].set_visible(False)
-    fig.colorbar(mappable, ax=axes.ravel().tolist(), shrink=0.85, label=label(measure))
+    top = 0.9 if nrows == 1 else 0.93
+    bottom = (0.24 if nrows == 1 else 0.14) if legend_handles or context is not None else 0.12
+    cax = fig.add_axes([0.9, bottom + 0.05, 0.015, top - bottom - 0.1])
+    fig.colorbar(mappable, cax=cax, label=label(measure), extend=extend)
     note = f" (mean over {', '.join(averaged)})" if averaged else ""
     what = "the paper's Fig. 12 gain plane" if context is not None else "sweep"
     fig.suptitle(f"{label(measure)} over {label(x)}" + (f" and {label(y)}" if y else "") + f": {what}{note}",
@@ -211,11 +224,7 @@ def _heatmaps(df: Any, x: str, y: str | None, facet: str | None, averaged: list[
     if legend_handles:
         fig.legend(list(legend_handles.values()), list(legend_handles.keys()), loc="lower center",
                    ncol=min(3, len(legend_handles)), fontsize=7, frameon=False)
-        fig.subplots_adjust(left=0.07, right=0.86, top=0.9 if nrows == 1 else 0.93,
-                            bottom=0.26 if nrows == 1 else 0.14, wspace=0.28, hspace=0.3)
-    else:
-        fig.subplots_adjust(left=0.08, right=0.86, top=0.88 if nrows == 1 else 0.93, bottom=0.12, wspace=0.28,
-                            hspace=0.3)
+    fig.subplots_adjust(left=0.07, right=0.86, top=top, bottom=bottom, wspace=0.25, hspace=0.3)
     save_figure(fig, path)
 
 
@@ -260,12 +269,26 @@ def _panel(ax: Any, sub: Any, x: str, y: str | None, measure: str, cmap: str, no
     return mesh
 
 
+def _log_ticks(v: np.ndarray) -> list[float]:
+    """1-2-5 ticks within the span of a log axis."""
+    out = []
+    for e in range(int(math.floor(math.log10(v.min()))) - 1, int(math.ceil(math.log10(v.max()))) + 1):
+        out += [m * 10.0**e for m in (1, 2, 5) if v.min() / 1.3 <= m * 10.0**e <= v.max() * 1.3]
+    return out
+
+
 def _axis_edges(ax: Any, vals: np.ndarray, which: str, col: Any) -> np.ndarray:
     if _numeric(col):
         v = vals.astype(float)
         log = _is_log(v)
         if log:
+            from matplotlib.ticker import FuncFormatter, NullFormatter
+
             (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+            axis = ax.xaxis if which == "x" else ax.yaxis
+            axis.set_major_formatter(FuncFormatter(lambda t, _pos: f"{t:g}"))  # 0.1, 1, 10 rather than 10^-1 ...
+            axis.set_minor_formatter(NullFormatter())
+            (ax.set_xticks if which == "x" else ax.set_yticks)(_log_ticks(v))
         return _edges(v, log)
     (ax.set_xticks if which == "x" else ax.set_yticks)(range(len(vals)))
     (ax.set_xticklabels if which == "x" else ax.set_yticklabels)([str(v) for v in vals], fontsize=7)
@@ -279,26 +302,38 @@ def gain_plane_sets(context: DesignContext, box: tuple, headway: float, n: int =
     under the smallest bandwidth bound that opens it, +2 %, when the first is empty; else None),
     ``relaxed_omega_max`` [rad/s], and the string-stability grid ``kp``, ``kd``, ``peak``
     (sup|Gamma(jw)| at `headway` [s], +inf where the follower loop is unstable)."""
-    from platoon.design import DSpec, characteristic_polynomial, d_stable_region, string_peak_grid
-    from platoon.design.study import min_feasible_omega_max
+    from platoon.design import string_peak_grid
     from platoon.model import Vehicle
 
     veh = Vehicle(lag=context.lag, delay=context.delay)
-    spec = DSpec(**dict(context.dspec))
-    poly = characteristic_polynomial(veh, loop="kg", pade_order=1)
-    region = d_stable_region(poly, spec, box=box)
-    relaxed, w_relax = None, None
-    if region.empty:
-        w = min_feasible_omega_max(poly, spec)[0]
-        if math.isfinite(w):
-            from dataclasses import replace
-
-            w_relax = math.ceil(w * 1.02 * 10) / 10
-            relaxed = d_stable_region(poly, replace(spec, omega_max=w_relax), box=box)
+    region, relaxed, w_relax = _d_sets(context.lag, context.delay, context.dspec, tuple(float(b) for b in box),
+                                       context.relaxed_omega_max)
     kp, kd = np.meshgrid(np.geomspace(max(box[0], 1e-3), box[1], n), np.geomspace(max(box[2], 1e-3), box[3], n),
                          indexing="ij")
     peak = string_peak_grid(veh, kp, kd, headway, context.feedforward)
     return {"region": region, "relaxed": relaxed, "relaxed_omega_max": w_relax, "kp": kp, "kd": kd, "peak": peak}
+
+
+@functools.lru_cache(maxsize=8)
+def _d_sets(lag: float, delay: float, dspec: tuple, box: tuple, relaxed_omega: float | None = None) -> tuple:
+    """(D-stable region, relaxed region or None, its omega_max [rad/s] or None) of the paper's
+    design loop (1 + K G, Pade 1): the same for every headway, so computed once per figure."""
+    from dataclasses import replace
+
+    from platoon.design import DSpec, characteristic_polynomial, d_stable_region
+    from platoon.design.study import min_feasible_omega_max
+    from platoon.model import Vehicle
+
+    spec = DSpec(**dict(dspec))
+    poly = characteristic_polynomial(Vehicle(lag=lag, delay=delay), loop="kg", pade_order=1)
+    region = d_stable_region(poly, spec, box=box)
+    if not region.empty:
+        return region, None, None
+    w = relaxed_omega if relaxed_omega is not None else min_feasible_omega_max(poly, spec, n_points=150)[0]
+    if not math.isfinite(w):
+        return region, None, None
+    w_relax = math.ceil(w * 1.02 * 10) / 10 if relaxed_omega is None else relaxed_omega
+    return region, d_stable_region(poly, replace(spec, omega_max=w_relax), box=box), w_relax
 
 
 _CURVE_COLOURS = {"real_sigma": "tab:blue", "complex_sigma": "tab:cyan", "complex_theta": "tab:green",
@@ -327,14 +362,22 @@ def _gain_overlays(ax: Any, context: DesignContext, headway: float, handles: dic
     if sets["relaxed"] is not None:
         for L in sets["relaxed"].loops:
             ax.fill(L[:, 0], L[:, 1], facecolor="white", edgecolor="k", hatch="....", lw=0.8, alpha=0.9)
-        handles.setdefault(f"D-stable set if omega_max = {sets['relaxed_omega_max']:g} rad/s (paper's 20: empty)",
-                           Patch(facecolor="white", edgecolor="k", hatch="...."))
+        handles.setdefault(f"D-stable set if omega_max = {sets['relaxed_omega_max']:g} rad/s (at the paper's 20 "
+                           "rad/s it is empty)", Patch(facecolor="white", edgecolor="k", hatch="...."))
     ok = (np.isfinite(sets["peak"]) & (sets["peak"] <= 1.0 + 1e-9)).astype(float)
-    if ok.any():
-        ax.contourf(sets["kp"], sets["kd"], ok, levels=[0.5, 1.5], colors="none", hatches=["////"])
-        if ok.sum() < ok.size:
-            ax.contour(sets["kp"], sets["kd"], ok, levels=[0.5], colors="magenta", linewidths=2.0)
-    handles.setdefault(f"string-stability boundary sup|Gamma| = 1 (string-stable side hatched //, h as titled)",
+    if 0 < ok.sum() < ok.size:
+        ax.contour(sets["kp"], sets["kd"], ok, levels=[0.5], colors="magenta", linewidths=2.0)
+    if ok.any():  # name the stable side, deep inside it (a boundary alone does not say which side)
+        from scipy.ndimage import distance_transform_edt
+
+        depth = distance_transform_edt(np.pad(ok, 1, constant_values=0))[1:-1, 1:-1] * ok
+        i, j = np.unravel_index(int(np.argmax(depth)), ok.shape)
+        ax.text(sets["kp"][i, j], sets["kd"][i, j], "string stable", color="magenta", fontsize=8, ha="center",
+                va="center", fontweight="bold", bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 1})
+    else:
+        ax.text(0.5, 0.97, "no string-stable gains in the window", color="magenta", fontsize=8, ha="center",
+                va="top", transform=ax.transAxes, bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none"})
+    handles.setdefault("string-stability boundary sup|Gamma(jw)| = 1 at the panel's headway",
                        Line2D([], [], color="magenta", lw=2.0))
     for (name, (kp, kd)), mk in zip(PAPER_GAINS.items(), ("o", "s")):
         inside = x0 <= kp <= x1 and y0 <= kd <= y1

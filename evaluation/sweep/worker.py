@@ -147,11 +147,18 @@ def _convoy_optimal(section: dict, plat: Any, dt: float) -> Any:
 # ---------------------------------------------------------------------------------------- design
 @functools.lru_cache(maxsize=4096)
 def _string(lag: float, delay: float, kp: float, kd: float, headway: float, feedforward: str) -> tuple[float, bool]:
-    from platoon.design import string_stability
+    from platoon.design import STRING_TOL, DesignError, string_stability
+    from platoon.design.study import string_peak_grid
     from platoon.model import Controller, Vehicle
 
-    ss = string_stability(Vehicle(lag=lag, delay=delay), Controller(kp=kp, kd=kd, headway=headway,
-                                                                    feedforward=feedforward))
+    veh = Vehicle(lag=lag, delay=delay)
+    try:
+        ss = string_stability(veh, Controller(kp=kp, kd=kd, headway=headway, feedforward=feedforward))
+    except DesignError:
+        # the exact-delay root count can fail where a root sits on its search rectangle (e.g. kP 0.5,
+        # kD 0.8, h 1.5 s): the drawing grid's check instead (Pade order 6, `string_peak_grid`)
+        peak = float(string_peak_grid(veh, kp, kd, headway, feedforward))
+        return peak, bool(math.isfinite(peak) and peak <= 1.0 + STRING_TOL)
     return float(ss.peak_gain), bool(ss.string_stable)
 
 
@@ -209,15 +216,13 @@ def _error_row(msg: str) -> dict:
 def run_case(plan: Plan, cfg: dict) -> tuple[dict, list[dict]]:
     """(case measures, per-vehicle rows) of one resolved configuration; a case whose scenario
     is invalid or whose simulation fails yields a row with ``error`` set and no measures."""
-    import platoon
-
     from .. import compare
 
     try:
         sc = scenario_from_config(cfg, plan.base_dir, plan.source)
-        resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration)
-        rows = compare.evaluate(resp, plan.limits, scenario="")
-        s = compare.convoy_summary(resp, rows)
+        # summaries only: each vehicle measured as the simulator finishes it, no trajectory kept
+        res = compare.run_scenario(sc, plan.limits, store=False)
+        rows, s = list(res.rows), res.summary
     except (ValueError, RuntimeError) as exc:  # the toolkit's user errors and solver failures
         return _error_row(" ".join(str(exc).split())[:500] or type(exc).__name__), []
     out = {"travel_time_s": sc.profile.travel_time, "last_arrival_time_s": s["last_arrival_time_s"],
