@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
         sc = platoon.load_scenario(name)
         old, new = old_case(sc), new_case(sc)  # also warms numba's caches and the limits
         diff = differences(old, new)
-        times = paired_times({"old": lambda: old_case(sc), "new": lambda: new_case(sc)}, repeat=args.repeat)
+        times = paired_times({"old": lambda sc=sc: old_case(sc), "new": lambda sc=sc: new_case(sc)}, repeat=args.repeat)
         med = {k: v[len(v) // 2] * 1e3 for k, v in times.items()}
         same = "yes" if not diff else "no: " + ", ".join(f"{k} (rel {v:.1e})" for k, v in sorted(diff.items()))
         n = int(round(sc.duration / sc.dt)) + 1

@@ -8,6 +8,14 @@ write the table.
 
 Vehicle numbering follows the paper: vehicles 1..N are the convoy (the response's rows 0..N-1);
 vehicle 0 is the desired profile driven exactly (the "virtual lead", not scored).
+
+One case, fast (a sweep runs thousands): `run_scenario(..., store=False)` stores no trajectory;
+`VehicleMeasurer`, given to `platoon.simulate` as ``on_vehicle``, measures each vehicle as the
+simulator finishes it (`vehicle_measures`: one validated pass, `driveability.measures_trusted`)
+and `evaluate` turns those measures into the same rows, bit for bit, as from stored trajectories.
+The kinematic numbers come from the simulator's summary (`SUMMARY_KEYS`), never computed twice;
+the limits are parsed once per process (`scoring.default_limits`, `scoring.load_limits`).
+`benchmarks/bench_case.py` times a case both ways.
 """
 
 from __future__ import annotations
@@ -15,7 +23,7 @@ from __future__ import annotations
 import csv
 import io
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -59,8 +67,16 @@ def _request_time(t: np.ndarray, lead: Any) -> float:
     return float(t[max(int(moving[0]) - 1, 0)]) if moving.size else float(t[0])
 
 
+class VehicleMeasures(NamedTuple):
+    """What `vehicle_measures` takes of one vehicle: the keys of
+    `driveability.driveability_measures` and the min time gap [s] (None: no predecessor)."""
+
+    measures: dict[str, Any]
+    min_time_gap_s: float | None
+
+
 def vehicle_measures(t: np.ndarray, k: int, a: np.ndarray, v: np.ndarray, gap: np.ndarray | None,
-                     t_request: float) -> tuple[dict[str, Any], float | None]:
+                     t_request: float) -> VehicleMeasures:
     """(driveability measures, min time gap [s] or None) of one vehicle from trusted samples.
 
     t [s] the grid, a [m/s^2], v [m/s] and gap [m] (None: no predecessor) the vehicle's samples,
@@ -77,7 +93,7 @@ def vehicle_measures(t: np.ndarray, k: int, a: np.ndarray, v: np.ndarray, gap: n
     else:
         m = dict.fromkeys(d.DRIVEABILITY_KEYS)  # nothing measurable
     tgap = None if gap is None or k < 1 else d._min_time_gap(gap[:k], v[:k], d.MOVING_SPEED)
-    return m, tgap
+    return VehicleMeasures(m, tgap)
 
 
 class VehicleMeasurer:
@@ -91,13 +107,13 @@ class VehicleMeasurer:
     def __init__(self) -> None:
         self.t_request: float | None = None
 
-    def __call__(self, samples: Any) -> tuple[dict[str, Any], float | None]:
+    def __call__(self, samples: Any) -> VehicleMeasures:
         if self.t_request is None:
             self.t_request = _request_time(samples.t, samples.lead)
         return vehicle_measures(samples.t, samples.valid, samples.a, samples.v, samples.gap, self.t_request)
 
 
-def _row(i: int, summary: dict[str, Any], measured: tuple[dict[str, Any], float | None], limits: Limits,
+def _row(i: int, summary: dict[str, Any], measured: VehicleMeasures, limits: Limits,
          scenario: str) -> dict[str, Any]:
     """The row of vehicle i + 1 from its simulator summary and `vehicle_measures`."""
     m = dict(measured[0])
@@ -155,7 +171,7 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
     limits = limits or default_limits()
     measured = getattr(response, "vehicle_results", None)
     if getattr(response, "a", None) is None:
-        if measured is None or any(not isinstance(r, tuple) or len(r) != 2 for r in measured):
+        if measured is None or not all(isinstance(r, VehicleMeasures) for r in measured):
             raise EvaluationError(f"{scenario or 'response'}: trajectories were not stored (simulate with store=True)")
         if t_request is not None:
             raise EvaluationError(f"{scenario or 'response'}: t_request: the measures were taken at the lead's "
@@ -332,5 +348,5 @@ def to_csv(rows: Sequence[dict[str, Any]], path: Any) -> None:
     atomic_write_text(path, csv_text(rows))
 
 
-__all__ = ["request_time", "evaluate", "vehicle_measures", "VehicleMeasurer", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows",
+__all__ = ["request_time", "evaluate", "vehicle_measures", "VehicleMeasures", "VehicleMeasurer", "convoy_summary", "ScenarioResult", "run_scenario", "compare", "all_rows",
            "to_markdown", "csv_text", "to_csv", "flags_text", "MARKDOWN_COLUMNS", "SUMMARY_KEYS", "FLAGS"]

@@ -17,6 +17,14 @@ acceleration trace a [m/s^2] of the same length; non-finite or empty input raise
 `EvaluationError`. Threshold crossings (response time, bump) are linearly interpolated between
 samples; peaks and troughs are samples.
 
+One pass per trace
+------------------
+Every public function validates its trace (`check_trace`). `driveability_measures` validates
+once and takes all its measures from the same arrays (`measures_trusted`, also behind
+`evaluation.compare.evaluate`): the index scans (crossings, first peak, troughs, event end, sign
+reversals, the comfort-band count) run in one compiled function (`trace_scan`, numba), tested
+equal to the NumPy code of the functions below bit for bit; without numba that NumPy code runs.
+
 Glossary of parameters
 ----------------------
 threshold [m/s^2]

@@ -14,6 +14,8 @@ summary (`platoon.response.vehicle_summary`) are computed on a worker thread
 (`platoon.threads`): the compiled code releases the GIL, and scratch arrays alternate between
 even and odd vehicles, vehicle i waiting for the finish of vehicle i - 2 before reusing them, so
 the threads never share an array that either writes. Results are bit for bit those of one thread.
+``on_vehicle`` runs there too, as each vehicle finishes, on its samples while they are still in
+cache: a sweep measures every vehicle that way without storing any trajectory.
 
 Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
 plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their

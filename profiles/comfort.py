@@ -37,6 +37,13 @@ the ISO one-third-octave frequencies: at fs = 10 f2 the gain error below f2 / 2 
 meets the requirement for all three. `vdv` refuses a
 coarser trace rather than return a silently wrong number.
 
+The fourth power of eq. (4) is formed as (a_w^2)^2, two IEEE products with the same bits on
+every machine (NumPy's ``a_w**4`` calls a pow() whose last bit depends on the CPU's SIMD library,
+and which is about 60 times slower for negative values). The discretised sections are designed
+once per (weighting, sample rate) and applied by a compiled loop that is scipy's ``sosfilt``
+operation for operation (`filter_trusted`, `filter_pair_trusted`: the band and Wd in one pass),
+the same numbers bit for bit; without numba, scipy's own.
+
 References
 ----------
 ISO 2631-1:1997, Mechanical vibration and shock - Evaluation of human exposure to whole-body
