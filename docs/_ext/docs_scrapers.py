@@ -8,7 +8,7 @@ def library_figures(block, block_vars, gallery_conf):
     sphinx-gallery's matplotlib scraper, which asks pyplot for its figures, never sees
     ``fig = platoon.plots.convoy_figure(response)``. This one saves every Figure bound to a
     name of the example that it has not saved before, in the order the names were bound;
-    figures made with pyplot (they have a manager) are the matplotlib scraper's.
+    figures made with pyplot (a manager, a figure number) are the matplotlib scraper's.
     """
     from matplotlib.figure import Figure
     from sphinx_gallery.scrapers import figure_rst
@@ -17,7 +17,8 @@ def library_figures(block, block_vars, gallery_conf):
     paths = []
     for value in list(block_vars["example_globals"].values()):
         if (isinstance(value, Figure) and id(value) not in seen
-                and getattr(value.canvas, "manager", None) is None):
+                and getattr(value.canvas, "manager", None) is None
+                and getattr(value, "number", None) is None):  # pyplot's keep their number when closed
             seen.add(id(value))
             path = next(block_vars["image_path_iterator"])
             value.savefig(path, dpi=100)
