@@ -127,6 +127,9 @@ ROW_TOL = 1e-6
 _ROWS_PER_ROUND = 100
 #: Neighbours on each side added with each violated peak [rows].
 _PEAK_NEIGHBOURS = 2
+#: Follower rows this close to the bound (relative to s) join the restricted problem with the
+#: violated ones (0: only the violated).
+_NEAR = 1e-3
 #: Every this many lead rows (a and v bounds) are in the first restricted problem.
 _LEAD_SEED = 8
 _MAX_ROUNDS = 30
@@ -250,6 +253,21 @@ class JerkMap:
     horizon_s: float          # [s] last sample time
     build_time_s: float       # [s] kernel simulation and Toeplitz assembly
 
+    #: The lead's kinematic matrices for `columns` mesh jerks, by name (`kinematics`), built on
+    #: first use; every N <= columns is a leading block of them.
+    _kin: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def kinematics(self, n: int, speed_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """a_n, v_n, x_n (nodes 1..N) and the speed matrix at `speed_points` points per interval
+        for N mesh jerks (`node_matrices`, `speed_matrix`): leading blocks of the matrices for the
+        map's `columns`, which are Toeplitz in the mesh index."""
+        if "nodes" not in self._kin:
+            self._kin["nodes"] = node_matrices(self.columns, self.mesh_step)
+        if ("speed", speed_points) not in self._kin:
+            self._kin[("speed", speed_points)] = speed_matrix(self.columns, self.mesh_step, speed_points)
+        a_n, v_n, x_n = (m[:n, :n] for m in self._kin["nodes"])
+        return a_n, v_n, x_n, self._kin[("speed", speed_points)][:speed_points * n, :n]
+
     @property
     def vehicles(self) -> int:
         return int(self.H.shape[0])
@@ -354,9 +372,8 @@ def _problem(jm: JerkMap, N: int, D: float, limits: ProfileLimits, tail: float, 
     h = jm.mesh_step
     T = N * h
     H = jm.matrix(N, tail)
-    a_n, v_n, x_n = node_matrices(N, h)
+    a_n, v_n, x_n, v_sub = jm.kinematics(N, speed_points)
     jcap = limits.max_jerk if limits.max_jerk is not None else _FALLBACK_JMAX
-    v_sub = speed_matrix(N, h, speed_points)
     margin = jcap * (h / speed_points) ** 2 / 8
     col = lambda m: np.zeros((m.shape[0], 1))  # noqa: E731
     # a at nodes 1..N-1 (piecewise linear: exact bounds); v at speed_points points per interval
@@ -531,6 +548,9 @@ def _solve_time(pb: _Problem, D: float, warm: np.ndarray | None, delta: float) -
         for d in range(-_PEAK_NEIGHBOURS, _PEAK_NEIGHBOURS + 1):  # a peak moves a little as rows are added
             nb = new + d
             active[nb[(nb >= 0) & (nb < active.size)]] = True
+        # follower rows within _NEAR of the bound join too: the restricted optimum moves along
+        # nearly flat directions, and left out they would be the next round's violations
+        active[pb.nF:] |= excess[pb.nF:] > -_NEAR
     return _Solved(sol.x, sol, active, rounds, iters, time.perf_counter() - t0, verify_kkt(pb, active, sol))
 
 
@@ -591,7 +611,7 @@ def _profile(jm: JerkMap, pb: _Problem, solved: _Solved, D: float, limits: Profi
     N, h, dt = pb.N, jm.mesh_step, jm.dt
     J = solved.z[:N]
     # project onto the three end conditions exactly (the solver meets them to its tolerance)
-    a_n, v_n, x_n = node_matrices(N, h)
+    a_n, v_n, x_n, _ = jm.kinematics(N, 1)
     E = np.vstack([a_n[-1], v_n[-1], x_n[-1]])
     J = J + E.T @ np.linalg.solve(E @ E.T, np.array([0.0, 0.0, D]) - E @ J)
     jt = np.zeros(N * k_step + 1)
@@ -769,7 +789,10 @@ def verify_by_simulation(profile: VelocityProfile, platoon: Any, jm: JerkMap, ta
     J = profile.j[:N * k_step:k_step]
     H = jm.matrix(N, tail).reshape(jm.vehicles, -1, N)
     pred = H @ J
-    sim = np.asarray(resp.j, dtype=float)[:, ::k_step // jm.samples_per_step][:, :pred.shape[1]]
+    # the jerk (a[k+1] - a[k]) / dt (`ConvoyResponse.j`) at the QP's samples only
+    a = np.asarray(resp.a, dtype=float)
+    idx = np.arange(0, a.shape[1] - 1, k_step // jm.samples_per_step)[:pred.shape[1]]
+    sim = (a[:, idx + 1] - a[:, idx]) / jm.dt
     m = min(sim.shape[1], pred.shape[1])
     err = float(np.max(np.abs(sim[:, :m] - pred[:, :m]))) / max(float(np.max(np.abs(pred))), 1e-12)
     if not err <= SIMULATION_TOL:
