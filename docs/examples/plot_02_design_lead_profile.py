@@ -63,6 +63,10 @@ for label, lead in leads.items():
           f"{summary['worst_peak_jerk_mps3']:15.3f} m/s^3 {summary['worst_vdv_mps175']:9.4f} m/s^1.75")
 
 # %%
+# The convoy-aware profile minimises the worst follower's peak jerk (its objective; VDV is not),
+# and never takes longer than the travel time it is given: its lead jerk is piecewise constant
+# on 0.5 s steps (``mesh_step``), and a whole number of them fits in T, so it may arrive sooner.
+#
 # Peak jerk along the convoy. Behind a profile optimised for the lead alone, the followers' jerk
 # can grow vehicle by vehicle; the convoy-aware profile is built to keep the worst of them low.
 import matplotlib.pyplot as plt

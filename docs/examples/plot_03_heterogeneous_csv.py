@@ -70,6 +70,11 @@ print(to_markdown(result.rows, columns))
 # One polygon per vehicle over the six paper measures, each scored 0 (worst) - 10 (best) against
 # the limits in ``evaluation/data/limits.yaml``. ``evaluation.figures.spider`` writes a PNG; we
 # show it here.
+#
+# The legend flags every vehicle REVERSED: the paper's linear vehicle model overshoots the final
+# stop and rolls back (``min_speed_mps`` below -1 cm/s). Real vehicles brake to a hold; give them
+# one with ``vehicle: {standstill: hold}`` in the scenario (its stop then shows as a one-sample
+# jerk impulse of a/dt, which the peak jerk measures).
 import matplotlib.pyplot as plt
 
 from evaluation import figures

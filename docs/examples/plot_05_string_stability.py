@@ -50,8 +50,9 @@ for h in (0.6, 1.2, 2.4):
 ax.axhline(1.0, color="k", lw=0.8, ls="--")
 ax.set_xlabel("frequency w [rad/s]")
 ax.set_ylabel("|Gamma(jw)| [-]")
-ax.set_title("String gain of your vehicle with the paper's new gains (filtered feedforward)")
+ax.set_title("String gain, the paper's new gains, filtered feedforward")
 ax.legend()
+fig_gain.tight_layout()
 
 # %%
 # The D-region of your vehicle
@@ -61,29 +62,33 @@ ax.legend()
 # stability of the analysed controller. For Table 1's car the set is empty: its Pade pole sits at
 # -2/phi = -20 1/s, on the 20 rad/s bandwidth bound. Your vehicle's sits at -2/0.15 = -13.3 1/s,
 # inside it, so the set can open; whether it does depends on the other bounds, hence the check.
+#
+# The D-region's loop is 1 + K G (the paper's Fig. 13 fits it), which has no headway in it;
+# string stability does depend on h. So analyse the controller at h = 1.2 s, just above the
+# minimum string-stable headways found above.
 spec = design.DSpec(sigma=0.5, zeta=0.866, omega_max=20.0)   # [1/s], [-], [rad/s]
-result = design.run_design(spec, mine, paper_new, n_points=200)
+result = design.run_design(spec, mine, platoon.Controller.new(headway=1.2), n_points=200)
 print("D-stable set empty" if result.region.empty else
-      f"D-stable set: area {result.region.area:.4g}, kP {result.region.extent[0]:.4g}..{result.region.extent[1]:.4g}"
-      f" 1/s^2, kD {result.region.extent[2]:.4g}..{result.region.extent[3]:.4g} 1/s")
+      f"D-stable set: kP {result.region.extent[0]:.4g}..{result.region.extent[1]:.4g} 1/s^2, "
+      f"kD {result.region.extent[2]:.4g}..{result.region.extent[3]:.4g} 1/s")
 print(f"paper gains inside D: {result.paper.inside}")
 if result.recommended is not None:
     print(f"recommended: kP {result.recommended.kp:.4f} 1/s^2, kD {result.recommended.kd:.4f} 1/s "
           f"(inside D: {result.recommended.inside})")
-
-# The recommended gains meet the pole placement; are they string stable, and from which headway?
-if result.recommended is not None:
-    rec = platoon.Controller(kp=result.recommended.kp, kd=result.recommended.kd, headway=0.6)
-    ss = design.string_stability(mine, rec)
-    print(f"recommended gains at h = 0.6 s: sup|Gamma| {ss.peak_gain:.3f}, string stable: {ss.string_stable}; "
-          f"minimum string-stable headway {design.min_string_stable_headway(mine, rec):.3f} s")
-
-figures = design.design_figures(result)
-region_fig = figures["region"]      # the Fig. 12 analogue; ticks mark each boundary's admissible side
+print(f"paper gains at h = 1.2 s: sup|Gamma| {result.string.peak_gain:.3f}, "
+      f"string stable: {result.string.string_stable}")
 
 # %%
 # The poles of the paper's and the recommended gains against the D-region (the Fig. 13
-# analogue), and the D-region with the gains that are string stable at h = 0.6 s hatched: a gain
-# pair in both sets meets the pole placement and keeps the convoy string stable.
-pole_fig = figures["poles"]
-string_set_fig = figures["string_set"]
+# analogue; the Pade pole is the one far left).
+from platoon.design import plots
+
+pole_fig = plots.pole_figure(result)
+
+# %%
+# The D-region in the gain plane (the Fig. 12 analogue; ticks mark each boundary's admissible
+# side), with the gains that are string stable at h = 1.2 s hatched. A gain pair in both the grey
+# set and the hatching places every pole in D *and* keeps the convoy string stable; at h = 0.6 s
+# no gain pair of this window is string stable, so the hatching is a property of the headway as
+# much as of the gains.
+region_fig = plots.string_set_figure(result, n_grid=40)
