@@ -420,10 +420,14 @@ class VdvTranscription:
     be resolved anyway. The VDV that `profiles.optimal` reports is `profiles.comfort.vdv` of the
     1 ms resampled acceleration, never this surrogate.
 
-    Why IPOPT still: the problem is convex, and a conic form (power cones t >= a_hp^4 for
-    Clarabel) reached the same optimum (to 2.5e-8) but was slower than IPOPT started from the
-    jerk-QP optimum on the same mesh and failed ("insufficient progress") unless the cone
-    variables were scaled to the answer (measured on 2026-12-16).
+    Why IPOPT still (measured on 2026-12-16, same mesh and start, the jerk QP's optimum): the
+    problem is convex, but neither alternative tried held the same optimum faster and reliably.
+    A conic form for Clarabel (power cones t >= a_hp^4) reached it (to 2.5e-8) about 3x faster,
+    but only with the cone variables scaled to the answer; otherwise it stopped with
+    "insufficient progress" or an "almost solved" point 76x off (caught by verification).
+    Newton's method on the condensed quartic, each step a QP, reached it (1e-8 lower) in 14 steps,
+    but took 1.3-3.8x IPOPT's time with PIQP for the steps, and DAQP declared those flat-bottomed
+    QPs infeasible or cycled.
     """
 
     def __init__(self, objective: str = "vdv", n_intervals: int = 200, max_iter: int = 3000):
