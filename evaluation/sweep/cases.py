@@ -60,6 +60,7 @@ class CaseSet:
         self._radix = [a.size for a in spec.axes]
         self._block: tuple[int, np.ndarray] | None = None
         self._perms: list[np.ndarray] | None = None
+        self._canon: dict | None = None
 
     def __len__(self) -> int:
         return self.n
@@ -108,8 +109,22 @@ class CaseSet:
         return resolve_config(self.base_cfg, self.spec, params)
 
     def case(self, i: int) -> Case:
+        """Case i with its id: `case_id` of its resolved configuration, computed from the
+        canonical base by copying only the paths the axes change (the driver's share of the work
+        per case, so a 10^6-case sweep's ids take seconds, not minutes)."""
         params = self.params(i)
-        return Case(i, case_id(self.config(params), self.salt), params)
+        if self._canon is None:
+            self._canon = _canonical({k: v for k, v in self.base_cfg.items() if k not in _LABELS})
+        doc = dict(self._canon)
+        kind = None
+        for key, value in zip(self.spec.keys, params):
+            if key == "profile.kind":
+                kind = value
+            else:
+                _set_shared(doc, key, _canonical(value))
+        if kind is not None:
+            doc["profile"] = _canonical(profile_section(doc.get("profile") or {}, kind, self.spec.optimal))
+        return Case(i, _digest_doc(doc, self.salt), params)
 
     def chunks(self, size: int, start: int = 0) -> Iterator[tuple[int, range]]:
         """(chunk number, range of case indices) of every chunk from chunk `start` on."""
@@ -168,6 +183,22 @@ def set_key(cfg: dict, key: str, value: Any) -> None:
         node.pop(parts[-1], None)
     else:
         node[parts[-1]] = _copy(value)
+
+
+def _set_shared(doc: dict, key: str, value: Any) -> None:
+    """`set_key` on a canonical document (string keys) that shares its untouched parts with the
+    base: the dicts along the path are copied, nothing else."""
+    parts = key.split(".")
+    node = doc
+    for p in parts[:-1]:
+        nxt = node.get(p)
+        nxt = dict(nxt) if isinstance(nxt, dict) else {}
+        node[p] = nxt
+        node = nxt
+    if value is None:
+        node.pop(parts[-1], None)
+    else:
+        node[parts[-1]] = value
 
 
 def resolve_config(base_cfg: dict, spec: SweepSpec, params: tuple) -> dict:
@@ -250,8 +281,11 @@ def case_id(cfg: dict, salt: str = "") -> str:
 
     The configuration's labels (description, name) are left out; integers and floats that are
     equal hash alike only when written alike (0.6 and 0.6000000000000001 are different cases)."""
-    doc = {k: v for k, v in cfg.items() if k not in _LABELS}
-    text = json.dumps(_canonical(doc), sort_keys=True, separators=(",", ":"))
+    return _digest_doc(_canonical({k: v for k, v in cfg.items() if k not in _LABELS}), salt)
+
+
+def _digest_doc(doc: dict, salt: str) -> str:
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(f"{text}|{salt}".encode()).hexdigest()[:16]
 
 

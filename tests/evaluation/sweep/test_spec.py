@@ -136,3 +136,10 @@ def test_lazy_generation_holds_no_case_list(tmp_path):
     assert len(cs) == 10**6
     assert cs.params(10**6 - 1) == (4.0, 4.0)
     assert cs.case(123456).index == 123456
+
+
+def test_fast_ids_equal_the_hash_of_the_resolved_scenario(tmp_path):
+    sp = spec_of(tmp_path, "base: tiny.yaml\naxes:\n  platoon.controller.kp: [0.5, 1.0]\n"
+                           "  platoon.per_vehicle.2.vehicle.lag: [0.3, 0.7]\n  profile.kind: [ramp, optimal]\n")
+    cs = CaseSet(sp, base_config(sp)[0], "salt")
+    assert all(cs.case(i).case_id == case_id(cs.config(cs.params(i)), "salt") for i in range(len(cs)))
