@@ -219,7 +219,13 @@ def run_case(plan: Plan, cfg: dict) -> tuple[dict, list[dict]]:
     from .. import compare
 
     try:
-        sc = scenario_from_config(cfg, plan.base_dir, plan.source)
+        try:
+            sc = scenario_from_config(cfg, plan.base_dir, plan.source)
+        except ValueError as exc:  # an optimised lead infeasible under the default jerk limit: the fallback
+            alt = _jerk_fallback(cfg, plan.spec, exc)
+            if alt is None:
+                raise
+            sc = scenario_from_config(alt, plan.base_dir, plan.source)
         # summaries only: each vehicle measured as the simulator finishes it, no trajectory kept
         res = compare.run_scenario(sc, plan.limits, store=False)
         rows, s = list(res.rows), res.summary
@@ -240,6 +246,27 @@ def run_case(plan: Plan, cfg: dict) -> tuple[dict, list[dict]]:
     out.setdefault("error", None)
     vrows = [{k: v for k, v in r.items() if k != "scenario"} for r in rows] if plan.spec.per_vehicle else []
     return {k: out.get(k) for k in MEASURE_KEYS}, vrows
+
+
+def _jerk_fallback(cfg: dict, spec: Any, exc: Exception) -> dict | None:
+    """The configuration with an optimised lead's jerk limit raised to 1.5 x the smooth profile's
+    own peak jerk, as `evaluation.pareto` does, when the default limit (0.4 / 0.5 m/s^3, set for
+    the paper's 720 m) made it infeasible and the spec set none; else None."""
+    from .cases import _copy
+
+    prof = cfg.get("profile")
+    if ("infeasible" not in str(exc) or not isinstance(prof, dict) or "max_jerk" in spec.optimal
+            or prof.get("kind") not in ("optimal", "convoy-optimal")):
+        return None
+    import profiles
+
+    lim = prof["limits"]
+    cap = 1.5 * float(profiles.cubic(float(prof["distance"]), float(lim["max_speed"])).peak_jerk)
+    if cap <= lim["max_jerk"]:
+        return None
+    alt = _copy(cfg)
+    alt["profile"]["limits"]["max_jerk"] = cap
+    return alt
 
 
 def run_chunk(plan: Plan, chunk: int, cases: list) -> dict:

@@ -159,3 +159,17 @@ def test_cli_runs_and_plots(reference, tmp_path, capsys):
 def test_compare_takes_set(capsys):
     assert evaluation(["compare", "fig16", "--set", "platoon.vehicles=2", "--json"]) == 0
     assert '"n_vehicles": 2' in capsys.readouterr().out
+
+
+def test_profile_axis_with_optimised_leads_and_vehicle_rows(tmp_path):
+    spec = write_spec(tmp_path, "base: tiny.yaml\naxes:\n  profile.kind: [ramp, smooth, optimal, convoy-optimal]\n"
+                                "stability: none\nper_vehicle: true\n")
+    df = run(spec, tmp_path / "out", scheduler="synchronous")
+    assert df["error"].isna().all(), list(df["error"])
+    t = dict(zip(df["profile.kind"], df["travel_time_s"]))
+    # optimised leads within the smooth profile's travel time (their jerk limit raised as evaluation.pareto does)
+    assert t["optimal"] <= t["smooth"] + 2e-3 and t["convoy-optimal"] <= t["smooth"] and t["ramp"] < t["smooth"]
+    jerk = dict(zip(df["profile.kind"], df["worst_peak_jerk_mps3"]))
+    assert jerk["convoy-optimal"] < jerk["smooth"]  # it minimises the worst follower's peak jerk
+    veh = read_results(tmp_path / "out" / "vehicles.parquet")
+    assert len(veh) == 2 * len(df) and set(veh["case_id"]) == set(df["case_id"])
