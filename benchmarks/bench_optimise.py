@@ -7,8 +7,9 @@ Cases (720 m, 15.4 m/s, +-2.5 m/s^2, N = 200 intervals; medians of interleaved r
 * 20-point ``peak-jerk`` front;
 * jerk-limited minimum time (2 m/s^3), against ruckig too;
 * one ``vdv`` point (T = 62 s);
-* the whole command ``profiles optimise --distance 720 --vmax 15.4`` as a subprocess (import
-  time included), against the issue's measurement of the former command (5.2 s).
+* the whole command ``profiles optimise --distance 720 --vmax 15.4`` as a new process (import
+  time included), the former package (extracted from git at `BASELINE_COMMIT`) against the
+  current one.
 
 "old" is the former implementation, kept below as it was (section "baseline"): IPOPT on the
 multiple-shooting transcription for every front point (warm started along the front), the
@@ -616,16 +617,38 @@ def agreement(old: list[tuple[float, float]], new: list[tuple[float, float]]) ->
     return f"{max(abs(r) for r in rel):.1e} relative (new - old at most {max(rel):+.1e})"
 
 
-def command_time(repeat: int) -> list[float]:
-    """Wall times [s] of the whole command as a new process (import time included)."""
-    exe = Path(sys.executable).with_name("profiles")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "profiles"]
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run([*cmd, "optimise", "--distance", "720", "--vmax", "15.4"], check=True, capture_output=True)
-        times.append(time.perf_counter() - t0)
-    return sorted(times)
+#: The commit before issue 13's optimiser: its `profiles` package is the former command.
+BASELINE_COMMIT = "a40d72c"
+
+
+def _baseline_package(tmp: Path) -> Path | None:
+    """The former `profiles` package extracted from git into tmp (None outside the repository)."""
+    repo = Path(__file__).resolve().parents[1]
+    try:
+        tar = subprocess.run(["git", "-C", str(repo), "archive", BASELINE_COMMIT, "profiles"], check=True,
+                             capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(tmp)], input=tar, check=True, capture_output=True)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return tmp
+
+
+def command_times(repeat: int) -> dict[str, list[float]]:
+    """Wall times [s] of the whole command as a new process (import time included), the former
+    package (from git, `BASELINE_COMMIT`) and the current one alternating."""
+    import os
+    import tempfile
+
+    argv = ["-m", "profiles", "optimise", "--distance", "720", "--vmax", "15.4"]
+    with tempfile.TemporaryDirectory() as tmp:
+        old_pkg = _baseline_package(Path(tmp))
+        envs = {"new": dict(os.environ)}
+        if old_pkg is not None:
+            envs["old"] = {**os.environ, "PYTHONPATH": str(old_pkg)}  # shadows the installed package
+        fns = {name: (lambda e=env: subprocess.run([sys.executable, *argv], check=True, capture_output=True, env=e,
+                                                   cwd=tmp))
+               for name, env in envs.items()}
+        return paired_times(fns, repeat)
 
 
 def row(what: str, old: float | None, new: float, target: str, agree: str) -> None:
@@ -676,8 +699,10 @@ def main() -> None:
     row(f"one vdv point (T = {T:g} s)", med(t["old"]), med(t["new"]), "100 ms",
         f"{abs(res['vdv_new'] / res['vdv_old'] - 1):.1e} relative (surrogate; IPOPT in both)")
 
-    cmd = command_time(3 if args.quick else 5)
-    row("profiles optimise --distance 720 ... (process)", 5.2, med(cmd), "1500 ms", "old: the issue's 5.2 s")
+    cmd = command_times(3 if args.quick else 5)
+    old_cmd = med(cmd["old"]) if "old" in cmd else None
+    row("profiles optimise --distance 720 --vmax 15.4", old_cmd, med(cmd["new"]), "1500 ms",
+        "whole process; old: the package at " + (BASELINE_COMMIT if old_cmd else "(not in a git checkout)"))
 
 
 if __name__ == "__main__":
