@@ -36,7 +36,8 @@ and re-solved along a front by changing bounds, warm started:
 
 ``"jerk"`` (`JerkQP`)
     min sum f_k w_k^2 subject to the condensed rows: a dense QP solved by DAQP
-    (`profiles.qp.solve_qp`), warm started from the previous point's working set.
+    (`profiles.qp.solve_qp`, in the well-scaled variables d_k = w_k f_k), warm started from the
+    previous point's working set; PIQP if DAQP fails.
 ``"peak-jerk"`` (`PeakJerkLP`)
     min s subject to -s <= w_k <= s and the rows: an LP, one HiGHS model (dual simplex, in the
     sparse multiple-shooting form) re-solved with changed bounds from the previous basis
@@ -47,7 +48,8 @@ and re-solved along a front by changing bounds, warm started:
 ``"vdv"`` (`VdvTranscription`)
     integral of a_hp^4 dt, a_hp the acceleration through the 1 Hz two-pole Butterworth
     high-pass of the paper's band limiting, integrated by Simpson's rule between nodes and
-    mid-intervals (see the class).
+    mid-intervals: IPOPT on the multiple-shooting form, started from the jerk QP's optimum on the
+    same mesh, its answer verified by its KKT residuals (why IPOPT: see the class).
 
 The mesh used by `profiles.optimal` is the time-optimal mesh (`profiles.mintime`) stretched to
 T: the time-optimal motion slowed by T_min / T then lies on it and satisfies every limit, so the
