@@ -62,14 +62,26 @@ Dl / speed_points): v <= vmax holds at every instant, not only at the points.
 
 Solving
 -------
-Only the samples near the followers' jerk peaks are active at the optimum. The QP is solved by
-constraint generation: start from the follower-jerk samples 4 s apart (and, along a front, the
-samples active at the previous travel time: the warm start), solve the restricted QP with PIQP's
-dense interior-point solver (Schwan et al. 2023), add the (at most 100) most violated samples,
-repeat until no sample exceeds s by more than `ROW_TOL` relative; a few rounds and a fraction of
-the samples suffice (the profile's ``meta`` records both). PIQP was chosen by measurement (issue
-13): the former path, qpOASES re-created through ``casadi.conic`` every round, took 3-7 s behind
-fig16, PIQP dense in the same loop 0.25 s with the same optimum to 3e-14.
+Only the samples near the followers' jerk peaks are active at the optimum, and few of the lead's
+acceleration and speed rows. The QP is solved by constraint generation over one catalogue of
+rows (`_Problem`: the lead rows, then each follower sample twice, hs (H J - s) <= 0 and
+hs (H J + s) >= 0, one-sided so that only the side that binds enters): start from the follower
+samples 4 s apart and every 8th lead row (and, along a front, the rows near their bound at the
+previous travel time, carried to the new one by stretching time by T_new / T_old: the warm
+start); solve the restricted QP; add the violated rows that are local peaks of the violation (at
+most 100), their two neighbours on each side, and the follower rows within 1e-3 x s of the bound
+(left out, the restricted optimum drifts onto them along nearly flat directions), and drop the
+follower rows more than 10 % of s inside their bound (inactive, they only cost); repeat until no
+row is violated (follower rows: by more than `ROW_TOL` of s). Three or four rounds and a fifth of
+the rows suffice (the profile's ``meta`` records ``rounds``, ``active_samples``,
+``active_lead_rows``). Each restricted QP is solved by PIQP's dense proximal interior point
+(Schwan et al. 2023) through `profiles.qp.solve_qp`, which verifies its residuals on the
+restricted problem. PIQP was chosen by measurement (issue 13): the former path, a new qpOASES
+problem through ``casadi.conic`` every round, took 3-7 s behind fig16; PIQP dense in the same
+loop about 0.25 s with the same optimum to 3e-13 (`benchmarks/bench_convoy_optimal.py`). DAQP
+(warm-startable, active set) was tried on the full problem and missed the optimum by 1e-7
+relative (the Hessian is singular in s and ill-conditioned in J), PIQP sparse was 6x slower
+than dense on these dense rows; PIQP takes no warm start, so the warm start here is the rows.
 
 Verification (`verify_kkt`): every returned solution satisfies, on the row-scaled problem (each
 row divided by its largest coefficient), primal feasibility of every constraint of the FULL
@@ -77,8 +89,9 @@ problem (all follower samples, not only the generated ones) to `PRIMAL_TOL` (fol
 `ROW_TOL` relative to s), stationarity of the Lagrangian with the solver's multipliers (zero for
 the samples never generated) to `DUAL_TOL`, multipliers of the right sign and complementarity
 (multiplier x slack) to `COMPLEMENTARITY_TOL`. Those are the KKT conditions of the full convex
-problem, so the point is its optimum; otherwise `profiles.ocp.OptimisationError` names the travel
-time and the failed condition.
+problem, so the point is its optimum; otherwise `profiles.qp.OptimisationError` names the travel
+time and the failed condition (a test feeds it a feasible but non-optimal point, which only
+complementarity exposes).
 
 Whether the lead's own jerk cap binds: the cap's multipliers at the optimum say whether relaxing
 |J_k| <= jmax would lower the objective. ``meta["lead_jerk_cap_active"]`` is True when some
@@ -130,6 +143,9 @@ _PEAK_NEIGHBOURS = 2
 #: Follower rows this close to the bound (relative to s) join the restricted problem with the
 #: violated ones (0: only the violated).
 _NEAR = 1e-3
+#: Follower rows farther than this (relative to s) inside their bound leave the restricted
+#: problem between rounds (0: none leave).
+_DROP = 0.1
 #: Every this many lead rows (a and v bounds) are in the first restricted problem.
 _LEAD_SEED = 8
 _MAX_ROUNDS = 30
@@ -551,6 +567,11 @@ def _solve_time(pb: _Problem, D: float, warm: np.ndarray | None, delta: float) -
         # follower rows within _NEAR of the bound join too: the restricted optimum moves along
         # nearly flat directions, and left out they would be the next round's violations
         active[pb.nF:] |= excess[pb.nF:] > -_NEAR
+        if _DROP:  # follower rows far inside their bound leave: they only cost the next solve
+            full = pb.excess(sol.x)
+            far = np.zeros_like(active)
+            far[pb.nF:] = full[pb.nF:] < -_DROP
+            active &= ~far
     return _Solved(sol.x, sol, active, rounds, iters, time.perf_counter() - t0, verify_kkt(pb, active, sol))
 
 

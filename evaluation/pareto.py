@@ -49,6 +49,24 @@ convoy_max_jerk, ``evaluation pareto --jmax``). Judged on the real `platoon.simu
 it dominates the smooth profile behind both gain sets and the follower jerk no longer grows
 along the string; the README gives the measured numbers, and ``tests/evaluation/test_pareto.py``
 asserts both the lead-only gap and the convoy-aware domination.
+
+The convoy-aware front (``convoy_points``, ``evaluation pareto --convoy-points``, kind
+``"convoy-front"``): convoy-optimal leads at `convoy_points` travel times from the minimum time
+under the limits (with the lead's jerk cap; `profiles.mintime`, rounded up to the QP's mesh) to
+`CONVOY_FRONT_SPAN` times it, the range of the lead-only front, solved along the times with one
+follower-jerk map and warm starts (`evaluation.convoy_optimal.convoy_optimal_front`). Each lead
+is driven through the convoy once: that 1 ms simulation both verifies the QP's follower-jerk map
+and gives the point's measures, so the front is judged on the same simulated worst-vehicle
+peak jerk and VDV as every other point, with the QP's prediction (``qp_worst_peak_jerk_mps3``)
+beside it.
+
+Whether the lead's own jerk cap binds (``lead_jerk_cap_active``): the convoy-aware optimum
+minimises the FOLLOWERS' jerk, but the lead's |j| <= cap can stop it from doing better. Behind a
+10-vehicle convoy (fig16 with ``--set platoon.vehicles=10``) at the default cap 0.5 m/s^3 the
+convoy-optimal lead has a lower worst peak jerk than the smooth profile but a higher VDV, so it
+does not dominate; the cap binds, and at 0.7 it dominates. `convoy_notes` turns the flag into the
+line the command prints ("... binds at the optimum; a larger --jmax may lower the followers'
+jerk").
 """
 
 from __future__ import annotations
