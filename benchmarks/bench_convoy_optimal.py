@@ -200,6 +200,8 @@ def main() -> None:
             old_profile(convoys["fig16"], 30.0, LIM)
         except RuntimeError:
             pass
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the start (timings are wall "
+          "clock: on a loaded machine both columns stretch, the ratio less)")
     print(f"convoy-optimal lead, {D:g} m, {LIM.max_speed:g} m/s, +-{LIM.max_accel:g} m/s^2, |j| <= "
           f"{LIM.max_jerk:g} m/s^3, at T = {t_smooth:.2f} s (the smooth profile's); medians of {repeat} "
           f"interleaved rounds")
@@ -241,6 +243,7 @@ def main() -> None:
           f"{(old_t / t_new) if old_t is not None else float('nan'):7.1f}  {agree:>24}  "
           f"{'':>11}  {'':>19}  <= 5 s {'met' if t_new <= 5.0 else 'NOT met'}"
           + ("  (old front not run: --quick)" if old_t is None else "  (old: one run)"))
+    print(f"load average {os.getloadavg()[0]:.1f} at the end")
     print()
     print(f"convoy-aware front behind fig16 (new): T [s], worst follower peak jerk QP / simulated [m/s^3], "
           f"worst VDV [m/s^1.75], lead's jerk cap binds")
