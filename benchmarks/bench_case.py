@@ -19,7 +19,8 @@ new
     parsed once per process, filters designed once per sample rate, band and Wd filtered in one
     compiled pass, the index scans compiled.
 
-Prints, per scenario, the median [ms] of each, the ratio, and whether the rows and the convoy
+Prints, per scenario, the median [ms] of each, the ratio of the medians, the fastest round of
+each [ms] (on a shared machine, the least disturbed), and whether the rows and the convoy
 summary are the same to the bit; where they are not, the keys that differ and the largest
 relative difference (the VDV's a^4 is now (a^2)^2, exact IEEE products, where NumPy's ``aw**4``
 calls a pow() whose last bit depends on the CPU: a VDV may differ in its last bit).
@@ -153,16 +154,19 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--scenarios", nargs="+", default=["fig16", "fig09"])
     args = ap.parse_args(argv)
     print(f"one case: simulate + evaluate + convoy_summary, PLATOON_THREADS=1, median of {args.repeat} paired rounds")
-    print(f"{'scenario':>9} {'samples':>8} {'old [ms]':>9} {'new [ms]':>9} {'ratio':>6}  identical")
+    print(f"{'scenario':>9} {'samples':>8} {'old [ms]':>9} {'new [ms]':>9} {'ratio':>6} {'old min':>8} {'new min':>8}"
+          "  identical")
     for name in args.scenarios:
         sc = platoon.load_scenario(name)
         old, new = old_case(sc), new_case(sc)  # also warms numba's caches and the limits
         diff = differences(old, new)
         times = paired_times({"old": lambda sc=sc: old_case(sc), "new": lambda sc=sc: new_case(sc)}, repeat=args.repeat)
         med = {k: v[len(v) // 2] * 1e3 for k, v in times.items()}
+        low = {k: v[0] * 1e3 for k, v in times.items()}  # the least disturbed round of a shared machine
         same = "yes" if not diff else "no: " + ", ".join(f"{k} (rel {v:.1e})" for k, v in sorted(diff.items()))
-        n = int(round(sc.duration / sc.dt)) + 1
-        print(f"{name:>9} {n:>8} {med['old']:9.1f} {med['new']:9.1f} {med['old'] / med['new']:6.1f}  {same}")
+        n = round(sc.duration / sc.dt) + 1
+        print(f"{name:>9} {n:>8} {med['old']:9.1f} {med['new']:9.1f} {med['old'] / med['new']:6.1f} "
+              f"{low['old']:8.1f} {low['new']:8.1f}  {same}")
 
 
 if __name__ == "__main__":
