@@ -225,10 +225,44 @@ def _napoleon_sections_only(app) -> None:
             app.connect("autodoc-process-docstring", process, priority=listener.priority)
 
 
+def _reexported(app, env, node, contnode):
+    """Resolve a re-exported name (`platoon.Platoon`, `VelocityProfile` in the ``profiles`` package
+    docstring) to the object where it is documented: the module that defines it."""
+    if node.get("refdomain") != "py":
+        return None
+    import importlib
+
+    target = node["reftarget"].lstrip("~.")
+    modname = node.get("py:module") or ""
+    candidates = [target] if "." in target else [f"{modname}.{target}"] if modname else []
+    candidates += [f"{pkg}.{target}" for pkg in ("profiles", "platoon", "platoon.design", "evaluation")
+                   if target in _PUBLIC]
+    for dotted in candidates:
+        head, _, name = dotted.rpartition(".")
+        try:
+            obj = getattr(importlib.import_module(head), name)
+        except (ImportError, AttributeError, ValueError):
+            continue
+        where = getattr(obj, "__module__", None)
+        qual = getattr(obj, "__qualname__", None)
+        if isinstance(obj, type(importlib)):
+            where, qual = obj.__name__, None
+        if not where:
+            continue
+        full = f"{where}.{qual}" if qual else where
+        if full == dotted:
+            continue
+        ref = env.domains["py"].resolve_xref(env, node["refdoc"], app.builder, "obj", full, node, contnode)
+        if ref is not None:
+            return ref
+    return None
+
+
 def setup(app):
     _PUBLIC.update(_public_names())
     from docutils.parsers.rst import roles
     roles.register_local_role("code-or-ref", _code_or_ref)
     app.connect("autodoc-process-docstring", escape_absolute_values)
     _napoleon_sections_only(app)
+    app.connect("missing-reference", _reexported)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
