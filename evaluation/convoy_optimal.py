@@ -361,21 +361,39 @@ class _Problem:
     c: np.ndarray
     Aeq: np.ndarray
     beq: np.ndarray
-    G: np.ndarray
-    lo: np.ndarray
+    F: np.ndarray            # the nF lead rows, scaled
+    lo: np.ndarray           # bounds of every catalogue row
     hi: np.ndarray
     nF: int
-    H: np.ndarray
+    H: np.ndarray            # follower-jerk map, unscaled
+    hs: np.ndarray           # its row scaling
     lb: np.ndarray
     ub: np.ndarray
     jcap: float
     vehicles: int
     samples_per_step: int
 
+    @property
+    def size(self) -> int:
+        """Rows of the catalogue."""
+        return self.nF + 2 * self.H.shape[0]
+
+    def rows(self, active: np.ndarray) -> np.ndarray:
+        """The catalogue rows `active` (a mask) as a dense matrix, built on demand: the full
+        catalogue is twice the follower samples, most of which never enter."""
+        idx = np.flatnonzero(active)
+        nH = self.H.shape[0]
+        lead = idx[idx < self.nF]
+        fol = idx[idx >= self.nF] - self.nF
+        side = np.where(fol < nH, -1.0, 1.0)  # -s for H J <= s, +s for H J >= -s
+        k = fol % nH
+        hk = self.hs[k]
+        return np.vstack([self.F[lead], np.hstack([self.H[k] * hk[:, None], (side * hk)[:, None]])])
+
     def excess(self, z: np.ndarray) -> np.ndarray:
         """Violation of every catalogue row at z: lead rows in their scaled units, follower rows
         as (|H J| - s (1 + ROW_TOL)) relative to s, so that > 0 means "violated"."""
-        Gz = self.G[:self.nF] @ z
+        Gz = self.F @ z
         lead = np.maximum(Gz - self.hi[:self.nF], self.lo[:self.nF] - Gz) - PRIMAL_TOL / 10
         y = self.H @ z[:self.N]
         s = z[self.N]
@@ -405,7 +423,6 @@ def _problem(jm: JerkMap, N: int, D: float, limits: ProfileLimits, tail: float, 
     hrow = np.abs(H).max(axis=1)
     hs = 1.0 / np.maximum(hrow, 1e-3 * hrow.max())
     nH = H.shape[0]
-    G = np.vstack([F * fs[:, None], np.hstack([H * hs[:, None], -hs[:, None]]), np.hstack([H * hs[:, None], hs[:, None]])])
     g_lo = np.concatenate([lo * fs, np.full(nH, -np.inf), np.zeros(nH)])
     g_hi = np.concatenate([hi * fs, np.zeros(nH), np.full(nH, np.inf)])
     nz = N + 1
@@ -420,14 +437,15 @@ def _problem(jm: JerkMap, N: int, D: float, limits: ProfileLimits, tail: float, 
         P[:N, :N] += 2 * w_energy * jm.delta / T * (H.T @ H)
     c = np.zeros(nz)
     c[N] = 1.0
-    return _Problem(N, P, c, Aeq * es[:, None], beq * es, G, g_lo, g_hi, F.shape[0], H, lb, ub, float(jcap),
+    return _Problem(N, P, c, Aeq * es[:, None], beq * es, F * fs[:, None], g_lo, g_hi, F.shape[0], H, hs, lb, ub,
+                    float(jcap),
                     jm.vehicles, jm.samples_per_step)
 
 
 def solve_restricted(pb: _Problem, active: np.ndarray, label: str) -> QPResult:
     """The restricted QP (rows `active` of the catalogue) by PIQP's dense interior point through
     `profiles.qp.solve_qp`, which verifies the answer on the restricted problem (its residuals)."""
-    A = np.vstack([pb.Aeq, pb.G[active]])
+    A = np.vstack([pb.Aeq, pb.rows(active)])
     lo = np.concatenate([pb.beq, pb.lo[active]])
     hi = np.concatenate([pb.beq, pb.hi[active]])
     return _solve_qp(pb.P, pb.c, A, lo, hi, lb=pb.lb, ub=pb.ub, solver="piqp", label=label)
@@ -471,9 +489,9 @@ def verify_kkt(pb: _Problem, active: np.ndarray, sol: QPResult) -> KKTResiduals:
     J, s = z[:N], z[N]
     neq = pb.Aeq.shape[0]
     y_eq, y_g, w = sol.y[:neq], sol.y[neq:], sol.z
-    G, g_lo, g_hi = pb.G[active], pb.lo[active], pb.hi[active]
+    G, g_lo, g_hi = pb.rows(active), pb.lo[active], pb.hi[active]
     Gz = G @ z
-    GF = pb.G[:pb.nF] @ z
+    GF = pb.F @ z
     fixed_viol = max(float(np.max(np.maximum(GF - pb.hi[:pb.nF], pb.lo[:pb.nF] - GF), initial=0.0)),
                      float(np.max(np.abs(pb.Aeq @ z - pb.beq))),
                      float(np.max(np.maximum(z - pb.ub, pb.lb - z))))
@@ -510,7 +528,7 @@ class _Solved:
 def _seed(pb: _Problem, delta: float) -> np.ndarray:
     """The catalogue rows the constraint generation starts from: follower samples `_SEED_SPACING`
     apart (both sides) and every `_LEAD_SEED`-th lead row."""
-    active = np.zeros(pb.G.shape[0], dtype=bool)
+    active = np.zeros(pb.size, dtype=bool)
     active[:pb.nF:_LEAD_SEED] = True
     fol = active[pb.nF:].reshape(2, -1)  # a view: [H J <= s, H J >= -s] per sample
     fol[:, ::max(1, int(round(_SEED_SPACING / delta)))] = True
@@ -914,7 +932,7 @@ def _binding(pb: _Problem, solved: _Solved) -> np.ndarray:
     for d in range(1, _BINDING_DILATE + 1):
         out[..., d:] |= near[..., :-d]
         out[..., :-d] |= near[..., d:]
-    GF = pb.G[:pb.nF] @ z
+    GF = pb.F @ z
     lead = (GF >= pb.hi[:pb.nF] - _BINDING_REL) | (GF <= pb.lo[:pb.nF] + _BINDING_REL)
     return lead, out
 
