@@ -49,7 +49,7 @@ def _spec(n_kp: int, n_kd: int, headways: list, *, base: str = "fig16", dt: floa
 def _cluster(n: int):
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR, env={"PLATOON_THREADS": "1"})
     return cluster, Client(cluster)
 
@@ -85,27 +85,35 @@ def overhead() -> None:
     from evaluation import sweep
 
     n = 1000 if QUICK else 10_000
-    spec = _spec(25, 20, [round(0.5 + 0.1 * k, 1) for k in range(n // 500)], extra={
-        "platoon.vehicles": 2, "profile.distance": 100.0, "profile.vmax": 10.0})
-    spec["stability"] = "none"
-    sweep.run({**spec, "axes": {**spec["axes"], "platoon.controller.headway": [0.6]}}, scheduler="synchronous")
-    t0 = time.perf_counter()
-    df = sweep.run(spec, scheduler="synchronous")
-    t_sync = time.perf_counter() - t0
-    per_case = t_sync / len(df)
+    rounds = 3  # in-process and cluster runs alternate, so that a shared machine's drift hits both alike
+    headways = [round(0.5 + 0.1 * k, 1) for k in range(n // 500)]
+    base = _spec(25, 20, headways, extra={"platoon.vehicles": 2, "profile.distance": 100.0, "profile.vmax": 10.0})
+    base["stability"] = "none"
+    specs = [{**base, "axes": {**base["axes"], "platoon.controller.kp": {"logspace": [0.05 * (1 + 0.01 * r), 5.0,
+                                                                                      25]}}}
+             for r in range(rounds)]  # different cases each round (nothing cached from the last)
+    sweep.run({**base, "axes": {**base["axes"], "platoon.controller.headway": [0.6]}}, scheduler="synchronous")
     cluster, client = _cluster(1)
+    t_sync, t_dask, count = [], [], 0
     try:
         _warm(cluster.scheduler_address)
-        t0 = time.perf_counter()
-        sweep.run(spec, scheduler=cluster.scheduler_address)
-        t_dask = time.perf_counter() - t0
+        for spec in specs:
+            t0 = time.perf_counter()
+            count = len(sweep.run(spec, scheduler="synchronous"))
+            t_sync.append((time.perf_counter() - t0) / count)
+            t0 = time.perf_counter()
+            sweep.run(spec, scheduler=cluster.scheduler_address)
+            t_dask.append((time.perf_counter() - t0) / count)
     finally:
         client.close()
         cluster.close()
-    over = (t_dask - t_sync) / len(df)
-    print(f"  {len(df)} cases: in-process {t_sync:.1f} s ({1e3 * per_case:.2f} ms a case), one-worker LocalCluster "
-          f"{t_dask:.1f} s; overhead {1e3 * over:.3f} ms a case = {100 * over / per_case:.1f} % of the case "
-          "(target <= 10 %)")
+    per_case, per_dask = sorted(t_sync)[rounds // 2], sorted(t_dask)[rounds // 2]
+    over = per_dask - per_case
+    print(f"  {rounds} x {count} cases, alternating: in-process {1e3 * per_case:.2f} ms a case, one-worker "
+          f"LocalCluster {1e3 * per_dask:.2f} ms a case (medians); overhead {1e3 * over:.3f} ms a case = "
+          f"{100 * over / per_case:.1f} % of the case (target <= 10 %)")
+    print(f"  rounds [ms a case]: in-process {', '.join(f'{1e3 * x:.2f}' for x in t_sync)}; "
+          f"cluster {', '.join(f'{1e3 * x:.2f}' for x in t_dask)}")
 
 
 def study() -> None:

@@ -159,7 +159,7 @@ class _Dask:
                                    else (os.cpu_count() or 1))
                 with dask.config.set({"distributed.worker.daemon": False}):
                     self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                                dashboard_address=None, silence_logs=logging.ERROR,
+                                                dashboard_address=":0", silence_logs=logging.ERROR,
                                                 env={"PLATOON_THREADS": "1"})
                 self.client = Client(self.cluster, timeout=CONNECT_TIMEOUT)
             else:

@@ -16,7 +16,7 @@ problem with a suggestion)::
     mode: grid                       # grid | zip | random | latin  (random/latin: n and seed)
     n: 200
     seed: 1
-    stability: full                  # full | fast (no minimum headway) | none
+    stability: full                  # full (exact) | fast (grid sup|Gamma|, no minimum headway) | none
     dspec: {sigma: 0.5, zeta: 0.866, omega_max: 20}   # D-region of the margin [1/s], [-], [rad/s]
     optimal: {max_accel: 2.5, max_decel: 2.5, max_jerk: 0.4}   # limits of optimised leads
     per_vehicle: false               # also one row per case and vehicle

@@ -163,6 +163,20 @@ def _string(lag: float, delay: float, kp: float, kd: float, headway: float, feed
 
 
 @functools.lru_cache(maxsize=4096)
+def _string_fast(lag: float, delay: float, kp: float, kd: float, headway: float, feedforward: str) -> tuple[float, bool]:
+    """sup|Gamma(jw)| on the drawing grid of `platoon.design.string_peak_grid` (600 frequencies,
+    1e-3..1e2 rad/s, +inf where the follower loop is unstable by its Pade-6 roots): about 1 ms
+    against ~25 ms for the exact `string_stability` (whose root count of the exact-delay loop is
+    the cost); the peak agrees to ~1e-4 on the paper's gains."""
+    from platoon.design import STRING_TOL
+    from platoon.design.study import string_peak_grid
+    from platoon.model import Vehicle
+
+    peak = float(string_peak_grid(Vehicle(lag=lag, delay=delay), kp, kd, headway, feedforward))
+    return peak, bool(math.isfinite(peak) and peak <= 1.0 + STRING_TOL)
+
+
+@functools.lru_cache(maxsize=4096)
 def _min_headway(lag: float, delay: float, kp: float, kd: float, feedforward: str) -> float:
     from platoon.design import min_string_stable_headway
     from platoon.model import Controller, Vehicle
@@ -187,16 +201,20 @@ def _margin(lag: float, delay: float, kp: float, kd: float, sigma: float, zeta: 
 
 
 def design_measures(platoon: Any, stability: str, dspec: dict) -> dict:
-    """sup|Gamma(jw)| and string stability (`platoon.design.string_stability`), the minimum
-    string-stable headway [s] (``stability='full'``) and the D-stability margin of the gains, for a
-    uniform convoy (every vehicle and controller alike); None for a mixed one or ``'none'``."""
+    """sup|Gamma(jw)| and string stability, the minimum string-stable headway [s] and the
+    D-stability margin of the gains, for a uniform convoy (every vehicle and controller alike);
+    None for a mixed one or ``'none'``. ``'full'``: the exact `platoon.design.string_stability`
+    and `min_string_stable_headway` (~25 ms and ~0.4 s a gain pair, cached); ``'fast'``: the
+    drawing grid's sup|Gamma| (`_string_fast`, +inf where the follower loop is unstable) and no
+    minimum headway."""
     out = dict.fromkeys(("peak_gain", "string_stable", "min_headway_s", "d_stability_margin", "d_stable"))
     if stability == "none" or len(set(platoon.vehicles)) != 1 or len(set(platoon.controllers)) != 1:
         return out
     from platoon.design import PAPER_OMEGA_MAX, PAPER_SIGMA, PAPER_ZETA
 
     v, c = platoon.vehicles[0], platoon.controllers[0]
-    out["peak_gain"], out["string_stable"] = _string(v.lag, v.delay, c.kp, c.kd, c.headway, c.feedforward)
+    string = _string if stability == "full" else _string_fast
+    out["peak_gain"], out["string_stable"] = string(v.lag, v.delay, c.kp, c.kd, c.headway, c.feedforward)
     if stability == "full":
         h = _min_headway(v.lag, v.delay, c.kp, c.kd, c.feedforward)
         out["min_headway_s"] = h if math.isfinite(h) else None
