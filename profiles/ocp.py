@@ -94,10 +94,12 @@ ACCEPTED_STATUSES = (SOLVED, "Solved_To_Acceptable_Level")
 _HP_OMEGA = 2 * math.pi * 1.0
 _HP_ZETA = math.sqrt(2) / 2
 
-#: Largest accepted complementarity gap of IPOPT's VDV answer, relative to 1 + |grad f . x| of the
-#: objective scaled to ~1 (`profiles.qp.residuals`): IPOPT stops (tol 1e-9) with a gap of
-#: 5e-9 to 1.2e-8 on the paper's trip, i.e. the surrogate within ~1e-8 of its optimum.
-IPOPT_GAP_TOL = 1e-7
+#: Largest accepted complementarity gap of IPOPT's VDV answer, relative to 1 + |grad f . x| (= 1 +
+#: 4 f for this quartic) of the objective scaled to ~1 (`profiles.qp.residuals`), so the
+#: surrogate is within a few 1e-6 of its optimum. An interior point stops with a gap of about its
+#: barrier parameter times the number of bounds: IPOPT (tol 1e-9) left 5e-9 to 1.2e-8 on the
+#: paper's trip at N = 200, and the gap grows with N.
+IPOPT_GAP_TOL = 1e-6
 
 _INF = math.inf
 _IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
