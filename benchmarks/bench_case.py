@@ -20,7 +20,8 @@ new
     compiled pass, the index scans compiled.
 
 Prints, per scenario, the median [ms] of each, the ratio of the medians, the fastest round of
-each [ms] (on a shared machine, the least disturbed), and whether the rows and the convoy
+each [ms] (on a shared machine, the least disturbed), the median CPU time of each (the same
+rounds again, timed by time.process_time: without the waits for a busy core), and whether the rows and the convoy
 summary are the same to the bit; where they are not, the keys that differ and the largest
 relative difference (the VDV's a^4 is now (a^2)^2, exact IEEE products, where NumPy's ``aw**4``
 calls a pow() whose last bit depends on the CPU: a VDV may differ in its last bit).
@@ -34,7 +35,8 @@ import os
 import sys
 from importlib import resources
 from pathlib import Path
-from typing import Any
+import time
+from typing import Any, Callable
 
 os.environ["PLATOON_THREADS"] = "1"  # one core, as a sweep worker runs (read at each simulate call)
 
@@ -148,25 +150,41 @@ def differences(old: tuple[list, dict], new: tuple[list, dict]) -> dict[str, flo
     return out
 
 
+def cpu_times(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, list[float]]:
+    """As `_timing.paired_times`, in CPU time of this process [s] (time.process_time): on a shared
+    machine it leaves out the time the process waited for a core."""
+    times: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeat):
+        for name, fn in fns.items():
+            t0 = time.process_time()
+            fn()
+            times[name].append(time.process_time() - t0)
+    return {name: sorted(ts) for name, ts in times.items()}
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=9, help="rounds (median reported)")
     ap.add_argument("--scenarios", nargs="+", default=["fig16", "fig09"])
     args = ap.parse_args(argv)
     print(f"one case: simulate + evaluate + convoy_summary, PLATOON_THREADS=1, median of {args.repeat} paired rounds")
+    print("wall: median and fastest round [ms]; cpu: median CPU time of the process [ms]")
     print(f"{'scenario':>9} {'samples':>8} {'old [ms]':>9} {'new [ms]':>9} {'ratio':>6} {'old min':>8} {'new min':>8}"
-          "  identical")
+          f" {'old cpu':>8} {'new cpu':>8} {'ratio':>6}  identical")
     for name in args.scenarios:
         sc = platoon.load_scenario(name)
         old, new = old_case(sc), new_case(sc)  # also warms numba's caches and the limits
         diff = differences(old, new)
-        times = paired_times({"old": lambda sc=sc: old_case(sc), "new": lambda sc=sc: new_case(sc)}, repeat=args.repeat)
+        fns = {"old": lambda sc=sc: old_case(sc), "new": lambda sc=sc: new_case(sc)}
+        times = paired_times(fns, repeat=args.repeat)
+        cpu = {k: v[len(v) // 2] * 1e3 for k, v in cpu_times(fns, args.repeat).items()}
         med = {k: v[len(v) // 2] * 1e3 for k, v in times.items()}
         low = {k: v[0] * 1e3 for k, v in times.items()}  # the least disturbed round of a shared machine
         same = "yes" if not diff else "no: " + ", ".join(f"{k} (rel {v:.1e})" for k, v in sorted(diff.items()))
         n = round(sc.duration / sc.dt) + 1
         print(f"{name:>9} {n:>8} {med['old']:9.1f} {med['new']:9.1f} {med['old'] / med['new']:6.1f} "
-              f"{low['old']:8.1f} {low['new']:8.1f}  {same}")
+              f"{low['old']:8.1f} {low['new']:8.1f} {cpu['old']:8.1f} {cpu['new']:8.1f} {cpu['old'] / cpu['new']:6.1f}"
+              f"  {same}")
 
 
 if __name__ == "__main__":
