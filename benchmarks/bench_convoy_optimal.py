@@ -209,8 +209,9 @@ def main() -> None:
           f"{'rel. diff s':>11}  {'rel. diff objective':>19}  target")
     for base, convoy in convoys.items():
         res = {}
-        times = paired_times({"old": lambda: res.__setitem__("old", old_profile(convoy, t_smooth)),
-                              "new": lambda: res.__setitem__("new", C.convoy_optimal_profile(D, LIM, convoy, t_smooth))},
+        times = paired_times({"old": lambda res=res, convoy=convoy: res.__setitem__("old", old_profile(convoy, t_smooth)),
+                              "new": lambda res=res, convoy=convoy: res.__setitem__(
+                                  "new", C.convoy_optimal_profile(D, LIM, convoy, t_smooth))},
                              repeat=repeat)
         J_old, s_old = res["old"]
         p_new = res["new"]
@@ -245,8 +246,8 @@ def main() -> None:
           + ("  (old front not run: --quick)" if old_t is None else "  (old: one run)"))
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
     print()
-    print(f"convoy-aware front behind fig16 (new): T [s], worst follower peak jerk QP / simulated [m/s^3], "
-          f"worst VDV [m/s^1.75], lead's jerk cap binds")
+    print("convoy-aware front behind fig16 (new): T [s], worst follower peak jerk QP / simulated [m/s^3], "
+          "worst VDV [m/s^1.75], lead's jerk cap binds")
     for p in front:
         print(f"  {p.travel_time_s:6.2f}  {p.qp_worst_peak_jerk_mps3:.4f} / {p.worst_peak_jerk_mps3:.4f}  "
               f"{p.worst_vdv_mps175:.5f}  {'yes' if p.lead_jerk_cap_active else 'no'}")

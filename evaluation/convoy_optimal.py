@@ -746,7 +746,7 @@ def convoy_optimal_profile(distance: float, limits: ProfileLimits, platoon: Any,
     ------
     InfeasibleProfileError
         When no profile reaches `distance` in N Dl under the limits (travel time too short).
-    profiles.ocp.OptimisationError
+    profiles.qp.OptimisationError
         When the solution fails its verification (names the travel time and the condition).
     EvaluationError
         Invalid options or a saturating convoy.
@@ -881,7 +881,7 @@ def convoy_optimal_front(distance: float, limits: ProfileLimits, platoon: Any, t
         raise EvaluationError(f"times: must be a sequence of travel times [s], got {times!r}") from None
     if not seq:
         raise EvaluationError("times: must hold at least one travel time [s]")
-    Ns = sorted(set(_mesh_intervals(t, h) for t in seq))
+    Ns = sorted({_mesh_intervals(t, h) for t in seq})
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
     jm = jerk_map(platoon, Ns[-1] * h, dt=dt, mesh_step=h, samples_per_step=q, tail=tail)

@@ -122,10 +122,10 @@ def test_behind_ten_vehicles_the_cap_binds_and_the_cli_says_so(capsys):
     dominate the smooth profile (measured: peak jerk 0.738 < 0.789 m/s^3 but VDV 0.01837 > 0.01829
     m/s^1.75). The command must say that the lead's jerk cap binds and that a larger --jmax may
     help; and with the cap at 0.7 the convoy-optimal lead does dominate."""
+    import platoon
     from evaluation.cli import main
     from evaluation.convoy_optimal import convoy_optimal_front
     from profiles.limits import ProfileLimits
-    import platoon
 
     code = main(["pareto", "--points", "2", "--convoy-points", "0", "--set", "platoon.vehicles=10"])
     out, err = capsys.readouterr()
