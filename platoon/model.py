@@ -15,10 +15,12 @@ Vehicle i = 1..N follows vehicle i-1; vehicle 0 is the lead.
 * Controller, eq. (2) plus the CACC feedforward of Fig. 2:
   ``u_i = K_i(s) e_i + F_i(s) a_{i-1}`` with ``K_i(s) = kP + kD s`` and F one of
 
+  ============  ============================  ================================================
   ``none``      F = 0                         (plain ACC: no communicated acceleration)
   ``filtered``  F = 1 / (h s + 1)             (Ploeg et al. 2011)
   ``ideal``     F = (tau s + 1) / (h s + 1)   (Naus et al. 2010: the inverse of H(s) G(s) s^2
-                                                without its delay, H = 1 + h s)
+                                               without its delay, H = 1 + h s)
+  ============  ============================  ================================================
 
   Hence, with H(s) = 1 + h s, ``X_i = Gamma(s) X_{i-1}`` and
   ``Gamma(s) = G (K + s^2 F) / (1 + H K G)`` (`string_transfer`, one formula in

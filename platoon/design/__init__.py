@@ -10,6 +10,7 @@ with a constant number of poles in D; the cells with all of them in D form the D
 
 Modules
 -------
+=============== ==================================================================================
 `stability`     characteristic polynomial, Pade approximant, exact quasi-polynomial roots, string
                 stability sup|Gamma(jw)| (Gamma: `platoon.model.string_transfer`), minimum
                 string-stable headway; `DesignError`, the one error of the subpackage
@@ -19,6 +20,7 @@ Modules
                 the smallest feasible bandwidth, string stability over the gain plane
 `plots`         the figures (`design_figures(result)`), on Agg canvases without pyplot
 `cli`           the ``platoon design`` subcommand
+=============== ==================================================================================
 """
 from __future__ import annotations
 

@@ -46,10 +46,10 @@ paper's gains, fallback gains, string stability) is `platoon.design.study`.
 
 References
 ----------
-[1] J. Ackermann et al., "Robust Control: the Parameter Space Approach", Springer 2002.
-[2] L. Guvenc, J. Ackermann, "Links between the parameter space and frequency domain methods of
-    robust control", Int. J. Robust Nonlinear Control 11(15), 2001.
-[3] S. Tamilarasan, L. Guvenc, SAE 2017-01-0111, section "D-Stability design for controller gains".
+* [1] J. Ackermann et al., "Robust Control: the Parameter Space Approach", Springer 2002.
+* [2] L. Guvenc, J. Ackermann, "Links between the parameter space and frequency domain methods of
+  robust control", Int. J. Robust Nonlinear Control 11(15), 2001.
+* [3] S. Tamilarasan, L. Guvenc, SAE 2017-01-0111, section "D-Stability design for controller gains".
 """
 from __future__ import annotations
 
