@@ -64,7 +64,7 @@ def test_packaged_case_equals_platoon_simulate():
 
 def test_local_cluster_gives_the_same_table(reference, tmp_path):
     spec, ref = reference
-    df = run(spec, tmp_path / "out", scheduler="local", workers=2)
+    df = run(spec, tmp_path / "out", scheduler="local", workers=1)  # the two-process cluster below covers two
     pd.testing.assert_frame_equal(df, ref)
     pd.testing.assert_frame_equal(read_results(tmp_path / "out" / "results.parquet"), ref)
 
