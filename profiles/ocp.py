@@ -336,15 +336,15 @@ class PeakJerkLP:
         self._lp = LPModel(A)
         self._c = np.concatenate([np.zeros(4 * n), [1.0]])
 
-    def solve(self, ocp: OCP, T: float, max_iter: int = 100_000) -> MeshSolution:
-        """Least peak |j| at T [s]; HiGHS starts from the previous solve's basis."""
+    def solve(self, ocp: OCP, T: float, max_iter: int = 100_000, warm: bool = True) -> MeshSolution:
+        """Least peak |j| at T [s]; HiGHS starts from the previous solve's basis (``warm``) or cold."""
         m, n = self.mesh, self.mesh.n
         lo, hi, jn = m.bounds(ocp, T)
         l = np.concatenate([np.zeros(3 * n), lo, np.full(n, -_INF), np.zeros(n)])
         u = np.concatenate([np.zeros(3 * n), hi, np.zeros(n), np.full(n, _INF)])
         lb = np.concatenate([np.full(3 * n, -_INF), -jn, [0.0]])
         ub = np.concatenate([np.full(3 * n, _INF), jn, [_INF]])
-        lp = self._lp.solve(self._c, l, u, lb, ub, label=_label(T), max_iter=max_iter)
+        lp = self._lp.solve(self._c, l, u, lb, ub, label=_label(T), max_iter=max_iter, cold=not warm)
         value = ocp.distance / T**3 * lp.x[-1]
         return m.solution(ocp, T, lp.x[3 * n:4 * n], lp.status, lp.iterations, lp.solve_time_s, value, {"lp": lp})
 

@@ -204,8 +204,8 @@ def _comfort_attempt(ocp: OCP, bps: np.ndarray, T: float, n: int, prev: MeshSolu
     key = f.tobytes()
     problem = _mesh_problem(ocp.objective, key)
     same = prev is not None and prev.extra.get("mesh") == key
-    if ocp.objective == "peak-jerk":
-        sol = problem.solve(ocp, T, max_iter=max_iter)
+    if ocp.objective == "peak-jerk":  # a front's first solve starts cold: same input, same output
+        sol = problem.solve(ocp, T, max_iter=max_iter, warm=warm and same)
     else:
         qp_warm = prev.extra.get("qp") if (warm and same) else None
         sol = problem.solve(ocp, T, warm=qp_warm, max_iter=max_iter)

@@ -353,11 +353,18 @@ class LPModel:
         self._inf = inf
 
     def solve(self, c: np.ndarray, l: np.ndarray, u: np.ndarray, lb: Any = None, ub: Any = None, *,
-              label: str = "LP", max_iter: int = 100_000) -> QPResult:
-        """Minimise c'x under the given bounds; a verified `QPResult` (``y`` row, ``z`` bound duals)."""
+              label: str = "LP", max_iter: int = 100_000, cold: bool = False) -> QPResult:
+        """Minimise c'x under the given bounds; a verified `QPResult` (``y`` row, ``z`` bound duals).
+
+        ``cold``: forget the previous basis first. Where the LP has several optimal vertices the
+        one returned depends on the starting basis, so a sequence of solves that starts cold gives
+        the same answers whatever the model solved before.
+        """
         import highspy
 
         h, n, m = self._h, self.A.shape[1], self.A.shape[0]
+        if cold:
+            h.clearSolver()
         c, l, u = (np.asarray(a, dtype=float).ravel() for a in (c, l, u))
         lb, ub = _bounds(n, lb, ub)
         clip = lambda a: np.clip(a, -self._inf, self._inf)  # HiGHS's infinity

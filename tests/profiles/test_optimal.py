@@ -312,3 +312,15 @@ def test_no_jerk_limit_just_above_minimum_time_is_solved():
     assert prof.meta["travel_time_exact_s"] == pytest.approx(T, rel=1e-12)
     assert _limit_violation(prof, lim, 720) < 1e-6
     assert prof.peak_jerk > 100  # nearly the ramp: the jerk that buys the last 5 ms is large, but finite
+
+
+def test_same_input_same_output_whatever_was_solved_before():
+    """The LP model keeps HiGHS's basis between solves (its warm start); a front starts cold, so
+    a front or a single profile is the same, bit for bit, after other solves on the same mesh."""
+    lim = ProfileLimits(15.4, 2.5, 2.5)
+    first = optimise(720, lim, "peak-jerk", points=4, n_intervals=60)
+    one = solve_profile(720, lim, "peak-jerk", 75.0, n_intervals=60)
+    again = optimise(720, lim, "peak-jerk", points=4, n_intervals=60)
+    for p, q in zip(first.points, again.points, strict=True):
+        assert np.array_equal(p.profile.j, q.profile.j) and p.to_dict(timing=False) == q.to_dict(timing=False)
+    assert np.array_equal(one.j, solve_profile(720, lim, "peak-jerk", 75.0, n_intervals=60).j)
