@@ -210,7 +210,7 @@ def filter_trusted(a: np.ndarray, dt: float, weighting: str, out: np.ndarray | N
     sos = _sections(weighting, 1.0 / dt)
     kernel = _sos_kernel() if sos.shape[0] <= MAX_SECTIONS else None
     if kernel is None:  # numba missing: scipy's own loop (the same arithmetic)
-        y = signal.sosfilt(sos, a, axis=-1)
+        y = signal.sosfilt(sos.copy(), a, axis=-1)  # a writable copy: its Cython loop refuses read-only
         if out is None:
             return y
         out[...] = y

@@ -197,3 +197,18 @@ def test_evaluate_validates_each_trace_with_the_measures_messages():
     resp.gap[1, 7] = np.inf
     with pytest.raises(EvaluationError, match="gap and v"):
         c.evaluate(resp)
+
+
+def test_rows_without_numba_kernels_are_the_same(monkeypatch):
+    """Where numba is missing, the measures run as NumPy/scipy code: the same rows bit for bit."""
+    import platoon
+    from evaluation import driveability
+    from profiles import comfort
+
+    sc = platoon.load_scenario("fig07", overrides=["platoon.vehicles=2"])
+    compiled = c.run_scenario(sc, store=False)
+    for module, name in ((comfort, "_sos_kernel"), (comfort, "_pair_kernel"), (driveability, "_scan_kernel"),
+                         (driveability, "_gap_kernel")):
+        monkeypatch.setattr(module, name, lambda: None)
+    assert _bits(c.run_scenario(sc, store=False).rows) == _bits(compiled.rows)
+    assert _bits(c.run_scenario(sc).rows) == _bits(compiled.rows)
