@@ -135,10 +135,16 @@ def write_section(doc: Any, ds: DesignSpace, paper_scores: dict[str, float] | No
     f06 = next((f for f in ds.findings if abs(f["headway_s"] - 0.6) < 1e-9), None)
     text = []
     if f06 is not None:
+        sub = ds.table[ds.table[H] == 0.6]
+        edge = [name for name, col, val in (("kP", KP, f06["kp_1ps2"]), ("kD", KD, f06["kd_1ps"]))
+                if val == sub[col].max()]
+        hit = sub[sub["collided"].fillna(False).astype(bool)]
+        pairs = ", ".join(f"({a:.3g}, {b:.3g})" for a, b in zip(hit[KP], hit[KD]))
         text.append(f"At h = 0.6 s the best worst-vehicle driveability in the plane is "
-                    f"{f06['worst_driveability_score']:.2f} at kP {f06['kp_1ps2']:.3g} 1/s^2, kD {f06['kd_1ps']:.3g} 1/s "
-                    f"(the high-kD corner); {f06['collided_cases']} of {f06['cases']} gain pairs collide (high kP with "
-                    "low kD).")
+                    f"{f06['worst_driveability_score']:.2f} at kP {f06['kp_1ps2']:.3g} 1/s^2, kD {f06['kd_1ps']:.3g} 1/s"
+                    + (f" (the window's largest {' and '.join(edge)}: the optimum may lie beyond it)" if edge else "")
+                    + f"; {f06['collided_cases']} of {f06['cases']} gain pairs collide"
+                    + (f" (kP, kD: {pairs})." if pairs else "."))
         if paper_scores:
             text.append("The paper's own scenarios at 1 ms: " + "; ".join(f"{k} {v:.2f}" for k, v in paper_scores.items())
                         + ".")
