@@ -208,7 +208,7 @@ def _heatmaps(df: Any, x: str, y: str | None, facet: str | None, averaged: list[
         title = f"{label(facet)} = {fv:g}" if isinstance(fv, float) else (f"{label(facet)} = {fv}" if facet else "")
         if context is not None:
             h = float(fv) if facet == H else context.headway
-            _gain_overlays(ax, context, h, legend_handles)
+            _gain_overlays(ax, context, h, legend_handles, gain_box(df))
             title = title or f"h = {context.headway:g} s"
         ax.set_title(title, fontsize=9)
     for k in range(n, nrows * ncols):
@@ -296,6 +296,7 @@ def _axis_edges(ax: Any, vals: np.ndarray, which: str, col: Any) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------------- the gain plane
+@functools.lru_cache(maxsize=16)
 def gain_plane_sets(context: DesignContext, box: tuple, headway: float, n: int = 70) -> dict:
     """What the gain plane draws over `box` = (kP_min, kP_max [1/s^2], kD_min, kD_max [1/s]):
     ``region`` (the D-stable set and its boundary curves, `d_stable_region`), ``relaxed`` (the set
@@ -340,13 +341,23 @@ _CURVE_COLOURS = {"real_sigma": "tab:blue", "complex_sigma": "tab:cyan", "comple
                   "complex_omega": "tab:orange", "real_omega": "tab:red", "infinite": "tab:purple"}
 
 
-def _gain_overlays(ax: Any, context: DesignContext, headway: float, handles: dict) -> None:
+def gain_box(df: Any) -> tuple[float, float, float, float]:
+    """The gain plane's window (kP_min, kP_max [1/s^2], kD_min, kD_max [1/s]): the outer edges of
+    the heat map's cells."""
+    out = []
+    for key in (KP, KD):
+        v = np.array(sorted(df[key].dropna().unique().tolist()), dtype=float)
+        e = _edges(v, _is_log(v))
+        out += [float(e[0]), float(e[-1])]
+    return tuple(out)
+
+
+def _gain_overlays(ax: Any, context: DesignContext, headway: float, handles: dict, box: tuple) -> None:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    x0, x1 = ax.get_xlim()
-    y0, y1 = ax.get_ylim()
-    sets = gain_plane_sets(context, (x0, x1, y0, y1), headway)
+    x0, x1, y0, y1 = box
+    sets = gain_plane_sets(context, box, float(headway))
     region = sets["region"]
     for c in region.curves:
         for P in c.pieces:
@@ -388,4 +399,4 @@ def _gain_overlays(ax: Any, context: DesignContext, headway: float, handles: dic
     ax.set_ylim(y0, y1)
 
 
-__all__ = ["plot_results", "gain_plane_sets", "design_context", "DesignContext", "PAPER_GAINS", "MAX_FACETS"]
+__all__ = ["plot_results", "gain_plane_sets", "gain_box", "design_context", "DesignContext", "PAPER_GAINS", "MAX_FACETS"]

@@ -66,7 +66,7 @@ def design_space(tmp: Path, limits: Any, design: Any = None, progress: Callable[
     from profiles import atomic_write_text
 
     from .engine import run
-    from .plot import DesignContext, gain_plane_sets, plot_results
+    from .plot import DesignContext, gain_box, gain_plane_sets, plot_results
     from .spec import load_spec
 
     t0 = time.perf_counter()
@@ -87,12 +87,10 @@ def design_space(tmp: Path, limits: Any, design: Any = None, progress: Callable[
     path.replace(tmp / figure)
     atomic_write_text(tmp / "design_space.csv", df.to_csv(index=False, lineterminator="\n"))
     findings = []
-    kp_vals, kd_vals = sorted(df[KP].unique()), sorted(df[KD].unique())
-    box = (min(kp_vals), max(kp_vals), min(kd_vals), max(kd_vals))
     for h in sorted(df[H].unique()):
         sub = df[df[H] == h]
         best = sub.loc[sub["worst_driveability_score"].astype("float64").idxmax()]
-        sets = gain_plane_sets(ctx, box, float(h), n=60)
+        sets = gain_plane_sets(ctx, gain_box(df), float(h))  # the figure's own window and grids (cached)
         stable = np.isfinite(sets["peak"]) & (sets["peak"] <= 1.0 + 1e-9)
         rel = sets["relaxed"] if sets["relaxed"] is not None else sets["region"]
         inside = rel.classify(sets["kp"], sets["kd"]) if not rel.empty else np.zeros_like(stable)
