@@ -63,10 +63,16 @@ def main(args: argparse.Namespace) -> int:
 
     limits = load_limits(args.limits)
     say = None if args.quiet else _say
-    if args.dry_run:
-        df = run(args.spec, overrides=args.overrides, limits=limits, max_cases=args.max_cases, yes=args.yes,
-                 progress=say, dry_run=True)
-        print(f"{len(df):,} cases")
+    if args.dry_run:  # every case and its id generated, none kept (driver memory O(1))
+        from .engine import count_ids
+        from .spec import load_spec
+
+        spec = load_spec(args.spec, args.overrides)
+        if spec.n_cases() > args.max_cases and not args.yes:
+            raise SweepError(f"{spec.source}: {spec.n_cases():,} cases, more than --max-cases {args.max_cases:,}; "
+                             "pass --yes to generate them")
+        n, digest = count_ids(spec, limits=limits)
+        print(f"{n:,} cases (ids digest {digest})")
         return 0
     try:
         df = run(args.spec, args.out, overrides=args.overrides, scheduler=args.scheduler, workers=args.workers,

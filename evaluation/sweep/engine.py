@@ -296,7 +296,8 @@ def run(spec: Any, out: str | os.PathLike | None = None, *, overrides: list[str]
         size = store.check()
         done = store.done()
     total_chunks = n_chunks(n, size)
-    engine = _engine(scheduler, workers)
+    # nothing left to compute (a finished sweep rerun): no cluster to start
+    engine = _engine(scheduler, workers) if len(done) < total_chunks else _Inline()
     bar = Progress(n, sum(len(r) for k, r in cases.chunks(size) if k in done) if done else 0, progress)
     rows: list[dict] = []
     try:

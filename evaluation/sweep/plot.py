@@ -66,10 +66,15 @@ class DesignContext:
 
 def design_context(spec: Any) -> DesignContext:
     """The base scenario's first vehicle and controller (a loaded `SweepSpec`)."""
-    import platoon
+    from platoon.schema import Checker, validate_platoon
 
-    sc = platoon.load_scenario(spec.base_path, list(spec.overrides))
-    v, c = sc.platoon.vehicles[0], sc.platoon.controllers[0]
+    from .cases import base_config
+
+    ck = Checker({}, spec.source or "sweep")
+    plat = validate_platoon(ck, base_config(spec)[0])  # the convoy only: an optimised lead is not solved
+    if plat is None:
+        return DesignContext(dspec=tuple(sorted(spec.dspec.items())))
+    v, c = plat.vehicles[0], plat.controllers[0]
     return DesignContext(v.lag, v.delay, c.feedforward, c.headway, tuple(sorted(spec.dspec.items())))
 
 
