@@ -15,8 +15,9 @@ for one lead behind fig16 and behind fig09 at the smooth profile's travel time (
 for the 12-point convoy-aware front behind fig16 (`convoy_optimal_front`: the map built once, the
 QP warm started along the travel times, each lead verified by a full 1 ms simulation with the
 worst follower's peak jerk and VDV; the old way: a cold old solve per point, the same simulation
-and measures). Prints medians, ratios and the agreement of the optimum (the QP's objective and
-its peak bound s, relative).
+and measures). Prints wall-clock medians (the targets are on them), ratios, the CPU time of each
+path (`time.process_time`: what a shared machine's waits for a core do not inflate) and the
+agreement of the optimum (the QP's objective and its peak bound s, relative).
 
 Run by hand: ``python benchmarks/bench_convoy_optimal.py`` (about 3 minutes); ``--quick``: one
 round, the old front left out (about 40 s).
@@ -186,6 +187,16 @@ def median(ts: list[float]) -> float:
     return statistics.median(ts)
 
 
+def with_cpu(fn, cpu: list[float]):
+    """fn, recording its CPU time [s] (time.process_time, all threads) into `cpu`: on a shared
+    machine the waits for a core inflate the wall time, not this."""
+    def run():
+        c0 = time.process_time()
+        fn()
+        cpu.append(time.process_time() - c0)
+    return run
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one round, the old front left out")
@@ -205,13 +216,15 @@ def main() -> None:
     print(f"convoy-optimal lead, {D:g} m, {LIM.max_speed:g} m/s, +-{LIM.max_accel:g} m/s^2, |j| <= "
           f"{LIM.max_jerk:g} m/s^3, at T = {t_smooth:.2f} s (the smooth profile's); medians of {repeat} "
           f"interleaved rounds")
-    print(f"{'case':<38} {'old [s]':>9} {'new [s]':>9} {'ratio':>7}  {'s old, new [m/s^3]':>24}  "
-          f"{'rel. diff s':>11}  {'rel. diff objective':>19}  target")
+    print(f"{'case':<38} {'old [s]':>9} {'new [s]':>9} {'ratio':>7}  {'CPU old, new [s]':>16}  "
+          f"{'s old, new [m/s^3]':>24}  {'rel. diff s':>11}  {'rel. diff objective':>19}  target (wall)")
     for base, convoy in convoys.items():
         res = {}
-        times = paired_times({"old": lambda res=res, convoy=convoy: res.__setitem__("old", old_profile(convoy, t_smooth)),
-                              "new": lambda res=res, convoy=convoy: res.__setitem__(
-                                  "new", C.convoy_optimal_profile(D, LIM, convoy, t_smooth))},
+        cpu = {"old": [], "new": []}
+        times = paired_times({"old": with_cpu(lambda res=res, convoy=convoy: res.__setitem__(
+                                  "old", old_profile(convoy, t_smooth)), cpu["old"]),
+                              "new": with_cpu(lambda res=res, convoy=convoy: res.__setitem__(
+                                  "new", C.convoy_optimal_profile(D, LIM, convoy, t_smooth)), cpu["new"])},
                              repeat=repeat)
         J_old, s_old = res["old"]
         p_new = res["new"]
@@ -221,18 +234,19 @@ def main() -> None:
         t_old, t_new = median(times["old"]), median(times["new"])
         target = "<= 0.3 s " + ("met" if t_new <= 0.3 else "NOT met") if base == "fig16" else ""
         print(f"{'one lead behind ' + base:<38} {t_old:9.3f} {t_new:9.3f} {t_old / t_new:7.1f}  "
-              f"{s_old:.10f}, {s_new:.10f}  {abs(s_new - s_old) / s_old:11.1e}  "
+              f"{median(cpu['old']):7.3f}, {median(cpu['new']):6.3f}  {s_old:.10f}, {s_new:.10f}  {abs(s_new - s_old) / s_old:11.1e}  "
               f"{abs(o_new - o_old) / abs(o_old):19.1e}  {target}")
     convoy = convoys["fig16"]
     times_f = convoy_front_times(D, LIM, FRONT_POINTS, C.DEFAULT_MESH_STEP)
-    new_t = paired_times({"new": lambda: new_front(convoy, times_f)}, repeat=repeat)["new"]
+    cpu_f: list[float] = []
+    new_t = paired_times({"new": with_cpu(lambda: new_front(convoy, times_f), cpu_f)}, repeat=repeat)["new"]
     front = new_front(convoy, times_f)
     if args.quick:
-        old_t, olds = None, None
+        old_t, olds, old_cpu = None, None, float("nan")
     else:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         olds = old_front(convoy, times_f)
-        old_t = time.perf_counter() - t0
+        old_t, old_cpu = time.perf_counter() - t0, time.process_time() - c0
     t_new = median(new_t)
     agree = ""
     if olds is not None and len(olds) == len(front):
@@ -241,8 +255,8 @@ def main() -> None:
         agree = f"s {ds:.1e}, simulated peak {dj:.1e}"
     print(f"{f'{len(front)}-point front behind fig16, verified':<38} "
           f"{old_t if old_t is not None else float('nan'):9.3f} {t_new:9.3f} "
-          f"{(old_t / t_new) if old_t is not None else float('nan'):7.1f}  {agree:>24}  "
-          f"{'':>11}  {'':>19}  <= 5 s {'met' if t_new <= 5.0 else 'NOT met'}"
+          f"{(old_t / t_new) if old_t is not None else float('nan'):7.1f}  {old_cpu:7.3f}, {median(cpu_f):6.3f}  "
+          f"{agree:>24}  {'':>11}  {'':>19}  <= 5 s {'met' if t_new <= 5.0 else 'NOT met'}"
           + ("  (old front not run: --quick)" if old_t is None else "  (old: one run)"))
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
     print()
