@@ -370,7 +370,9 @@ def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 1
             out.append(_drive(f"convoy-optimal at smooth's T<={t_smooth:.2f} s", "convoy-optimal", prof, convoy, dt,
                               limits))
             say(f"convoy-optimal at smooth's travel time: {prof.meta['note']}")
-    if convoy_points and not any(v.saturated for v in convoy.vehicles):
+    if convoy_points and any(v.saturated for v in convoy.vehicles):
+        say("convoy-aware front skipped: a vehicle of the base convoy has actuator limits (the convoy is not linear)")
+    elif convoy_points:
         jcap = convoy_max_jerk if convoy_max_jerk is not None else CONVOY_JMAX
         say(f"convoy-aware front: {convoy_points} convoy-optimal leads with |j| <= {jcap:g} m/s^3, each verified "
             "by a full simulation")
