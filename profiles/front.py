@@ -35,7 +35,7 @@ acceleration, deceleration or jerk limit).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -55,13 +55,102 @@ OBJECTIVE_LABEL = {obj: dict(MEASURES)[key] for obj, key in OBJECTIVE_MEASURE.it
 
 
 @dataclass(frozen=True, eq=False)
+class JerkMotion:
+    """A piecewise-constant-jerk motion and the grid it is sampled on: the recipe of a lazy profile.
+
+    ``h`` [s] (N) interval lengths, ``u`` [m/s^3] (N) their jerks, ``x`` [m], ``v`` [m/s], ``a``
+    [m/s^2] (N + 1) node states (a solver's, end state exact); ``dt`` [s] the step of the
+    profile's grid; ``name`` and ``meta`` those of the profile.
+    """
+
+    h: np.ndarray
+    u: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    dt: float
+    name: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def profile(self) -> VelocityProfile:
+        """The motion sampled exactly on its uniform grid (`profiles.kinematics.sample_uniform`), smoothness 2."""
+        from . import kinematics
+
+        t, x, v, a, j = kinematics.sample_uniform(self.h, self.u, self.dt, self.x, self.v, self.a)
+        return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=self.name, smoothness=2, meta=self.meta)
+
+
+#: Samples at the end of the grid searched first for the arrival (`_arrival`); the whole grid
+#: only when all of them are at rest.
+_TAIL = 256
+
+
+def _arrival(m: JerkMotion, t: np.ndarray, acc: np.ndarray) -> float:
+    """`VelocityProfile.travel_time` of ``m.profile()`` [s] (NaN for None), from the grid's tail.
+
+    `profiles.rest.last_moving` flags each sample from its own speed and acceleration and the next
+    sample's: the last flagged sample found among the last `_TAIL` is the last of the grid, so the
+    speed is only sampled there (`profiles.kinematics.sample`, the same values as the profile's).
+    """
+    from . import kinematics
+    from .rest import last_moving
+
+    n = t.size
+    dt = float(t[-1] - t[0]) / (n - 1)  # as `profiles.rest.arrival_time` computes it
+    lo = max(0, n - _TAIL)
+    while True:
+        v = kinematics.sample(t[lo:], m.h, m.u, m.x, m.v, m.a)[1]
+        last = last_moving(v, acc[lo:], dt)
+        if last >= 0 or lo == 0:
+            break
+        lo = 0
+    last = lo + last if last >= 0 else -1
+    if last == n - 1:
+        return math.nan
+    return 0.0 if last < 0 else round(float(t[last + 1]), 9)
+
+
+def _vdv(acc: np.ndarray, dt: float) -> float:
+    """`profiles.comfort.vdv` [m/s^1.75] of a uniform trace of step dt [s]; NaN when dt is NaN
+    (not uniform) or too coarse for the band-limiting filter."""
+    from . import comfort  # scipy.signal: loaded when a point is measured, not with the CLI's parser
+
+    fine = not math.isnan(dt) and 1.0 / dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
+    return comfort.vdv(acc, dt) if fine else math.nan
+
+
+class _LazyProfile:
+    """The `FrontPoint.profile` field: given a `VelocityProfile`, or a `JerkMotion` sampled on first access.
+
+    A data descriptor, so the frozen dataclass's ``__init__`` stores through it (``dataclasses``
+    supports descriptor-typed fields); raising AttributeError on class access gives no default.
+    """
+
+    def __get__(self, obj: Any, objtype: Any = None) -> VelocityProfile:
+        if obj is None:
+            raise AttributeError("profile")
+        p = obj.__dict__["_profile"]
+        if isinstance(p, JerkMotion):  # built once, then kept (the same object on every access)
+            p = p.profile()
+            obj.__dict__["_profile"] = p
+        return p
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        if not isinstance(value, (VelocityProfile, JerkMotion)):
+            raise TypeError(f"FrontPoint.profile: must be a VelocityProfile or JerkMotion, got {type(value).__name__}")
+        obj.__dict__["_profile"] = value
+
+
+@dataclass(frozen=True, eq=False)
 class FrontPoint:
     """One profile of a front (or a reference profile) and its measures (module notes).
 
     Attributes
     ----------
     profile : VelocityProfile
-        The motion on its grid (1 ms by default).
+        The motion on its grid (1 ms by default). Given as a `JerkMotion` (`from_motion`), it is
+        sampled on first access (the same arrays as sampling it at once; the measures do not need
+        it), so a front costs its solves, not 60 000 samples a point nobody reads.
     travel_time_s, peak_accel_mps2, peak_decel_mps2, peak_jerk_mps3, jerk_sq_integral_m2ps5, vdv_mps175
         The measures of the module notes, with the units their names carry.
     status : str
@@ -74,7 +163,7 @@ class FrontPoint:
         Name in tables and files (``opt-01`` ..., ``min-time``, ``step`` ...).
     """
 
-    profile: VelocityProfile
+    profile: VelocityProfile = _LazyProfile()  # type: ignore[assignment]
     travel_time_s: float
     peak_accel_mps2: float
     peak_decel_mps2: float
@@ -86,45 +175,46 @@ class FrontPoint:
     solve_time_s: float
     label: str = ""
 
-    @classmethod
-    def from_profile(cls, profile: VelocityProfile, label: str = "", *, _vdv_only: bool = False) -> "FrontPoint":
-        """The point of a profile; travel time and solver report read from its ``meta`` when there.
+    @property
+    def motion(self) -> JerkMotion | None:
+        """The piecewise-constant-jerk motion the point was built from (`from_motion`), else None."""
+        return self.__dict__.get("_motion")
 
-        (``_vdv_only``: leave the other measures NaN, for `from_motion`, which computes them exactly.)
-        """
+    @property
+    def meta(self) -> dict:
+        """The profile's ``meta`` (the solver's report), without sampling a lazy profile."""
+        m = self.motion
+        return m.meta if m is not None else self.profile.meta
+
+    def relabelled(self, label: str) -> "FrontPoint":
+        """The same point under another label (a lazy profile stays lazy: `dataclasses.replace` would sample it)."""
+        new = object.__new__(FrontPoint)
+        new.__dict__.update(self.__dict__)
+        new.__dict__["label"] = label
+        return new
+
+    @classmethod
+    def from_profile(cls, profile: VelocityProfile, label: str = "") -> "FrontPoint":
+        """The point of a profile; travel time and solver report read from its ``meta`` when there."""
         m = profile.meta
         T = profile.travel_time
-        from . import comfort  # scipy.signal: loaded when a point is measured, not with the CLI's parser
-
-        # the grid's uniformity checked once (each check is a pass over the 1 ms grid)
         dt = profile.duration / (profile.n_samples - 1) if profile.is_uniform else math.nan
-        fine = not math.isnan(dt) and 1.0 / dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
-        nan = math.nan
         return cls(profile=profile, travel_time_s=math.nan if T is None else float(T),
-                   peak_accel_mps2=nan if _vdv_only else profile.peak_accel,
-                   peak_decel_mps2=nan if _vdv_only else profile.peak_decel,
-                   peak_jerk_mps3=nan if _vdv_only else profile.peak_jerk,
-                   jerk_sq_integral_m2ps5=nan if _vdv_only else profile.jerk_sq_integral,
-                   vdv_mps175=comfort.vdv(profile.a, dt) if fine else math.nan,
-                   status=str(m.get("status", "analytic" if "kind" in m else "")),
+                   peak_accel_mps2=profile.peak_accel, peak_decel_mps2=profile.peak_decel,
+                   peak_jerk_mps3=profile.peak_jerk, jerk_sq_integral_m2ps5=profile.jerk_sq_integral,
+                   vdv_mps175=_vdv(profile.a, dt), status=str(m.get("status", "analytic" if "kind" in m else "")),
                    iterations=int(m.get("iterations", 0)), solve_time_s=float(m.get("solve_time_s", 0.0)),
                    label=label)
 
     @classmethod
-    def from_motion(cls, profile: VelocityProfile, h: np.ndarray, j: np.ndarray, a_nodes: np.ndarray,
-                    label: str = "") -> "FrontPoint":
-        """The point of a piecewise-constant-jerk motion, its measures exact (module notes).
+    def from_motion(cls, motion: JerkMotion, label: str = "") -> "FrontPoint":
+        """The point of a piecewise-constant-jerk motion, its measures exact, its profile lazy (module notes).
 
         Parameters
         ----------
-        profile : VelocityProfile
-            The motion sampled on its grid (for the travel time, the VDV and the point's profile).
-        h : array (N) [s]
-            Interval lengths of the mesh.
-        j : array (N) [m/s^3]
-            Jerk held over each interval.
-        a_nodes : array (N + 1) [m/s^2]
-            Acceleration at the nodes.
+        motion : JerkMotion
+            The mesh, jerks and node states, and the grid the profile is to be sampled on.
+        label : str
 
         Notes
         -----
@@ -132,15 +222,27 @@ class FrontPoint:
         acceleration max a_k, peak deceleration max -a_k; peak jerk max |j_k| over intervals of
         positive length; integral of j^2 dt = sum j_k^2 h_k. The sampled profile can only miss
         an extreme between samples (by at most peak jerk x dt); these are the exact values.
-        The travel time and VDV are those of `from_profile`.
+        The travel time and VDV are those of `from_profile` on the sampled profile, bit for bit,
+        from the grid's acceleration alone (`profiles.kinematics.accel_uniform`: one vectorised
+        pass, then the 1 kHz filter) and its speed over the last samples (`_arrival`).
         """
-        h, j, a_nodes = (np.asarray(q, dtype=float) for q in (h, j, a_nodes))
-        base = cls.from_profile(profile, label, _vdv_only=True)
+        from . import kinematics
+
+        h, j, a_nodes = (np.asarray(q, dtype=float) for q in (motion.h, motion.u, motion.a))
+        t, acc = kinematics.accel_uniform(h, j, motion.dt, a_nodes)
+        # `from_profile`'s step (the grid is uniform: it is k dt), and its VDV of the same samples
+        dt = float(t[-1]) / (t.size - 1)
         live = h > 0
-        return replace(base, peak_accel_mps2=max(float(a_nodes.max()), 0.0),
-                       peak_decel_mps2=max(float(-a_nodes.min()), 0.0),
-                       peak_jerk_mps3=float(np.abs(j[live]).max(initial=0.0)),
-                       jerk_sq_integral_m2ps5=float(np.sum(j * j * h)))
+        m = motion.meta
+        point = cls(profile=motion, travel_time_s=_arrival(motion, t, acc),
+                    peak_accel_mps2=max(float(a_nodes.max()), 0.0), peak_decel_mps2=max(float(-a_nodes.min()), 0.0),
+                    peak_jerk_mps3=float(np.abs(j[live]).max(initial=0.0)),
+                    jerk_sq_integral_m2ps5=float(np.sum(j * j * h)), vdv_mps175=_vdv(acc, dt),
+                    status=str(m.get("status", "analytic" if "kind" in m else "")),
+                    iterations=int(m.get("iterations", 0)), solve_time_s=float(m.get("solve_time_s", 0.0)),
+                    label=label)
+        point.__dict__["_motion"] = motion
+        return point
 
     def measures(self) -> dict[str, float]:
         """The measures keyed as in `MEASURES` (``inf`` for unbounded ones, NaN for VDV not computed)."""
@@ -255,4 +357,4 @@ def standing(ref: FrontPoint, front: Front) -> tuple[str, str | None]:
     return f"not dominated by the front{outside}", None
 
 
-__all__ = ["Front", "FrontPoint", "MEASURES", "OBJECTIVE_MEASURE", "OBJECTIVE_LABEL", "references", "standing"]
+__all__ = ["Front", "FrontPoint", "JerkMotion", "MEASURES", "OBJECTIVE_MEASURE", "OBJECTIVE_LABEL", "references", "standing"]

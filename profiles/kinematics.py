@@ -147,14 +147,36 @@ def sample_uniform(h: Any, j: Any, dt: float, x: Any = None, v: Any = None,
     (`profiles.profile.grid_size`, which refuses absurd sizes).
     """
     h = np.asarray(h, dtype=float)
+    t, nodes, k = uniform_index(h, dt)
+    return (t, *_sample_at(t, k, nodes, h, j, x, v, a))
+
+
+def uniform_index(h: Any, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The grid of `sample_uniform` (t [s]), the node times [s] and each sample's interval index.
+
+    The grid is sorted: locating the N nodes in it (N binary searches, then runs of equal
+    indices) gives the same interval of every sample as `sample`'s search of each sample among
+    the nodes (the same comparisons t >= node), at a fraction of the cost.
+    """
+    h = np.asarray(h, dtype=float)
     t = np.arange(grid_size(float(np.sum(h)), dt)) * dt
     nodes = node_times(h)
-    # The grid is sorted: locating the N nodes in it (N binary searches, then runs of equal
-    # indices) gives the same interval of every sample as `sample`'s search of each sample
-    # among the nodes (the same comparisons t >= node), at a fraction of the cost.
     first = np.searchsorted(t, nodes[1:-1], side="right")
     k = np.repeat(np.arange(h.size), np.diff(np.concatenate(([0], first, [t.size]))))
-    return (t, *_sample_at(t, k, nodes, h, j, x, v, a))
+    return t, nodes, k
+
+
+def accel_uniform(h: Any, j: Any, dt: float, a: Any) -> tuple[np.ndarray, np.ndarray]:
+    """t [s] and a [m/s^2] of `sample_uniform` alone (bit for bit its t and a), without x, v, j.
+
+    a = a_k + j_k (t - t_k) on each sample's interval, 0 from the last node on: the
+    acceleration a filter needs (the VDV), at a third of the cost of the full sampling.
+    """
+    h, j, a = (np.asarray(q, dtype=float) for q in (h, j, a))
+    t, nodes, k = uniform_index(h, dt)
+    acc = a[k] + j[k] * (t - nodes[k])  # the operations of `_sample_at`, in its order
+    acc[t >= nodes[-1]] = 0.0
+    return t, acc
 
 
 def pulse_response(t: Any, h: float) -> tuple[Any, Any, Any]:
@@ -178,5 +200,5 @@ def jerk_maps(times: Any, n: int, h: float) -> tuple[np.ndarray, np.ndarray, np.
     return pulse_response(times[:, None] - h * np.arange(n)[None, :], h)
 
 
-__all__ = ["flow", "node_times", "node_states", "sample", "sample_uniform", "pulse_response",
-           "jerk_maps"]
+__all__ = ["flow", "node_times", "node_states", "sample", "sample_uniform", "uniform_index", "accel_uniform",
+           "pulse_response", "jerk_maps"]

@@ -42,13 +42,12 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import replace
 
 import numpy as np
 
 from . import comfort, kinematics, mintime
 from .errors import InfeasibleProfileError, ProfileError
-from .front import OBJECTIVE_MEASURE, Front, FrontPoint
+from .front import OBJECTIVE_MEASURE, Front, FrontPoint, JerkMotion
 from .limits import ProfileLimits
 from .ocp import (ACCEPTED_STATUSES, COMFORT_OBJECTIVES, OBJECTIVES, OCP, MeshSolution, OptimisationError,
                   build_ocp)
@@ -70,10 +69,9 @@ DEFAULT_MAX_ITER = 3000
 #: the mesh is laid out (a phase of 1e-12 T would get an interval of its own).
 _PHASE_REL = 1e-9
 
-def _resample(sol: MeshSolution, name: str, meta: dict, dt: float = DEFAULT_DT) -> VelocityProfile:
-    """The mesh solution on a uniform grid of step dt [s], exact from the piecewise-constant jerk."""
-    t, x, v, a, j = kinematics.sample_uniform(sol.h, sol.u, dt, sol.x, sol.v, sol.a)
-    return VelocityProfile(t=t, x=x, v=v, a=a, j=j, name=name, smoothness=2, meta=meta)
+def _motion(sol: MeshSolution, name: str, meta: dict, dt: float = DEFAULT_DT) -> JerkMotion:
+    """The mesh solution as a motion to be sampled on a uniform grid of step dt [s] (lazily: `FrontPoint`)."""
+    return JerkMotion(sol.h, sol.u, sol.x, sol.v, sol.a, dt, name, meta)
 
 
 @functools.lru_cache(maxsize=64)
@@ -146,7 +144,7 @@ def _time_point(distance: float, limits: ProfileLimits, dt: float) -> tuple[Fron
         prof = VelocityProfile(t=p.t, x=p.x, v=p.v, a=p.a, j=p.j, name=name, smoothness=1, meta={**p.meta, **meta})
         return FrontPoint.from_profile(prof, "min-time"), opt
     sol = _phase_motion(opt)
-    return FrontPoint.from_motion(_resample(sol, name, meta, dt), sol.h, sol.u, sol.a, "min-time"), opt
+    return FrontPoint.from_motion(_motion(sol, name, meta, dt), "min-time"), opt
 
 
 def _check_dt(dt: float, objective: str) -> float:
@@ -267,16 +265,20 @@ def _comfort_solve(ocp: OCP, opt: mintime.TimeOptimal, T: float, n: int, prev: M
     return sol
 
 
-def _comfort_profile(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta: dict | None = None) -> VelocityProfile:
+def _comfort_motion(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta: dict | None = None) -> JerkMotion:
     T = sol.travel_time
     meta = {"kind": "optimal", "objective": ocp.objective, "status": sol.status, "iterations": sol.iterations,
             "solve_time_s": sol.solve_time_s, "travel_time_exact_s": T, "objective_value": sol.objective_value,
             "n_intervals": n, "limits": ocp.limits.as_dict(), "distance_m": ocp.distance, **(extra_meta or {})}
-    return _resample(sol, f"optimal-{ocp.objective}-{T:.3f}s", meta, dt)
+    return _motion(sol, f"optimal-{ocp.objective}-{T:.3f}s", meta, dt)
+
+
+def _comfort_profile(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta: dict | None = None) -> VelocityProfile:
+    return _comfort_motion(ocp, sol, n, dt, extra_meta).profile()
 
 
 def _comfort_point(ocp: OCP, sol: MeshSolution, n: int, dt: float, label: str) -> FrontPoint:
-    return FrontPoint.from_motion(_comfort_profile(ocp, sol, n, dt), sol.h, sol.u, sol.a, label)
+    return FrontPoint.from_motion(_comfort_motion(ocp, sol, n, dt), label)
 
 
 def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk", travel_time: float | None = None,
@@ -395,12 +397,14 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     t_low = _ramp_time(ocp.distance, ocp.limits)
     jl = ocp.limits.max_jerk
     _check_grid(ocp, dt, slack * (t_low + (0.0 if jl is None else (ocp.limits.max_accel + ocp.limits.max_decel) / jl)))
-    first, opt = _time_point(ocp.distance, ocp.limits, dt)
+    opt = _time_optimal(ocp.distance, ocp.limits)
     T0 = opt.travel_time
     meta = {"slack": slack, "n_intervals": n_intervals, "warm_start": warm_start}
+    jerk_limited = ocp.limits.max_jerk is not None
+    # the minimum-time point is on the front only with a jerk limit (or alone, for "time")
+    first = _time_point(ocp.distance, ocp.limits, dt)[0] if (objective == "time" or jerk_limited) else None
     if objective == "time":
         return Front((first,), objective, ocp.distance, ocp.limits, T0, 0, meta)
-    jerk_limited = ocp.limits.max_jerk is not None
     if jerk_limited:
         times = np.linspace(T0, slack * T0, points) if points > 1 else np.array([T0])
     else:
@@ -410,7 +414,7 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     for k, T in enumerate(times):
         label = f"opt-{k + 1:02d}"
         if jerk_limited and k == 0:
-            solved.append(replace(first, label=label))
+            solved.append(first.relabelled(label))
             continue
         sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start, max_iter)
         solved.append(_comfort_point(ocp, sol, n_intervals, dt, label))
