@@ -158,12 +158,17 @@ def uniform_index(h: Any, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray
     indices) gives the same interval of every sample as `sample`'s search of each sample among
     the nodes (the same comparisons t >= node), at a fraction of the cost.
     """
+    t, nodes, counts = _uniform_runs(h, dt)
+    return t, nodes, np.repeat(np.arange(counts.size), counts)
+
+
+def _uniform_runs(h: Any, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t, the node times and how many consecutive samples of t fall in each interval (`uniform_index`)."""
     h = np.asarray(h, dtype=float)
     t = np.arange(grid_size(float(np.sum(h)), dt)) * dt
     nodes = node_times(h)
     first = np.searchsorted(t, nodes[1:-1], side="right")
-    k = np.repeat(np.arange(h.size), np.diff(np.concatenate(([0], first, [t.size]))))
-    return t, nodes, k
+    return t, nodes, np.diff(np.concatenate(([0], first, [t.size])))
 
 
 def accel_uniform(h: Any, j: Any, dt: float, a: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -173,9 +178,12 @@ def accel_uniform(h: Any, j: Any, dt: float, a: Any) -> tuple[np.ndarray, np.nda
     acceleration a filter needs (the VDV), at a third of the cost of the full sampling.
     """
     h, j, a = (np.asarray(q, dtype=float) for q in (h, j, a))
-    t, nodes, k = uniform_index(h, dt)
-    acc = a[k] + j[k] * (t - nodes[k])  # the operations of `_sample_at`, in its order
-    acc[t >= nodes[-1]] = 0.0
+    t, nodes, counts = _uniform_runs(h, dt)
+    # the operations of `_sample_at`, in its order, on the same values (each interval's repeated
+    # over its run of samples: a third of the cost of gathering them sample by sample)
+    rep = lambda q: np.repeat(q[:counts.size], counts)  # noqa: E731
+    acc = rep(a) + rep(j) * (t - rep(nodes))
+    acc[np.searchsorted(t, nodes[-1], side="left"):] = 0.0  # t >= the last node: at rest
     return t, acc
 
 
