@@ -58,7 +58,6 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from .errors import ProfileError
 
@@ -124,6 +123,8 @@ def analog_weighting(name: str) -> tuple[np.ndarray, np.ndarray]:
 def analog_gain(name: str, f: Any) -> np.ndarray:
     """|H(j 2 pi f)| of the analog weighting at frequencies f [Hz] (dimensionless)."""
     num, den = analog_weighting(name)
+    from scipy import signal
+
     _, h = signal.freqs(num, den, worN=2 * np.pi * np.atleast_1d(np.asarray(f, dtype=float)))
     return np.abs(h)
 
@@ -149,16 +150,63 @@ def digital_weighting(name: str, fs: float) -> np.ndarray:
 @lru_cache(maxsize=32)
 def _sections(name: str | None, fs: float) -> np.ndarray:
     """`digital_weighting` of a validated name and rate, computed once per (name, fs), read-only."""
-    num, den = analog_weighting(name)
-    z, p, k = signal.tf2zpk(num, den)
-    zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
-    sos = np.ascontiguousarray(signal.zpk2sos(zd, pd, kd), dtype=np.float64)
+    if (name, fs) in _DESIGNED:
+        sos = np.array(_DESIGNED[name, fs], dtype=np.float64)
+    else:
+        sos = design_sections(name, fs)
     sos.flags.writeable = False
     return sos
 
 
+def design_sections(name: str | None, fs: float) -> np.ndarray:
+    """The bilinear design of `digital_weighting` by scipy.signal (tf2zpk, bilinear_zpk, zpk2sos)."""
+    from scipy import signal
+
+    num, den = analog_weighting(name)
+    z, p, k = signal.tf2zpk(num, den)
+    zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
+    return np.ascontiguousarray(signal.zpk2sos(zd, pd, kd), dtype=np.float64)
+
+
+#: `design_sections` at the sample rates the toolkit's grids use (1 kHz is the default 1 ms grid),
+#: written out: importing scipy.signal costs 0.3-2 s (it pulls in scipy.stats), more than most
+#: commands' own work. tests/profiles/test_comfort.py checks every entry against
+#: `design_sections`, bit for bit; other rates are designed when first asked for.
+_DESIGNED: dict[tuple[str, float], tuple[tuple[float, ...], ...]] = {
+    ('band', 500.0): (
+        (0.030245452497719767, 0.060490904995439534, 0.030245452497719767, 1.0, -1.4486647570299502, 0.5707263592301185),
+        (1.0, -2.0, 1.0, 1.0, -1.9822291636328333, 0.9823856803532847)),
+    ('band', 1000.0): (
+        (0.00873197822290725, 0.0174639564458145, 0.00873197822290725, 1.0, -1.718149437704884, 0.7532328759494475),
+        (1.0, -2.0, 1.0, 1.0, -1.9911143214339062, 0.9911536248431552)),
+    ('band', 2000.0): (
+        (0.0023481578765146517, 0.004696315753029303, 0.0023481578765146517, 1.0, -1.858162331313216, 0.8675758511757953),
+        (1.0, -2.0, 1.0, 1.0, -1.9955571279998905, 0.9955669757038953)),
+    ('wd', 1000.0): (
+        (0.0003997050466813477, 0.0007994100933626954, 0.0003997050466813477, 1.0, -1.1682606671932643, 0.4241182066156165),
+        (1.0, 0.012487906781949332, -0.9875120932180507, 1.0, -1.9800947731320504, 0.9802511213211293),
+        (1.0, -2.0, 1.0, 1.0, -1.9964456992522432, 0.9964520045835634)),
+    ('wd', 2000.0): (
+        (6.200094118245762e-05, 0.00012400188236491523, 6.200094118245762e-05, 1.0, -1.5645039861011991, 0.6436623167564759),
+        (1.0, 0.006263507916722699, -0.9937364920832773, 1.0, -1.990036991985733, 0.9900762741291411),
+        (1.0, -2.0, 1.0, 1.0, -1.9982228475257058, 0.9982244252598494)),
+    ('wk', 1000.0): (
+        (0.0024410984344848887, 0.004882196868969777, 0.0024410984344848887, 1.0, -1.1682606671932636, 0.42411820661561594),
+        (1.0, 0.07557210665134284, -0.9244278933486572, 1.0, -1.8770204776231196, 0.8828186220802792),
+        (1.0, -1.9835498596475398, 0.9837697942847312, 1.0, -1.9766986122056576, 0.9771365454537873),
+        (1.0, -2.0, 1.0, 1.0, -1.9964456992522432, 0.9964520045835634)),
+    ('wk', 2000.0): (
+        (0.0003830867590397292, 0.0007661735180794584, 0.0003830867590397292, 1.0, -1.5645039861011985, 0.6436623167564753),
+        (1.0, 0.03851369356508072, -0.9614863064349193, 1.0, -1.9380784434465244, 0.9395734000754586),
+        (1.0, -1.9917962881979525, 0.991851498151209, 1.0, -1.9883914835134768, 0.9885016053090504),
+        (1.0, -2.0, 1.0, 1.0, -1.9982228475257058, 0.9982244252598494)),
+}
+
+
 def digital_gain(name: str, f: Any, fs: float) -> np.ndarray:
     """|H(e^{j 2 pi f / fs})| of the discretised weighting at f [Hz] (dimensionless)."""
+    from scipy import signal
+
     _, h = signal.sosfreqz(digital_weighting(name, fs), worN=np.atleast_1d(np.asarray(f, dtype=float)), fs=fs)
     return np.abs(h)
 
@@ -210,6 +258,8 @@ def filter_trusted(a: np.ndarray, dt: float, weighting: str, out: np.ndarray | N
     sos = _sections(weighting, 1.0 / dt)
     kernel = _sos_kernel() if sos.shape[0] <= MAX_SECTIONS else None
     if kernel is None:  # numba missing: scipy's own loop (the same arithmetic)
+        from scipy import signal
+
         y = signal.sosfilt(sos.copy(), a, axis=-1)  # a writable copy: its Cython loop refuses read-only
         if out is None:
             return y

@@ -109,3 +109,26 @@ def test_vdv_fourth_power_is_two_exact_squares():
     aw = comfort.weighted(a, 1e-3)
     assert comfort.vdv(a, 1e-3) == float((np.sum(np.square(np.square(aw))) * 1e-3) ** 0.25)
     assert comfort.vdv(a, 1e-3) == pytest.approx(float((np.sum(aw**4) * 1e-3) ** 0.25), rel=1e-14)
+
+
+def test_written_out_designs_are_scipys_bit_for_bit():
+    """The sections kept in the source (so that a command need not import scipy.signal) are the
+    bilinear design scipy gives, every bit; another rate is designed when asked for."""
+    import numpy as np
+
+    from profiles import comfort
+
+    assert {name for name, _ in comfort._DESIGNED} == set(comfort.WEIGHTINGS)
+    for (name, fs), rows in comfort._DESIGNED.items():
+        assert np.array_equal(np.array(rows), comfort.design_sections(name, fs)), (name, fs)
+    np.testing.assert_array_equal(comfort.digital_weighting("band", 800.0), comfort.design_sections("band", 800.0))
+
+
+def test_vdv_on_the_default_grid_needs_no_scipy_signal():
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np; from profiles import comfort; "
+            "comfort.vdv(np.sin(np.arange(3000) * 0.01), 1e-3); print('scipy.signal' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "False"
