@@ -56,11 +56,11 @@ maximum-to-trough time is 5-9 s, so a 2 s window cut the drop off mid-fall (fig1
 stumble 1.88 m/s^2 in 2 s, 7.01 m/s^2 to its trough). Measured on every packaged scenario
 (`platoon.load_scenario(name).simulate()`, all five vehicles, stumble and kick together):
 
-    ========  ==================  =========  ========================  =============  ==============
+    ========  ==================  =========  ========================  ================  ===========
     scenario  gains, headway       peak ->    longest stay at rest       latest trough   lead first
                                    trough     between peak and trough    [s]             brakes [s]
                                    [s]        / rise time
-    ========  ==================  =========  ========================  =============  ==============
+    ========  ==================  =========  ========================  ================  ===========
     fig05     4, 2; h 0.3 s        1.4-1.8    0.06                       59.1 (*)        46.75
     fig06     4, 2; h 0.3 s        0.9-6.9    0.10                       14.2            46.75
     fig07     4, 2; h 0.6 s        1.3-1.4    0.00                        5.2            46.75
@@ -69,7 +69,7 @@ stumble 1.88 m/s^2 in 2 s, 7.01 m/s^2 to its trough). Measured on every packaged
     fig16     new; h 0.6 s         8.0-9.2    0.12                       18.5            46.75
     fig18/20  4, 2; US06           1.6-3.1    0.03                       54.2 (US06)     13.38
     fig19/21  new; US06            2.8-7.5    0.20                       559 / 19.0      13.38
-    ========  ==================  =========  ========================  =============  ==============
+    ========  ==================  =========  ========================  ================  ===========
 
     (*) fig05 vehicle 4's global maximum itself lies in the oscillation after the stop-sign
     braking (h = 0.3 s is the paper's unstable case); its trough follows 1.5 s later.
@@ -97,11 +97,11 @@ cycle's own decelerations (US06, new gains: up to 108 s after the maximum).
 
 References
 ----------
-[1] Wei, X., Rizzoni, G. et al., Objective metrics of fuel economy, performance and
-    driveability - a review, SAE 2004-01-1338 (cited by the paper; not at hand).
-[10, 13] Jauch, C. et al., EcoCAR 2 driveability modelling / control, E-COSM 2015, ACC 2016
-    (cited by the paper; not at hand).
-ISO 2631-1:1997, whole-body vibration (VDV, frequency weightings; see `profiles.comfort`).
+* [1] Wei, X., Rizzoni, G. et al., Objective metrics of fuel economy, performance and
+  driveability - a review, SAE 2004-01-1338 (cited by the paper; not at hand).
+* [10, 13] Jauch, C. et al., EcoCAR 2 driveability modelling / control, E-COSM 2015, ACC 2016
+  (cited by the paper; not at hand).
+* ISO 2631-1:1997, whole-body vibration (VDV, frequency weightings; see `profiles.comfort`).
 """
 
 from __future__ import annotations
