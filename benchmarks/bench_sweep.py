@@ -8,8 +8,9 @@
    workers' imports are a one-off cost, not the sweep's): wall time and the speed-up (target
    >= 1.8x on 2 cores); 2000 cases (``--quick``: 400).
 2. Scheduling overhead: a cheap case (2 vehicles over 100 m at 2 ms) run in this process
-   (``scheduler='synchronous'``) and on a warmed one-worker LocalCluster: the difference per case
-   against the case's own cost (target <= 10 %); 10 000 cases (``--quick``: 1000).
+   (``scheduler='synchronous'``, on one thread as a worker runs) and on a warmed one-worker
+   LocalCluster, in alternating rounds: the difference per case against the case's own cost
+   (target <= 10 %); 10 000 cases (``--quick``: 1000).
 3. Study: a gains x headway x profile sweep at 1 ms behind the paper's five-vehicle convoy on a
    LocalCluster of 2 workers, start-up included (target 10 000 cases in <= 2 min on 2 cores);
    ``--quick`` runs 500 of its cases and extrapolates.
@@ -34,6 +35,7 @@ import time
 from pathlib import Path
 
 QUICK = False
+CHUNK = None  # --chunk: cases per task of the overhead sweep (default: the engine's own)
 
 
 def _spec(n_kp: int, n_kd: int, headways: list, *, base: str = "fig16", dt: float = 0.002, extra: dict | None = None,
@@ -47,8 +49,12 @@ def _spec(n_kp: int, n_kd: int, headways: list, *, base: str = "fig16", dt: floa
 
 
 def _cluster(n: int):
+    import dask
     from distributed import Client, LocalCluster
 
+    from evaluation.sweep.engine import WORKER_CONFIG
+
+    dask.config.set(WORKER_CONFIG)  # as `evaluation sweep` starts its cluster (engine.WORKER_CONFIG)
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR, env={"PLATOON_THREADS": "1"})
     return cluster, Client(cluster)
@@ -89,9 +95,14 @@ def overhead() -> None:
     headways = [round(0.5 + 0.1 * k, 1) for k in range(n // 500)]
     base = _spec(25, 20, headways, extra={"platoon.vehicles": 2, "profile.distance": 100.0, "profile.vmax": 10.0})
     base["stability"] = "none"
+    if CHUNK:
+        base["chunk_size"] = CHUNK
     specs = [{**base, "axes": {**base["axes"], "platoon.controller.kp": {"logspace": [0.05 * (1 + 0.01 * r), 5.0,
                                                                                       25]}}}
              for r in range(rounds)]  # different cases each round (nothing cached from the last)
+    # the in-process baseline on one thread, as a worker simulates (PLATOON_THREADS=1): the
+    # difference is then the engine's own cost (tasks, pickling, the driver's case generation)
+    os.environ["PLATOON_THREADS"] = "1"
     sweep.run({**base, "axes": {**base["axes"], "platoon.controller.headway": [0.6]}}, scheduler="synchronous")
     cluster, client = _cluster(1)
     t_sync, t_dask, count = [], [], 0
@@ -105,6 +116,7 @@ def overhead() -> None:
             sweep.run(spec, scheduler=cluster.scheduler_address)
             t_dask.append((time.perf_counter() - t0) / count)
     finally:
+        os.environ.pop("PLATOON_THREADS", None)
         client.close()
         cluster.close()
     per_case, per_dask = sorted(t_sync)[rounds // 2], sorted(t_dask)[rounds // 2]
@@ -168,12 +180,14 @@ def memory() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    global QUICK
+    global QUICK, CHUNK
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
     p.add_argument("--only", choices=("scaling", "overhead", "study", "memory"))
+    p.add_argument("--chunk", type=int, default=None, help="cases per task of the overhead sweep")
     args = p.parse_args(argv)
     QUICK = args.quick
+    CHUNK = args.chunk
     print(f"bench_sweep ({'quick' if QUICK else 'full'}), {os.cpu_count()} CPUs, load average "
           f"{os.getloadavg()[0]:.1f}", flush=True)
     for name, fn in (("scaling", scaling), ("overhead", overhead), ("study", study), ("memory", memory)):

@@ -137,9 +137,11 @@ def n_chunks(n: int, size: int) -> int:
 
 
 def default_chunk_size(n: int) -> int:
-    """Cases per task from the number of cases alone (so a rerun chunks the same way): about 200
-    tasks, 1..100 cases each (Dask costs ~3 ms a task: 10 cases of >= 15 ms keep that under 2 %)."""
-    return max(1, min(100, -(-n // 200)))
+    """Cases per task from the number of cases alone (so a rerun chunks the same way): about 100
+    tasks, 1..250 cases each. A task costs the engine ~10 ms here (Dask's ~3 ms, the plan's
+    pickling, the round trip), so ten cheap 5 ms cases a task keep that near 10 % and larger
+    sweeps far below; a cluster of many workers wants a smaller ``chunk_size`` in the spec."""
+    return max(1, min(250, -(-n // 100)))
 
 
 # ---------------------------------------------------------------------------------------- configs

@@ -37,6 +37,14 @@ MAX_CASES = 10**6
 #: Seconds to wait for a scheduler to answer.
 CONNECT_TIMEOUT = 10.0
 SYNCHRONOUS = ("synchronous", "inline", "sync")
+#: Dask settings of the local cluster's workers. A nanny starts its worker with glibc's
+#: MALLOC_TRIM_THRESHOLD_ = 64 kB (distributed's default, to hand memory back to the system): then
+#: every freed trace array is returned and the next one faults its pages in again, and a case runs
+#: about 1.6x slower than in the driver (measured on the tests' two-vehicle case). With the limits
+#: raised a worker keeps its working set (a few hundred MB at most) and runs at the driver's speed.
+#: For your own cluster set the same (docs: DASK_DISTRIBUTED__NANNY__PRE_SPAWN_ENVIRON__...).
+WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": str(2**28),
+                 "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": str(2**26)}
 #: Values of each axis whose scenario is checked before the sweep starts (the others lie between).
 PROBES_PER_AXIS = 12
 
@@ -153,10 +161,13 @@ class _Dask:
 
         self.cluster = None
         self.client = None
+        self._config = None
         try:
             if address is None:
                 n = workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                                    else (os.cpu_count() or 1))
+                # Kept while the cluster lives (a nanny restarting a killed worker reads it again).
+                self._config = dask.config.set(WORKER_CONFIG)
                 with dask.config.set({"distributed.worker.daemon": False}):
                     self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                                 dashboard_address=":0", silence_logs=logging.ERROR,
@@ -219,6 +230,9 @@ class _Dask:
                     obj.close()
                 except Exception:  # noqa: BLE001 -- closing after a failure: the first error is the one to report
                     pass
+        if self._config is not None:
+            self._config.__exit__(None, None, None)
+            self._config = None
 
 
 def _engine(scheduler: str | None, workers: int | None) -> Any:
