@@ -432,6 +432,24 @@ class VdvTranscription:
     Newton's method on the condensed quartic, each step a QP, reached it (1e-8 lower) in 14 steps,
     but took 1.3-3.8x IPOPT's time with PIQP for the steps, and DAQP declared those flat-bottomed
     QPs infeasible or cycled.
+
+    Measured again on the condensed form (2026-12-16, the paper's trip at T = 56, 62 and 80 s,
+    with and without a jerk limit; the prototype is not kept): a_hp at the Simpson points is an
+    exact linear map M of the N jerks (the filter maps of `_filter_maps` composed over the
+    intervals; it reproduced this transcription's surrogate to 1e-13), so the problem is
+    min sum c (M u)^4 under the jerk QP's condensed rows, with gradient 4 M' c (Mu)^3 and Hessian
+    12 M' diag(c (Mu)^2) M in closed form. Newton's method from the jerk QP's optimum with a QP a
+    step (DAQP warm started from the previous working set, a proximal term of 1e-10 of the mean
+    diagonal, Armijo backtracking) reached IPOPT's optimum (7e-9 lower, KKT residuals verified:
+    dual 2e-9) in 16 steps, but took 0.75-1.0 s, no less than IPOPT: the start is 600x above the
+    optimum in surrogate, and DAQP costs 13-29 ms a step with a dense Hessian (1.3 ms with a
+    diagonal one). Solving each step in q = L'p (H = LL', so DAQP sees an identity Hessian) made
+    the rows ill-conditioned (the Hessian's condition number is ~1e26 where a_hp vanishes, at
+    rest and cruising): DAQP declared 4 of 5 steps' QPs infeasible. A primal active-set step in
+    numpy (one dense KKT solve per working-set change) started from the jerk optimum's
+    degenerate working set and needed 160-211 changes (dropping every negative multiplier at
+    once) or did not settle (one at a time). The cost that remains in IPOPT's solve is its
+    iterations (97-164 over the rescaling rounds); the filter maps are computed once per solve.
     """
 
     def __init__(self, objective: str = "vdv", n_intervals: int = 200, max_iter: int = 3000):
@@ -473,8 +491,10 @@ class VdvTranscription:
         self._kkt = ca.Function("kkt", [nlp["x"], nlp["p"]], [ca.gradient(f, nlp["x"]), ca.jacobian(nlp["g"], nlp["x"])])
         self._sizes = [n + 1, n + 1, n + 1, n, n + 1, n + 1]
 
-    def _params(self, h: np.ndarray, scale: float) -> np.ndarray:
-        maps = _filter_maps(h)  # (N, tau, row, col) -> columns r0 + 4 i + c with r0 = 8 tau + 4 row
+    def _params(self, h: np.ndarray, scale: float, maps: np.ndarray | None = None) -> np.ndarray:
+        """The NLP's parameters; ``maps`` `_filter_maps` of h when already computed (one solve's rounds share them)."""
+        if maps is None:
+            maps = _filter_maps(h)  # (N, tau, row, col) -> columns r0 + 4 i + c with r0 = 8 tau + 4 row
         return np.concatenate([h, [scale], maps.reshape(self.n, 16).ravel(order="F")])
 
     def solve(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None = None) -> MeshSolution:
@@ -502,10 +522,11 @@ class VdvTranscription:
         # IPOPT early, so the solve is repeated from its result, rescaled, until the objective
         # stops falling by more than a factor 2 (a log objective would do this in one solve but
         # makes the Hessian dense).
+        maps = _filter_maps(h)  # the matrix exponentials once per solve, not twice per round
         for _ in range(_RESCALE_ROUNDS):
-            raw = float(self._measure(x0, self._params(h, 1.0)))
+            raw = float(self._measure(x0, self._params(h, 1.0, maps)))
             scale = 1.0 / max(raw, 1e-300)
-            args = {"x0": x0, "p": self._params(h, scale), **bounds}
+            args = {"x0": x0, "p": self._params(h, scale, maps), **bounds}
             solver = self._solvers[lam is not None]
             if lam is not None:
                 args.update(lam_x0=lam[0], lam_g0=lam[1])
