@@ -4,6 +4,9 @@ Cases (720 m, 15.4 m/s, +-2.5 m/s^2, N = 200 intervals; medians of interleaved r
 `_timing.paired_times`, so that a shared machine's drift affects both alike):
 
 * 20-point ``jerk`` front, end to end with its measures (no jerk limit, the command's default);
+* the post-processing of one front point: the former eager 1 ms profile and its VDV (issue 13's
+  first version) against `FrontPoint.from_motion` (profile sampled on first access, travel time
+  and VDV from the grid's acceleration alone), their numbers compared bit for bit;
 * 20-point ``peak-jerk`` front;
 * jerk-limited minimum time (2 m/s^3), against ruckig too;
 * one ``vdv`` point (T = 62 s);
@@ -16,8 +19,10 @@ multiple-shooting transcription for every front point (warm started along the fr
 free-mesh IPOPT minimum-time solve, and the measures from the 1 ms resampling. "new" is the
 library (`profiles.optimal`). Agreement is the largest relative difference of the optima (the
 solvers' objective values, exact functions of the piecewise-constant jerk in both), with the new
-path's verification residuals. Run by hand: ``python benchmarks/bench_optimise.py``
-(``--quick``: 5-point fronts and 3 rounds, a smoke run).
+path's verification residuals. Each row gives wall times and process CPU times (for the
+command: the child's user + system time), medians; on a loaded machine read the ratios and the
+CPU times first. Run by hand: ``python benchmarks/bench_optimise.py`` (``--quick``: 5-point
+fronts and 3 rounds, a smoke run).
 """
 
 from __future__ import annotations
@@ -34,7 +39,6 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from _timing import paired_times  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 from profiles import kinematics, mintime, optimal
 from profiles.kinematics import flow
@@ -586,8 +590,22 @@ def old_vdv_point(T: float) -> float:
 # ============================================================================================ new
 def new_front(objective: str, points: int, limits: ProfileLimits = LIM) -> list[tuple[float, float]]:
     f = optimal.optimise(D, limits, objective, points, n_intervals=N)
-    return [(p.profile.meta["travel_time_exact_s"], p.profile.meta["objective_value"]) for p in f.points
-            if "objective_value" in p.profile.meta]
+    return [(p.meta["travel_time_exact_s"], p.meta["objective_value"]) for p in f.points  # meta: no sampling
+            if "objective_value" in p.meta]
+
+
+def old_post(motion) -> tuple[float, float]:
+    """The first issue-13 post-processing of a point: the 1 ms profile built at once, its travel time and VDV."""
+    from profiles import comfort
+
+    prof = motion.profile()
+    return float(prof.travel_time), comfort.vdv(prof.a, prof.duration / (prof.n_samples - 1))
+
+
+def new_post(motion) -> tuple[float, float]:
+    """`FrontPoint.from_motion`: the same numbers from the grid's acceleration alone, the profile left lazy."""
+    p = FrontPoint.from_motion(motion)
+    return p.travel_time_s, p.vdv_mps175
 
 
 def new_vdv_point(T: float) -> float:
@@ -641,20 +659,51 @@ def command_times(repeat: int) -> dict[str, list[float]]:
 
     argv = ["-m", "profiles", "optimise", "--distance", "720", "--vmax", "15.4"]
     with tempfile.TemporaryDirectory() as tmp:
-        old_pkg = _baseline_package(Path(tmp))
+        # the former package in a folder of its own: extracted into the working directory, it would
+        # shadow the current one in the "new" runs too (`-m` puts the working directory first on sys.path)
+        (Path(tmp) / "old").mkdir()
+        old_pkg = _baseline_package(Path(tmp) / "old")
         envs = {"new": dict(os.environ)}
         if old_pkg is not None:
             envs["old"] = {**os.environ, "PYTHONPATH": str(old_pkg)}  # shadows the installed package
         fns = {name: (lambda e=env: subprocess.run([sys.executable, *argv], check=True, capture_output=True, env=e,
                                                    cwd=tmp))
                for name, env in envs.items()}
-        return paired_times(fns, repeat)
+        return paired_times(fns, repeat, children=True)
 
 
-def row(what: str, old: float | None, new: float, target: str, agree: str) -> None:
-    o = "" if old is None else f"{1e3 * old:10.1f}"
-    ratio = "" if old is None else f"{old / new:8.1f}x"
-    print(f"  {what:<38} {o:>10} {1e3 * new:10.2f} {ratio:>9}  {target:<9} {agree}")
+def paired_times(fns: dict, repeat: int = 7, children: bool = False) -> dict[str, tuple[list[float], list[float]]]:
+    """Wall and CPU times [s] of `repeat` rounds, each calling every fn once in turn (`_timing.paired_times`,
+    with CPU time too): `time.process_time`, or with ``children`` the user + system time of the
+    subprocesses each call waited for. Per fn: (sorted wall times, sorted CPU times)."""
+    import resource
+
+    def cpu() -> float:
+        if children:
+            r = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return r.ru_utime + r.ru_stime
+        return time.process_time()
+
+    out: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in fns}
+    for _ in range(repeat):
+        for name, fn in fns.items():
+            c0, t0 = cpu(), time.perf_counter()
+            fn()
+            out[name][0].append(time.perf_counter() - t0)
+            out[name][1].append(cpu() - c0)
+    return {name: (sorted(w), sorted(c)) for name, (w, c) in out.items()}
+
+
+def row(what: str, t: dict, target: str, agree: str) -> None:
+    """One line: old and new median wall [ms] and ratio, then the same for CPU time, target, agreement."""
+    med = statistics.median
+    cells = []
+    for k in (0, 1):  # wall, CPU
+        new = med(t["new"][k])
+        old = med(t["old"][k]) if "old" in t else None
+        cells += ["" if old is None else f"{1e3 * old:.1f}", f"{1e3 * new:.2f}", "" if old is None else f"{old / new:.1f}x"]
+    print(f"  {what:<38} {cells[0]:>9} {cells[1]:>9} {cells[2]:>7}  {cells[3]:>9} {cells[4]:>9} {cells[5]:>7}  "
+          f"{target:<8} {agree}")
 
 
 def main() -> None:
@@ -670,7 +719,8 @@ def main() -> None:
         new_front(obj, points)
     print(f"profiles.optimise benchmark: {D:g} m, vmax {VMAX:g} m/s, +-2.5 m/s^2, N = {N}, {points}-point fronts, "
           f"medians of {rounds} interleaved rounds [ms]")
-    print(f"  {'case':<38} {'old':>10} {'new':>10} {'ratio':>9}  {'target':<9} agreement of the optima")
+    print(f"  {'case':<38} {'old wall':>9} {'new wall':>9} {'ratio':>7}  {'old CPU':>9} {'new CPU':>9} {'ratio':>7}  "
+          f"{'target':<8} agreement of the optima")
 
     res = {}
     for obj in ("jerk", "peak-jerk"):
@@ -678,31 +728,38 @@ def main() -> None:
                           "new": lambda o=obj: res.__setitem__(("new", o), new_front(o, points))}, rounds)
         agree = agreement(res[("old", obj)], res[("new", obj)])
         target = "100 ms" if obj == "jerk" else "300 ms"
-        row(f"{points}-point {obj} front, end to end", med(t["old"]), med(t["new"]), target, agree)
+        row(f"{points}-point {obj} front, end to end", t, target, agree)
     # per-point cost of the new path: solve and measures apart
     f = optimal.optimise(D, LIM, "jerk", points, n_intervals=N)
     solve = med(p.solve_time_s for p in f.points)
-    print(f"    new jerk front: median solver time {1e3 * solve:.2f} ms a point (DAQP); the rest is the 1 ms profile and "
-          "its VDV")
+    print(f"    new jerk front: median solver time {1e3 * solve:.2f} ms a point (DAQP); the rest is the measures "
+          "(next row) and the mesh's matrices, built once")
+
+    motions = [p.motion for p in f.points]
+    t = paired_times({"old": lambda: res.__setitem__("post_old", [old_post(m) for m in motions]),
+                      "new": lambda: res.__setitem__("post_new", [new_post(m) for m in motions])}, rounds)
+    t = {k: ([w / len(motions) for w in ws], [c / len(motions) for c in cs]) for k, (ws, cs) in t.items()}
+    same = all(o[0] == n[0] and o[1] == n[1] for o, n in zip(res["post_old"], res["post_new"]))
+    row("post-processing of one point", t, "2 ms",
+        "travel time and VDV " + ("identical, bit for bit" if same else "DIFFER"))
 
     t = paired_times({"old": lambda: res.__setitem__("tmin_old", old_minimum_time(LIM_J)),
                       "new": lambda: res.__setitem__("tmin_new", mintime.minimum_time(D, LIM_J)),
                       "ruckig": lambda: res.__setitem__("tmin_r", ruckig_time(LIM_J))}, rounds)
     rk = res["tmin_r"]
-    row("jerk-limited minimum time", med(t["old"]), med(t["new"]), "1 ms",
+    row("jerk-limited minimum time", t, "1 ms",
         f"old {abs(res['tmin_old'] / rk - 1):.1e}, new {abs(res['tmin_new'] / rk - 1):.1e} from ruckig "
-        f"({1e3 * med(t['ruckig']):.3f} ms)")
+        f"({1e3 * med(t['ruckig'][0]):.3f} ms)")
 
     T = 62.0
     t = paired_times({"old": lambda: res.__setitem__("vdv_old", old_vdv_point(T)),
                       "new": lambda: res.__setitem__("vdv_new", new_vdv_point(T))}, max(3, rounds - 2))
-    row(f"one vdv point (T = {T:g} s)", med(t["old"]), med(t["new"]), "100 ms",
+    row(f"one vdv point (T = {T:g} s)", t, "100 ms",
         f"{abs(res['vdv_new'] / res['vdv_old'] - 1):.1e} relative (surrogate; IPOPT in both)")
 
     cmd = command_times(3 if args.quick else 5)
-    old_cmd = med(cmd["old"]) if "old" in cmd else None
-    row("profiles optimise --distance 720 --vmax 15.4", old_cmd, med(cmd["new"]), "1500 ms",
-        "whole process; old: the package at " + (BASELINE_COMMIT if old_cmd else "(not in a git checkout)"))
+    row("profiles optimise --distance 720 --vmax 15.4", cmd, "1500 ms",
+        "whole process; old: the package at " + (BASELINE_COMMIT if "old" in cmd else "(not in a git checkout)"))
 
 
 if __name__ == "__main__":

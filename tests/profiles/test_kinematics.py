@@ -76,3 +76,23 @@ def test_jerk_maps_reproduce_the_node_states():
     # a unit pulse: zero before it starts, (h^3/6, h^2/2, h) at its end, then coasting at a = h
     assert K.pulse_response(-1.0, h) == pytest.approx((0.0, 0.0, 0.0))
     assert K.pulse_response(h + 2.0, h) == pytest.approx(K.flow(h**3 / 6, h**2 / 2, h, 0.0, 2.0))
+
+
+def test_accel_uniform_is_sample_uniform_acceleration_bit_for_bit():
+    """`accel_uniform` (the VDV's input) repeats each interval's values over its run of samples; the
+    numbers must be `sample_uniform`'s to the bit, on meshes with zero-length and sub-step intervals."""
+    rng = np.random.default_rng(13)
+    for _ in range(40):
+        n = int(rng.integers(1, 40))
+        h = rng.uniform(0.0, 2.0, n)
+        h[rng.random(n) < 0.2] = rng.uniform(0.0, 2e-3)
+        h[rng.random(n) < 0.1] = 0.0
+        if h.sum() == 0:
+            h[0] = 1.0
+        j = rng.normal(size=n)
+        x, v, a = K.node_states(j, h)
+        for dt in (1e-3, 7e-3, 0.25):
+            t, _, _, a_s, _ = K.sample_uniform(h, j, dt, x, v, a)
+            t2, a2 = K.accel_uniform(h, j, dt, a)
+            assert np.array_equal(t, t2) and np.array_equal(a_s, a2)
+            assert np.array_equal(K.uniform_index(h, dt)[0], t)

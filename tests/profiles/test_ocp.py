@@ -171,3 +171,12 @@ def test_bad_solver_name_and_unsolvable_problem():
     with pytest.raises(OptimisationError) as info:  # x >= 1 and x <= 0
         qp.solve_qp(np.eye(1), [0.0], [[1.0]], [1.0], [np.inf], ub=[0.0], label="case 7")
     assert info.value.status == qp.INFEASIBLE and str(info.value).startswith("case 7: daqp failed: infeasible")
+
+
+def test_vdv_parameters_with_the_filter_maps_computed_once_are_the_same():
+    """`VdvTranscription.solve` computes the filter maps once per solve and hands them to `_params`."""
+    from profiles.ocp import _filter_maps, vdv_transcription
+
+    tr = vdv_transcription(12, 50)
+    h = np.array([0.5] * 6 + [1.7] * 6)
+    assert np.array_equal(tr._params(h, 3.0, _filter_maps(h)), tr._params(h, 3.0))

@@ -21,7 +21,7 @@ from ruckig import InputParameter, Result, Ruckig, Trajectory
 from profiles import analytic, comfort
 from profiles.errors import InfeasibleProfileError, ProfileError
 from profiles.limits import ProfileLimits
-from profiles.front import FrontPoint, references, standing
+from profiles.front import FrontPoint, JerkMotion, references, standing
 from profiles.ocp import OptimisationError
 from profiles.optimal import minimum_time, optimise, solve_profile
 from profiles.output import jsonable
@@ -324,3 +324,22 @@ def test_same_input_same_output_whatever_was_solved_before():
     for p, q in zip(first.points, again.points, strict=True):
         assert np.array_equal(p.profile.j, q.profile.j) and p.to_dict(timing=False) == q.to_dict(timing=False)
     assert np.array_equal(one.j, solve_profile(720, lim, "peak-jerk", 75.0, n_intervals=60).j)
+
+
+def test_front_points_are_lazy_and_their_numbers_are_the_eager_ones():
+    """Issue 13's cheap measures: a front point holds its motion and samples the 1 ms profile only
+    when asked; its travel time and VDV are those of the sampled profile, bit for bit, and the
+    minimum-time point of a jerk-limited front (relabelled) stays lazy too."""
+    lim = ProfileLimits(15.4, 2.5, 2.5, 2.0)
+    fr = optimise(720, lim, "jerk", points=3, n_intervals=60)
+    assert [p.label for p in fr.points] == ["opt-01", "opt-02", "opt-03"]
+    for p in fr.points:
+        assert p.motion is not None and isinstance(p.__dict__["_profile"], JerkMotion)  # not sampled yet
+    for p in fr.points:
+        eager = FrontPoint.from_profile(p.profile)
+        assert (p.travel_time_s, p.vdv_mps175) == (eager.travel_time_s, eager.vdv_mps175)
+        assert p.meta == p.profile.meta and p.status in ("Solve_Succeeded", "analytic")
+    T = fr.points[1].meta["travel_time_exact_s"]
+    one = solve_profile(720, lim, "jerk", T, n_intervals=60)
+    for k in "txvaj":
+        assert np.array_equal(getattr(one, k), getattr(fr.points[1].profile, k))
