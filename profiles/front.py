@@ -3,7 +3,9 @@
 A `Front` (built by `profiles.optimal.optimise`) holds optimal rest-to-rest profiles in increasing
 travel time, each a `FrontPoint`: the profile on its grid and its headline measures, keyed with
 their units (`MEASURES`). This module needs no solver: it reads profiles, so fronts can be
-inspected, compared and plotted without CasADi.
+inspected, compared and plotted without CasADi. An optimal point is built from its motion
+(`FrontPoint.from_motion`, a `JerkMotion`): its measures are computed at once, its 1 ms profile
+is sampled on first access (issue 13: post-processing within ~2 ms a point).
 
 Measures (the same keys in Python, JSON and CSV)
 ------------------------------------------------

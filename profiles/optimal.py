@@ -34,8 +34,12 @@ peak |j| and the integral of j^2 are exact functions of the piecewise-constant j
 accelerations and interval jerks); the travel time is the profile's on its grid (the first
 sample at rest for good); the VDV is `profiles.comfort.vdv` (1-32 Hz band limiting, eq. (4) of
 the paper) of the profile sampled exactly (not interpolated) at 1 ms, also for the ``"vdv"``
-objective, which optimises a surrogate. The fronts themselves (`Front`, `FrontPoint`)
-and the comparison with the paper's profiles live in `profiles.front`.
+objective, which optimises a surrogate. A front point holds its motion (`profiles.front.JerkMotion`)
+and samples the 1 ms profile on first access of ``.profile`` (the same arrays as sampling it at
+once): the travel time and VDV need only the grid's acceleration and its last samples' speed, so
+the measures cost ~2 ms a point instead of ~17 ms (`benchmarks/bench_optimise.py`). The fronts
+themselves (`Front`, `FrontPoint`) and the comparison with the paper's profiles live in
+`profiles.front`.
 """
 
 from __future__ import annotations
