@@ -173,3 +173,36 @@ def test_profile_axis_with_optimised_leads_and_vehicle_rows(tmp_path):
     assert jerk["convoy-optimal"] < jerk["smooth"]  # it minimises the worst follower's peak jerk
     veh = read_results(tmp_path / "out" / "vehicles.parquet")
     assert len(veh) == 2 * len(df) and set(veh["case_id"]) == set(df["case_id"])
+
+
+def test_a_worker_without_the_toolkit_is_one_line(reference, tmp_path):
+    """A worker whose Python cannot import the toolkit (a shadowing package on its path)."""
+    import json
+
+    spec, _ = reference
+    shadow = tmp_path / "shadow" / "evaluation"
+    shadow.mkdir(parents=True)
+    (shadow / "__init__.py").write_text("raise ImportError('no toolkit on this worker')\n")
+    sched_file = tmp_path / "scheduler.json"
+    env = {**os.environ, "PYTHONPATH": str(shadow.parent)}
+    procs = []
+    try:
+        procs.append(subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                       "--no-dashboard", "--scheduler-file", str(sched_file)],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        deadline = time.monotonic() + 30
+        while not sched_file.is_file():
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        address = json.loads(sched_file.read_text())["address"]
+        procs.append(subprocess.Popen([str(BIN / "dask"), "worker", address, "--host", "127.0.0.1", "--nthreads", "1",
+                                       "--no-nanny", "--no-dashboard"], stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL, env=env, start_new_session=True))
+        with pytest.raises(SweepError) as exc:
+            run(spec, tmp_path / "out", scheduler=address)
+        assert len(exc.value.problems) == 1 and "cannot import the toolkit" in exc.value.problems[0]
+        assert not (tmp_path / "out").exists()
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGKILL)
+            p.wait(timeout=10)
