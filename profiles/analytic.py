@@ -44,18 +44,9 @@ from .errors import InfeasibleProfileError, ProfileError
 from .profile import VelocityProfile, check_motion_samples, grid_size
 from .ranges import check as _check
 
-#: Distance between the paper's two stop signs [m].
-PAPER_DISTANCE = 720.0
-#: The paper's speed limit, 35 mph [m/s].
-PAPER_VMAX = 15.4
-#: Peak acceleration and deceleration of the default ramp and cubic [m/s^2] (derived above).
-PAPER_PEAK_ACCEL = 1.72
-#: Acceleration the paper's text names for its ramp [m/s^2] (gives 51.89 s, not Table 2's time).
-PAPER_TEXT_RAMP_ACCEL = 3.0
-#: Travel times of Table 2 [s].
-TABLE2_TIMES = {"step": 46.1582, "ramp": 55.7001, "smooth": 60.2573}
-
-DEFAULT_DT = 1e-3
+# The paper's numbers live in `profiles.defaults` (read by the command lines without numpy).
+from .defaults import (DEFAULT_DT, PAPER_DISTANCE, PAPER_PEAK_ACCEL, PAPER_TEXT_RAMP_ACCEL,
+                       PAPER_VMAX, TABLE2_TIMES)
 
 
 @dataclass(frozen=True)

@@ -11,11 +11,14 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from . import analytic, cycles
+from typing import TYPE_CHECKING
+
+from . import defaults
 from .cliutil import add_version, OneLineParser, console_entry, ranged
 from .errors import ProfileError
-from .output import format_value, to_json, unbounded_keys
-from .profile import VelocityProfile
+
+if TYPE_CHECKING:
+    from .profile import VelocityProfile
 
 PROG = "profiles"
 
@@ -23,22 +26,24 @@ PROG = "profiles"
 def _add_profile_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", nargs="?", help="step, ramp, smooth (alias cubic), or a drive cycle (see `profiles list`)")
     p.add_argument("--csv", metavar="FILE", help="a speed trace CSV instead of NAME (header time_s,speed_mps|kmh|mph)")
-    p.add_argument("--distance", type=ranged("distance"), default=analytic.PAPER_DISTANCE, help="distance between stop signs [m] (default 720)")
-    p.add_argument("--vmax", type=ranged("vmax"), default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
+    p.add_argument("--distance", type=ranged("distance"), default=defaults.PAPER_DISTANCE, help="distance between stop signs [m] (default 720)")
+    p.add_argument("--vmax", type=ranged("vmax"), default=defaults.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
     p.add_argument("--accel", type=ranged("accel"), help="ramp: acceleration [m/s^2] (default 1.72; the paper's text: 3)")
     p.add_argument("--decel", type=ranged("decel"), help="ramp: deceleration [m/s^2] (default = --accel)")
     p.add_argument("--peak-accel", type=ranged("peak_accel"), help="smooth: peak acceleration of the rise [m/s^2] (default 1.72)")
     p.add_argument("--peak-decel", type=ranged("peak_decel"), help="smooth: peak deceleration of the fall [m/s^2]")
     p.add_argument("--rise-time", type=ranged("rise_time"), help="smooth: duration of the rise [s]")
     p.add_argument("--fall-time", type=ranged("fall_time"), help="smooth: duration of the fall [s]")
-    p.add_argument("--dt", type=ranged("dt"), default=analytic.DEFAULT_DT, help="grid step [s] (default 0.001)")
-    p.add_argument("--speed-unit", choices=sorted(cycles.SPEED_UNITS), help="CSV speed unit if its header does not say")
-    p.add_argument("--method", choices=cycles.METHODS, default="smoothed",
+    p.add_argument("--dt", type=ranged("dt"), default=defaults.DEFAULT_DT, help="grid step [s] (default 0.001)")
+    p.add_argument("--speed-unit", choices=sorted(defaults.SPEED_UNITS), help="CSV speed unit if its header does not say")
+    p.add_argument("--method", choices=defaults.CYCLE_METHODS, default="smoothed",
                    help="how 1 Hz cycle data reach the grid (default smoothed; see profiles.cycles)")
 
 
 def build_profile(args: argparse.Namespace) -> VelocityProfile:
     """The profile the command line asks for (raises ProfileError naming the flag)."""
+    from . import analytic, cycles  # here, not at import: --help needs no numpy
+
     if (args.name is None) == (args.csv is None):
         raise ProfileError("NAME or --csv: give exactly one (a profile name, a cycle name, or --csv FILE)")
     given = {flag: getattr(args, flag.replace("-", "_")) for flag in
@@ -67,6 +72,8 @@ def build_profile(args: argparse.Namespace) -> VelocityProfile:
 
 
 def _show_lines(prof: VelocityProfile) -> list[str]:
+    from .output import format_value
+
     s = prof.summary()
     travel = s["travel_time_s"]
     rows = [
@@ -100,6 +107,9 @@ ANALYTIC = (("step", "speed limit reached instantly: the theoretical fastest (pa
 
 
 def cmd_list(args: argparse.Namespace) -> int:
+    from . import cycles
+    from .output import to_json
+
     drive = []
     for name in cycles.names():
         prof = cycles.load(name, dt=0.1)
@@ -119,6 +129,8 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    from .output import to_json, unbounded_keys
+
     prof = build_profile(args)
     if args.plot:
         from .plotting import profile_figure, save_figure
@@ -143,11 +155,14 @@ def cmd_export(args: argparse.Namespace) -> int:
         prof.to_csv(out)
     else:
         prof.to_json(out)
-    print(f"wrote {out} ({prof.n_samples} samples, {prof.name})")
+    sys.stderr.write(f"profiles export: wrote {out} ({prof.n_samples} samples, {prof.name})\n")
     return 0
 
 
 def cmd_table2(args: argparse.Namespace) -> int:
+    from . import analytic
+    from .output import format_value, to_json, unbounded_keys
+
     rows = analytic.table2()
     if args.json:
         print(to_json([{**r, "unbounded": unbounded_keys(r)} for r in rows]))

@@ -49,11 +49,9 @@ import numpy as np
 from .errors import ProfileError
 from .profile import VelocityProfile, grid_size
 
-#: Conversion to m/s of each accepted speed unit.
-SPEED_UNITS = {"mps": 1.0, "kmh": 1.0 / 3.6, "mph": 0.44704}
+from .defaults import CYCLE_METHODS as METHODS, SPEED_UNITS  # one definition, numpy-free
 _UNIT_ALIASES = {"m/s": "mps", "mps": "mps", "ms": "mps", "km/h": "kmh", "kmh": "kmh", "kph": "kmh",
                  "mph": "mph", "mi/h": "mph"}
-METHODS = ("smoothed", "pchip", "linear")
 #: Largest speed-trace CSV `read_csv` reads [bytes]: 64 MB is some 3 million rows, a month at 1 Hz.
 MAX_TRACE_BYTES = 64 * 2**20
 
