@@ -34,12 +34,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from . import analytic
-from .cliutil import budget, ranged
+from typing import TYPE_CHECKING
+
+from . import defaults
+from .cliutil import Reporter, add_verbosity, budget, ranged
 from .errors import InfeasibleProfileError, ProfileError
-from .front import MEASURES, OBJECTIVE_LABEL, OBJECTIVE_MEASURE, Front, FrontPoint, references, standing
-from .limits import COMFORT_ACCEL, ProfileLimits
-from .output import format_value, to_json, unbounded_keys
+from .limits import COMFORT_ACCEL, OBJECTIVES, ProfileLimits
+if TYPE_CHECKING:  # numpy loads with them: when the command runs, not for --help
+    from .front import Front, FrontPoint
 
 PROG = "profiles optimise"
 
@@ -55,16 +57,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         description="Optimal rest-to-rest lead profiles (declared in CasADi; integral j^2 a QP for DAQP, peak jerk an "
                     "LP for HiGHS, VDV by IPOPT; every answer verified) and the Pareto front of travel time "
                     "against a comfort objective, beside the step, ramp and smooth profiles.")
-    p.add_argument("--distance", type=ranged("distance"), default=analytic.PAPER_DISTANCE,
+    p.add_argument("--distance", type=ranged("distance"), default=defaults.PAPER_DISTANCE,
                    help="distance between the stops [m] (default 720)")
-    p.add_argument("--vmax", type=ranged("vmax"), default=analytic.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
+    p.add_argument("--vmax", type=ranged("vmax"), default=defaults.PAPER_VMAX, help="speed limit [m/s] (default 15.4)")
     p.add_argument("--amax", type=ranged("max_accel"), default=COMFORT_ACCEL,
                    help="acceleration limit [m/s^2] (default 2.5, the paper's comfortable range)")
     p.add_argument("--dmax", type=ranged("max_decel"), default=COMFORT_ACCEL,
                    help="deceleration limit, positive [m/s^2] (default 2.5)")
     p.add_argument("--jmax", type=ranged("max_jerk", none="none"), default=None,
                    help="jerk limit [m/s^3], or none (default none)")
-    p.add_argument("--objective", choices=tuple(OBJECTIVE_MEASURE), default="jerk",
+    p.add_argument("--objective", choices=OBJECTIVES, default="jerk",
                    help="jerk (integral j^2 dt), peak-jerk, vdv or time (default jerk)")
     p.add_argument("--points", type=budget("points"), default=20, help="points of the front (default 20)")
     p.add_argument("--slack", type=ranged("slack"), default=1.5,
@@ -75,6 +77,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, metavar="DIR", help="write front.csv, references.csv, one CSV per profile "
                                                               "and pareto.png into DIR (atomically)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    add_verbosity(p)
     p.set_defaults(func=run)
     return p
 
@@ -83,6 +86,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def _front(args: argparse.Namespace, limits: ProfileLimits) -> Front:
     """The front the command asks for (one point with --time)."""
     from . import optimal  # casadi is imported only when the command runs
+    from .front import Front, FrontPoint
 
     if args.time is None:
         return optimal.optimise(args.distance, limits, args.objective, args.points, slack=args.slack,
@@ -104,6 +108,9 @@ def _grid(heads: list[str], rows: list[list[str]], left: set[int]) -> list[str]:
 
 
 def _table(front: Front, refs: list[tuple[FrontPoint, str, str | None]], single: bool) -> str:
+    from .front import MEASURES, OBJECTIVE_LABEL
+    from .output import format_value
+
     lim = front.limits
     jl = "no jerk limit" if lim.max_jerk is None else f"jerk <= {lim.max_jerk:g} m/s^3"
     if front.objective == "time":
@@ -130,6 +137,8 @@ def _table(front: Front, refs: list[tuple[FrontPoint, str, str | None]], single:
 
 
 def _json(front: Front, refs: list[tuple[FrontPoint, str, str | None]]) -> str:
+    from .output import to_json, unbounded_keys
+
     doc = front.to_dict()
     for p in doc["front"]:
         p["unbounded"] = unbounded_keys(p)
@@ -143,6 +152,8 @@ def _json(front: Front, refs: list[tuple[FrontPoint, str, str | None]]) -> str:
 def _csv_text(rows: list[dict[str, Any]]) -> str:
     """CSV with the keys of the first row as header; finite floats at full precision (repr),
     everything else as `profiles.output.format_value` writes it (inf, nan)."""
+    from .output import format_value
+
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(list(rows[0]))
@@ -183,14 +194,21 @@ def _as_flags(message: str) -> str:
 # ------------------------------------------------------------------------------------------- command
 def run(args: argparse.Namespace) -> int:
     """Run ``profiles optimise``; returns the exit status (0, 1 solver failure, 2 bad input)."""
+    from .front import references, standing
     from .ocp import OptimisationError
+
+    say = Reporter.from_args(PROG, args)
 
     try:
         if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
             raise ProfileError(f"--out: {args.out} exists and is not a folder")
         limits = ProfileLimits(args.vmax, args.amax, args.dmax, args.jmax)  # valid: argparse checked each flag
         ref_points = references(args.distance, args.vmax)  # cheap, and it checks their grids before any solve
+        say.progress(f"{args.objective} optimum at {args.time:g} s" if args.time is not None else
+                     f"{args.objective} front of {args.points} points on {args.intervals} intervals")
         front = _front(args, limits)
+        say.detail(f"{len(front.points)} points; solver time {sum(p.solve_time_s for p in front.points):.3f} s, "
+                   f"{sum(p.iterations for p in front.points)} iterations")
         refs = [(r, *standing(r, front)) for r in ref_points]
         if args.out is not None:
             _write_folder(Path(args.out), front, refs)
@@ -212,8 +230,8 @@ def run(args: argparse.Namespace) -> int:
         print(_json(front, refs))
     else:
         print(_table(front, refs, args.time is not None))
-        if args.out is not None:
-            print(f"wrote {args.out}: front.csv, references.csv, pareto.png and {len(front.points)} profile CSVs")
+    if args.out is not None:  # on stderr: stdout holds the table or the JSON
+        say.note(f"wrote {args.out}: front.csv, references.csv, pareto.png and {len(front.points)} profile CSVs")
     return 0
 
 
