@@ -13,17 +13,19 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from profiles import atomic_write_text
-from profiles.cliutil import add_version, OneLineParser, bounded_integer, console_entry, ranged
+from profiles.cliutil import Reporter, add_verbosity, add_version, OneLineParser, bounded_integer, console_entry, ranged
+from profiles.defaults import FRONT_POINTS
 
 #: Most points of a front (`evaluation.pareto.MAX_POINTS`, kept equal by a test; not imported here so
 #: that parsing does not load the study).
 MAX_POINTS = 50
 _POINTS = bounded_integer(2, MAX_POINTS, "each point is an optimisation and a convoy simulation, about a second each")
 _CONVOY_POINTS = bounded_integer(0, MAX_POINTS, "each point is a QP and a convoy simulation")
-from profiles.output import to_json
 
-from profiles.fileio import atomic_dir
+def to_json(obj, **kwargs) -> str:
+    from profiles.output import to_json as dumps  # numpy loads with it: not for --help
+
+    return dumps(obj, **kwargs)
 
 PROG = "evaluation"
 
@@ -41,12 +43,14 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", metavar="DIR", help="write compare.csv, compare.md and figures into DIR")
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                    help="override a scenario key in every scenario, as platoon simulate --set (repeatable)")
+    add_verbosity(c)
     c.set_defaults(func=_compare)
 
     q = sub.add_parser("pareto", help="optimised lead profiles plus step/ramp/smooth through a convoy")
     q.add_argument("--distance", type=ranged("distance"), default=720.0, help="distance between the stops [m]")
     q.add_argument("--vmax", type=ranged("vmax"), default=15.4, help="speed limit [m/s]")
-    q.add_argument("--points", type=_POINTS, default=12, help="points of the front")
+    q.add_argument("--points", type=_POINTS, default=FRONT_POINTS,
+                   help=f"points of the lead-only front (default {FRONT_POINTS}, as profiles optimise)")
     q.add_argument("--scenario", metavar="BASE.yaml", default=None,
                    help="scenario whose convoy and dt are used (default fig16: 5 vehicles, h 0.6 s, new gains)")
     q.add_argument("--amax", type=ranged("max_accel"), default=2.5, help="front's acceleration limit [m/s^2]")
@@ -64,25 +68,23 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--limits", metavar="FILE", help="scoring limits file")
     q.add_argument("--json", action="store_true", help="print JSON with a 'points' list")
     q.add_argument("--out", metavar="DIR", help="write pareto.csv, pareto.md and pareto.png into DIR")
+    add_verbosity(q)
     q.set_defaults(func=_pareto)
 
     r = sub.add_parser("report", help="run the paper's study and write DIR/index.md and DIR/index.html")
     r.add_argument("--out", metavar="DIR", default="report", help="report folder (default ./report)")
     r.add_argument("--limits", metavar="FILE", help="scoring limits file")
-    r.add_argument("--points", type=_POINTS, default=12, help="points of each front")
-    r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    r.add_argument("--points", type=_POINTS, default=FRONT_POINTS,
+                   help=f"points of the lead-only front (default {FRONT_POINTS}, as profiles optimise)")
     r.add_argument("--self-contained", action="store_true",
                    help="embed the figures in index.html, so the one file stands alone")
+    add_verbosity(r)
     r.set_defaults(func=_report)
 
     from .sweep.cli import add_parser as add_sweep  # light: the sweep's numerics load when it runs
 
     add_sweep(sub)
     return p
-
-
-def _say(msg: str) -> None:
-    print(f"{PROG}: {msg}", file=sys.stderr, flush=True)
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -95,9 +97,12 @@ def _compare(args: argparse.Namespace) -> int:
         import platoon
 
         scenarios = [platoon.load_scenario(src, args.overrides) for src in scenarios]
-    results = cmp.compare(scenarios, limits, progress=_say if args.out else None)
+    say = Reporter.from_args(f"{PROG} compare", args)
+    results = cmp.compare(scenarios, limits, progress=say.progress)
     rows = cmp.all_rows(results)
     if args.out:
+        from profiles.fileio import atomic_dir, atomic_write_text
+
         with atomic_dir(args.out) as tmp:
             atomic_write_text(Path(tmp) / "compare.csv", cmp.csv_text(rows))
             atomic_write_text(Path(tmp) / "compare.md", cmp.to_markdown(rows, cmp.MARKDOWN_COLUMNS))
@@ -119,25 +124,28 @@ def _pareto(args: argparse.Namespace) -> int:
     from .pareto import CONVOY_JMAX, DEFAULT_JMAX, convoy_notes, dominating_smooth, pareto_study
     from .scoring import load_limits
 
+    say = Reporter.from_args(f"{PROG} pareto", args)
     given = hasattr(args, "jmax")  # absent: the default 0.4 and the convoy-aware profile's own 0.5
     jmax = args.jmax if given else DEFAULT_JMAX
     limits = load_limits(args.limits)
     pts = pareto_study(args.distance, args.vmax, points=args.points, base=args.scenario, max_accel=args.amax,
                        max_decel=args.dmax, max_jerk=jmax, objective=args.objective, limits=limits,
                        convoy_max_jerk=jmax if given else None, convoy_points=args.convoy_points,
-                       overrides=args.overrides, progress=None if args.json else _say)
+                       overrides=args.overrides, progress=say.progress)
     recs = sorted((p.as_dict() for p in pts), key=lambda r: r["travel_time_s"])
     dom = [p.label for p in dominating_smooth(pts)]
     notes = convoy_notes(pts)
     if args.json:  # the JSON carries them as "notes"; said on stderr too, where a reader of the terminal sees them
         for note in notes:
-            _say(f"note: {note}")
+            say.note(f"note: {note}")
     cols = ["label", "travel_time_s", "last_arrival_time_s", "worst_driveability_score", "worst_peak_jerk_mps3",
             "worst_peak_jerk_mps2_per_ms", "worst_vdv_mps175", "qp_worst_peak_jerk_mps3", "lead_jerk_cap_active",
             "dominated"]
     table = cmp.to_markdown(recs, cols)
     md = table + ("\n" + "".join(f"note: {n}\n" for n in notes) if notes else "")
     if args.out:
+        from profiles.fileio import atomic_dir, atomic_write_text
+
         with atomic_dir(args.out) as tmp:
             atomic_write_text(Path(tmp) / "pareto.csv", cmp.csv_text(recs))
             atomic_write_text(Path(tmp) / "pareto.md", md)
@@ -162,7 +170,8 @@ def _report(args: argparse.Namespace) -> int:
     from .scoring import load_limits
 
     limits = load_limits(args.limits)
-    res = build_report(args.out, limits, pareto_points=args.points, progress=None if args.quiet else _say,
+    say = Reporter.from_args(f"{PROG} report", args)
+    res = build_report(args.out, limits, pareto_points=args.points, progress=say.progress,
                        self_contained=args.self_contained)
     print(f"{res.out}/index.html: {res.n_hold} claims hold, {res.n_fail} do not, {res.n_na} n/a")
     return 0

@@ -75,6 +75,8 @@ import functools
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
+from profiles.defaults import FRONT_POINTS
+
 from .compare import convoy_summary, evaluate
 from .errors import EvaluationError
 from .scoring import Limits
@@ -263,7 +265,7 @@ def _convoy_at_time(distance: float, lim: Any, convoy: Any, dt: float, travel_ti
     return convoy_optimal_profile(distance, lim, convoy, travel_time, dt=dt)
 
 
-def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = 12, base: Any = None,
+def pareto_study(distance: float = 720.0, vmax: float = 15.4, *, points: int = FRONT_POINTS, base: Any = None,
                  max_accel: float = DEFAULT_AMAX, max_decel: float = DEFAULT_DMAX,
                  max_jerk: float | None = DEFAULT_JMAX,
                  objective: str = "jerk", limits: Limits | None = None, convoy_aware: bool = True,

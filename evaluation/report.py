@@ -4,7 +4,7 @@
 vehicle, checks every claim of the paper (`evaluation.claims`), draws the figures (time series,
 spider plots, US06 windows, the D-stability region and pole map when `platoon.design` exists,
 the Pareto front of travel time against convoy driveability, the design space of the gains and
-headway: a packaged sweep, `evaluation.sweep.report`) and writes
+headway: a packaged sweep, `evaluation.sweep.report`) and writes::
 
     out/index.md, out/index.html   the report (self-contained: the PNGs sit beside it)
     out/claims.json                every claim with our number, the paper's and the verdict
@@ -27,6 +27,8 @@ from typing import Any, Callable
 
 import profiles
 from profiles import atomic_write_text
+from profiles.defaults import FRONT_POINTS
+from profiles.fileio import atomic_dir
 from profiles.output import format_value, to_json
 
 from . import claims as cl
@@ -34,7 +36,6 @@ from . import figures
 from .compare import MARKDOWN_COLUMNS, ScenarioResult, compare, csv_text
 from .document import Document
 from .driveability import PAPER_MEASURES
-from profiles.fileio import atomic_dir
 from .pareto import CONVOY_JMAX, DEFAULT_JMAX, ParetoPoint, dominating_smooth, pareto_study
 from .scoring import MEASURES, Limits, default_limits
 
@@ -296,7 +297,7 @@ def _measures(doc: Document, st: "_Study") -> None:
 
 
 
-def build_report(out: str | Path = "report", limits: Limits | None = None, *, pareto_points: int = 12,
+def build_report(out: str | Path = "report", limits: Limits | None = None, *, pareto_points: int = FRONT_POINTS,
                  progress: Callable[[str], None] | None = _stderr, self_contained: bool = False) -> ReportResult:
     """Run the paper's study and write the report folder (module notes).
 

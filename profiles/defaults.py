@@ -24,3 +24,6 @@ DEFAULT_DT = 1e-3
 SPEED_UNITS = {"mps": 1.0, "kmh": 1.0 / 3.6, "mph": 0.44704}
 #: How a 1 Hz speed schedule is brought onto a fine grid (`profiles.cycles.resample`).
 CYCLE_METHODS = ("smoothed", "pchip", "linear")
+#: Points of a travel-time front (`profiles optimise --points`, `evaluation pareto --points`,
+#: `evaluation report --points`): one default for the same flag everywhere.
+FRONT_POINTS = 20

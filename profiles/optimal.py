@@ -50,6 +50,7 @@ import math
 import numpy as np
 
 from . import comfort, kinematics, mintime
+from .defaults import FRONT_POINTS
 from .errors import InfeasibleProfileError, ProfileError
 from .front import OBJECTIVE_MEASURE, Front, FrontPoint, JerkMotion
 from .limits import ProfileLimits
@@ -350,7 +351,7 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
     return _comfort_profile(ocp, sol, n_intervals, dt)
 
 
-def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", points: int = 20, *,
+def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", points: int = FRONT_POINTS, *,
              slack: float = DEFAULT_SLACK, n_intervals: int = DEFAULT_INTERVALS, warm_start: bool = True,
              dt: float = DEFAULT_DT, max_iter: int = DEFAULT_MAX_ITER) -> Front:
     """The Pareto front of travel time against a comfort objective (epsilon-constraint method).

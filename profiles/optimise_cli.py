@@ -68,7 +68,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="jerk limit [m/s^3], or none (default none)")
     p.add_argument("--objective", choices=OBJECTIVES, default="jerk",
                    help="jerk (integral j^2 dt), peak-jerk, vdv or time (default jerk)")
-    p.add_argument("--points", type=budget("points"), default=20, help="points of the front (default 20)")
+    p.add_argument("--points", type=budget("points"), default=defaults.FRONT_POINTS,
+                   help=f"points of the front (default {defaults.FRONT_POINTS})")
     p.add_argument("--slack", type=ranged("slack"), default=1.5,
                    help="front ends at SLACK x the minimum travel time, > 1 (default 1.5)")
     p.add_argument("--time", type=ranged("travel_time"), default=None, help="one profile with this travel time [s] instead of a front")

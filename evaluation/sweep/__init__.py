@@ -15,8 +15,19 @@
 
 from __future__ import annotations
 
-from .spec import SweepError, SweepSpec, load_spec, packaged_sweeps
-from .engine import MAX_CASES, run
-from .store import read_results
+from importlib import import_module
+from typing import Any
+
+# Loaded on first use: `evaluation --help` builds this subcommand's parser without numpy or dask.
+_LAZY = {"SweepError": "spec", "SweepSpec": "spec", "load_spec": "spec", "packaged_sweeps": "spec",
+         "MAX_CASES": "engine", "run": "engine", "read_results": "store"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'evaluation.sweep' has no attribute {name!r}")
 
 __all__ = ["run", "load_spec", "SweepSpec", "SweepError", "packaged_sweeps", "MAX_CASES", "read_results"]

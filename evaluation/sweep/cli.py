@@ -1,7 +1,7 @@
 """The ``evaluation sweep`` subcommand: its arguments and actions (`evaluation.cli` wires it in).
 
 ``evaluation sweep SPEC [--out DIR] [--set key=value ...] [--scheduler ADDRESS|local|synchronous]
-[--workers N] [--max-cases N] [--yes] [--csv] [--plot] [--dry-run] [--quiet]`` runs a sweep;
+[--workers N] [--max-cases N] [--yes] [--csv] [--plot] [--dry-run] [--quiet|--verbose]`` runs a sweep;
 ``evaluation sweep plot results.parquet [--out DIR] [--measure KEY]`` draws a finished one.
 """
 
@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from profiles.cliutil import bounded_integer
+from profiles.cliutil import Reporter, add_verbosity, bounded_integer
 
 PROG = "evaluation sweep"
 
@@ -40,12 +40,8 @@ def add_parser(sub: Any) -> None:
     s.add_argument("--plot", action="store_true", help="draw the heat maps (and the gain plane) into --out")
     s.add_argument("--measure", default=None, help="measure the plots colour by (default worst_driveability_score)")
     s.add_argument("--dry-run", action="store_true", help="generate the cases and their ids only; print the count")
-    s.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_verbosity(s)
     s.set_defaults(func=main)
-
-
-def _say(msg: str) -> None:
-    print(f"{PROG}: {msg}", file=sys.stderr, flush=True)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -62,7 +58,8 @@ def main(args: argparse.Namespace) -> int:
     from .engine import run
 
     limits = load_limits(args.limits)
-    say = None if args.quiet else _say
+    reporter = Reporter.from_args(PROG, args)
+    say = reporter.progress if reporter.show_progress else None
     if args.dry_run:  # every case and its id generated, none kept (driver memory O(1))
         from .engine import count_ids
         from .spec import load_spec
@@ -85,8 +82,7 @@ def main(args: argparse.Namespace) -> int:
         from .plot import plot_results
 
         for path in plot_results(df, args.out, spec=args.spec, overrides=args.overrides, measure=args.measure):
-            if say:
-                say(f"wrote {path}")
+            reporter.note(f"wrote {path}")
     _print_summary(df, args)
     return 0
 
