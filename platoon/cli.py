@@ -43,6 +43,8 @@ if TYPE_CHECKING:
     from .scenario import Scenario
 
 PROG = "platoon"
+#: One line on ``platoon design`` in ``platoon --help`` (also its parser's help, `platoon.design.cli`).
+DESIGN_HELP = "D-stable region of the PD gains (parameter space) and string stability"
 
 
 def _user_errors() -> tuple[type[Exception], ...]:
@@ -189,8 +191,13 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``platoon`` parser with its subcommands."""
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The ``platoon`` parser with its subcommands.
+
+    ``design``'s options need the model's defaults (numpy); they are added only when `argv` asks
+    for that subcommand, so ``platoon --help`` and ``platoon simulate`` do not load them. Without
+    `argv` (a caller who will parse its own list), the full parser is built.
+    """
     parser = OneLineParser(prog=PROG, description="CACC convoy simulation and PD gain design "
                                                    "(after Tamilarasan & Guvenc, SAE 2017-01-0111).")
     add_version(parser)
@@ -219,6 +226,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scenario key before printing (repeatable)")
     s.add_argument("--json", action="store_true", help="print the resolved configuration as JSON")
     s.set_defaults(func=_show)
+    words = [w for w in (argv or []) if not w.startswith("-")]
+    if argv is not None and (not words or words[0] != "design"):
+        sub.add_parser("design", help=DESIGN_HELP, add_help=False)  # listed; built when asked for
+        return parser
     try:
         from .design import cli as design_cli
     except ImportError as exc:  # the design subcommand is optional; simulate must work without it
@@ -232,7 +243,8 @@ def build_parser() -> argparse.ArgumentParser:
 @console_entry
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``platoon`` console script; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser(argv).parse_args(argv)
     return int(args.func(args) or 0)
 
 

@@ -49,15 +49,21 @@ def test_simulate_writes_files_only_with_out_and_keeps_stdout_clean(tmp_path):
     assert proc.stdout.lstrip().startswith("{") and proc.stderr.strip() == f"platoon simulate: wrote {out}/"
 
 
-@pytest.mark.parametrize("command", COMMANDS)
-def test_help_does_not_load_the_numerics(command):
-    """--help imports neither scipy.signal, scipy.interpolate, matplotlib, numba nor casadi (they
-    cost seconds on a busy machine)."""
-    code = (f"import sys; from {command}.cli import build_parser; build_parser(); "
-            "print(' '.join(m for m in ('scipy.signal', 'scipy.interpolate', 'matplotlib', 'numba', 'casadi') "
-            "if m in sys.modules))")
+HEAVY = ("numpy", "scipy", "matplotlib", "numba", "casadi", "yaml", "pandas", "dask")
+
+
+@pytest.mark.parametrize("argv", [["profiles", "--help"], ["profiles", "optimise", "--help"], ["platoon", "--help"],
+                                  ["platoon", "simulate", "--help"], ["evaluation", "--help"],
+                                  ["evaluation", "sweep", "--help"], ["evaluation", "pareto", "--help"]])
+def test_help_does_not_load_the_numerics(argv):
+    """--help imports none of numpy, scipy, matplotlib, numba, casadi, yaml, pandas or dask (they
+    cost seconds on a busy machine); `platoon design --help` is the one exception (its defaults
+    come from the model)."""
+    command, *rest = argv
+    code = (f"import sys\nfrom {command}.cli import main\ntry:\n    main({rest!r})\nexcept SystemExit:\n    pass\n"
+            f"print('LOADED', ' '.join(m for m in {HEAVY!r} if m in sys.modules))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0 and proc.stdout.strip() == ""
+    assert proc.returncode == 0 and proc.stdout.splitlines()[-1].strip() == "LOADED", proc.stdout[-300:]
 
 
 class _Stream:

@@ -26,6 +26,7 @@ from profiles.fileio import atomic_dir
 from profiles.output import to_json
 from profiles.plotting import save_figure
 
+from ..cli import DESIGN_HELP
 from ..model import DEFAULT_FEEDFORWARD, FEEDFORWARDS, NEW_GAINS, Controller, PlatoonError, Vehicle
 from .plots import design_figures
 from .region import PAPER_OMEGA_MAX, PAPER_SIGMA, PAPER_ZETA, DSpec
@@ -134,7 +135,7 @@ def run(args) -> int:
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register the ``design`` subcommand on an argparse subparsers object (sets ``func=run``)."""
     p = subparsers.add_parser(
-        "design", help="D-stable region of the PD gains (parameter space) and string stability",
+        "design", help=DESIGN_HELP,
         description="Parameter-space D-stability design of the CACC PD gains (paper Figs 11-13) "
                     "and string stability |Gamma(jw)| of the convoy.")
     p.add_argument("--sigma", type=in_range(SIGMA_RANGE), default=PAPER_SIGMA,
