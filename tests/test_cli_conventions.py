@@ -102,7 +102,5 @@ def test_design_writes_its_note_on_stderr_not_into_the_summary(tmp_path):
     proc = subprocess.run([str(BIN / "platoon"), "design", "--n-points", "40", "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0 and (out / "design.json").is_file()
-    assert "wrote" not in proc.stdout and proc.stderr.startswith(f"platoon design: wrote {out}/")
-    proc = subprocess.run([str(BIN / "platoon"), "design", "--n-points", "40", "--out", str(tmp_path / "e"), "-q"],
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0 and proc.stderr == ""
+    assert "wrote" not in proc.stdout and proc.stderr == f"platoon design: wrote {out}/" \
+        "{region,poles,string_gain,string_set}.png and design.json\n"

@@ -127,13 +127,13 @@ def test_behind_ten_vehicles_the_cap_binds_and_the_cli_says_so(capsys):
     from evaluation.convoy_optimal import convoy_optimal_front
     from profiles.limits import ProfileLimits
 
-    code = main(["pareto", "--points", "2", "--convoy-points", "0", "--set", "platoon.vehicles=10"])
+    code = main(["pareto", "--points", "2", "--convoy-points", "0", "--set", "platoon.vehicles=10", "--verbose"])
     out, err = capsys.readouterr()
     assert code == 0
     note = next(line for line in out.splitlines() if line.startswith("note: convoy-optimal lead"))
     assert "does not dominate smooth" in note and "jerk cap (0.5 m/s^3)" in note and "binds" in note
     assert "a larger --jmax may lower the followers' jerk" in note
-    assert "binds at the optimum" in err  # said on stderr as the study runs
+    assert "binds at the optimum" in err  # said on stderr as the study runs (progress: --verbose off a terminal)
     assert "optimised profiles dominating the smooth profile: none" in out
     smooth = next(line for line in out.splitlines() if line.startswith("| smooth |")).split(" | ")
     pj_smooth, vdv_smooth = float(smooth[4]), float(smooth[6])
