@@ -78,6 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"points of the lead-only front (default {FRONT_POINTS}, as profiles optimise)")
     r.add_argument("--self-contained", action="store_true",
                    help="embed the figures in index.html, so the one file stands alone")
+    r.add_argument("--json", action="store_true",
+                   help="print the verdict as JSON (the folder, its files, the counts and every claim)")
     add_verbosity(r)
     r.set_defaults(func=_report)
 
@@ -173,7 +175,12 @@ def _report(args: argparse.Namespace) -> int:
     say = Reporter.from_args(f"{PROG} report", args)
     res = build_report(args.out, limits, pareto_points=args.points, progress=say.progress,
                        self_contained=args.self_contained)
-    print(f"{res.out}/index.html: {res.n_hold} claims hold, {res.n_fail} do not, {res.n_na} n/a")
+    if args.json:
+        print(to_json({"out": str(res.out), "files": sorted(p.name for p in Path(res.out).iterdir()),
+                       "claims_hold": res.n_hold, "claims_fail": res.n_fail, "claims_na": res.n_na,
+                       "claims": [c.as_dict() for c in res.claims]}, indent=1))
+    else:
+        print(f"{res.out}/index.html: {res.n_hold} claims hold, {res.n_fail} do not, {res.n_na} n/a")
     return 0
 
 

@@ -190,3 +190,20 @@ def test_self_contained_page_in_headless_chromium(tmp_path, built):
     seen = _view(alone / "index.html", 400)
     assert seen["broken"] == [] and seen["errors"] == [] and seen["images"] == len(pngs) == 3
     assert seen["scroll_width"] <= seen["width"] and seen["text_backticks"] == 0
+
+
+def test_cli_report_json(tmp_path, capsys, monkeypatch):
+    """`evaluation report --json`: the verdict as one JSON object, the same counts as the line."""
+    from evaluation import cli
+
+    def fake_build(out, limits, pareto_points, progress, self_contained):
+        (tmp_path / "r").mkdir()
+        (tmp_path / "r" / "index.html").write_text("<html></html>")
+        claim = report.cl.Claim("Fig. 5", "a claim", "15", "44", ">= 15", True)
+        return report.ReportResult(tmp_path / "r", (claim,), 1, 0, 0)
+
+    monkeypatch.setattr(report, "build_report", fake_build)
+    assert cli.main(["report", "--out", str(tmp_path / "r"), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert (doc["claims_hold"], doc["claims_fail"], doc["claims_na"]) == (1, 0, 0)
+    assert doc["files"] == ["index.html"] and doc["claims"][0]["holds"] is True and doc["out"] == str(tmp_path / "r")
