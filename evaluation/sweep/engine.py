@@ -38,11 +38,11 @@ MAX_CASES = 10**6
 CONNECT_TIMEOUT = 10.0
 SYNCHRONOUS = ("synchronous", "inline", "sync")
 #: Dask settings of the local cluster's workers. A nanny starts its worker with glibc's
-#: MALLOC_TRIM_THRESHOLD_ = 64 kB (distributed's default, to hand memory back to the system): then
+#: ``MALLOC_TRIM_THRESHOLD_`` = 64 kB (distributed's default, to hand memory back to the system): then
 #: every freed trace array is returned and the next one faults its pages in again, and a case runs
 #: about 1.6x slower than in the driver (measured on the tests' two-vehicle case). With the limits
 #: raised a worker keeps its working set (a few hundred MB at most) and runs at the driver's speed.
-#: For your own cluster set the same (docs: DASK_DISTRIBUTED__NANNY__PRE_SPAWN_ENVIRON__...).
+#: For your own cluster set the same (docs: ``DASK_DISTRIBUTED__NANNY__PRE_SPAWN_ENVIRON__...``).
 WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": str(2**28),
                  "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": str(2**26)}
 #: Values of each axis whose scenario is checked before the sweep starts (the others lie between).
