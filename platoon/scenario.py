@@ -50,6 +50,8 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
 
 from profiles import VelocityProfile
 
@@ -96,6 +98,12 @@ class Scenario:
         return simulate(self.profile, self.platoon, dt=self.dt, duration=self.duration, store=store)
 
 
+#: Builds a scenario's profile: (checker, top-level mapping, dt [s], platoon or None) -> profile or
+#: None, the problems added to the checker. `validate_profile` by default; a sweep passes one that
+#: caches profiles across cases and solves convoy-aware leads for each case's convoy.
+ProfileBuilder = Callable[[Checker, dict, "float | None", "Platoon | None"], "VelocityProfile | None"]
+
+
 def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
     """Load, compose and validate a scenario (module notes).
 
@@ -117,21 +125,57 @@ def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[
     if problems:  # unreadable files: checking the keys would only add noise
         raise ScenarioError(problems)
     apply_overrides(cfg, prov, list(overrides), problems)
-    src = display(path)
-    ck = Checker(prov, src)
-    ck.problems = problems
+    return scenario_from_config(cfg, source=display(path), name=path.stem, base_dir=path.parent, prov=prov,
+                                problems=problems)
+
+
+def scenario_from_config(cfg: dict, *, source: str = "scenario", name: str = "scenario",
+                         base_dir: str | os.PathLike = ".", prov: dict | None = None,
+                         problems: list[str] | None = None, profile: ProfileBuilder | None = None) -> Scenario:
+    """Validate a composed configuration (``extends`` merged, overrides applied) into a `Scenario`.
+
+    The one place where a scenario's keys are checked: `load_scenario` reads a file and calls it;
+    `evaluation.sweep` calls it for every case of a sweep without writing files.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration (the keys of the module notes).
+    source : str
+        Named in every problem (a file, or "sweep case ...").
+    name : str
+        The scenario's name where `cfg` gives none.
+    base_dir : path
+        Folder against which a ``csv`` profile's file is resolved.
+    prov : dict, optional
+        Which file set each key (`platoon.composition.read`), so that problems name it.
+    problems : list of str, optional
+        Problems found before (composition, overrides), reported with the rest.
+    profile : callable, optional
+        Builds the profile (`ProfileBuilder`); default `platoon.schema.validate_profile`.
+
+    Raises
+    ------
+    ScenarioError
+        Listing every problem, one line each.
+    """
+    ck = Checker(prov or {}, source)
+    ck.problems = problems if problems is not None else []
     top = ck.keys(cfg, (), TOP_KEYS)
     description = top.get("description", "")
     if not isinstance(description, str):
         ck.add(("description",), f"must be a string, got {show(description)}")
-    name = top.get("name", path.stem)
+    name = top.get("name", name)
     if not isinstance(name, str) or not name:
         ck.add(("name",), f"must be a non-empty string, got {show(name)}")
     sim = ck.keys(top.get("simulation"), ("simulation",), SIMULATION_KEYS)
     dt = ck.number(sim, ("simulation",), "dt") if "dt" in sim else 1e-3
     duration = ck.number(sim, ("simulation",), "duration") if "duration" in sim else None
     plat = validate_platoon(ck, top)
-    prof = validate_profile(ck, top, dt, path.parent)
+    if profile is None:
+        prof = validate_profile(ck, top, dt, Path(base_dir))
+    else:
+        prof = profile(ck, top, dt, plat)
     if dt is not None:
         for key, delay in ck.delays:
             if (isinstance(delay, bool) or not isinstance(delay, (int, float)) or not 0 <= delay <= MAX_DELAY
@@ -150,8 +194,8 @@ def load_scenario(path_or_name: str | os.PathLike, overrides: list[str] | tuple[
         duration = default_duration(prof, plat)
     if ck.problems:
         raise ScenarioError(ck.problems)
-    return Scenario(name=name, source=src, description=description, profile=prof, platoon=plat, dt=dt,
+    return Scenario(name=name, source=source, description=description, profile=prof, platoon=plat, dt=dt,
                     duration=float(duration), config=cfg)
 
 
-__all__ = ["Scenario", "load_scenario"]
+__all__ = ["Scenario", "load_scenario", "scenario_from_config", "ProfileBuilder"]

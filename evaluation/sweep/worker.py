@@ -80,59 +80,36 @@ def _cached_profile(section_json: str, dt: float, base_dir: str, source: str) ->
 
 
 def scenario_from_config(cfg: dict, base_dir: str = ".", source: str = "sweep case") -> Any:
-    """A `platoon.scenario.Scenario` from a composed configuration: the checks of
-    `platoon.load_scenario` without reading a file. A ``convoy-optimal`` profile section (not a
-    scenario kind) is validated as a smooth profile over the same distance and speed, then
-    solved for the convoy (`evaluation.convoy_optimal.convoy_optimal_profile`).
+    """A `platoon.scenario.Scenario` of a case: `platoon.scenario.scenario_from_config` (the checks
+    of `platoon.load_scenario`, without a file) with the sweep's profile builder. Profiles are built
+    once per distinct profile section and grid (`_cached_profile`), and a ``convoy-optimal`` section
+    (not a scenario kind) is validated as a smooth profile over the same distance and speed, then
+    solved for the case's own convoy (`evaluation.convoy_optimal.convoy_optimal_profile`).
 
     Raises
     ------
     ScenarioError
         One line per problem (source: `source`).
     """
-    from platoon.composition import ScenarioError
-    from platoon.model import MAX_DELAY
-    from platoon.scenario import Scenario
-    from platoon.schema import SIMULATION_KEYS, TOP_KEYS, Checker, show, validate_platoon
-    from platoon.simulate import default_duration
+    from platoon.scenario import scenario_from_config as validate
 
-    ck = Checker({}, source)
-    top = ck.keys(cfg, (), TOP_KEYS)
-    sim = ck.keys(top.get("simulation"), ("simulation",), SIMULATION_KEYS)
-    dt = ck.number(sim, ("simulation",), "dt") if "dt" in sim else 1e-3
-    duration = ck.number(sim, ("simulation",), "duration") if "duration" in sim else None
-    plat = validate_platoon(ck, top)
-    section = top.get("profile")
-    convoy_optimal = isinstance(section, dict) and section.get("kind") == "convoy-optimal"
-    if convoy_optimal:
-        lim = section.get("limits") or {}
-        section = {"kind": "smooth", "distance": section.get("distance"), "vmax": lim.get("max_speed")}
-    prof = None
-    if dt is not None:
+    def build(ck: Any, top: dict, dt: float | None, plat: Any) -> Any:
+        section = top.get("profile")
+        convoy_optimal = isinstance(section, dict) and section.get("kind") == "convoy-optimal"
+        if convoy_optimal:
+            lim = section.get("limits") or {}
+            section = {"kind": "smooth", "distance": section.get("distance"), "vmax": lim.get("max_speed")}
+        if dt is None:
+            return None
         got = _cached_profile(json.dumps(section, sort_keys=True), dt, base_dir, source)
         if isinstance(got, list):
             ck.problems += got
-        else:
-            prof = got
-        for key, delay in ck.delays:
-            if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not 0 <= delay <= MAX_DELAY \
-                    or not math.isfinite(delay):
-                continue
-            steps = delay / dt
-            if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
-                ck.add(("simulation", "dt"), f"{dt:g} s does not divide the delay {delay:g} s; choose dt = delay / k")
-                break
-    if ck.problems:
-        raise ScenarioError(ck.problems)
-    if convoy_optimal:
-        prof = _convoy_optimal(top["profile"], plat, dt)
-    if duration is not None and duration < prof.duration - 1e-9:
-        raise ScenarioError([f"{source}: simulation.duration: must be >= the profile's duration {prof.duration:g} s, "
-                             f"got {duration:g} s ({show(duration)})"])
-    if duration is None:
-        duration = default_duration(prof, plat)
-    return Scenario(name=str(top.get("name", "case")), source=source, description=str(top.get("description", "")),
-                    profile=prof, platoon=plat, dt=dt, duration=float(duration), config=cfg)
+            return None
+        if convoy_optimal and plat is not None:
+            return _convoy_optimal(top["profile"], plat, dt)
+        return got
+
+    return validate(cfg, source=source, name="case", base_dir=base_dir, profile=build)
 
 
 def _convoy_optimal(section: dict, plat: Any, dt: float) -> Any:
