@@ -233,7 +233,7 @@ def _merge(base: dict, over: dict, prov: dict, src: str, prefix: tuple) -> None:
         if isinstance(val, dict) and isinstance(base.get(key), dict):
             _merge(base[key], val, prov, src, path)
         else:
-            base[key] = _copy(val)
+            base[key] = copy_config(val)
             for p in [p for p in prov if p[: len(path)] == path]:
                 del prov[p]
             prov[path] = src
@@ -242,11 +242,12 @@ def _merge(base: dict, over: dict, prov: dict, src: str, prefix: tuple) -> None:
                     prov[sub] = src
 
 
-def _copy(val: Any) -> Any:
+def copy_config(val: Any) -> Any:
+    """A copy of a configuration's nested mappings and lists (the leaves, YAML scalars, are shared)."""
     if isinstance(val, dict):
-        return {k: _copy(v) for k, v in val.items()}
+        return {k: copy_config(v) for k, v in val.items()}
     if isinstance(val, list):
-        return [_copy(v) for v in val]
+        return [copy_config(v) for v in val]
     return val
 
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any, Iterator
 
 import numpy as np
+from platoon.composition import copy_config
 
 from .spec import SweepError, SweepSpec
 
@@ -160,14 +161,6 @@ def base_config(spec: SweepSpec) -> tuple[dict, dict]:
     return cfg, prov
 
 
-def _copy(v: Any) -> Any:
-    if isinstance(v, dict):
-        return {k: _copy(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_copy(x) for x in v]
-    return v
-
-
 def set_key(cfg: dict, key: str, value: Any) -> None:
     """Set dotted `key` in `cfg` in place, as ``--set key=value`` would (None removes the key);
     per-vehicle indices are integers, as a YAML file writes them."""
@@ -184,7 +177,7 @@ def set_key(cfg: dict, key: str, value: Any) -> None:
     if value is None:
         node.pop(parts[-1], None)
     else:
-        node[parts[-1]] = _copy(value)
+        node[parts[-1]] = copy_config(value)
 
 
 def _set_shared(doc: dict, key: str, value: Any) -> None:
@@ -209,7 +202,7 @@ def resolve_config(base_cfg: dict, spec: SweepSpec, params: tuple) -> dict:
     ``profile.kind`` is applied last: it replaces the profile section by one of that kind over
     the (possibly swept) distance and speed limit (`profile_section`).
     """
-    cfg = _copy(base_cfg)
+    cfg = copy_config(base_cfg)
     kind = None
     for key, value in zip(spec.keys, params):
         if key == "profile.kind":

@@ -60,15 +60,6 @@ class Plan:
     salt: str
 
 
-def _leaves(d: dict, prefix: tuple) -> list[tuple]:
-    out = []
-    for k, v in d.items():
-        out.append((*prefix, k))
-        if isinstance(v, dict):
-            out += _leaves(v, (*prefix, k))
-    return out
-
-
 @functools.lru_cache(maxsize=PROFILE_CACHE)
 def _cached_profile(section_json: str, dt: float, base_dir: str, source: str) -> Any:
     """The profile of a (validated) profile section on grid dt, or the problems (a list)."""
@@ -247,7 +238,7 @@ def _jerk_fallback(cfg: dict, spec: Any, exc: Exception) -> dict | None:
     """The configuration with an optimised lead's jerk limit raised to 1.5 x the smooth profile's
     own peak jerk, as `evaluation.pareto` does, when the default limit (0.4 / 0.5 m/s^3, set for
     the paper's 720 m) made it infeasible and the spec set none; else None."""
-    from .cases import _copy
+    from platoon.composition import copy_config
 
     prof = cfg.get("profile")
     if ("infeasible" not in str(exc) or not isinstance(prof, dict) or "max_jerk" in spec.optimal
@@ -259,7 +250,7 @@ def _jerk_fallback(cfg: dict, spec: Any, exc: Exception) -> dict | None:
     cap = 1.5 * float(profiles.cubic(float(prof["distance"]), float(lim["max_speed"])).peak_jerk)
     if cap <= lim["max_jerk"]:
         return None
-    alt = _copy(cfg)
+    alt = copy_config(cfg)
     alt["profile"]["limits"]["max_jerk"] = cap
     return alt
 
