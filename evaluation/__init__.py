@@ -14,10 +14,8 @@ Layers, after the package's design notes:
 It depends on `profiles` and `platoon`; neither depends on it.
 """
 
-from importlib import import_module
-from typing import Any
-
-from profiles import __version__
+from profiles._lazy import lazy_names
+from profiles._version import __version__
 
 from .errors import EvaluationError, LimitsError
 
@@ -27,10 +25,7 @@ _LAZY_MODULES = ("driveability", "scoring", "compare", "pareto", "convoy_optimal
                  "document")
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY_MODULES:
-        return import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'evaluation' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_names(__name__, {}, _LAZY_MODULES)
 
 
 __all__ = ["driveability", "scoring", "EvaluationError", "LimitsError", "__version__"]

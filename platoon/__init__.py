@@ -12,6 +12,7 @@ import types
 from importlib import import_module
 from typing import Any
 
+from profiles._lazy import lazy_names
 from profiles._version import __version__
 
 # Loaded on first use (numpy, numba and yaml are not needed by `platoon --help`).
@@ -22,12 +23,7 @@ _LAZY = {**{name: "model" for name in ("DEFAULT_FEEDFORWARD", "FEEDFORWARDS", "G
          "Scenario": "scenario", "load_scenario": "scenario"}
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'platoon' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_names(__name__, _LAZY)
 
 
 class _Package(types.ModuleType):

@@ -8,9 +8,7 @@ fronts (`optimise`, `solve_profile`, `minimum_time` under `ProfileLimits`; front
 `platoon` nor `evaluation`.
 """
 
-from importlib import import_module
-from typing import Any
-
+from ._lazy import lazy_names
 from ._version import __version__
 
 # Every name is loaded on first use, not with `import profiles`: a command's --help must not pay
@@ -27,18 +25,6 @@ _LAZY = {**{name: "analytic" for name in ("ANALYTIC", "PAPER_DISTANCE", "PAPER_P
          "OptimisationError": "ocp", "build_ocp": "ocp", "OCP": "ocp", "Front": "front", "FrontPoint": "front"}
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY_MODULES:
-        return import_module(f".{name}", __name__)
-    if name in _LAZY:
-        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value  # later look-ups skip this function
-        return value
-    raise AttributeError(f"module 'profiles' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_MODULES))
-
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, _LAZY_MODULES)
 
 __all__ = ["__version__", *_LAZY_MODULES, *_LAZY]

@@ -15,19 +15,13 @@
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import Any
+from profiles._lazy import lazy_names
 
 # Loaded on first use: `evaluation --help` builds this subcommand's parser without numpy or dask.
 _LAZY = {"SweepError": "spec", "SweepSpec": "spec", "load_spec": "spec", "packaged_sweeps": "spec",
          "MAX_CASES": "engine", "run": "engine", "read_results": "store"}
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'evaluation.sweep' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_names(__name__, _LAZY)
 
 __all__ = ["run", "load_spec", "SweepSpec", "SweepError", "packaged_sweeps", "MAX_CASES", "read_results"]

@@ -11,24 +11,10 @@ import math
 
 import numpy as np
 import pytest
-from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from profiles import kinematics
 from profiles.limits import ProfileLimits
 from profiles.mintime import minimum_time, time_optimal
-
-
-def ruckig_trajectory(distance: float, lim: ProfileLimits, jerk: float | None = None) -> Trajectory:
-    inp = InputParameter(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [distance], [0.0], [0.0]
-    inp.max_velocity = [lim.max_speed]
-    inp.max_acceleration = [lim.max_accel]
-    inp.min_acceleration = [-lim.max_decel]
-    inp.max_jerk = [jerk if jerk is not None else lim.max_jerk]
-    traj = Trajectory(1)
-    assert Ruckig(1).calculate(inp, traj) in (Result.Working, Result.Finished)
-    return traj
 
 
 def test_closed_forms_of_the_symmetric_cases():
@@ -49,7 +35,7 @@ def test_closed_forms_of_the_symmetric_cases():
     (5.0, ProfileLimits(15.4, 1.0, 1.5, 5.0)),
     (300.0, ProfileLimits(20.0, 1.5, 1.5, 0.3)),
 ])
-def test_equals_ruckig_in_time_and_states(distance, lim):
+def test_equals_ruckig_in_time_and_states(distance, lim, ruckig_trajectory):
     opt = time_optimal(distance, lim)
     traj = ruckig_trajectory(distance, lim)
     assert opt.travel_time == pytest.approx(traj.duration, rel=1e-9)
@@ -68,7 +54,7 @@ def test_equals_ruckig_in_time_and_states(distance, lim):
     assert -a.min() <= lim.max_decel * (1 + 1e-12)
 
 
-def test_random_limits_equal_ruckig_with_and_without_jerk_limit():
+def test_random_limits_equal_ruckig_with_and_without_jerk_limit(ruckig_trajectory):
     """Seeded property over 200 random trips (0.1 m to 3 km, asymmetric limits); no jerk limit is
     ruckig's with a jerk limit so large (1e12 m/s^3) that its phases are 1e-12 s."""
     rng = np.random.default_rng(2017)

@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 import pytest
-from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from profiles import analytic, comfort
 from profiles.errors import InfeasibleProfileError, ProfileError
@@ -29,19 +28,6 @@ from profiles.output import jsonable
 # The cubic (smooth) profile at its defaults: each phase has integral j^2 = 12 V^2 / T_r^3 with
 # T_r = 1.5 V / a_peak (hand calculation, profiles.analytic), so 24 V^2 / T_r^3 = 2.3497 m^2/s^5.
 CUBIC_JERK_SQ = 24 * 15.4**2 / (1.5 * 15.4 / 1.72) ** 3
-
-
-def ruckig_trajectory(distance: float, lim: ProfileLimits) -> Trajectory:
-    inp = InputParameter(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [distance], [0.0], [0.0]
-    inp.max_velocity = [lim.max_speed]
-    inp.max_acceleration = [lim.max_accel]
-    inp.min_acceleration = [-lim.max_decel]
-    inp.max_jerk = [lim.max_jerk if lim.max_jerk is not None else 1e7]
-    traj = Trajectory(1)
-    assert Ruckig(1).calculate(inp, traj) in (Result.Working, Result.Finished)
-    return traj
 
 
 # (distance [m], limits): cruising at vmax with amax reached; asymmetric decel; short trips where
@@ -69,7 +55,7 @@ def _limit_violation(prof, lim: ProfileLimits, distance: float) -> float:
     return float(max(viol))
 
 
-def test_minimum_time_matches_ruckig_within_0p1_percent():
+def test_minimum_time_matches_ruckig_within_0p1_percent(ruckig_trajectory):
     errors = []
     for distance, lim in CASES:
         ours = minimum_time(distance, lim)
@@ -80,7 +66,7 @@ def test_minimum_time_matches_ruckig_within_0p1_percent():
     assert max(errors) < 1e-9, f"worst relative error {max(errors):.2e}"
 
 
-def test_short_trips_do_not_reach_vmax():
+def test_short_trips_do_not_reach_vmax(ruckig_trajectory):
     for distance, lim in CASES[2:4]:
         prof = solve_profile(distance, lim, "time")
         assert prof.peak_speed < 0.9 * lim.max_speed
@@ -89,7 +75,7 @@ def test_short_trips_do_not_reach_vmax():
         assert 0.0 <= prof.travel_time - exact <= prof.dt + 1e-9  # at rest (profiles.rest) at the next sample
 
 
-def test_time_optimal_profile_follows_ruckig():
+def test_time_optimal_profile_follows_ruckig(ruckig_trajectory):
     distance, lim = CASES[1]
     prof = solve_profile(distance, lim, "time")
     traj = ruckig_trajectory(distance, lim)
@@ -102,7 +88,7 @@ def test_time_optimal_profile_follows_ruckig():
     assert prof.meta["status"] == "analytic" and prof.meta["iterations"] == 0  # the closed form of profiles.mintime
 
 
-def test_minimum_time_without_jerk_limit_is_the_ramp_and_matches_ruckig():
+def test_minimum_time_without_jerk_limit_is_the_ramp_and_matches_ruckig(ruckig_trajectory):
     for distance, lim in [(720.0, ProfileLimits(15.4, 2.5, 2.5)), (10.0, ProfileLimits(15.4, 1.0, 2.0))]:
         ours = minimum_time(distance, lim)
         theirs = ruckig_trajectory(distance, lim).duration  # with a 1e7 m/s^3 jerk limit
@@ -285,7 +271,7 @@ def test_references_stand_against_the_front(jerk_front):
     assert text.endswith("(exceeds the acceleration, deceleration and jerk limits)")
 
 
-def test_minimum_time_matches_ruckig_on_random_limits():
+def test_minimum_time_matches_ruckig_on_random_limits(ruckig_trajectory):
     """Seeded property: 20 random trips from 0.1 m to 3 km under random limits (incl. asymmetric).
 
     A fixed seed over a wide range found two failure modes while this was written (an IPOPT
