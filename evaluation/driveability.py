@@ -764,22 +764,13 @@ def time_gap_scan(g, s, moving_speed):
 @lru_cache(maxsize=1)
 def _gap_kernel():
     """`time_gap_scan` compiled by numba, or None (see `_scan_kernel`)."""
-    try:
-        import numba
-        from numba import types
-    except Exception:
-        return None
-    if numba.config.DISABLE_JIT:
-        return None
-    arr = types.Array(types.float64, 1, "A", readonly=True)
-    sig = types.float64(arr, arr, types.float64)
-    try:
-        try:
-            return numba.njit(sig, cache=True, nogil=True)(time_gap_scan)
-        except RuntimeError:
-            return numba.njit(sig, nogil=True)(time_gap_scan)
-    except Exception:
-        return None
+    from profiles._jit import jit_kernel
+
+    def signature(types):
+        arr = types.Array(types.float64, 1, "A", readonly=True)
+        return types.float64(arr, arr, types.float64)
+
+    return jit_kernel(time_gap_scan, signature)[0]
 
 
 @lru_cache(maxsize=1)

@@ -133,30 +133,23 @@ def stepper() -> Callable:
     RuntimeWarning per process, when numba is not installed or fails to import or compile; and
     silently when NUMBA_DISABLE_JIT is set (which asks for it).
     """
-    try:
-        import numba
-        from numba import types
-    except Exception as exc:  # not installed, or e.g. a numba built for another NumPy
-        warnings.warn(f"numba cannot be imported ({exc}); platoon.simulate steps vehicles in plain Python, "
-                      "about 100 times slower", RuntimeWarning, stacklevel=2)
+    from profiles._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        read = types.Array(f8, 1, "C", readonly=True)  # takes writable arrays too: profiles' are read-only
+        write = types.Array(f8, 1, "C")
+        return types.Tuple((f8, types.int64))(read, read, read, types.UniTuple(f8, 5), types.UniTuple(f8, 3),
+                                              types.UniTuple(f8, 6), f8, types.int64, f8, f8, f8,
+                                              types.UniTuple(f8, 4), types.boolean, f8, write, write, write, write)
+
+    kernel, why = jit_kernel(vehicle_steps, signature)
+    if kernel is None:
+        if why:  # silent under NUMBA_DISABLE_JIT, which asks for the Python function
+            warnings.warn(f"{why}; platoon.simulate steps vehicles in plain Python, about 100 times slower",
+                          RuntimeWarning, stacklevel=2)
         return vehicle_steps
-    if numba.config.DISABLE_JIT:
-        return vehicle_steps
-    f8 = types.float64
-    read = types.Array(f8, 1, "C", readonly=True)  # takes writable arrays too: profiles' are read-only
-    write = types.Array(f8, 1, "C")
-    sig = types.Tuple((f8, types.int64))(read, read, read, types.UniTuple(f8, 5), types.UniTuple(f8, 3),
-                                         types.UniTuple(f8, 6), f8, types.int64, f8, f8, f8, types.UniTuple(f8, 4),
-                                         types.boolean, f8, write, write, write, write)
-    try:
-        try:
-            return numba.njit(sig, cache=True, nogil=True)(vehicle_steps)
-        except RuntimeError:  # no writable cache location: compile for this process only
-            return numba.njit(sig, nogil=True)(vehicle_steps)
-    except Exception as exc:
-        warnings.warn(f"numba cannot compile platoon.recursion ({exc}); platoon.simulate steps vehicles in plain "
-                      "Python, about 100 times slower", RuntimeWarning, stacklevel=2)
-        return vehicle_steps
+    return kernel
 
 
 __all__ = ["vehicle_steps", "stepper"]

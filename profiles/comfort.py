@@ -365,23 +365,15 @@ def sos_pair_steps(sa, sb, x, ya, yb):
 @lru_cache(maxsize=1)
 def _pair_kernel():
     """`sos_pair_steps` compiled by numba, or None (see `_sos_kernel`)."""
-    try:
-        import numba
-        from numba import types
-    except Exception:
-        return None
-    if numba.config.DISABLE_JIT:
-        return None
-    f8 = types.float64
-    sec = types.Array(f8, 2, "C", readonly=True)
-    sig = types.void(sec, sec, types.Array(f8, 1, "A", readonly=True), types.Array(f8, 1, "C"), types.Array(f8, 1, "C"))
-    try:
-        try:
-            return numba.njit(sig, cache=True, nogil=True)(sos_pair_steps)
-        except RuntimeError:
-            return numba.njit(sig, nogil=True)(sos_pair_steps)
-    except Exception:
-        return None
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        sec = types.Array(f8, 2, "C", readonly=True)
+        return types.void(sec, sec, types.Array(f8, 1, "A", readonly=True), types.Array(f8, 1, "C"),
+                          types.Array(f8, 1, "C"))
+
+    return jit_kernel(sos_pair_steps, signature)[0]
 
 
 def filter_pair_trusted(a: np.ndarray, dt: float, first: str = "band", second: str = "wd",
@@ -402,23 +394,14 @@ def filter_pair_trusted(a: np.ndarray, dt: float, first: str = "band", second: s
 def _sos_kernel():
     """`sos_steps` compiled by numba (cached on disk beside this file, like `platoon.recursion`),
     or None when numba is missing, disabled or fails: `filter_trusted` then calls scipy."""
-    try:
-        import numba
-        from numba import types
-    except Exception:
-        return None
-    if numba.config.DISABLE_JIT:
-        return None
-    f8 = types.float64
-    sig = types.void(types.Array(f8, 2, "C", readonly=True), types.Array(f8, 2, "C", readonly=True),
-                     types.Array(f8, 2, "C"))
-    try:
-        try:
-            return numba.njit(sig, cache=True, nogil=True)(sos_steps)
-        except RuntimeError:  # no writable cache location
-            return numba.njit(sig, nogil=True)(sos_steps)
-    except Exception:
-        return None
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        return types.void(types.Array(f8, 2, "C", readonly=True), types.Array(f8, 2, "C", readonly=True),
+                          types.Array(f8, 2, "C"))
+
+    return jit_kernel(sos_steps, signature)[0]
 
 
 def dose(aw: np.ndarray, dt: float) -> float:
