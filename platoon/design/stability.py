@@ -471,14 +471,25 @@ def _peak(kp, kd, headway, feedforward, lag, delay) -> tuple[float, float]:
     return float(g[i]), float(_OMEGA[i])
 
 
+#: Left edges [1/s] of the rectangle in which `_follower_stable` counts the follower loop's poles,
+#: tried in turn. The verdict needs only the poles with Re s >= 0, so the edge is arbitrary, but a
+#: stable pole can sit on any one edge by coincidence (kP 0.5 1/s^2, kD 0.8 1/s, h 1.5 s: s = -5.0013),
+#: where the argument principle cannot count; another edge then decides.
+_STABILITY_LEFT_EDGES = (-5.0, -3.7, -6.3)
+
+
 def _follower_stable(kp, kd, headway, lag, delay) -> bool:
     bound = _unstable_root_bound(kp, kd, lag, headway)  # a rectangle that tall holds every unstable root
-    try:
-        r = _exact_roots(kp, kd, lag, delay, headway, -5.0, max(60.0, bound))
-    except DesignError as exc:
+    for re_min in _STABILITY_LEFT_EDGES:
+        try:
+            r = _exact_roots(kp, kd, lag, delay, headway, re_min, max(60.0, bound))
+            break
+        except DesignError as exc:
+            why = exc
+    else:
         raise DesignError(f"kp = {kp:g} 1/s^2, kd = {kd:g} 1/s, headway = {headway:g} s, lag = {lag:g} s, "
-                          f"delay = {delay:g} s: the follower loop's poles could not be resolved ({exc}); "
-                          "these values are at the edge of the design's ranges") from None
+                          f"delay = {delay:g} s: the follower loop's poles could not be resolved ({why}); "
+                          "these values are at the edge of the design's ranges")
     return bool(len(r) == 0 or r.real.max() < 0.0)
 
 

@@ -172,6 +172,28 @@ def test_exact_roots_count_a_double_root_twice():
     np.testing.assert_allclose(np.sort(r.real), [-1 / TAU, 0.0, 0.0], atol=1e-6)
 
 
+def test_follower_stability_with_a_pole_on_the_counting_edge():
+    """kP 0.5, kD 0.8, h 1.5 s: a real pole of the follower loop sits at s = -5.0013, on the left
+    edge (-5 1/s) of the rectangle the verdict counts poles in, where the argument principle cannot
+    count; the verdict must still come (from another edge) and agree with the Pade-8 poles and with
+    the exact roots counted on a rectangle clear of that pole."""
+    from platoon.design.stability import _exact_roots
+    from platoon.design.study import string_peak_grid
+
+    ctl = Controller(kp=0.5, kd=0.8, headway=1.5)
+    with pytest.raises(DesignError, match="search rectangle"):  # the coincidence the fallback is for
+        _exact_roots(0.5, 0.8, TAU, PHI, 1.5, -5.0, 60.0)
+    wide = _exact_roots(0.5, 0.8, TAU, PHI, 1.5, -5.5, 60.0)
+    assert np.min(np.abs(wide + 5.0013)) < 1e-3  # the pole behind the failure
+    assert wide.real.max() < 0
+    pade = characteristic_polynomial(VEH, loop="hkg", headway=1.5, pade_order=8).roots(0.5, 0.8)
+    assert pade.real.max() < 0
+    assert follower_stable(VEH, ctl)
+    ss = string_stability(VEH, ctl)  # raised DesignError before
+    assert ss.internally_stable
+    assert ss.peak_gain == pytest.approx(float(string_peak_grid(VEH, 0.5, 0.8, 1.5, ctl.feedforward)), rel=1e-3)
+
+
 # ---------------------------------------------------------------------------------------------
 # string stability
 # ---------------------------------------------------------------------------------------------
