@@ -40,6 +40,7 @@ from _timing import paired_times  # noqa: E402  (benchmarks/ is sys.path[0] when
 import platoon
 import profiles
 from evaluation import convoy_optimal as C
+from evaluation.convoy_optimal import follower_map
 from evaluation.pareto import CONVOY_JMAX, convoy_front_times
 from profiles import comfort
 from profiles.limits import ProfileLimits
@@ -50,7 +51,7 @@ FRONT_POINTS = 12
 
 
 # ---------------------------------------------------------------------------------------------
-# The former implementation (evaluation/convoy_optimal.py before issue 13), solve path only
+# The former implementation (evaluation.convoy_optimal before issue 13), solve path only
 
 
 @contextlib.contextmanager
@@ -146,7 +147,7 @@ def old_lead(J: np.ndarray, h: float = 0.5) -> profiles.VelocityProfile:
     J = J + E.T @ np.linalg.solve(E @ E.T, np.array([0.0, 0.0, D]) - E @ J)
     jt = np.zeros(N * k + 1)
     jt[:N * k] = np.repeat(J, k)
-    x, v, a = C._exact_kinematics(jt, DT)
+    x, v, a = follower_map._exact_kinematics(jt, DT)
     a[-1], v[-1], x[-1] = 0.0, 0.0, D
     v = np.where(np.abs(v) < 1e-9, np.maximum(v, 0.0), v)
     return profiles.VelocityProfile(t=np.arange(jt.size) * DT, x=x, v=v, a=a, j=jt, smoothness=2)

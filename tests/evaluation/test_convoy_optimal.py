@@ -13,6 +13,8 @@ import pytest
 import platoon
 import profiles
 from evaluation import convoy_optimal as C
+from evaluation.convoy_optimal import follower_map
+from evaluation.convoy_optimal import optimum
 from evaluation.errors import EvaluationError
 from profiles import comfort
 from profiles.errors import InfeasibleProfileError
@@ -37,7 +39,7 @@ def test_kernel_superposition(convoy):
     jl = np.zeros(n)
     for m, val in J.items():
         jl[m * k:(m + 1) * k] = val
-    x, v, a = C._exact_kinematics(jl, DT)
+    x, v, a = follower_map._exact_kinematics(jl, DT)
     lead = profiles.VelocityProfile(t=np.arange(n) * DT, x=x + 3.0, v=v, a=a, j=jl, smoothness=2)
     direct = platoon.simulate(lead, convoy, dt=DT, duration=lead.duration).j
     sup = np.zeros_like(direct)
@@ -54,7 +56,7 @@ def test_node_formulas_match_exact_integration():
     J = rng.uniform(-1, 1, N)
     jl = np.zeros(N * k + 1)
     jl[:-1] = np.repeat(J, k)
-    x, v, a = C._exact_kinematics(jl, DT)
+    x, v, a = follower_map._exact_kinematics(jl, DT)
     a_n, v_n, x_n = C.node_matrices(N, h)
     nodes = np.arange(1, N + 1) * k
     assert np.allclose(a_n @ J, a[nodes], atol=1e-12)
@@ -202,7 +204,7 @@ def test_a_feasible_but_wrong_answer_is_refused_on_the_full_problem(convoy, jmap
 
     from profiles.qp import OptimisationError
 
-    real = C._solve_qp
+    real = optimum._solve_qp
 
     def wrong(*args, **kw):
         res = real(*args, **kw)
@@ -210,7 +212,7 @@ def test_a_feasible_but_wrong_answer_is_refused_on_the_full_problem(convoy, jmap
         x[-1] *= 1.1
         return dataclasses.replace(res, x=x)
 
-    monkeypatch.setattr(C, "_solve_qp", wrong)
+    monkeypatch.setattr(optimum, "_solve_qp", wrong)
     with pytest.raises(OptimisationError, match="travel time 60 s.*complementarity"):
         C.convoy_optimal_profile(720.0, LIMITS, convoy, 60.0, jmap=jmap)
 

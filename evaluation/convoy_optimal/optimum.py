@@ -1,45 +1,11 @@
-"""Convoy-aware lead profile: minimise the followers' jerk, not the lead's.
+"""The convoy-optimal lead at one travel time: a convex QP over the lead's mesh jerks.
 
-Why
----
-The lead-only optimum of `profiles.optimal` minimises the comfort of the *desired* lead motion.
-Behind the paper's new gains (h = 0.6 s) the convoy amplifies sustained low-frequency jerk by
-about 12 % per vehicle, so a lead profile with a low but long jerk plateau ends up with a higher
-worst-vehicle peak jerk than the paper's cubic "smooth" profile (see `evaluation.pareto`). This
-module optimises the lead profile for the convoy behind it, at one travel time
-(`convoy_optimal_profile`) or along a front of travel times (`convoy_optimal_front`).
+The second half of the convoy-aware optimum (`evaluation.convoy_optimal`): given the follower-jerk
+map of the convoy (`evaluation.convoy_optimal.follower_map`), `convoy_optimal_profile` states the QP
+for N mesh steps, solves it by constraint generation and verifies it on the full problem.
 
-Why the problem is linear
--------------------------
-Without actuator saturation the convoy (paper eqs. 1-3) is linear and time invariant, and it is
-simulated by an exact zero-order-hold discretisation (`platoon.simulate`), which is shift
-invariant on its grid. Vehicle i's acceleration is A_i(s) = Gamma_1(s) ... Gamma_i(s) A_d(s),
-Gamma the string transfer function X_i / X_{i-1} (`platoon.string_transfer`; Naus et al. 2010,
-the paper's ref. [6]) from vehicles at rest; so the jerk, s A_i(s), is the same chain applied to
-the lead's jerk s A_d(s). Spacing offsets
-(standstill gap, vehicle length) are constants in position: they drop out of acceleration and
-jerk under differentiation. Each follower's jerk is therefore a linear function of the lead's
-jerk, and nothing else.
-
-Transcription
--------------
-The lead's jerk is piecewise constant, J_k on [k Dl, (k+1) Dl), k = 0..N-1, with the mesh step
-Dl a whole number of simulation steps dt and T = N Dl the travel time. A unit pulse of jerk of
-length Dl, driven once through the convoy, gives the kernel g_i(t) (`convoy_kernel`); by
-superposition and shift invariance, follower i's jerk at t = m delta (delta = Dl / q, q samples
-per mesh step) is
-
-    j_i(m delta) = sum_k g_i(m delta - k Dl) J_k = (H_i J)_m,
-
-H_i a Toeplitz matrix with columns shifted by q rows. Neither g nor H depends on T: the map is
-built once per convoy (`JerkMap`, for the longest travel time asked for) and a travel time of N
-mesh steps uses its first N columns and the rows up to T + tail. The lead's kinematics at the
-mesh nodes follow by exact triple integration of the piecewise-constant jerk (from rest,
-m = n - k; `profiles.kinematics.jerk_maps`):
-
-    a_n = Dl sum_{k<n} J_k,   v_n = Dl^2 sum_{k<n} (m - 1/2) J_k,
-    x_n = Dl^3 sum_{k<n} (m^2/2 - m/2 + 1/6) J_k.
-
+Problem
+-------
 All matrices are built with numpy from `profiles.kinematics` (exact) and the simulated kernel:
 the problem is a QP stated directly in matrices, which is clearer here than declaring it in
 CasADi and extracting them again (no CasADi in this module; `benchmarks/bench_convoy_optimal.py`
@@ -107,25 +73,21 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
-from profiles import VelocityProfile, kinematics
+from profiles import VelocityProfile
 from profiles.errors import InfeasibleProfileError, ProfileError
 from profiles.limits import ProfileLimits
 from profiles.qp import INFEASIBLE, OptimisationError, QPResult
 from profiles.qp import solve_qp as _solve_qp
 
-from .errors import EvaluationError
+from ..errors import EvaluationError
+from .follower_map import (DEFAULT_MESH_STEP, DEFAULT_SAMPLES_PER_STEP, DEFAULT_TAIL, JerkMap, _exact_kinematics, _samples,
+                       _steps, check_map, jerk_map)
 
-#: Default mesh step of the lead's piecewise-constant jerk [s].
-DEFAULT_MESH_STEP = 0.5
-#: Follower jerk samples per mesh step (delta = Dl / q).
-DEFAULT_SAMPLES_PER_STEP = 2
-#: Settling tail after the lead stops over which the followers' jerk is bounded [s].
-DEFAULT_TAIL = 20.0
 #: Default weight of the jerk-difference penalty [s] (relative to the peak-jerk term).
 DEFAULT_W_SMOOTH = 0.05
 #: Default weight of the followers' mean-square jerk [s^3/m].
@@ -159,190 +121,6 @@ COMPLEMENTARITY_TOL = 1e-6
 #: A jerk-cap multiplier above this (objective per scaled unit) counts as binding.
 CAP_MULTIPLIER_TOL = 1e-5
 
-
-def _exact_kinematics(jerk: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """x, v, a on the dt grid from rest at 0 for jerk held constant over each step (exact)."""
-    return kinematics.node_states(jerk[:-1], dt)
-
-
-def _steps(mesh_step: float, dt: float) -> int:
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) or dt <= 0:
-        raise EvaluationError(f"dt: must be a finite number > 0 s, got {dt!r}")
-    if (isinstance(mesh_step, bool) or not isinstance(mesh_step, (int, float)) or not math.isfinite(mesh_step)
-            or mesh_step <= 0):
-        raise EvaluationError(f"mesh_step: must be a finite number > 0 s, got {mesh_step!r}")
-    k = int(round(mesh_step / dt))
-    if k < 1 or abs(k * dt - mesh_step) > 1e-9 * max(1.0, mesh_step):
-        raise EvaluationError(f"mesh_step: must be a whole number of steps dt = {dt:g} s, got {mesh_step:g} s")
-    return k
-
-
-def pulse_profile(mesh_step: float, dt: float, horizon: float) -> VelocityProfile:
-    """Lead motion with jerk 1 m/s^3 on [0, mesh_step) and 0 after, on the dt grid up to `horizon` [s]."""
-    k = _steps(mesh_step, dt)
-    n = int(round(horizon / dt)) + 1
-    if n <= k + 1:
-        raise EvaluationError(f"horizon: must exceed mesh_step {mesh_step:g} s, got {horizon!r} s")
-    jl = np.zeros(n)
-    jl[:k] = 1.0
-    x, v, a = _exact_kinematics(jl, dt)
-    return VelocityProfile(t=np.arange(n) * dt, x=x, v=v, a=a, j=jl, name="unit jerk pulse", smoothness=2)
-
-
-def convoy_kernel(platoon: Any, dt: float, mesh_step: float, horizon: float) -> np.ndarray:
-    """Every vehicle's jerk response to a unit pulse of lead jerk.
-
-    Parameters
-    ----------
-    platoon : platoon.Platoon
-        The convoy (linear: no vehicle may have actuator limits).
-    dt : float [s]
-        Simulation step.
-    mesh_step : float [s]
-        Pulse length Dl, a whole number of steps.
-    horizon : float [s]
-        Length of the response.
-
-    Returns
-    -------
-    ndarray, shape (vehicles, horizon / dt + 1) [m/s^3 per m/s^3]
-        g_i(t_k): the jerk (a[k+1] - a[k]) / dt of vehicle i when the desired lead's jerk is 1 on
-        [0, Dl) and 0 after (the lead then holds acceleration Dl; the followers' jerk settles to 0).
-        By superposition, a lead jerk sum_k J_k pulse(t - k Dl) gives jerk sum_k J_k g_i(t - k Dl).
-
-    Raises
-    ------
-    EvaluationError
-        When a vehicle saturates (the convoy would not be linear) or a step is invalid.
-    """
-    import platoon as pl
-
-    if any(v.saturated for v in platoon.vehicles):
-        raise EvaluationError("platoon: a vehicle has actuator limits; the convoy-aware optimum needs a linear convoy")
-    prof = pulse_profile(mesh_step, dt, horizon)
-    resp = pl.simulate(prof, platoon, dt=dt, duration=prof.duration)
-    return np.asarray(resp.j, dtype=float)
-
-
-def node_matrices(n: int, mesh_step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Matrices mapping the N mesh jerks to a, v, x at nodes 1..N (exact; module notes)."""
-    h = float(mesh_step)
-    x_n, v_n, a_n = kinematics.jerk_maps(h * np.arange(1, n + 1), n, h)
-    return a_n, v_n, x_n
-
-
-def speed_matrix(n: int, mesh_step: float, points: int) -> np.ndarray:
-    """Matrix mapping the mesh jerks to v at t = (n + p / points) Dl, p = 1..points, n = 0..N-1 (exact)."""
-    h = float(mesh_step)
-    tau = (np.arange(n)[:, None] + np.arange(1, points + 1)[None, :] / points).ravel()  # [mesh steps]
-    return kinematics.jerk_maps(h * tau, n, h)[1]
-
-
-def toeplitz_rows(kernel: np.ndarray, n: int, shift: int, sub: int, rows: int) -> np.ndarray:
-    """H stacked over vehicles: H[i, m, k] = kernel[i, m sub - k shift] (0 before the pulse)."""
-    g = kernel[:, ::sub]
-    nveh, ns = g.shape
-    rows = min(rows, ns)
-    step = shift // sub
-    H = np.zeros((nveh, rows, n))
-    for k in range(n):
-        lo = k * step
-        if lo >= rows:
-            break
-        H[:, lo:, k] = g[:, :rows - lo]
-    return H.reshape(nveh * rows, n)
-
-
-@dataclass(frozen=True)
-class JerkMap:
-    """The follower-jerk map of one convoy (module notes, "Transcription"), built once.
-
-    ``H`` has shape (vehicles, rows, columns): H[i, m, k] = g_i(m delta - k Dl) [m/s^3 per
-    m/s^3], for samples m delta up to `horizon_s` and up to `columns` mesh jerks; a travel time
-    of N mesh steps uses ``matrix(N)``, a slice of it (the map does not depend on T).
-    """
-
-    H: np.ndarray
-    dt: float                 # [s] simulation step of the kernel
-    mesh_step: float          # [s] Dl
-    samples_per_step: int     # q: delta = Dl / q
-    horizon_s: float          # [s] last sample time
-    build_time_s: float       # [s] kernel simulation and Toeplitz assembly
-
-    #: The lead's kinematic matrices for `columns` mesh jerks, by name (`kinematics`), built on
-    #: first use; every N <= columns is a leading block of them.
-    _kin: dict = field(default_factory=dict, repr=False, compare=False)
-
-    def kinematics(self, n: int, speed_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """a_n, v_n, x_n (nodes 1..N) and the speed matrix at `speed_points` points per interval
-        for N mesh jerks (`node_matrices`, `speed_matrix`): leading blocks of the matrices for the
-        map's `columns`, which are Toeplitz in the mesh index."""
-        if "nodes" not in self._kin:
-            self._kin["nodes"] = node_matrices(self.columns, self.mesh_step)
-        if ("speed", speed_points) not in self._kin:
-            self._kin[("speed", speed_points)] = speed_matrix(self.columns, self.mesh_step, speed_points)
-        a_n, v_n, x_n = (m[:n, :n] for m in self._kin["nodes"])
-        return a_n, v_n, x_n, self._kin[("speed", speed_points)][:speed_points * n, :n]
-
-    @property
-    def vehicles(self) -> int:
-        return int(self.H.shape[0])
-
-    @property
-    def delta(self) -> float:
-        """Sample spacing of the follower jerk [s]."""
-        return self.mesh_step / self.samples_per_step
-
-    @property
-    def columns(self) -> int:
-        return int(self.H.shape[2])
-
-    def rows(self, n: int, tail: float) -> int:
-        """Samples per vehicle up to N Dl + tail [s]."""
-        return min(self.H.shape[1], int(round((n * self.mesh_step + tail) / self.delta)) + 1)
-
-    def matrix(self, n: int, tail: float) -> np.ndarray:
-        """The stacked Toeplitz matrix for N mesh steps, shape (vehicles x rows(N), N)."""
-        if n > self.columns or n * self.mesh_step + tail > self.horizon_s + 1e-9:
-            raise EvaluationError(f"travel time {n * self.mesh_step:g} s: beyond the map's horizon "
-                                  f"{self.horizon_s:g} s (build it for the longest travel time)")
-        return np.ascontiguousarray(self.H[:, :self.rows(n, tail), :n]).reshape(-1, n)
-
-
-def jerk_map(platoon: Any, longest_time: float, *, dt: float = 1e-3, mesh_step: float = DEFAULT_MESH_STEP,
-             samples_per_step: int = DEFAULT_SAMPLES_PER_STEP, tail: float = DEFAULT_TAIL) -> JerkMap:
-    """Build the follower-jerk map of `platoon` for travel times up to `longest_time` [s].
-
-    One simulation of a unit lead-jerk pulse (`convoy_kernel`) over longest_time + tail, sampled
-    every Dl / samples_per_step, and its Toeplitz matrix for floor(longest_time / Dl) columns.
-    """
-    t0 = time.perf_counter()
-    k_step = _steps(mesh_step, dt)
-    q = _samples(samples_per_step, k_step)
-    h = k_step * dt
-    n_max = int(math.floor(float(longest_time) / h + 1e-9))
-    horizon = n_max * h + float(tail)
-    kernel = convoy_kernel(platoon, dt, h, horizon)
-    g = kernel[:, ::k_step // q]
-    nveh, rows = g.shape
-    H = np.zeros((nveh, rows, n_max))
-    for k in range(n_max):  # column k is the kernel delayed by k mesh steps (q samples each)
-        H[:, k * q:, k] = g[:, :rows - k * q]
-    return JerkMap(H, float(dt), h, q, horizon, time.perf_counter() - t0)
-
-
-def _samples(samples_per_step: Any, k_step: int) -> int:
-    if isinstance(samples_per_step, bool) or not isinstance(samples_per_step, (int, np.integer)):
-        raise EvaluationError(f"samples_per_step: must be an integer dividing mesh_step / dt = {k_step}, "
-                              f"got {samples_per_step!r}")
-    q = int(samples_per_step)
-    if q < 1 or k_step % q:
-        raise EvaluationError(f"samples_per_step: must divide mesh_step / dt = {k_step}, got {samples_per_step!r}")
-    return q
-
-
-# --------------------------------------------------------------------------------------------
-# The QP for one travel time
 
 
 @dataclass
@@ -758,214 +536,11 @@ def convoy_optimal_profile(distance: float, limits: ProfileLimits, platoon: Any,
     N = _mesh_intervals(travel_time, h)
     if jmap is None:
         jmap = jerk_map(platoon, N * h, dt=dt, mesh_step=h, samples_per_step=q, tail=tail)
-    _check_map(jmap, dt, h, q)
+    check_map(jmap, dt, h, q)
     pb, solved = _solve_verified(jmap, N, D, limits, float(tail), w_smooth, w_energy, speed_points, None)
     build_s = time.perf_counter() - t_build - solved.solve_time_s
     return _profile(jmap, pb, solved, D, limits, k_step, float(tail), w_smooth, w_energy, name, build_s)
 
 
-def _check_map(jm: Any, dt: float, h: float, q: int) -> None:
-    if not isinstance(jm, JerkMap):
-        raise EvaluationError(f"jmap: must be a JerkMap (evaluation.convoy_optimal.jerk_map), got {type(jm).__name__}")
-    if abs(jm.dt - dt) > 1e-12 or abs(jm.mesh_step - h) > 1e-12 or jm.samples_per_step != q:
-        raise EvaluationError(f"jmap: built for dt {jm.dt:g} s, mesh_step {jm.mesh_step:g} s, samples_per_step "
-                              f"{jm.samples_per_step}; asked for {dt:g} s, {h:g} s, {q}")
-
-
-# --------------------------------------------------------------------------------------------
-# The convoy-aware front
-
-
-@dataclass(frozen=True)
-class ConvoyFrontPoint:
-    """One convoy-optimal lead of a front, verified by a full simulation of the convoy.
-
-    ``worst_peak_jerk_mps3`` and ``worst_vdv_mps175`` are the simulated worst follower's
-    (`platoon.simulate` on the dt grid, `profiles.comfort.peak_jerk` and `profiles.comfort.vdv`
-    with its 1-32 Hz band weighting); ``qp_worst_peak_jerk_mps3`` the QP's predicted (sampled)
-    peak, a lower bound of the simulated one.
-    """
-
-    travel_time_s: float
-    profile: VelocityProfile
-    qp_worst_peak_jerk_mps3: float
-    worst_peak_jerk_mps3: float
-    worst_vdv_mps175: float
-    worst_vehicle: int
-    lead_jerk_cap_active: bool
-    response: Any = field(default=None, repr=False, compare=False)
-
-    def as_dict(self) -> dict[str, Any]:
-        """JSON-ready record (keys with units)."""
-        m = self.profile.meta
-        return {"travel_time_s": self.travel_time_s, "qp_worst_peak_jerk_mps3": self.qp_worst_peak_jerk_mps3,
-                "worst_peak_jerk_mps3": self.worst_peak_jerk_mps3, "worst_vdv_mps175": self.worst_vdv_mps175,
-                "worst_vehicle": self.worst_vehicle, "lead_peak_jerk_mps3": self.profile.peak_jerk,
-                "lead_jerk_cap_mps3": m["lead_jerk_cap_mps3"], "lead_jerk_cap_active": self.lead_jerk_cap_active,
-                "lead_jerk_cap_intervals": m["lead_jerk_cap_intervals"], "rounds": m["rounds"],
-                "active_samples": m["active_samples"]}
-
-
-#: Relative agreement demanded between the simulated follower jerk at the QP's samples and H J.
-SIMULATION_TOL = 1e-6
-
-
-def verify_by_simulation(profile: VelocityProfile, platoon: Any, jm: JerkMap, tail: float) -> tuple[Any, float]:
-    """Drive `profile` through `platoon` (1 ms simulation) and check the QP's follower-jerk map on it.
-
-    Returns the response and the largest |simulated jerk - H J| at the QP's samples relative to
-    the peak [-]; raises `OptimisationError` when it exceeds `SIMULATION_TOL` (the map would not
-    describe this convoy).
-    """
-    import platoon as pl
-    from platoon.simulate import default_duration
-
-    N = profile.meta["mesh_intervals"]
-    # the default horizon (what `evaluation.pareto` simulates), unless shorter than the QP's
-    duration = max(default_duration(profile, platoon), N * jm.mesh_step + tail)
-    resp = pl.simulate(profile, platoon, dt=jm.dt, duration=duration)
-    k_step = int(round(jm.mesh_step / jm.dt))
-    J = profile.j[:N * k_step:k_step]
-    H = jm.matrix(N, tail).reshape(jm.vehicles, -1, N)
-    pred = H @ J
-    # the jerk (a[k+1] - a[k]) / dt (`ConvoyResponse.j`) at the QP's samples only
-    a = np.asarray(resp.a, dtype=float)
-    idx = np.arange(0, a.shape[1] - 1, k_step // jm.samples_per_step)[:pred.shape[1]]
-    sim = (a[:, idx + 1] - a[:, idx]) / jm.dt
-    m = min(sim.shape[1], pred.shape[1])
-    err = float(np.max(np.abs(sim[:, :m] - pred[:, :m]))) / max(float(np.max(np.abs(pred))), 1e-12)
-    if not err <= SIMULATION_TOL:
-        raise OptimisationError(f"convoy-optimal lead at travel time {N * jm.mesh_step:g} s: the simulated follower "
-                                f"jerk differs from the QP's map by {err:.3g} (relative) > {SIMULATION_TOL:g}",
-                                "simulation mismatch")
-    return resp, err
-
-
-def convoy_optimal_front(distance: float, limits: ProfileLimits, platoon: Any, times: Sequence[float], *,
-                         dt: float = 1e-3, mesh_step: float = DEFAULT_MESH_STEP,
-                         samples_per_step: int = DEFAULT_SAMPLES_PER_STEP, tail: float = DEFAULT_TAIL,
-                         w_smooth: float = DEFAULT_W_SMOOTH, w_energy: float = DEFAULT_W_ENERGY,
-                         speed_points: int = 2, skip_infeasible: bool = True,
-                         progress: Callable[[str], None] | None = None) -> list[ConvoyFrontPoint]:
-    """Convoy-optimal leads at several travel times, each verified by a full simulation.
-
-    The follower-jerk map is built once for the longest time; the QPs are solved in increasing T,
-    each warm started with the follower samples active at the previous one (module notes).
-
-    Parameters
-    ----------
-    distance, limits, platoon, dt, mesh_step, samples_per_step, tail, w_smooth, w_energy, speed_points
-        As `convoy_optimal_profile`.
-    times : sequence of float [s]
-        Travel times (each rounded down to a whole number of mesh steps; duplicates after the
-        rounding are solved once).
-    skip_infeasible : bool
-        Leave out travel times too short for the limits (default) instead of raising.
-    progress : callable, optional
-        Called with one line per point.
-
-    Returns
-    -------
-    list of ConvoyFrontPoint in increasing travel time: the profile (meta as
-    `convoy_optimal_profile`), the QP's predicted and the simulated worst follower's peak jerk
-    [m/s^3], the simulated worst VDV [m/s^1.75], whether the lead's jerk cap binds.
-    """
-    from profiles import comfort
-
-    D, k_step, q = _check_options(distance, limits, dt, mesh_step, samples_per_step, speed_points, w_smooth,
-                                  w_energy, tail)
-    h = k_step * dt
-    try:
-        seq = list(times)
-    except TypeError:
-        raise EvaluationError(f"times: must be a sequence of travel times [s], got {times!r}") from None
-    if not seq:
-        raise EvaluationError("times: must hold at least one travel time [s]")
-    Ns = sorted({_mesh_intervals(t, h) for t in seq})
-    say = progress or (lambda _msg: None)
-    t0 = time.perf_counter()
-    jm = jerk_map(platoon, Ns[-1] * h, dt=dt, mesh_step=h, samples_per_step=q, tail=tail)
-    build_s = time.perf_counter() - t0
-    out: list[ConvoyFrontPoint] = []
-    warm: np.ndarray | None = None
-    prev_N = 0
-    for k, N in enumerate(Ns, 1):
-        if warm is not None:
-            warm = _shift_active(warm, jm, prev_N, N, float(tail), (N - 1) + (speed_points * N - 1))
-        try:
-            pb, solved = _solve_verified(jm, N, D, limits, float(tail), w_smooth, w_energy, speed_points, warm)
-        except InfeasibleProfileError:
-            if not skip_infeasible:
-                raise
-            say(f"[{k}/{len(Ns)}] T = {N * h:g} s: infeasible under these limits, left out")
-            continue
-        prof = _profile(jm, pb, solved, D, limits, k_step, float(tail), w_smooth, w_energy,
-                        f"convoy-optimal T={N * h:.2f} s", build_s if not out else 0.0)
-        warm, prev_N = _binding(pb, solved), N
-        resp, _ = verify_by_simulation(prof, platoon, jm, float(tail))
-        pj = [comfort.peak_jerk(resp.a[i], dt) for i in range(resp.a.shape[0])]
-        vd = [comfort.vdv(resp.a[i], dt) for i in range(resp.a.shape[0])]
-        worst = int(np.argmax(pj))
-        pt = ConvoyFrontPoint(N * h, prof, prof.meta["qp_worst_peak_jerk_mps3"], float(pj[worst]), float(max(vd)),
-                              worst + 1, bool(prof.meta["lead_jerk_cap_active"]), resp)
-        say(f"[{k}/{len(Ns)}] T = {N * h:g} s: worst follower peak jerk {pt.worst_peak_jerk_mps3:.4f} m/s^3 "
-            f"(QP {pt.qp_worst_peak_jerk_mps3:.4f}), VDV {pt.worst_vdv_mps175:.5f} m/s^1.75"
-            + ("; jerk cap binds" if pt.lead_jerk_cap_active else ""))
-        out.append(pt)
-    return out
-
-
-#: Relative closeness to the bound s at which a follower sample counts as binding (warm start),
-#: and the neighbours on each side carried with it [samples] (the peaks move as T changes).
-_BINDING_REL = 3e-3
-_BINDING_DILATE = 2
-
-
-def _binding(pb: _Problem, solved: _Solved) -> np.ndarray:
-    """The follower rows (each side) near the bound s at the optimum, with their neighbours, and
-    the lead rows near theirs: the warm start of the next travel time, shape (nF,), (2, vehicles, rows)."""
-    z = solved.z
-    s = z[pb.N]
-    y = (pb.H @ z[:pb.N]).reshape(pb.vehicles, -1)
-    near = np.stack([y >= s * (1 - _BINDING_REL), -y >= s * (1 - _BINDING_REL)])
-    out = near.copy()
-    for d in range(1, _BINDING_DILATE + 1):
-        out[..., d:] |= near[..., :-d]
-        out[..., :-d] |= near[..., d:]
-    GF = pb.F @ z
-    lead = (GF >= pb.hi[:pb.nF] - _BINDING_REL) | (GF <= pb.lo[:pb.nF] + _BINDING_REL)
-    return lead, out
-
-
-def _shift_active(warm: tuple[np.ndarray, np.ndarray], jm: JerkMap, n_old: int, n_new: int, tail: float,
-                  nF_new: int) -> np.ndarray:
-    """Carry the warm rows of `_binding` from N_old to N_new mesh steps, as a catalogue mask.
-
-    A motion over a longer time is, to first order, the old one stretched in time: a row at time
-    t <= T_old moves to t T_new / T_old, a row in the tail after the stop moves with the stop.
-    """
-    lead_old, fol = warm
-    r_new = jm.rows(n_new, tail)
-    q = jm.samples_per_step
-
-    def carry(k: np.ndarray, end_old: int, end_new: int, size: int) -> np.ndarray:
-        k = np.where(k <= end_old, np.rint(k * (end_new / end_old)).astype(int), k + (end_new - end_old))
-        return k[(k >= 0) & (k < size)]
-
-    out = np.zeros((2, jm.vehicles, r_new), dtype=bool)
-    side, veh, k = np.nonzero(fol)
-    k = np.where(k <= n_old * q, np.rint(k * (n_new / n_old)).astype(int), k + (n_new - n_old) * q)
-    keep = (k >= 0) & (k < r_new)
-    out[side[keep], veh[keep], k[keep]] = True
-    lead = np.zeros(nF_new, dtype=bool)
-    # the lead rows: a at nodes 1..N-1, then v at speed points 1..(points N - 1), both in time order
-    pts = (lead_old.size - (n_old - 1)) // n_old
-    lead[carry(np.flatnonzero(lead_old[:n_old - 1]), n_old - 1, n_new - 1, n_new - 1)] = True
-    lead[n_new - 1 + carry(np.flatnonzero(lead_old[n_old - 1:]), pts * n_old - 1, pts * n_new - 1,
-                           pts * n_new - 1)] = True
-    return np.concatenate([lead, out.reshape(-1)])
-
-
-__all__ = ["convoy_kernel", "convoy_optimal_profile", "convoy_optimal_front", "ConvoyFrontPoint", "JerkMap",
-           "jerk_map", "pulse_profile", "node_matrices", "speed_matrix", "toeplitz_rows", "verify_kkt",
-           "verify_by_simulation", "cap_note", "DEFAULT_MESH_STEP"]
+__all__ = ["convoy_optimal_profile", "verify_kkt", "KKTResiduals", "cap_note", "DEFAULT_W_SMOOTH", "DEFAULT_W_ENERGY",
+           "ROW_TOL", "PRIMAL_TOL", "DUAL_TOL", "COMPLEMENTARITY_TOL", "CAP_MULTIPLIER_TOL"]
