@@ -21,9 +21,14 @@ One pass per trace
 ------------------
 Every public function validates its trace (`check_trace`). `driveability_measures` validates
 once and takes all its measures from the same arrays (`measures_trusted`, also behind
-`evaluation.compare.evaluate`): the index scans (crossings, first peak, troughs, event end, sign
-reversals, the comfort-band count) run in one compiled function (`trace_scan`, numba), tested
-equal to the NumPy code of the functions below bit for bit; without numba that NumPy code runs.
+`evaluation.compare.evaluate`): one compiled pass over every sample filters the trace by the band
+and by Wd without storing it, sums what the VDV and the weighted r.m.s. need, and counts the
+samples outside the comfort band and the sign reversals (`profiles.comfort.trace_pass`); the
+index scans that stop early (crossings, first peak, troughs, event end) run in another compiled
+function (`evaluation.scans.trace_scan`). Both are tested equal to the NumPy code of the functions
+below bit for bit; without numba that NumPy code runs. The comfort and convoy measures live in
+`evaluation.comfort_measures`, the validation and crossings in `evaluation.traces`, all
+importable from here.
 
 Glossary of parameters
 ----------------------
@@ -106,10 +111,7 @@ References
 
 from __future__ import annotations
 
-import functools
 import math
-import types as types_
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -117,72 +119,14 @@ import numpy as np
 from profiles import comfort
 from profiles.limits import COMFORT_ACCEL  # the paper's comfortable band, +-2.5 m/s^2
 
+from . import scans
+from .comfort_measures import (_min_time_gap, _time_outside, min_gap, min_time_gap, peak_abs_accel, peak_jerk,  # noqa: F401
+                               rms_jerk, rms_weighted_accel, time_outside, vdv)
 from .errors import EvaluationError
-
-#: The paper's response threshold [m/s^2].
-RESPONSE_THRESHOLD = 0.5
-DEFAULT_PEAK_DEAD_BAND = 0.05
-DEFAULT_SIGN_DEAD_BAND = 0.1
-#: Two accelerations closer than this [m/s^2] are equal: a plateau's samples (first peak, trough).
-PLATEAU_TOLERANCE = 1e-6
-#: Speed [m/s] above which a vehicle counts as moving for the time gap.
-MOVING_SPEED = 1.0
-
-
-# ---------------------------------------------------------------------------------------- input
-def check_trace(t: Any, a: Any, name: str = "acceleration trace") -> tuple[np.ndarray, np.ndarray, float]:
-    """Validate a trace; return (t [s], a [m/s^2], dt [s]) as float arrays.
-
-    Raises `EvaluationError` for an empty, short, non-finite or mismatched trace or a grid that
-    is not uniform and strictly increasing.
-    """
-    t = np.asarray(t, dtype=float)
-    a = np.asarray(a, dtype=float)
-    if a.ndim != 1 or a.size == 0:
-        raise EvaluationError(f"{name}: empty trace (needs a 1-D array of at least 2 samples)")
-    if a.size < 2:
-        raise EvaluationError(f"{name}: needs at least 2 samples, got {a.size}")
-    if t.shape != a.shape:
-        raise EvaluationError(f"{name}: t and a must have the same length, got {t.size} and {a.size}")
-    if not np.all(np.isfinite(a)):
-        raise EvaluationError(f"{name}: acceleration contains NaN or infinite values "
-                              f"(first at sample {int(np.flatnonzero(~np.isfinite(a))[0])})")
-    if not np.all(np.isfinite(t)):
-        raise EvaluationError(f"{name}: time contains NaN or infinite values")
-    steps = np.diff(t)
-    if np.any(steps <= 0):
-        raise EvaluationError(f"{name}: time must be strictly increasing")
-    dt = float((t[-1] - t[0]) / (t.size - 1))
-    if np.any(np.abs(steps - dt) > 1e-6 * dt):
-        raise EvaluationError(f"{name}: time grid must be uniform (resample first)")
-    return t, a, dt
-
-
-def _crossing_time(t: np.ndarray, a: np.ndarray, level: float, start: int = 0) -> tuple[float, int]:
-    """First time at or after sample `start` that a >= level (linear interpolation), and its index.
-
-    Returns (inf, -1) when a never reaches the level.
-    """
-    hit = np.flatnonzero(a[start:] >= level)
-    return _crossing_at(t, a, level, start, start + int(hit[0]) if hit.size else -1)
-
-
-def _crossing_at(t: np.ndarray, a: np.ndarray, level: float, start: int, k: int) -> tuple[float, int]:
-    """`_crossing_time` given k, the first sample at or after `start` with a >= level (-1: none)."""
-    if k < 0:
-        return math.inf, -1
-    if k == start or a[k] == a[k - 1]:
-        return float(t[k]), k
-    frac = (level - a[k - 1]) / (a[k] - a[k - 1])
-    return float(t[k - 1] + frac * (t[k] - t[k - 1])), k
-
-
-def _request_index(t: np.ndarray, t_request: float | None) -> tuple[float, int]:
-    if t_request is None:
-        return float(t[0]), 0
-    if not math.isfinite(t_request) or t_request < t[0] or t_request > t[-1]:
-        raise EvaluationError(f"t_request: must lie in the trace [{t[0]:g}, {t[-1]:g}] s, got {t_request!r}")
-    return float(t_request), int(np.searchsorted(t, t_request - 1e-12))
+from .scans import _gap_kernel, _scan_kernel, time_gap_scan, trace_scan  # noqa: F401  (their home: evaluation.scans)
+from .traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
+                     RESPONSE_THRESHOLD, _check_band, _crossing_at, _crossing_time, _plateau_start, _request_index,
+                     check_trace)
 
 
 # ---------------------------------------------------------------------------------------- tip-in
@@ -216,17 +160,6 @@ def _response_time(t: np.ndarray, a: np.ndarray, threshold: float, t0: float, k0
     """`response_time` of a validated trace, from the request at t0 [s] (sample k0)."""
     tc, _ = _crossing_time(t, a, threshold, k0)
     return max(tc - t0, 0.0)
-
-
-def _plateau_start(seg: np.ndarray, value: float) -> int:
-    """Index of the first sample of `seg` within `PLATEAU_TOLERANCE` of `value` (a plateau at its start)."""
-    return int(np.flatnonzero(np.abs(seg - value) <= PLATEAU_TOLERANCE)[0])
-
-
-def _check_band(name: str, value: float, *, allow_zero: bool = False) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or value < 0 or (value == 0 and not allow_zero):
-        raise EvaluationError(f"{name}: must be a finite number {'>=' if allow_zero else '>'} 0 m/s^2, got {value!r}")
 
 
 def _peak_index(t: np.ndarray, a: np.ndarray, threshold: float, dead_band: float, k0: int) -> int:
@@ -430,107 +363,12 @@ def sign_reversals(a: Any, *, dead_band: float = DEFAULT_SIGN_DEAD_BAND) -> int:
 
 
 def _sign_reversals(arr: np.ndarray, dead_band: float) -> int:
-    """`sign_reversals` of a validated trace."""
-    sign = np.sign(arr) * (np.abs(arr) > dead_band)
-    sign = sign[sign != 0]
-    return int(np.count_nonzero(np.diff(sign))) if sign.size > 1 else 0
+    """`sign_reversals` of a validated trace (`profiles.comfort.sign_changes`, whose compiled
+    twin runs in `trace_pass`)."""
+    return comfort.sign_changes(arr, dead_band)
 
 
-# ---------------------------------------------------------------------------------------- comfort
-def peak_jerk(t: Any, a: Any) -> float:
-    """Largest |jerk| [m/s^3], jerk = forward difference of a over dt (`profiles.comfort.peak_jerk`)."""
-    _, a, dt = check_trace(t, a)
-    return comfort.peak_jerk(a, dt)
-
-
-def rms_jerk(t: Any, a: Any) -> float:
-    """Root-mean-square jerk over the trace [m/s^3] (`profiles.comfort.rms_jerk`)."""
-    _, a, dt = check_trace(t, a)
-    return comfort.rms_jerk(a, dt)
-
-
-def vdv(t: Any, a: Any, *, weighting: str | None = "band") -> float:
-    """Vibration dose value, eq. (4) of the paper [m/s^1.75] (`profiles.comfort.vdv`).
-
-    Default weighting: the paper's 1-32 Hz band limiting after Horste. Note that the band
-    removes almost all of a stop-to-stop trip's acceleration (its content lies below 1 Hz), so
-    the VDV measures the fast transients (acceleration steps, oscillations), not the trip.
-    """
-    _, a, dt = check_trace(t, a)
-    return comfort.vdv(a, dt, weighting)
-
-
-def rms_weighted_accel(t: Any, a: Any, *, weighting: str | None = "wd") -> float:
-    """Frequency-weighted r.m.s. acceleration a_w [m/s^2], ISO 2631-1 section 6.4 (default Wd, x axis).
-
-    The quantity the ISO 2631-1 Annex C comfort bands (0.315, 0.63, 1, 1.6, 2.5 m/s^2) refer to.
-    """
-    _, a, dt = check_trace(t, a)
-    aw = comfort.weighted(a, dt, weighting)
-    return float(np.sqrt(np.mean(aw**2)))
-
-
-def peak_abs_accel(t: Any, a: Any) -> float:
-    """Largest |a| [m/s^2]."""
-    _, a, _ = check_trace(t, a)
-    return float(np.abs(a).max())
-
-
-def time_outside(t: Any, a: Any, *, limit: float = COMFORT_ACCEL) -> float:
-    """Time spent with |a| > limit [s] (rectangle rule: dt per sample outside).
-
-    Default limit: the paper's comfortable band +-2.5 m/s^2.
-    """
-    _, a, dt = check_trace(t, a)
-    if not (math.isfinite(limit) and limit >= 0):
-        raise EvaluationError(f"limit: must be a finite number >= 0 m/s^2, got {limit!r}")
-    return _time_outside(a, dt, limit)
-
-
-def _time_outside(a: np.ndarray, dt: float, limit: float) -> float:
-    """`time_outside` of a validated trace [s]."""
-    return float(np.count_nonzero(np.abs(a) > limit) * dt)
-
-
-# ---------------------------------------------------------------------------------------- convoy
-def min_gap(gap: Any) -> float:
-    """Smallest bumper-to-bumper gap over a trace or a (vehicles, samples) array [m]."""
-    g = np.asarray(gap, dtype=float)
-    if g.size == 0:
-        raise EvaluationError("gap: empty trace")
-    if not np.all(np.isfinite(g)):
-        raise EvaluationError("gap: contains NaN or infinite values")
-    return float(g.min())
-
-
-def min_time_gap(gap: Any, v: Any, *, moving_speed: float = MOVING_SPEED) -> float:
-    """Smallest time gap gap / v over the samples where the follower moves (v > moving_speed) [s].
-
-    The time gap is the time the follower needs to reach where its predecessor's rear bumper is
-    now; below ~1 s human drivers are considered to tailgate. ``inf`` if the follower never moves.
-    """
-    g = np.asarray(gap, dtype=float)
-    s = np.asarray(v, dtype=float)
-    if g.shape != s.shape or g.size == 0:
-        raise EvaluationError(f"gap and v: need equal, non-empty shapes, got {g.shape} and {s.shape}")
-    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(s))):
-        raise EvaluationError("gap and v: contain NaN or infinite values")
-    return _min_time_gap(g, s, moving_speed)
-
-
-def _min_time_gap(g: np.ndarray, s: np.ndarray, moving_speed: float) -> float:
-    """`min_time_gap` of validated, equal-shaped gap [m] and speed [m/s] traces [s] (compiled:
-    `time_gap_scan`, where numba is available)."""
-    kernel = _gap_kernel()
-    if kernel is not None and g.ndim == 1:
-        return float(kernel(g, s, float(moving_speed)))
-    moving = s > moving_speed
-    if not np.any(moving):
-        return math.inf
-    return float((g[moving] / s[moving]).min())
-
-
-__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "COMFORT_ACCEL", "check_trace", "response_time", "first_peak",
+__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "COMFORT_ACCEL", "MOVING_SPEED", "check_trace", "response_time", "first_peak",
            "initial_bump", "first_trough", "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "vdv", "rms_weighted_accel", "peak_abs_accel",
            "time_outside", "min_gap", "min_time_gap"]
 
@@ -578,26 +416,28 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
     The one implementation behind `driveability_measures` and `evaluation.compare.evaluate`: each
     measure computed once from the same arrays, the first peak shared by bump and stumble.
     `weighted`, optional: the trace already filtered by the band and by Wd (`comfort.filter_trusted`,
-    None where the grid is too coarse), e.g. for several vehicles in one call.
+    None where the grid is too coarse), e.g. for several vehicles in one call. Otherwise
+    `profiles.comfort.trace_pass` filters, sums and counts in one pass; the VDV and the weighted
+    r.m.s. are then eq. (4) and ISO 2631-1 eq. (1) of sums taken in sample order (the last bits
+    of `comfort.dose` and `comfort.rms`, which sum in that order too).
     """
     band_ok, wd_ok = weightings_needed(dt)
-    if weighted is None and band_ok and wd_ok:
-        weighted = comfort.filter_pair_trusted(a, dt, "band", "wd")
-    elif weighted is None:
-        weighted = (comfort.filter_trusted(a, dt, "band") if band_ok else None,
-                    comfort.filter_trusted(a, dt, "wd") if wd_ok else None)
-    aw_band, aw_wd = weighted
-    scan = _scan_kernel()
+    first, second = ("band" if band_ok else None), ("wd" if wd_ok else None)
+    if weighted is None:  # filtered, summed and counted in one pass, the filtered traces never stored
+        tp = comfort.trace_pass(a, dt, first, second, COMFORT_ACCEL, DEFAULT_SIGN_DEAD_BAND)
+    else:
+        tp = comfort.trace_pass(a, dt, None, None, COMFORT_ACCEL, DEFAULT_SIGN_DEAD_BAND)._replace(
+            dose_sum=comfort.power_sums(weighted[0])[0] if band_ok else None,
+            square_sum=comfort.power_sums(weighted[1])[1] if wd_ok else None)
+    scan = scans._scan_kernel()
     if scan is None:  # numba missing: the measure functions' own NumPy code
         kp = _peak_index(t, a, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, k0)
         response, bump = _response_time(t, a, RESPONSE_THRESHOLD, t0, k0), _initial_bump(t, a, t0, k0, kp, 0.9)
         kick_, stumble_ = _kick(t, a, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND), \
             _stumble(t, a, kp, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND)
-        outside, reversals = _time_outside(a, dt, COMFORT_ACCEL), _sign_reversals(a, DEFAULT_SIGN_DEAD_BAND)
     else:
-        kr, kp, kb, km, kt_max, kt_peak, n_out, reversals = scan(
-            t, a, k0, float(a.max()), RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND,
-            PLATEAU_TOLERANCE, 0.9, COMFORT_ACCEL)
+        kr, kp, kb, km, kt_max, kt_peak = scan(t, a, k0, tp.peak, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND,
+                                               DEFAULT_SIGN_DEAD_BAND, PLATEAU_TOLERANCE, 0.9)
         response = max(_crossing_at(t, a, RESPONSE_THRESHOLD, k0, kr)[0] - t0, 0.0)
         if kp < 0:
             bump = stumble_ = 0.0
@@ -611,203 +451,16 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
             bump = math.inf if tf <= t0 else float((level - a0) / (tf - t0))
             stumble_ = float(a[kp] - a[kt_peak])
         kick_ = float(a[km] - a[kt_max])
-        outside = float(n_out * dt)
     return {
         "response_time_s": response,
         "initial_bump_mps3": bump,
         "kick_mps2": kick_,
         "stumble_mps2": stumble_,
-        "vdv_mps175": comfort.dose(aw_band, dt) if band_ok else None,
-        "rms_weighted_accel_mps2": float(np.sqrt(np.mean(aw_wd**2))) if wd_ok else None,
-        "time_outside_comfort_s": outside,
-        "sign_reversals": int(reversals),
+        "vdv_mps175": comfort.dose_of_sum(tp.dose_sum, dt) if band_ok else None,
+        "rms_weighted_accel_mps2": comfort.rms_of_sum(tp.square_sum, a.size) if wd_ok else None,
+        "time_outside_comfort_s": float(tp.outside * dt),  # `_time_outside`'s product
+        "sign_reversals": tp.sign_changes,
     }
-
-
-# ---------------------------------------------------------------------------------------- compiled scan
-def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction, limit):
-    """The sample indices and counts behind the measures of one trace, in a few loops that stop
-    where the definitions stop (numba kernel of `measures_trusted`; tested equal to the NumPy
-    functions above on every packaged trace and on random ones).
-
-    amax is the trace's maximum, a.max() (NumPy's vectorised pass is faster than a loop). Returns
-    (kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals): kr the first sample at or
-    after k0 with a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`),
-    kb the first sample at or after k0 reaching fraction * a[kp] (the bump's level), km the
-    global maximum's plateau start (`kick`), kt_max and kt_peak the first troughs after km and
-    kp (`_trough_index`; -1 where kp is -1), n_outside the samples with |a| > limit
-    (`_time_outside`), reversals the sign reversals beyond +-rest_band (`_sign_reversals`, whose
-    dead band is the rest band's default, 0.1 m/s^2).
-    """
-    n = a.shape[0]
-    kr = -1
-    for k in range(k0, n):
-        if a[k] >= threshold:
-            kr = k
-            break
-    kp = -1
-    kb = -1
-    if kr >= 0:
-        kp = _rise_peak(a, kr, dead_band, tol)
-        level = fraction * a[kp]
-        for k in range(k0, n):
-            if a[k] >= level:
-                kb = k
-                break
-    km = _first_near(a, 0, n, amax, tol)  # amax = a.max(), NumPy's (vectorised) pass
-    kt_max = _trough(t, a, km, dead_band, rest_band, tol)
-    if kp == km:  # a single-peaked rise: one trough serves both
-        kt_peak = kt_max
-    else:
-        kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
-    n_outside = 0
-    for k in range(n):  # a loop of its own: it vectorises
-        n_outside += abs(a[k]) > limit
-    reversals = 0
-    last = 0
-    for k in range(n):  # branches: a vehicle's trace stays on one side for long (2x faster than branch free)
-        x = a[k]
-        if x > rest_band:
-            reversals += last < 0
-            last = 1
-        elif x < -rest_band:
-            reversals += last > 0
-            last = -1
-    return kr, kp, kb, km, kt_max, kt_peak, n_outside, reversals
-
-
-def _first_near(a, lo, hi, value, tol):
-    """First index in [lo, hi) with |a - value| <= tol (`_plateau_start`); hi - 1 if none (cannot
-    happen: value is a sample of the range)."""
-    for k in range(lo, hi):
-        if abs(a[k] - value) <= tol:
-            return k
-    return hi - 1
-
-
-def _rise_peak(a, kr, dead_band, tol):
-    """`_peak_index` from the crossing at kr: the rise ends before a first falls more than
-    dead_band below its running maximum; the peak is the plateau start of the rise's maximum."""
-    n = a.shape[0]
-    top = a[kr]
-    end = n
-    for k in range(kr, n):
-        if a[k] > top:
-            top = a[k]
-        if top - a[k] > dead_band:
-            end = k
-            break
-    top = a[kr]
-    for k in range(kr, end):
-        if a[k] > top:
-            top = a[k]
-    return _first_near(a, kr, end, top, tol)
-
-
-def _trough(t, a, kp, dead_band, rest_band, tol):
-    """`_trough_index`: the first trough after sample kp, within the event (`_event_end`)."""
-    n = a.shape[0]
-    last_rest = 0
-    for k in range(kp, -1, -1):
-        if abs(a[k]) <= rest_band:
-            last_rest = k
-            break
-    rise = t[kp] - t[last_rest]
-    eps = 1e-9 * max(rise, 1.0)
-    end = n
-    k = kp
-    while k < n:  # stretches at rest [start, stop) from kp on: the first one as long as the rise
-        if abs(a[k]) <= rest_band:
-            start = k
-            while k < n and abs(a[k]) <= rest_band:
-                k += 1
-            if t[k - 1] - t[start] >= rise - eps:
-                target = t[start] + rise - eps
-                lo, hi = 0, n  # np.searchsorted(t, target) (side "left") over the whole grid
-                while lo < hi:
-                    mid = (lo + hi) // 2
-                    if t[mid] < target:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                end = lo + 1
-                break
-        else:
-            k += 1
-    low = a[kp]
-    stop = end
-    for k in range(kp, end):
-        if a[k] < low:
-            low = a[k]
-        if a[k] - low > dead_band:
-            stop = k
-            break
-    low = a[kp]
-    for k in range(kp, stop):
-        if a[k] < low:
-            low = a[k]
-    return _first_near(a, kp, stop, low, tol)
-
-
-def time_gap_scan(g, s, moving_speed):
-    """min of g / s over the samples with s > moving_speed, inf if none (numba kernel of
-    `_min_time_gap`: the same quotients, so the same minimum)."""
-    low = math.inf
-    for k in range(g.shape[0]):
-        if s[k] > moving_speed:
-            q = g[k] / s[k]
-            if q < low:
-                low = q
-    return low
-
-
-@lru_cache(maxsize=1)
-def _gap_kernel():
-    """`time_gap_scan` compiled by numba, or None (see `_scan_kernel`)."""
-    from profiles._jit import jit_kernel
-
-    def signature(types):
-        arr = types.Array(types.float64, 1, "A", readonly=True)
-        return types.float64(arr, arr, types.float64)
-
-    return jit_kernel(time_gap_scan, signature)[0]
-
-
-@lru_cache(maxsize=1)
-def _scan_kernel():
-    """`trace_scan` compiled by numba (machine code cached on disk), or None when numba is
-    missing, disabled or fails: `measures_trusted` then runs the NumPy functions."""
-    try:
-        import numba
-        from numba import types
-    except Exception:
-        return None
-    if numba.config.DISABLE_JIT:
-        return None
-    f8, i8 = types.float64, types.int64
-    arr = types.Array(f8, 1, "C", readonly=True)
-    anyarr = types.Array(f8, 1, "A", readonly=True)
-    try:
-        jit = functools.partial(numba.njit, cache=True, nogil=True)
-        try:
-            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
-        except RuntimeError:  # no writable cache location: compile for this process only
-            jit = functools.partial(numba.njit, nogil=True)
-            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
-        g = dict(globals(), **helpers)
-        rise = jit(types.intp(anyarr, i8, f8, f8))(_with_globals(_rise_peak, g))
-        g["_rise_peak"] = rise
-        g["_trough"] = jit(types.intp(anyarr, anyarr, i8, f8, f8, f8))(_with_globals(_trough, g))
-        sig = types.UniTuple(types.intp, 8)(anyarr, anyarr, i8, f8, f8, f8, f8, f8, f8, f8)
-        return jit(sig)(_with_globals(trace_scan, g))
-    except Exception:
-        return None
-
-
-def _with_globals(fn, g):
-    """fn with its global names looked up in g (numba resolves a callee by its global name when
-    it compiles the caller, so the compiled helpers are put there, not into this module)."""
-    return types_.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
 
 
 def measure_trace(t: Any, a: Any, *, t_request: float | None = None) -> dict[str, float]:

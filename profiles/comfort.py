@@ -44,6 +44,16 @@ once per (weighting, sample rate) and applied by a compiled loop that is scipy's
 operation for operation (`filter_trusted`, `filter_pair_trusted`: the band and Wd in one pass),
 the same numbers bit for bit; without numba, scipy's own.
 
+Sums in sample order
+--------------------
+The integral of eq. (4) and the mean square of the weighted r.m.s. are sums over the samples,
+taken in sample order, one addition after another (`power_sums`): the order in which a loop that
+filters and sums in one pass adds them (`trace_pass`, which never stores the filtered trace), so
+that `vdv`, `dose`, `rms` and that pass give the same bits. Without numba the same sequential sums
+come from ``np.cumsum`` (an accumulation, which cannot reorder). NumPy's ``np.sum`` adds
+pairwise instead; the two differ in the last bits only (relative 1e-14 on a 100 000-sample trace,
+with a bound of n eps for the sequential sum of n positive terms, 1e-11 at 10^5 samples).
+
 References
 ----------
 ISO 2631-1:1997, Mechanical vibration and shock - Evaluation of human exposure to whole-body
@@ -55,7 +65,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -390,6 +400,134 @@ def filter_pair_trusted(a: np.ndarray, dt: float, first: str = "band", second: s
     return ya, yb
 
 
+def trace_pass_steps(sa, sb, x, limit, dead_band):
+    """One pass over a trace x [m/s^2] for every sum and count its comfort measures need (numba
+    kernel of `trace_pass`): x filtered by the sections sa (2 of them, the band) and sb (3, Wd) as
+    `sos_pair_steps` does, operation for operation, but summed instead of stored.
+
+    Returns (s4, s2, peak, outside, changes): the sum of (yb^2)^2 of the first filter's output
+    and the sum of yw^2 of the second's, in sample order (`power_sums_steps`' order); max x; the
+    samples with |x| > limit; the changes of sign between x > dead_band and x < -dead_band
+    (`sign_changes`).
+    """
+    p00, p01, p02, q01, q02 = sa[0, 0], sa[0, 1], sa[0, 2], sa[0, 4], sa[0, 5]
+    p10, p11, p12, q11, q12 = sa[1, 0], sa[1, 1], sa[1, 2], sa[1, 4], sa[1, 5]
+    b00, b01, b02, a01, a02 = sb[0, 0], sb[0, 1], sb[0, 2], sb[0, 4], sb[0, 5]
+    b10, b11, b12, a11, a12 = sb[1, 0], sb[1, 1], sb[1, 2], sb[1, 4], sb[1, 5]
+    b20, b21, b22, a21, a22 = sb[2, 0], sb[2, 1], sb[2, 2], sb[2, 4], sb[2, 5]
+    u00 = u01 = u10 = u11 = 0.0
+    z00 = z01 = z10 = z11 = z20 = z21 = 0.0
+    s4 = 0.0
+    s2 = 0.0
+    peak = -math.inf
+    outside = 0
+    changes = 0
+    side = 0
+    for n in range(x.shape[0]):
+        x0 = x[n]
+        x_cur = x0
+        x_new = p00 * x_cur + u00
+        u00 = p01 * x_cur - q01 * x_new + u01
+        u01 = p02 * x_cur - q02 * x_new
+        x_cur = x_new
+        x_new = p10 * x_cur + u10
+        u10 = p11 * x_cur - q11 * x_new + u11
+        u11 = p12 * x_cur - q12 * x_new
+        sq = x_new * x_new
+        s4 += sq * sq
+        x_cur = x0
+        x_new = b00 * x_cur + z00
+        z00 = b01 * x_cur - a01 * x_new + z01
+        z01 = b02 * x_cur - a02 * x_new
+        x_cur = x_new
+        x_new = b10 * x_cur + z10
+        z10 = b11 * x_cur - a11 * x_new + z11
+        z11 = b12 * x_cur - a12 * x_new
+        x_cur = x_new
+        x_new = b20 * x_cur + z20
+        z20 = b21 * x_cur - a21 * x_new + z21
+        z21 = b22 * x_cur - a22 * x_new
+        s2 += x_new * x_new
+        if x0 > peak:
+            peak = x0
+        outside += abs(x0) > limit
+        # branches, not selects: a vehicle's trace stays on one side for long
+        if x0 > dead_band:
+            changes += side < 0
+            side = 1
+        elif x0 < -dead_band:
+            changes += side > 0
+            side = -1
+    return s4, s2, peak, outside, changes
+
+
+@lru_cache(maxsize=1)
+def _pass_kernel():
+    """`trace_pass_steps` compiled by numba, or None (see `_sos_kernel`)."""
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8, i8 = types.float64, types.int64
+        sec = types.Array(f8, 2, "C", readonly=True)
+        return types.Tuple((f8, f8, f8, i8, i8))(sec, sec, types.Array(f8, 1, "A", readonly=True), f8, f8)
+
+    return jit_kernel(trace_pass_steps, signature)[0]
+
+
+class TracePass(NamedTuple):
+    """What `trace_pass` takes of a trace a [m/s^2] in one pass.
+
+    dose_sum : sum of aw^4 [m^4/s^8] of the first weighting's output (`dose_of_sum`), None where not asked for;
+    square_sum : sum of aw^2 [m^2/s^4] of the second's (`rms_of_sum`), None likewise;
+    peak : max a [m/s^2]; outside : samples with |a| > limit; sign_changes : `sign_changes` of a.
+    """
+
+    dose_sum: float | None
+    square_sum: float | None
+    peak: float
+    outside: int
+    sign_changes: int
+
+
+def trace_pass(a: np.ndarray, dt: float, first: str | None, second: str | None, limit: float,
+               dead_band: float) -> TracePass:
+    """The sums and counts of a validated 1-D trace a [m/s^2] (step dt [s]) behind its VDV (by
+    `first`, eq. 4), weighted r.m.s. (by `second`), comfort-band time (|a| > limit [m/s^2]) and
+    sign changes (beyond +-dead_band [m/s^2]); a weighting None is skipped (a grid too coarse).
+
+    With the band and Wd (2 and 3 sections) and numba: one compiled pass that filters without
+    storing (`trace_pass_steps`). Otherwise the filters (`filter_trusted`), `power_sums` and NumPy
+    counts: the same numbers bit for bit either way (the same operations, in the same order).
+    """
+    sa = None if first is None else _sections(first, 1.0 / dt)
+    sb = None if second is None else _sections(second, 1.0 / dt)
+    kernel = None
+    if sa is not None and sb is not None and sa.shape[0] == 2 and sb.shape[0] == 3 and a.ndim == 1:
+        kernel = _pass_kernel()
+    if kernel is not None:
+        s4, s2, peak, outside, changes = kernel(sa, sb, np.asarray(a, dtype=np.float64), float(limit),
+                                                float(dead_band))
+        return TracePass(float(s4), float(s2), float(peak), int(outside), int(changes))
+    ya = yb = None
+    if sa is not None and sb is not None:
+        ya, yb = filter_pair_trusted(a, dt, first, second)
+    elif sa is not None:
+        ya = filter_trusted(a, dt, first)
+    elif sb is not None:
+        yb = filter_trusted(a, dt, second)
+    return TracePass(None if ya is None else power_sums(ya)[0], None if yb is None else power_sums(yb)[1],
+                     float(np.max(a)), int(np.count_nonzero(np.abs(a) > limit)), sign_changes(a, dead_band))
+
+
+def sign_changes(a: np.ndarray, dead_band: float) -> int:
+    """Changes of sign of a trace a [m/s^2] between a > dead_band and a < -dead_band [m/s^2],
+    excursions inside the dead band ignored (the shuffle count of `evaluation.driveability`)."""
+    arr = np.asarray(a, dtype=float)
+    sign = np.sign(arr) * (np.abs(arr) > dead_band)
+    sign = sign[sign != 0]
+    return int(np.count_nonzero(np.diff(sign))) if sign.size > 1 else 0
+
+
 @lru_cache(maxsize=1)
 def _sos_kernel():
     """`sos_steps` compiled by numba (cached on disk beside this file, like `platoon.recursion`),
@@ -404,16 +542,74 @@ def _sos_kernel():
     return jit_kernel(sos_steps, signature)[0]
 
 
+def power_sums_steps(x):
+    """(sum of (x^2)^2, sum of x^2) over x, added in sample order (numba kernel of `power_sums`)."""
+    s4 = 0.0
+    s2 = 0.0
+    for k in range(x.shape[0]):
+        sq = x[k] * x[k]
+        s2 += sq
+        s4 += sq * sq
+    return s4, s2
+
+
+@lru_cache(maxsize=1)
+def _sums_kernel():
+    """`power_sums_steps` compiled by numba, or None (see `_sos_kernel`)."""
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        return types.UniTuple(f8, 2)(types.Array(f8, 1, "A", readonly=True))
+
+    return jit_kernel(power_sums_steps, signature)[0]
+
+
+def power_sums(aw: np.ndarray) -> tuple[float, float]:
+    """(sum of aw^4 [m^4/s^8], sum of aw^2 [m^2/s^4]) of a trace aw [m/s^2], in sample order
+    (module notes, "Sums in sample order"); aw^4 formed as (aw^2)^2."""
+    x = np.asarray(aw, dtype=np.float64)
+    if x.ndim != 1:
+        x = x.ravel()
+    if x.size == 0:
+        return 0.0, 0.0
+    kernel = _sums_kernel()
+    if kernel is not None:
+        s4, s2 = kernel(x)
+        return float(s4), float(s2)
+    sq = np.square(x)
+    s2 = float(np.cumsum(sq)[-1])  # an accumulation adds in order: the kernel's bits
+    np.square(sq, out=sq)
+    return float(np.cumsum(sq)[-1]), s2
+
+
 def dose(aw: np.ndarray, dt: float) -> float:
     """(integral of aw^4 dt)^(1/4) [m/s^1.75] of an already weighted trace aw [m/s^2] (eq. 4).
 
     aw^4 is formed as (aw^2)^2, two IEEE products: the same bits on every machine, where NumPy's
     ``aw**4`` calls a pow() whose last bit depends on the CPU's SIMD library and which runs about
-    60 times slower on negative values (SVML's slow path).
+    60 times slower on negative values (SVML's slow path). The integral is the rectangle rule,
+    summed in sample order (`power_sums`).
     """
-    sq = np.square(aw)
-    np.square(sq, out=sq)
-    return float((np.sum(sq) * dt) ** 0.25)
+    return dose_of_sum(power_sums(aw)[0], dt)
+
+
+def dose_of_sum(s4: float, dt: float) -> float:
+    """eq. (4) from the sum s4 of aw^4 over the samples [m^4/s^8] and the step dt [s]: (s4 dt)^(1/4)
+    [m/s^1.75]; the one formula behind `dose` and `trace_pass`'s callers."""
+    return float((s4 * dt) ** 0.25)
+
+
+def rms(aw: np.ndarray) -> float:
+    """Root mean square of a trace aw [m/s^2] (ISO 2631-1 eq. 1 for a weighted one), the squares
+    summed in sample order (`power_sums`)."""
+    size = int(np.size(aw))
+    return rms_of_sum(power_sums(aw)[1], size)
+
+
+def rms_of_sum(s2: float, n: int) -> float:
+    """sqrt(s2 / n) [m/s^2] from the sum s2 of n squares [m^2/s^4]: `rms`'s formula, shared."""
+    return math.sqrt(s2 / n)
 
 
 def vdv(a: Any, dt: float, weighting: str | None = "band") -> float:
@@ -459,5 +655,6 @@ def jerk_sq_integral(a: Any, dt: float) -> float:
 
 
 __all__ = ["WEIGHTINGS", "analog_weighting", "analog_gain", "digital_weighting", "digital_gain",
-           "min_sample_rate", "weighted", "check_sample_rate", "filter_trusted", "filter_pair_trusted", "dose", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
+           "min_sample_rate", "weighted", "check_sample_rate", "filter_trusted", "filter_pair_trusted", "dose", "dose_of_sum",
+           "rms", "rms_of_sum", "power_sums", "trace_pass", "TracePass", "sign_changes", "vdv", "jerk", "peak_jerk", "peak_jerk_per_sample",
            "rms_jerk", "jerk_sq_integral"]

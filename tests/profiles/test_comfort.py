@@ -107,7 +107,10 @@ def test_vdv_fourth_power_is_two_exact_squares():
     """eq. (4)'s a_w^4 is (a_w^2)^2: IEEE products, the same bits on every CPU (module notes)."""
     a = np.random.default_rng(1).standard_normal(5000)
     aw = comfort.weighted(a, 1e-3)
-    assert comfort.vdv(a, 1e-3) == float((np.sum(np.square(np.square(aw))) * 1e-3) ** 0.25)
+    in_order = float(np.cumsum(np.square(np.square(aw)))[-1])  # summed in sample order (module notes)
+    assert comfort.vdv(a, 1e-3) == float((in_order * 1e-3) ** 0.25)
+    # NumPy's pairwise sum differs in the last bits only (eq. 4's fourth root divides it by 4)
+    assert comfort.vdv(a, 1e-3) == pytest.approx(float((np.sum(np.square(np.square(aw))) * 1e-3) ** 0.25), rel=1e-14)
     assert comfort.vdv(a, 1e-3) == pytest.approx(float((np.sum(aw**4) * 1e-3) ** 0.25), rel=1e-14)
 
 

@@ -1,0 +1,193 @@
+"""The compiled index scans of `evaluation.driveability`: where a trace crosses a level, peaks,
+bottoms out, and the smallest time gap.
+
+Each kernel is plain Python, compiled by numba where it can be (machine code cached on disk) and
+tested equal, bit for bit, to the NumPy code of the measure it serves (`trace_scan` against
+`driveability._peak_index`, `_trough_index`, ...; `time_gap_scan` against the masked quotient of
+`min_time_gap`). The scans stop where their definitions stop, a few thousand samples into a
+100 000-sample trace; the passes over every sample (filters, comfort band, sign reversals) are
+one compiled loop of `profiles.comfort.trace_pass`.
+
+`_scan_kernel` compiles its callees first and hands them to the caller under their global names
+(`_with_globals`): numba resolves a callee by the name it finds when it compiles the caller.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import types as types_
+from functools import lru_cache
+
+
+def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction):
+    """The sample indices behind the measures of one trace, in a few loops that stop where the
+    definitions stop (numba kernel of `driveability.measures_trusted`; tested equal to the NumPy
+    functions of `evaluation.driveability` on every packaged trace and on random ones).
+
+    amax is the trace's maximum [m/s^2] (`profiles.comfort.trace_pass` takes it in its pass).
+    Returns (kr, kp, kb, km, kt_max, kt_peak): kr the first sample at or after k0 with
+    a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`), kb the first
+    sample at or after k0 reaching fraction * a[kp] (the bump's level), km the global maximum's
+    plateau start (`kick`), kt_max and kt_peak the first troughs after km and kp
+    (`_trough_index`, whose event ends at the rest band rest_band [m/s^2]; -1 where kp is -1).
+    The full passes (comfort-band count, sign reversals, filters) are `trace_pass`'s.
+    """
+    n = a.shape[0]
+    kr = -1
+    for k in range(k0, n):
+        if a[k] >= threshold:
+            kr = k
+            break
+    kp = -1
+    kb = -1
+    if kr >= 0:
+        kp = _rise_peak(a, kr, dead_band, tol)
+        level = fraction * a[kp]
+        for k in range(k0, n):
+            if a[k] >= level:
+                kb = k
+                break
+    km = _first_near(a, 0, n, amax, tol)  # amax = a.max(), NumPy's (vectorised) pass
+    kt_max = _trough(t, a, km, dead_band, rest_band, tol)
+    if kp == km:  # a single-peaked rise: one trough serves both
+        kt_peak = kt_max
+    else:
+        kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
+    return kr, kp, kb, km, kt_max, kt_peak
+
+
+def _first_near(a, lo, hi, value, tol):
+    """First index in [lo, hi) with |a - value| <= tol (`_plateau_start`); hi - 1 if none (cannot
+    happen: value is a sample of the range)."""
+    for k in range(lo, hi):
+        if abs(a[k] - value) <= tol:
+            return k
+    return hi - 1
+
+
+def _rise_peak(a, kr, dead_band, tol):
+    """`_peak_index` from the crossing at kr: the rise ends before a first falls more than
+    dead_band below its running maximum; the peak is the plateau start of the rise's maximum."""
+    n = a.shape[0]
+    top = a[kr]
+    end = n
+    for k in range(kr, n):
+        if a[k] > top:
+            top = a[k]
+        if top - a[k] > dead_band:
+            end = k
+            break
+    top = a[kr]
+    for k in range(kr, end):
+        if a[k] > top:
+            top = a[k]
+    return _first_near(a, kr, end, top, tol)
+
+
+def _trough(t, a, kp, dead_band, rest_band, tol):
+    """`_trough_index`: the first trough after sample kp, within the event (`_event_end`)."""
+    n = a.shape[0]
+    last_rest = 0
+    for k in range(kp, -1, -1):
+        if abs(a[k]) <= rest_band:
+            last_rest = k
+            break
+    rise = t[kp] - t[last_rest]
+    eps = 1e-9 * max(rise, 1.0)
+    end = n
+    k = kp
+    while k < n:  # stretches at rest [start, stop) from kp on: the first one as long as the rise
+        if abs(a[k]) <= rest_band:
+            start = k
+            while k < n and abs(a[k]) <= rest_band:
+                k += 1
+            if t[k - 1] - t[start] >= rise - eps:
+                target = t[start] + rise - eps
+                lo, hi = 0, n  # np.searchsorted(t, target) (side "left") over the whole grid
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    if t[mid] < target:
+                        lo = mid + 1
+                    else:
+                        hi = mid
+                end = lo + 1
+                break
+        else:
+            k += 1
+    low = a[kp]
+    stop = end
+    for k in range(kp, end):
+        if a[k] < low:
+            low = a[k]
+        if a[k] - low > dead_band:
+            stop = k
+            break
+    low = a[kp]
+    for k in range(kp, stop):
+        if a[k] < low:
+            low = a[k]
+    return _first_near(a, kp, stop, low, tol)
+
+
+def time_gap_scan(g, s, moving_speed):
+    """min of g / s over the samples with s > moving_speed, inf if none (numba kernel of
+    `_min_time_gap`: the same quotients, so the same minimum)."""
+    low = math.inf
+    for k in range(g.shape[0]):
+        if s[k] > moving_speed:
+            q = g[k] / s[k]
+            if q < low:
+                low = q
+    return low
+
+
+@lru_cache(maxsize=1)
+def _gap_kernel():
+    """`time_gap_scan` compiled by numba, or None (see `_scan_kernel`)."""
+    from profiles._jit import jit_kernel
+
+    def signature(types):
+        arr = types.Array(types.float64, 1, "A", readonly=True)
+        return types.float64(arr, arr, types.float64)
+
+    return jit_kernel(time_gap_scan, signature)[0]
+
+
+@lru_cache(maxsize=1)
+def _scan_kernel():
+    """`trace_scan` compiled by numba (machine code cached on disk), or None when numba is
+    missing, disabled or fails: `measures_trusted` then runs the NumPy functions."""
+    try:
+        import numba
+        from numba import types
+    except Exception:
+        return None
+    if numba.config.DISABLE_JIT:
+        return None
+    f8, i8 = types.float64, types.int64
+    anyarr = types.Array(f8, 1, "A", readonly=True)
+    try:
+        jit = functools.partial(numba.njit, cache=True, nogil=True)
+        try:
+            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
+        except RuntimeError:  # no writable cache location: compile for this process only
+            jit = functools.partial(numba.njit, nogil=True)
+            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
+        g = dict(globals(), **helpers)
+        rise = jit(types.intp(anyarr, i8, f8, f8))(_with_globals(_rise_peak, g))
+        g["_rise_peak"] = rise
+        g["_trough"] = jit(types.intp(anyarr, anyarr, i8, f8, f8, f8))(_with_globals(_trough, g))
+        sig = types.UniTuple(types.intp, 6)(anyarr, anyarr, i8, f8, f8, f8, f8, f8, f8)
+        return jit(sig)(_with_globals(trace_scan, g))
+    except Exception:
+        return None
+
+
+def _with_globals(fn, g):
+    """fn with its global names looked up in g (numba resolves a callee by its global name when
+    it compiles the caller, so the compiled helpers are put there, not into this module)."""
+    return types_.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+
+
+__all__ = ["trace_scan", "time_gap_scan"]
