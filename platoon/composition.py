@@ -139,18 +139,9 @@ def read(path: Path, chain: tuple[Path, ...], problems: list[str]) -> tuple[dict
         problems.append(f"{src}: extends: circular ({' -> '.join(display(c) for c in (*chain, path.resolve()))})")
         return {}, {}
     try:
-        text = _read_text(path, src)
-        doc = yaml.load(text, Loader=_Loader)
+        doc = load_yaml(path, src)
     except ScenarioError as exc:
         problems.extend(exc.problems)
-        return {}, {}
-    except RecursionError:
-        problems.append(f"{src}: not valid YAML (nested too deeply)")
-        return {}, {}
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}: " if mark is not None else ""
-        problems.append(f"{src}: {where}not valid YAML ({getattr(exc, 'problem', None) or exc})")
         return {}, {}
     if doc is None:
         doc = {}
@@ -186,6 +177,24 @@ def _base_file(path: Path, ext: str) -> Path | None:
         return None
     packaged = scenario_folder() / (ext if ext.endswith(".yaml") else f"{ext}.yaml")
     return Path(str(packaged)) if packaged.is_file() else None
+
+
+def load_yaml(path: Path, src: str) -> Any:
+    """The YAML document of a file, read as every toolkit input file is (scenarios, sweeps).
+
+    `_read_text`'s checks first (size, UTF-8, no NUL), then the bounded safe loader (`_Loader`:
+    YAML 1.2 floats, bounded aliases). Any problem raises `ScenarioError` with one line naming
+    `src` (the file as shown to the user) and, for a YAML error, the line.
+    """
+    text = _read_text(path, src)
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except RecursionError:
+        raise ScenarioError([f"{src}: not valid YAML (nested too deeply)"]) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        raise ScenarioError([f"{src}: {where}not valid YAML ({getattr(exc, 'problem', None) or exc})"]) from None
 
 
 def _read_text(path: Path, src: str) -> str:
@@ -294,4 +303,4 @@ def apply_overrides(cfg: dict, prov: dict, overrides: list[str], problems: list[
 
 
 
-__all__ = ["ScenarioError", "scenario_folder", "packaged_names", "resolve", "PACKAGE"]
+__all__ = ["ScenarioError", "scenario_folder", "packaged_names", "resolve", "load_yaml", "copy_config", "PACKAGE"]

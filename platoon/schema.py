@@ -24,7 +24,8 @@ from .model import (DEFAULT_FEEDFORWARD, FEEDFORWARDS, GAIN_SETS, LEADS, STANDST
                     PlatoonError, Vehicle)
 
 KINDS = ("step", "ramp", "smooth", "cycle", "csv", "optimal")
-_KIND_KEYS = {
+#: The keys each profile kind takes besides ``kind`` (the sweep names its axes from these).
+KIND_KEYS = {
     "step": ("distance", "vmax"),
     "ramp": ("distance", "vmax", "accel", "decel"),
     "smooth": ("distance", "vmax", "peak_accel", "peak_decel", "rise_time", "fall_time"),
@@ -277,12 +278,12 @@ def validate_profile(ck: Checker, cfg: dict, dt: float | None, base_dir: Path) -
         ck.add((*path, "kind"), f"{'missing' if kind is None else 'unknown kind ' + show(kind)}: must be one of "
                                 f"{', '.join(KINDS)}{hint}")
         return None
-    allowed = ("kind", *_KIND_KEYS[kind])
-    other = {k: v for k, v in _KIND_KEYS.items() if k != kind}
+    allowed = ("kind", *KIND_KEYS[kind])
+    other = {k: v for k, v in KIND_KEYS.items() if k != kind}
     node = ck.keys(raw, path, allowed, other)
     n0 = len(ck.problems)
     kw: dict[str, Any] = {}
-    for key in _KIND_KEYS[kind]:
+    for key in KIND_KEYS[kind]:
         if key in ("name", "window", "method", "file", "speed_unit", "limits", "objective"):
             continue
         val = ck.number(node, path, key)
@@ -375,4 +376,4 @@ def _optimal(ck: Checker, node: dict, path: tuple, kw: dict, dt: float) -> Veloc
 
 
 
-__all__ = ["Checker", "validate_platoon", "validate_profile", "show", "KINDS", "TOP_KEYS", "SIMULATION_KEYS"]
+__all__ = ["Checker", "validate_platoon", "validate_profile", "show", "KINDS", "KIND_KEYS", "TOP_KEYS", "SIMULATION_KEYS"]

@@ -243,13 +243,13 @@ def profile_section(section: dict, kind: str, optimal: dict) -> dict:
     ``optimal`` mapping (defaults of `evaluation.pareto`: 2.5 m/s^2, |j| <= 0.4 m/s^3 for
     optimal and 0.5 m/s^3 for convoy-optimal).
     """
-    from platoon.schema import _KIND_KEYS
+    from platoon.schema import KIND_KEYS
 
     from ..pareto import CONVOY_JMAX, DEFAULT_AMAX, DEFAULT_DMAX, DEFAULT_JMAX
 
     distance, vmax = _distance_vmax(section)
     if kind in ("step", "ramp", "smooth"):
-        keep = {k: v for k, v in section.items() if k in _KIND_KEYS[kind]} if section.get("kind") == kind else {}
+        keep = {k: v for k, v in section.items() if k in KIND_KEYS[kind]} if section.get("kind") == kind else {}
         return {"kind": kind, **keep, "distance": distance, "vmax": vmax}
     jmax = optimal.get("max_jerk", DEFAULT_JMAX if kind == "optimal" else CONVOY_JMAX)
     out = {"kind": kind, "distance": distance,

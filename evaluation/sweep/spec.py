@@ -43,7 +43,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from ..errors import EvaluationError
 
@@ -84,7 +83,7 @@ def scenario_keys() -> tuple[str, ...]:
         from platoon import schema as s
 
         keys = ["profile.kind"]
-        for kind_keys in s._KIND_KEYS.values():
+        for kind_keys in s.KIND_KEYS.values():
             keys += [f"profile.{k}" for k in kind_keys if k != "limits"]
         keys += [f"profile.limits.{k}" for k in s.LIMIT_KEYS]
         keys += [f"platoon.{k}" for k in ("vehicles", "lead")]
@@ -283,8 +282,7 @@ def load_spec(source: Any, overrides: list[str] | tuple[str, ...] = ()) -> Sweep
     SweepError
         Every problem, one line each, naming the file and the key.
     """
-    from platoon.composition import _Loader, _read_text, display
-    from platoon.composition import ScenarioError
+    from platoon.composition import ScenarioError, display, load_yaml
 
     if isinstance(source, dict):
         doc, src, folder = source, "sweep", Path(".")
@@ -292,15 +290,9 @@ def load_spec(source: Any, overrides: list[str] | tuple[str, ...] = ()) -> Sweep
         path = resolve_spec(source)
         src, folder = display(path), path.parent
         try:
-            doc = yaml.load(_read_text(path, src), Loader=_Loader)
+            doc = load_yaml(path, src)  # the scenarios' reader: the same checks, the same messages
         except ScenarioError as exc:
             raise SweepError(exc.problems) from None
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f"line {mark.line + 1}: " if mark is not None else ""
-            raise SweepError(f"{src}: {where}not valid YAML ({getattr(exc, 'problem', None) or exc})") from None
-        except RecursionError:
-            raise SweepError(f"{src}: not valid YAML (nested too deeply)") from None
     if not isinstance(doc, dict):
         raise SweepError(f"{src}: must be a mapping with keys base, axes, mode ..., got {type(doc).__name__}")
     return _validate(doc, src, folder, list(overrides))
