@@ -87,9 +87,10 @@ class JerkMotion:
 _TAIL = 256
 
 
-def _arrival(m: JerkMotion, t: np.ndarray, acc: np.ndarray) -> float:
+def _arrival(m: JerkMotion, n: int, acc: np.ndarray) -> float:
     """`VelocityProfile.travel_time` of ``m.profile()`` [s] (NaN for None), from the grid's tail.
 
+    ``n`` samples t_i = i dt (`profiles.kinematics.accel_grid`), ``acc`` their acceleration.
     `profiles.rest.last_moving` flags each sample from its own speed and acceleration and the next
     sample's: the last flagged sample found among the last `_TAIL` is the last of the grid, so the
     speed is only sampled there (`profiles.kinematics.sample`, the same values as the profile's).
@@ -97,11 +98,12 @@ def _arrival(m: JerkMotion, t: np.ndarray, acc: np.ndarray) -> float:
     from . import kinematics
     from .rest import last_moving
 
-    n = t.size
-    dt = float(t[-1] - t[0]) / (n - 1)  # as `profiles.rest.arrival_time` computes it
+    step = m.dt
+    dt = float((n - 1) * step) / (n - 1)  # as `profiles.rest.arrival_time` computes it from the times
     lo = max(0, n - _TAIL)
     while True:
-        v = kinematics.sample(t[lo:], m.h, m.u, m.x, m.v, m.a)[1]
+        t = np.arange(lo, n) * step  # the grid's times from lo on, the same products as np.arange(n) * dt
+        v = kinematics.sample(t, m.h, m.u, m.x, m.v, m.a)[1]
         last = last_moving(v, acc[lo:], dt)
         if last >= 0 or lo == 0:
             break
@@ -109,16 +111,42 @@ def _arrival(m: JerkMotion, t: np.ndarray, acc: np.ndarray) -> float:
     last = lo + last if last >= 0 else -1
     if last == n - 1:
         return math.nan
-    return 0.0 if last < 0 else round(float(t[last + 1]), 9)
+    return 0.0 if last < 0 else round(float((last + 1) * step), 9)
 
 
-def _vdv(acc: np.ndarray, dt: float) -> float:
+def _vdv(acc: np.ndarray, dt: float, out: np.ndarray | None = None) -> float:
     """`profiles.comfort.vdv` [m/s^1.75] of a uniform trace of step dt [s]; NaN when dt is NaN
-    (not uniform) or too coarse for the band-limiting filter."""
+    (not uniform) or too coarse for the band-limiting filter.
+
+    With ``out`` (a buffer for the filtered trace, as long) the trace is trusted (a solver's
+    verified, finite motion): `profiles.comfort.filter_trusted` and `profiles.comfort.dose`,
+    the two steps of `profiles.comfort.vdv` without its checks, the same numbers.
+    """
     from . import comfort  # scipy.signal: loaded when a point is measured, not with the CLI's parser
 
     fine = not math.isnan(dt) and 1.0 / dt >= comfort.min_sample_rate("band") * (1 - 1e-9)
-    return comfort.vdv(acc, dt) if fine else math.nan
+    if not fine:
+        return math.nan
+    if out is None:
+        return comfort.vdv(acc, dt)
+    return comfort.dose(comfort.filter_trusted(acc, dt, "band", out=out), dt)
+
+
+class Scratch:
+    """Two float64 buffers (the grid's acceleration and its filtered trace), grown on demand.
+
+    A front's points reuse them: fresh arrays of a 1 ms grid (~70 000 samples, 0.5 MB) cost their
+    first-touch page faults on every point, about a third of a point's measures (measured).
+    """
+
+    def __init__(self, n: int = 0) -> None:
+        self._acc, self._out = np.empty(n), np.empty(n)
+
+    def buffers(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(acceleration, filtered) buffers of at least n samples."""
+        if self._acc.size < n:
+            self._acc, self._out = np.empty(n), np.empty(n)
+        return self._acc, self._out
 
 
 class _LazyProfile:
@@ -209,7 +237,7 @@ class FrontPoint:
                    label=label)
 
     @classmethod
-    def from_motion(cls, motion: JerkMotion, label: str = "") -> "FrontPoint":
+    def from_motion(cls, motion: JerkMotion, label: str = "", scratch: "Scratch | None" = None) -> "FrontPoint":
         """The point of a piecewise-constant-jerk motion, its measures exact, its profile lazy (module notes).
 
         Parameters
@@ -217,6 +245,9 @@ class FrontPoint:
         motion : JerkMotion
             The mesh, jerks and node states, and the grid the profile is to be sampled on.
         label : str
+        scratch : Scratch, optional
+            Buffers for the grid's acceleration and its filtered trace, shared by the points of a
+            front (`from_motions`); by default fresh arrays.
 
         Notes
         -----
@@ -225,26 +256,38 @@ class FrontPoint:
         positive length; integral of j^2 dt = sum j_k^2 h_k. The sampled profile can only miss
         an extreme between samples (by at most peak jerk x dt); these are the exact values.
         The travel time and VDV are those of `from_profile` on the sampled profile, bit for bit,
-        from the grid's acceleration alone (`profiles.kinematics.accel_uniform`: one vectorised
-        pass, then the 1 kHz filter) and its speed over the last samples (`_arrival`).
+        from the grid's acceleration alone (`profiles.kinematics.accel_grid`: one compiled pass,
+        then the 1 kHz filter) and its speed over the last samples (`_arrival`).
         """
         from . import kinematics
 
         h, j, a_nodes = (np.asarray(q, dtype=float) for q in (motion.h, motion.u, motion.a))
-        t, acc = kinematics.accel_uniform(h, j, motion.dt, a_nodes)
-        # `from_profile`'s step (the grid is uniform: it is k dt), and its VDV of the same samples
-        dt = float(t[-1]) / (t.size - 1)
+        if scratch is None:
+            scratch = Scratch()
+        n = kinematics.grid_runs(h, motion.dt)[0]
+        acc_buf, out_buf = scratch.buffers(n)
+        n, acc = kinematics.accel_grid(h, j, motion.dt, a_nodes, out=acc_buf)
+        # `from_profile`'s step (the grid is uniform: its last time over n - 1)
+        dt = float((n - 1) * motion.dt) / (n - 1)
         live = h > 0
         m = motion.meta
-        point = cls(profile=motion, travel_time_s=_arrival(motion, t, acc),
+        point = cls(profile=motion, travel_time_s=_arrival(motion, n, acc),
                     peak_accel_mps2=max(float(a_nodes.max()), 0.0), peak_decel_mps2=max(float(-a_nodes.min()), 0.0),
                     peak_jerk_mps3=float(np.abs(j[live]).max(initial=0.0)),
-                    jerk_sq_integral_m2ps5=float(np.sum(j * j * h)), vdv_mps175=_vdv(acc, dt),
+                    jerk_sq_integral_m2ps5=float(np.sum(j * j * h)), vdv_mps175=_vdv(acc, dt, out_buf[:n]),
                     status=str(m.get("status", "analytic" if "kind" in m else "")),
                     iterations=int(m.get("iterations", 0)), solve_time_s=float(m.get("solve_time_s", 0.0)),
                     label=label)
         point.__dict__["_motion"] = motion
         return point
+
+    @classmethod
+    def from_motions(cls, motions: "list[JerkMotion]", labels: "list[str]") -> "list[FrontPoint]":
+        """`from_motion` of each motion with its label, the buffers shared (the same numbers)."""
+        from .profile import grid_size
+
+        scratch = Scratch(max((grid_size(float(np.sum(m.h)), m.dt) for m in motions), default=0))
+        return [cls.from_motion(m, label, scratch) for m, label in zip(motions, labels)]
 
     def measures(self) -> dict[str, float]:
         """The measures keyed as in `MEASURES` (``inf`` for unbounded ones, NaN for VDV not computed)."""

@@ -31,6 +31,7 @@ What is built on it
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -177,14 +178,85 @@ def accel_uniform(h: Any, j: Any, dt: float, a: Any) -> tuple[np.ndarray, np.nda
     a = a_k + j_k (t - t_k) on each sample's interval, 0 from the last node on: the
     acceleration a filter needs (the VDV), at a third of the cost of the full sampling.
     """
+    n, acc = accel_grid(h, j, dt, a)
+    return np.arange(n) * dt, acc
+
+
+def grid_runs(h: Any, dt: float) -> tuple[int, np.ndarray, np.ndarray, int]:
+    """(samples n, node times [s], samples per interval, first sample at or after the last node) of
+    the grid of `sample_uniform`, without forming its n times.
+
+    The counts are those of `uniform_index` (the samples t_i = i dt <= each inner node, as
+    ``np.searchsorted(t, node, side="right")`` counts them; the rest index as side="left"): a
+    guess floor(node / dt) is corrected by comparing i dt with the node in floating point, the
+    comparisons the search makes, since i dt is non-decreasing in i.
+    """
+    h = np.asarray(h, dtype=float)
+    n = grid_size(float(np.sum(h)), dt)
+    nodes = node_times(h)
+
+    def count(x: np.ndarray, strict: bool) -> np.ndarray:
+        """How many i in [0, n) have i dt <= x (< x when strict)."""
+        inside = (lambda i: i * dt < x) if strict else (lambda i: i * dt <= x)
+        c = np.clip(np.floor(x / dt).astype(np.int64) + 1, 0, n)  # guess
+        while True:  # one correction at most in practice; the loop makes it exact in any case
+            down = (c > 0) & ~inside(np.maximum(c - 1, 0).astype(float))
+            up = (c < n) & inside(c.astype(float))
+            if not (down.any() or up.any()):
+                return c
+            c = c - down + up
+
+    first = count(nodes[1:-1], strict=False)
+    rest = int(count(nodes[-1:], strict=True)[0])
+    return n, nodes, np.diff(np.concatenate(([0], first, [n]))), rest
+
+
+def accel_grid(h: Any, j: Any, dt: float, a: Any, out: np.ndarray | None = None) -> tuple[int, np.ndarray]:
+    """(n, a [m/s^2]) of `accel_uniform` without its times: the n samples, in ``out[:n]`` when
+    ``out`` (float64, C-contiguous, at least n long) is given, so that a caller measuring many
+    motions reuses one buffer (a fresh 70 000-sample array costs its page faults, ~0.2 ms here).
+    """
     h, j, a = (np.asarray(q, dtype=float) for q in (h, j, a))
-    t, nodes, counts = _uniform_runs(h, dt)
+    n, nodes, counts, rest = grid_runs(h, dt)
+    acc = np.empty(n) if out is None else out[:n]
+    kernel = _accel_kernel()
+    if kernel is not None:  # one pass, no temporaries
+        kernel(dt, nodes, np.ascontiguousarray(a), np.ascontiguousarray(j), counts, rest, acc)
+        return n, acc
     # the operations of `_sample_at`, in its order, on the same values (each interval's repeated
     # over its run of samples: a third of the cost of gathering them sample by sample)
     rep = lambda q: np.repeat(q[:counts.size], counts)  # noqa: E731
-    acc = rep(a) + rep(j) * (t - rep(nodes))
-    acc[np.searchsorted(t, nodes[-1], side="left"):] = 0.0  # t >= the last node: at rest
-    return t, acc
+    acc[...] = rep(a) + rep(j) * (np.arange(n) * dt - rep(nodes))
+    acc[rest:] = 0.0
+    return n, acc
+
+
+def accel_steps(dt, nodes, a, j, counts, rest, acc):
+    """acc[i] = a_k + j_k (i dt - t_k) over each interval k's run of counts[k] samples, 0 from
+    sample `rest` on (numba kernel of `accel_grid`): the same IEEE operations, in the same order,
+    as its numpy form and `_sample_at` (i dt is ``np.arange(n) * dt``'s product; numba leaves
+    fastmath off, so nothing is fused into a multiply-add), hence the same bits (tested)."""
+    i = 0
+    for k in range(counts.shape[0]):
+        ak, jk, tk = a[k], j[k], nodes[k]
+        for _ in range(counts[k]):
+            acc[i] = ak + jk * (float(i) * dt - tk)
+            i += 1
+    for r in range(rest, acc.shape[0]):
+        acc[r] = 0.0
+
+
+@functools.lru_cache(maxsize=1)
+def _accel_kernel():
+    """`accel_steps` compiled by numba (`profiles._jit.jit_kernel`), or None: numpy then."""
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        ro = lambda dtype: types.Array(dtype, 1, "C", readonly=True)  # noqa: E731
+        return types.void(f8, ro(f8), ro(f8), ro(f8), ro(types.int64), types.int64, types.Array(f8, 1, "C"))
+
+    return jit_kernel(accel_steps, signature)[0]
 
 
 def pulse_response(t: Any, h: float) -> tuple[Any, Any, Any]:
@@ -209,4 +281,5 @@ def jerk_maps(times: Any, n: int, h: float) -> tuple[np.ndarray, np.ndarray, np.
 
 
 __all__ = ["flow", "node_times", "node_states", "sample", "sample_uniform", "uniform_index", "accel_uniform",
+           "accel_grid", "grid_runs",
            "pulse_response", "jerk_maps"]

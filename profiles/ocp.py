@@ -82,7 +82,7 @@ import numpy as np
 from .errors import ProfileError
 from .kinematics import flow
 from .limits import OBJECTIVES, ProfileLimits
-from .qp import MAX_ITER, SOLVED, LPModel, OptimisationError, QPResult, solve_qp
+from .qp import MAX_ITER, SOLVED, LPModel, OptimisationError, QPModel, QPResult, solve_qp
 
 #: Comfort objectives (minimised at a fixed travel time).
 COMFORT_OBJECTIVES = ("jerk", "peak-jerk", "vdv")
@@ -298,15 +298,30 @@ class JerkQP:
         f = mesh.fractions
         self._A = mesh.A / f[None, :]
         self._P = np.diag(2.0 / f)
+        self._model: QPModel | None = None
 
     def solve(self, ocp: OCP, T: float, warm: QPResult | None = None, max_iter: int = 10_000) -> MeshSolution:
-        """Solve at T [s], DAQP starting from `warm`'s working set (the previous point's solution)."""
+        """Solve at T [s]: cold without ``warm``; from ``warm``'s working set otherwise.
+
+        When ``warm`` is the last answer of this problem's DAQP workspace (`profiles.qp.QPModel`:
+        the previous point of a front), only the bounds change and DAQP continues from its
+        working set and factorisation (a hot start); any other ``warm`` gives DAQP its multipliers
+        (`profiles.qp.solve_qp`). Either way the first solve of a front is cold, so the same input
+        gives the same output whatever was solved before.
+        """
         m = self.mesh
         f = m.fractions
         lo, hi, jn = m.bounds(ocp, T)
         args = (self._P, np.zeros(m.n), self._A, lo, hi)
+        eq = lo == hi
+        if self._model is None or not np.array_equal(self._model.equality, eq):
+            self._model = QPModel(self._P, np.zeros(m.n), self._A, eq)
         try:
-            r = solve_qp(*args, lb=-jn * f, ub=jn * f, warm=warm, solver="daqp", label=_label(T), max_iter=max_iter)
+            if warm is None or warm is self._model.last:
+                r = self._model.solve(lo, hi, -jn * f, jn * f, cold=warm is None, label=_label(T), max_iter=max_iter)
+            else:
+                r = solve_qp(*args, lb=-jn * f, ub=jn * f, warm=warm, solver="daqp", label=_label(T),
+                             max_iter=max_iter)
         except OptimisationError as exc:
             if exc.status == MAX_ITER:  # the caller's cap: respected, not retried
                 raise

@@ -282,10 +282,6 @@ def _comfort_profile(ocp: OCP, sol: MeshSolution, n: int, dt: float, extra_meta:
     return _comfort_motion(ocp, sol, n, dt, extra_meta).profile()
 
 
-def _comfort_point(ocp: OCP, sol: MeshSolution, n: int, dt: float, label: str) -> FrontPoint:
-    return FrontPoint.from_motion(_comfort_motion(ocp, sol, n, dt), label)
-
-
 def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk", travel_time: float | None = None,
                   *, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_DT,
                   max_iter: int = DEFAULT_MAX_ITER) -> VelocityProfile:
@@ -414,16 +410,19 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
         times = np.linspace(T0, slack * T0, points) if points > 1 else np.array([T0])
     else:
         times = T0 + (slack - 1) * T0 * np.arange(1, points + 1) / points
-    solved: list[FrontPoint] = []
+    head: list[FrontPoint] = []
+    motions: list[JerkMotion] = []
     prev: MeshSolution | None = None
     for k, T in enumerate(times):
-        label = f"opt-{k + 1:02d}"
         if jerk_limited and k == 0:
-            solved.append(first.relabelled(label))
+            head.append(first.relabelled("opt-01"))
             continue
         sol = _comfort_solve(ocp, opt, float(T), n_intervals, prev, warm_start, max_iter)
-        solved.append(_comfort_point(ocp, sol, n_intervals, dt, label))
+        motions.append(_comfort_motion(ocp, sol, n_intervals, dt))
         prev = sol
+    # the measures after the solves, all points through the same buffers (`FrontPoint.from_motions`)
+    labels = [f"opt-{k + 1:02d}" for k in range(len(head), len(head) + len(motions))]
+    solved = head + FrontPoint.from_motions(motions, labels)
     keep, best = [], math.inf
     for p in solved:  # increasing time: a point is dominated iff an earlier one is no worse
         m = getattr(p, OBJECTIVE_MEASURE[objective])

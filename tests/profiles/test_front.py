@@ -85,3 +85,16 @@ def test_profile_field_refuses_other_types():
         FrontPoint(profile=np.zeros(3), travel_time_s=1.0, peak_accel_mps2=0.0, peak_decel_mps2=0.0,
                    peak_jerk_mps3=0.0, jerk_sq_integral_m2ps5=0.0, vdv_mps175=0.0, status="", iterations=0,
                    solve_time_s=0.0)
+
+
+def test_points_measured_through_shared_buffers_equal_the_separate_ones():
+    """`FrontPoint.from_motions` (one pair of buffers for a front, longest motion first or last)
+    gives every point the numbers `from_motion` gives it alone, to the bit."""
+    ms = [_rest_to_rest(scale=s, rest_after=r) for s, r in ((1.0, 0.0), (0.5, 2.0), (2.0, 0.3))]
+    for order in (ms, ms[::-1]):
+        shared = FrontPoint.from_motions(order, ["a", "b", "c"])
+        for p, m in zip(shared, order):
+            alone = FrontPoint.from_motion(m)
+            assert (p.travel_time_s, p.vdv_mps175) == (alone.travel_time_s, alone.vdv_mps175) == \
+                (_eager(m).travel_time_s, _eager(m).vdv_mps175)
+    assert [p.label for p in shared] == ["a", "b", "c"]

@@ -96,3 +96,23 @@ def test_accel_uniform_is_sample_uniform_acceleration_bit_for_bit():
             t2, a2 = K.accel_uniform(h, j, dt, a)
             assert np.array_equal(t, t2) and np.array_equal(a_s, a2)
             assert np.array_equal(K.uniform_index(h, dt)[0], t)
+            n, nodes, counts, rest = K.grid_runs(h, dt)  # the runs, found without the times
+            t3, nodes3, k3 = K.uniform_index(h, dt)
+            assert n == t3.size and np.array_equal(np.repeat(np.arange(counts.size), counts), k3)
+            assert rest == np.searchsorted(t3, nodes3[-1], side="left")
+            buf = np.full(n + 7, np.nan)
+            n4, a4 = K.accel_grid(h, j, dt, a, out=buf)
+            assert n4 == n and a4.base is buf and np.array_equal(a4, a_s) and np.isnan(buf[n:]).all()
+
+
+def test_accel_grid_runs_on_exact_multiples_and_without_the_compiled_kernel(monkeypatch):
+    """Nodes on exact multiples of dt (the ties of the run search) and the numpy fallback give the
+    same bits as `sample_uniform`."""
+    h = np.array([0.25, 0.5, 0.125, 0.125, 1.0])
+    j = np.array([1.0, -0.5, 2.0, 0.0, -0.3])
+    x, v, a = K.node_states(j, h)
+    want = K.sample_uniform(h, j, 0.125, x, v, a)[3]
+    assert np.array_equal(K.accel_uniform(h, j, 0.125, a)[1], want)
+    monkeypatch.setattr(K, "_accel_kernel", lambda: None)
+    assert np.array_equal(K.accel_uniform(h, j, 0.125, a)[1], want)
+    assert np.array_equal(K.accel_uniform(h, j, 1e-3, a)[1], K.sample_uniform(h, j, 1e-3, x, v, a)[3])

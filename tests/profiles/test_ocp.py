@@ -104,7 +104,14 @@ def test_a_perturbed_qp_answer_is_rejected_naming_the_point(monkeypatch):
         x, f, flag, info = real(*args, **kwargs)
         return x * (1 + 1e-6), f, flag, info
 
+    real_run = qp.QPModel._run
+
+    def nudged_run(self):  # the persistent workspace's answer (`profiles.qp.QPModel`), nudged alike
+        x, f, flag, info = real_run(self)
+        return np.asarray(x) * (1 + 1e-6), f, flag, info
+
     monkeypatch.setattr(daqp, "solve", nudged)
+    monkeypatch.setattr(qp.QPModel, "_run", nudged_run)
     lo, hi, jn = mesh.bounds(ocp, 61.0)
     with pytest.raises(OptimisationError, match=r"^travel time 61\.0000 s: daqp returned a point that fails "
                                                 r"verification: primal violation") as info:
@@ -180,3 +187,32 @@ def test_vdv_parameters_with_the_filter_maps_computed_once_are_the_same():
     tr = vdv_transcription(12, 50)
     h = np.array([0.5] * 6 + [1.7] * 6)
     assert np.array_equal(tr._params(h, 3.0, _filter_maps(h)), tr._params(h, 3.0))
+
+
+def test_hot_started_jerk_qps_equal_cold_ones_and_a_failure_sets_the_workspace_up_again(monkeypatch):
+    """Along a front DAQP's workspace keeps its working set (`profiles.qp.QPModel`): each hot
+    started answer is verified and equals the cold solve at that travel time; a refused answer
+    leaves no workspace behind, so the next solve is set up afresh and succeeds."""
+    ocp, mesh = _uniform_case()
+    prob = JerkQP(mesh)
+    prev = None
+    for T in (58.0, 61.0, 64.0, 70.0):
+        sol = prob.solve(ocp, T, warm=prev)
+        r = sol.extra["qp"]
+        assert r.solver == "daqp" and r is prob._model.last
+        cold = JerkQP(mesh).solve(ocp, T)
+        assert sol.objective_value == pytest.approx(cold.objective_value, rel=1e-10)
+        np.testing.assert_allclose(sol.u, cold.u, rtol=0, atol=1e-9 * np.abs(cold.u).max())
+        prev = r
+    model = prob._model
+    lo, hi, jn = mesh.bounds(ocp, 61.0)
+    f = mesh.fractions
+    real_run = qp.QPModel._run
+    monkeypatch.setattr(qp.QPModel, "_run", lambda self: (lambda x, fv, fl, i: (np.asarray(x) * 1.01, fv, fl, i))(
+        *real_run(self)))
+    with pytest.raises(OptimisationError, match="travel time 61.0000 s: daqp returned a point that fails"):
+        model.solve(lo, hi, -jn * f, jn * f, label="travel time 61.0000 s")
+    assert model.last is None and model._model is None
+    monkeypatch.setattr(qp.QPModel, "_run", real_run)
+    again = model.solve(lo, hi, -jn * f, jn * f)
+    assert again.objective == pytest.approx(JerkQP(mesh).solve(ocp, 61.0).extra["qp"].objective, rel=1e-10)
