@@ -1,0 +1,177 @@
+"""A stand-in for the part of ``numba.types`` the toolkit's kernel signatures use, so that a
+kernel's signature can be read (for the machine-code cache's key, and to pack its arguments)
+without importing numba, and turned into numba's types when numba is needed after all.
+
+A signature is written once, as a function of a ``types`` namespace (`profiles._jit.jit_kernel`);
+given `TYPES` instead of ``numba.types`` it builds a `Signature` of this module. Anything beyond
+what is mirrored here (other dtypes, records, lists, ...) raises AttributeError or TypeError:
+the caller then takes numba's own path.
+
+Every argument and result is laid out as 8-byte *slots* of one int64 buffer shared with the
+machine code (`profiles._machine_code`): an array as the address of its NumPy object (the
+machine code reads the data pointer, shape and strides from it); a float64 as its IEEE bits; an integer as itself; a boolean as
+0 or 1; a tuple as its elements in order.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from typing import Any
+
+#: Offsets [bytes] in NumPy's array object (PyArrayObject_fields, after the 16-byte object
+#: header) of the data pointer, the dimensions pointer and the strides pointer, which the
+#: machine code reads. Checked against the running NumPy before any object code is used
+#: (`profiles._machine_code.array_layout_ok`).
+DATA, DIMENSIONS, STRIDES = 16, 32, 40
+
+
+@dataclass(frozen=True)
+class Scalar:
+    """float64, int64/intp or boolean."""
+
+    name: str
+
+    @property
+    def slots(self) -> str:
+        """The struct format of its slots: 'd' for float64, 'q' for the integers and booleans."""
+        return "d" if self.name == "float64" else "q"
+
+    def __str__(self) -> str:
+        return self.name
+
+    def numba(self, types: Any) -> Any:
+        """The numba type."""
+        return getattr(types, self.name)
+
+    def __call__(self, *args: Any) -> "Signature":
+        return Signature(self, tuple(_check(a) for a in args))
+
+
+@dataclass(frozen=True)
+class Array:
+    """A float64 array of 1 or 2 dimensions, layout "C" (C-contiguous) or "A" (any strides)."""
+
+    dtype: Scalar
+    ndim: int
+    layout: str = "A"
+    readonly: bool = False
+
+    def __post_init__(self) -> None:
+        if self.dtype.name != "float64" or self.ndim not in (1, 2) or self.layout not in ("C", "A"):
+            raise TypeError(f"no machine-code slots for {self}")
+
+    @property
+    def slots(self) -> str:
+        return "q"
+
+    def __str__(self) -> str:
+        return f"array({self.dtype}, {self.ndim}d, {self.layout}{', readonly' if self.readonly else ''})"
+
+    def numba(self, types: Any) -> Any:
+        return types.Array(self.dtype.numba(types), self.ndim, self.layout, readonly=self.readonly)
+
+
+@dataclass(frozen=True)
+class Tuple:
+    """A tuple of scalars (UniTuple: all of one type)."""
+
+    items: tuple[Scalar, ...]
+    uniform: bool = False
+
+    def __post_init__(self) -> None:
+        if not all(isinstance(t, Scalar) for t in self.items):
+            raise TypeError("tuples of scalars only")
+
+    @property
+    def slots(self) -> str:
+        return "".join(t.slots for t in self.items)
+
+    def __str__(self) -> str:
+        return f"({', '.join(map(str, self.items))})"
+
+    def numba(self, types: Any) -> Any:
+        if self.uniform:
+            return types.UniTuple(self.items[0].numba(types), len(self.items))
+        return types.Tuple(tuple(t.numba(types) for t in self.items))
+
+    def __call__(self, *args: Any) -> "Signature":
+        return Signature(self, tuple(_check(a) for a in args))
+
+
+@dataclass(frozen=True)
+class Void:
+    """No result."""
+
+    slots = ""
+
+    def __str__(self) -> str:
+        return "none"
+
+    def numba(self, types: Any) -> Any:
+        return types.void
+
+    def __call__(self, *args: Any) -> "Signature":
+        return Signature(self, tuple(_check(a) for a in args))
+
+
+@dataclass(frozen=True)
+class Signature:
+    """result(args): what a kernel takes and returns."""
+
+    result: Scalar | Tuple | Void
+    args: tuple[Scalar | Array | Tuple, ...]
+
+    def __str__(self) -> str:
+        return f"{self.result}({', '.join(map(str, self.args))})"
+
+    def numba(self, types: Any) -> Any:
+        """The numba signature."""
+        return self.result.numba(types)(*(a.numba(types) for a in self.args))
+
+    @property
+    def arg_slots(self) -> str:
+        return "".join(a.slots for a in self.args)
+
+    @property
+    def result_slots(self) -> str:
+        return self.result.slots
+
+
+def _check(arg: Any) -> Any:
+    if not isinstance(arg, (Scalar, Array, Tuple)):
+        raise TypeError(f"no machine-code slots for {arg!r}")
+    return arg
+
+
+class _Types:
+    """The mirrored subset of ``numba.types`` (module notes)."""
+
+    float64 = Scalar("float64")
+    int64 = Scalar("int64")
+    # numba's intp is int64 on the 64-bit platforms the cache serves (`usable`)
+    intp = Scalar("int64")
+    boolean = Scalar("boolean")
+    void = Void()
+    none = void
+
+    @staticmethod
+    def Array(dtype: Scalar, ndim: int, layout: str = "A", readonly: bool = False) -> Array:
+        return Array(dtype, ndim, layout, readonly)
+
+    @staticmethod
+    def UniTuple(dtype: Scalar, count: int) -> Tuple:
+        return Tuple((dtype,) * count, uniform=True)
+
+    @staticmethod
+    def Tuple(items: Any) -> Tuple:
+        return Tuple(tuple(items))
+
+
+#: Give this to a signature function in place of ``numba.types``.
+TYPES = _Types()
+
+
+def usable() -> bool:
+    """Whether the slot layout holds on this interpreter: 64-bit pointers and integers."""
+    return sys.maxsize == 2**63 - 1
