@@ -39,13 +39,12 @@ def jit_kernel(fn: Callable, signature: SignatureFn, *,
     if _machine_code.enabled():
         sig = _machine_code.mirror(signature)
         callee_sigs = [(c, _machine_code.mirror(s)) for c, s in callees]
-        if sig is not None and all(s is not None for _, s in callee_sigs):
-            fallback = _Fallback(fn, signature, callees)
-            hit = _machine_code.lookup(fn, sig, callee_sigs, fallback)
+        if sig is None or any(s is None for _, s in callee_sigs):
+            sig = None
+        elif _machine_code.wanted():
+            hit = _machine_code.lookup(fn, sig, callee_sigs, _Fallback(fn, signature, callees))
             if hit is not None:
                 return hit, ""
-        else:
-            sig = None
     kernel, why = numba_kernel(fn, signature, callees)
     if kernel is not None and sig is not None:
         _machine_code.store(fn, sig, callee_sigs, kernel)

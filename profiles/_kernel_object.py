@@ -5,8 +5,9 @@ The entry ``int64 entry(int64 *slots)`` reads the kernel's arguments from the sl
 (`profiles._kernel_types`; an array is given as the address of its NumPy object, whose data
 pointer, dimensions and strides the entry reads itself, so that a call costs the caller no
 ``ndarray.ctypes``), calls the kernel's numba dispatcher, writes the results back into the first
-slots and returns 0; or returns 2 when the kernel raised (the caller then repeats the call with
-numba's dispatcher, which raises the same exception). It is compiled by numba (its native
+slots and returns 0; or returns 3 for an array numba's dispatcher would convert or refuse (not
+the dimensions, contiguity, alignment or writability the signature asks), and 2 when the kernel
+raised: the caller then repeats the call with numba's dispatcher, which does what it does. It is compiled by numba (its native
 function, without numba's Python or C wrappers, which need the interpreter's C-API) behind a few
 lines of LLVM IR of our own, and the whole optimised LLVM module, the kernel and its callees linked in, is turned into one relocatable
 object by numba's own target machine: the same machine code numba would run.
@@ -19,12 +20,13 @@ from typing import Any, Callable
 
 import llvmlite.binding as ll
 import numpy as np
-from numba import carray, njit, types
+from numba import carray, types
+from numba.core.decorators import njit  # numba's own, whatever a test does to numba.njit
 from numba.extending import intrinsic
 from numpy.lib.stride_tricks import as_strided
 
 from ._elf import undefined_symbols
-from ._kernel_types import DATA, DIMENSIONS, STRIDES, Array, Scalar, Signature, Tuple
+from ._kernel_types import DATA, DIMENSIONS, FLAGS, NDIM, STRIDES, Array, Scalar, Signature, Tuple
 
 
 @intrinsic
@@ -36,6 +38,19 @@ def _word(typingctx: Any, address: Any) -> Any:
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
         ptr = builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int64)))
         return builder.load(ptr)
+
+    return types.int64(address), codegen
+
+
+@intrinsic
+def _int(typingctx: Any, address: Any) -> Any:
+    """The C int (32 bits) stored at an integer address, as int64."""
+    if not isinstance(address, types.Integer):
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        ptr = builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int32)))
+        return builder.sext(builder.load(ptr), context.get_value_type(types.int64))
 
     return types.int64(address), codegen
 
@@ -65,6 +80,10 @@ def entry_source(sig: Signature) -> str:
     for i, arg in enumerate(sig.args):
         if isinstance(arg, Array):
             obj = f"s[{pos}]"
+            # numba's dispatcher would convert or refuse an array without these: the caller's
+            # fallback (result 3) asks it
+            lines.append(f"    if _int({obj} + {NDIM}) != {arg.ndim} or _int({obj} + {FLAGS}) & {arg.flags} != {arg.flags}:")
+            lines.append("        return 3")
             dims = [f"_word(_word({obj} + {DIMENSIONS}) + {8 * j})" for j in range(arg.ndim)]
             data = f"_doubles(_word({obj} + {DATA}))"
             if arg.layout == "C":
@@ -126,7 +145,7 @@ def object_code(kernel: Callable, sig: Signature) -> tuple[bytes, str]:
         outside the process that compiled it.
     """
     namespace: dict[str, Any] = {"carray": carray, "as_strided": as_strided, "float64": np.float64,
-                                 "_word": _word, "_doubles": _doubles, "kernel": kernel,
+                                 "_word": _word, "_int": _int, "_doubles": _doubles, "kernel": kernel,
                                  "__name__": __name__}
     exec(compile(entry_source(sig), f"<{kernel.__name__} entry>", "exec"), namespace)
     sig_entry = types.int64(types.CPointer(types.int64))

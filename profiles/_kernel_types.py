@@ -20,10 +20,13 @@ from dataclasses import dataclass
 from typing import Any
 
 #: Offsets [bytes] in NumPy's array object (PyArrayObject_fields, after the 16-byte object
-#: header) of the data pointer, the dimensions pointer and the strides pointer, which the
-#: machine code reads. Checked against the running NumPy before any object code is used
-#: (`profiles._machine_code.array_layout_ok`).
-DATA, DIMENSIONS, STRIDES = 16, 32, 40
+#: header) of the data pointer, the number of dimensions (int), the dimensions pointer, the
+#: strides pointer and the flags (int), which the machine code reads. Checked against the
+#: running NumPy before any object code is used (`profiles._machine_code.array_layout_ok`).
+DATA, NDIM, DIMENSIONS, STRIDES, FLAGS = 16, 24, 32, 40, 64
+#: NumPy's flag bits (NPY_ARRAY_C_CONTIGUOUS, _ALIGNED, _WRITEABLE): what numba's dispatcher
+#: asks of an array for a C-layout, an aligned and a written parameter.
+C_CONTIGUOUS, ALIGNED, WRITEABLE = 0x1, 0x100, 0x400
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,11 @@ class Array:
 
     def __str__(self) -> str:
         return f"array({self.dtype}, {self.ndim}d, {self.layout}{', readonly' if self.readonly else ''})"
+
+    @property
+    def flags(self) -> int:
+        """The NumPy flags an argument must have."""
+        return ALIGNED | (C_CONTIGUOUS if self.layout == "C" else 0) | (0 if self.readonly else WRITEABLE)
 
     def numba(self, types: Any) -> Any:
         return types.Array(self.dtype.numba(types), self.ndim, self.layout, readonly=self.readonly)

@@ -14,8 +14,8 @@ A file serves only the key it was written for, which it holds next to a SHA-256 
 the kernel's module and name, the source of its module and its callees' and the global
 constants they read, the signatures, the numba, llvmlite, NumPy and Python versions, numba's
 environment variables, and the CPU's name and features. A file that does not match, damaged or
-foreign, is rebuilt. Anything unusual (another platform, numba already imported,
-NUMBA_DISABLE_JIT or a .numba_config.yaml, which numba alone interprets,
+foreign, is rebuilt. A process that has imported numba already uses numba's
+dispatcher (and fills the cache). Anything unusual (another platform, NUMBA_DISABLE_JIT or a .numba_config.yaml, which numba alone interprets,
 ``PROFILES_KERNEL_CACHE=off``) leaves the kernel to numba, as does any failure: this cache may make a start faster, never an answer
 different (the object code is numba's own).
 """
@@ -28,7 +28,6 @@ import json
 import os
 import struct
 import sys
-import tempfile
 import threading
 from importlib.util import find_spec
 from pathlib import Path
@@ -36,23 +35,28 @@ from types import FunctionType
 from typing import Any, Callable, Iterable, Sequence
 
 from ._elf import undefined_symbols
-from ._kernel_types import DATA, DIMENSIONS, STRIDES, TYPES, Array, Scalar, Signature, Tuple, usable
+from ._kernel_types import ALIGNED, C_CONTIGUOUS, DATA, DIMENSIONS, FLAGS, NDIM, STRIDES, TYPES, WRITEABLE, Array, Scalar, Signature, Tuple, usable
 
 FORMAT = 1
 MAGIC = b"profiles kernel object\n"
 OFF = "off"
 _SKIPPED_ENV = ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")  # where numba caches does not change code
+_BUILDER = ("_kernel_object.py", "_kernel_types.py")
 _lock = threading.Lock()
 _engines: list[Any] = []  # the loaded code lives as long as its execution engine
 
 
 def enabled() -> bool:
     """Whether to look for cached machine code at all (module notes)."""
-    # A process that has imported numba (or hidden it: None) has numba's dispatcher, the
-    # reference, as cheaply as this: only a start without numba is worth the cache.
     return (usable() and sys.platform.startswith("linux") and os.environ.get("PROFILES_KERNEL_CACHE") != OFF
-            and "numba" not in sys.modules and "NUMBA_DISABLE_JIT" not in os.environ
-            and not os.path.exists(".numba_config.yaml"))
+            and "NUMBA_DISABLE_JIT" not in os.environ and not os.path.exists(".numba_config.yaml"))
+
+
+def wanted() -> bool:
+    """Whether cached machine code is worth loading: a process that has imported numba (or hidden
+    it, None in sys.modules) has numba's dispatcher, the reference, about as cheaply; only a start
+    without numba gains. Such a process still fills the cache for the next one."""
+    return "numba" not in sys.modules
 
 
 def mirror(signature: Callable[[Any], Any]) -> Signature | None:
@@ -95,8 +99,10 @@ def key(fn: Callable, sig: Signature, callees: Sequence[tuple[Callable, Signatur
     import llvmlite.binding as ll
     import numpy
 
+    here = Path(__file__).parent
     parts = {
-        "format": FORMAT,
+        "format": FORMAT,  # and the code that builds the entry and lays out the slots:
+        "builder": [hashlib.sha256((here / m).read_bytes()).hexdigest() for m in _BUILDER],
         "kernel": f"{fn.__module__}.{fn.__qualname__}{sig}",
         "callees": [f"{c.__module__}.{c.__qualname__}{s}" for c, s in callees],
         "sources": sorted({_source_digest(f) for f in (fn, *(c for c, _ in callees))}),
@@ -151,6 +157,8 @@ def write(dirs: Iterable[Path], name: str, want: str, obj: bytes, symbol: str) -
     """Store the object in the first directory that takes it (atomically), or None if none does."""
     header = json.dumps({"key": want, "symbol": symbol, "sha256": hashlib.sha256(obj).hexdigest()}).encode()
     blob = MAGIC + struct.pack("<I", len(header)) + header + obj
+    import tempfile
+
     for d in dirs:
         try:
             d.mkdir(parents=True, exist_ok=True)
@@ -184,8 +192,16 @@ def array_layout_ok() -> bool:
         p = word(base + offset).value
         return tuple(word(p + 8 * j).value for j in range(count))
 
+    def flags(a: Any) -> int:
+        return ctypes.c_int.from_address(id(a) + FLAGS).value
+
+    readonly = np.zeros(3)
+    readonly.flags.writeable = False
     return (word(base + DATA).value == probe.__array_interface__["data"][0]
-            and at(DIMENSIONS, 2) == probe.shape and at(STRIDES, 2) == probe.strides)
+            and ctypes.c_int.from_address(base + NDIM).value == 2
+            and at(DIMENSIONS, 2) == probe.shape and at(STRIDES, 2) == probe.strides
+            and flags(probe) & (C_CONTIGUOUS | ALIGNED | WRITEABLE) == ALIGNED | WRITEABLE
+            and flags(readonly) & (C_CONTIGUOUS | ALIGNED | WRITEABLE) == C_CONTIGUOUS | ALIGNED)
 
 
 _libraries: list[ctypes.CDLL] = []
@@ -254,11 +270,8 @@ def caller(entry: Callable[[Any], int], sig: Signature, fallback: Callable[..., 
     params = [f"x{i}" for i in range(len(sig.args))]
     checks, values = [], []
     for p, arg in zip(params, sig.args):
-        if isinstance(arg, Array):
-            flags = [f"{p}.flags.aligned"] + ([f"{p}.flags.c_contiguous"] if arg.layout == "C" else [])
-            flags += [] if arg.readonly else [f"{p}.flags.writeable"]
-            checks.append(f"type({p}) is ndarray and {p}.dtype is F8 and {p}.ndim == {arg.ndim} and "
-                          + " and ".join(flags))
+        if isinstance(arg, Array):  # the entry checks dimensions and flags (`profiles._kernel_object`)
+            checks.append(f"type({p}) is ndarray and {p}.dtype is F8")
             values.append(f"id({p})")
         elif isinstance(arg, Tuple):
             checks.append(f"type({p}) is tuple and len({p}) == {len(arg.items)}")
@@ -319,12 +332,17 @@ def store(fn: Callable, sig: Signature, callees: Sequence[tuple[Callable, Signat
     """Write the machine code of numba's dispatcher `kernel` of fn to the cache; where, or None
     when it cannot be (no writable location, or code that needs numba's runtime)."""
     try:
+        want = key(fn, sig, callees)
+        dirs, name = cache_dirs(fn), file_name(fn, sig)
+        for d in dirs:
+            if read(d / name, want) is not None:
+                return d / name  # already there: a process with numba loaded calls this often
+
         from ._kernel_object import object_code
 
-        want = key(fn, sig, callees)
         obj, symbol = object_code(kernel, sig)
         undefined_symbols(obj)  # an object this platform's loader cannot read is not stored
-        return write(cache_dirs(fn), file_name(fn, sig), want, obj, symbol)
+        return write(dirs, name, want, obj, symbol)
     except Exception:  # noqa: BLE001 - the kernel still runs, compiled by numba
         return None
 
