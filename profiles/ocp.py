@@ -105,6 +105,13 @@ _INF = math.inf
 _IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
 #: Most solves of the VDV problem with the objective rescaled (see `VdvTranscription.solve`).
 _RESCALE_ROUNDS = 4
+#: Iteration cap of the VDV problem's banded interior point (`profiles.vdv_ipm`); it took 12-35 on
+#: the paper's trip (T = 54.5-80 s, with and without a jerk limit), IPOPT is tried past it.
+IPM_MAX_ITER = 100
+#: Largest accepted complementarity gap of the interior point's VDV answer (as `IPOPT_GAP_TOL`):
+#: it stops at a gap of 1e-10 of the scaled surrogate (`profiles.vdv_ipm.GAP_REL_TOL`), so the
+#: test of `profiles.qp` applies unchanged.
+IPM_GAP_TOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -474,6 +481,7 @@ class VdvTranscription:
             raise ProfileError(f"objective: VdvTranscription minimises vdv, got {objective!r}")
         n = self.n = int(n_intervals)
         self.objective = objective
+        self.max_iter = int(max_iter)
         X, V, A = (ca.SX.sym(s, n + 1) for s in "xva")
         U = ca.SX.sym("u", n)
         H, scale = ca.SX.sym("h", n), ca.SX.sym("scale")
@@ -498,13 +506,22 @@ class VdvTranscription:
         g += [Z1[1:] - ze1, Z2[1:] - ze2]
         y0, ym, y1 = out(z1k, z2k, ak), out(zm1, zm2, ak + U * H / 2), out(Z1[1:], Z2[1:], A[1:])
         f = scale * ca.sum1(H / 6 * (y0**4 + 4 * ym**4 + y1**4))
-        nlp = {"x": ca.vertcat(*variables), "p": ca.vertcat(*params), "f": f, "g": ca.vertcat(*g)}
-        self._solvers = {wm: ca.nlpsol(f"vdv{n}_{wm}", "ipopt", nlp, _ipopt_options(wm, max_iter, linear=True))
-                         for wm in (False, True)}
-        self._measure = ca.Function("measure", [nlp["x"], nlp["p"]], [f])
+        self._nlp = {"x": ca.vertcat(*variables), "p": ca.vertcat(*params), "f": f, "g": ca.vertcat(*g)}
+        self._solvers: dict[bool, Any] = {}  # IPOPT, compiled on first need (the fallback)
+        self._measure = ca.Function("measure", [self._nlp["x"], self._nlp["p"]], [f])
         # for verification: the objective's gradient and the (constant) Jacobian of the linear rows
-        self._kkt = ca.Function("kkt", [nlp["x"], nlp["p"]], [ca.gradient(f, nlp["x"]), ca.jacobian(nlp["g"], nlp["x"])])
+        self._kkt = ca.Function("kkt", [self._nlp["x"], self._nlp["p"]],
+                                [ca.gradient(f, self._nlp["x"]), ca.jacobian(self._nlp["g"], self._nlp["x"])])
         self._sizes = [n + 1, n + 1, n + 1, n, n + 1, n + 1]
+
+    def _ipopt(self, warm: bool) -> Any:
+        """IPOPT on the transcription (warm-start options or not), compiled once."""
+        if warm not in self._solvers:
+            import casadi as ca
+
+            self._solvers[warm] = ca.nlpsol(f"vdv{self.n}_{warm}", "ipopt", self._nlp,
+                                            _ipopt_options(warm, self.max_iter, linear=True))
+        return self._solvers[warm]
 
     def _params(self, h: np.ndarray, scale: float, maps: np.ndarray | None = None) -> np.ndarray:
         """The NLP's parameters; ``maps`` `_filter_maps` of h when already computed (one solve's rounds share them)."""
@@ -512,20 +529,107 @@ class VdvTranscription:
             maps = _filter_maps(h)  # (N, tau, row, col) -> columns r0 + 4 i + c with r0 = 8 tau + 4 row
         return np.concatenate([h, [scale], maps.reshape(self.n, 16).ravel(order="F")])
 
-    def solve(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None = None) -> MeshSolution:
-        """Minimise the surrogate on the mesh ``h`` [s] (N lengths) from ``guess`` (a motion on that mesh)."""
+    def _bounds(self, ocp: OCP) -> dict:
         n = self.n
-        h = np.asarray(h, dtype=float)
-        if h.shape != (n,):
-            raise ProfileError(f"mesh: expected {n} interval lengths, got {h.shape}")
         lo, hi = _state_bounds(ocp, n)
         zl, zu = np.full(n + 1, -_INF), np.full(n + 1, _INF)
         zl[0] = zu[0] = 0.0  # the filter starts from rest with the vehicle
         lo += [zl, zl]
         hi += [zu, zu]
-        bounds = {"lbx": np.concatenate(lo), "ubx": np.concatenate(hi),
-                  "lbg": np.concatenate([np.zeros(3 * n), np.zeros(n), np.zeros(2 * n)]),
-                  "ubg": np.concatenate([np.zeros(3 * n), np.full(n, ocp.limits.max_speed), np.zeros(2 * n)])}
+        return {"lbx": np.concatenate(lo), "ubx": np.concatenate(hi),
+                "lbg": np.concatenate([np.zeros(3 * n), np.zeros(n), np.zeros(2 * n)]),
+                "ubg": np.concatenate([np.zeros(3 * n), np.full(n, ocp.limits.max_speed), np.zeros(2 * n)])}
+
+    def _verify(self, x0: np.ndarray, p: np.ndarray, bounds: dict, lam_g: np.ndarray, lam_x: np.ndarray,
+                label: str, solver: str, gap_tol: float) -> Any:
+        """`profiles.qp.residuals` of the pair against CasADi's gradient and Jacobian of the declared problem."""
+        from .qp import SparseRows, check, residuals
+
+        grad, jac = self._kkt(x0, p)
+        rows, cols = jac.sparsity().get_triplet()
+        J = SparseRows.from_triplets(jac.shape, rows, cols, np.asarray(jac.nonzeros()))
+        kkt = residuals(None, np.asarray(grad).ravel(), J, bounds["lbg"], bounds["ubg"], x0, lam_g, lam_x,
+                        bounds["lbx"], bounds["ubx"])
+        check(kkt, label, solver, gap_tol=gap_tol)
+        return kkt
+
+    def _start(self, guess: MeshSolution, maps: np.ndarray) -> np.ndarray:
+        """Stage variables (N + 1, 6) of the guess (x, v, a, z1, z2, u), its filter states propagated
+        through the exact maps when it has none."""
+        n = self.n
+        w0 = np.zeros((n + 1, 6))
+        w0[:, 0], w0[:, 1], w0[:, 2] = guess.x, guess.v, guess.a
+        w0[:n, 5] = guess.u
+        z = guess.extra.get("z")
+        if z is not None:
+            w0[:, 3], w0[:, 4] = z
+            return w0
+        full = maps[:, 1]  # z at the end of each interval: [P_zz | P_za | P_zu]
+        zk = np.zeros(2)
+        for k in range(n):
+            zk = full[k, :, :2] @ zk + full[k, :, 2] * guess.a[k] + full[k, :, 3] * guess.u[k]
+            w0[k + 1, 3:5] = zk
+        return w0
+
+    def _solve_ipm(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, maps: np.ndarray,
+                   bounds: dict) -> MeshSolution | None:
+        """The banded interior point (`profiles.vdv_ipm`), verified; None when it does not converge
+        or its answer fails verification (IPOPT is tried then)."""
+        from .vdv_ipm import VdvProblem
+
+        n, lim = self.n, ocp.limits
+        t0 = time.perf_counter()
+        w0 = self._start(guess, maps)
+        prob = VdvProblem(h, maps, ocp.distance, lim.max_speed, lim.max_accel, lim.max_decel, lim.max_jerk,
+                          _HP_OMEGA, _HP_ZETA)
+        raw = prob.objective(w0 / prob.sc[None, :])
+        scale = 1.0 / max(raw, 1e-300)
+        r = prob.solve(w0, scale, max_iter=IPM_MAX_ITER)
+        wall = time.perf_counter() - t0
+        if not r.converged:
+            return None
+        w = r.w
+        x0 = np.concatenate([w[:, 0], w[:, 1], w[:, 2], w[:n, 5], w[:, 3], w[:, 4]])
+        ld, mult = r.lam_dyn, r.mult
+        lam_g = np.concatenate([ld[:, 0], ld[:, 1], ld[:, 2], mult[:n, 2], ld[:, 3], ld[:, 4]])
+        lx, lv, la = np.zeros(n + 1), mult[:, 0].copy(), mult[:, 1].copy()
+        lx[0], lv[0], la[0] = r.lam_init[:3]
+        lx[-1], lv[-1], la[-1] = r.lam_end
+        lz1, lz2 = np.zeros(n + 1), np.zeros(n + 1)
+        lz1[0], lz2[0] = r.lam_init[3:]
+        lam_x = np.concatenate([lx, lv, la, mult[:n, 3], lz1, lz2])
+        try:
+            kkt = self._verify(x0, self._params(h, scale, maps), bounds, lam_g, lam_x, _label(float(np.sum(h))),
+                               "interior point", IPM_GAP_TOL)
+        except OptimisationError:
+            return None
+        extra = {"lam_x": lam_x, "lam_g": lam_g, "scale": scale, "residuals": kkt, "z": (w[:, 3], w[:, 4]),
+                 "solver": "ipm"}
+        return MeshSolution(h.copy(), w[:, 0], w[:, 1], w[:, 2], w[:n, 5], SOLVED, r.iterations, wall,
+                            r.objective / scale, extra)
+
+    def solve(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None = None) -> MeshSolution:
+        """Minimise the surrogate on the mesh ``h`` [s] (N lengths) from ``guess`` (a motion on that mesh).
+
+        The banded interior point of `profiles.vdv_ipm` first; IPOPT (from ``guess``, with ``warm``'s
+        multipliers) only if it does not converge or its answer fails verification. Either answer
+        is verified against CasADi's derivatives of this declaration (`profiles.qp.residuals`).
+        """
+        n = self.n
+        h = np.asarray(h, dtype=float)
+        if h.shape != (n,):
+            raise ProfileError(f"mesh: expected {n} interval lengths, got {h.shape}")
+        bounds = self._bounds(ocp)
+        maps = _filter_maps(h)  # the matrix exponentials once per solve
+        sol = self._solve_ipm(ocp, h, guess, maps, bounds)
+        if sol is not None:
+            return sol
+        return self._solve_ipopt(ocp, h, guess, warm, maps, bounds)
+
+    def _solve_ipopt(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None, maps: np.ndarray,
+                     bounds: dict) -> MeshSolution:
+        """IPOPT on the multiple-shooting form (the fallback; see the class notes for its rescaling)."""
+        n = self.n
         z = guess.extra.get("z")
         x0 = np.concatenate([guess.x, guess.v, guess.a, guess.u,
                              *(z if z is not None else (np.zeros(n + 1), np.zeros(n + 1)))])
@@ -537,12 +641,11 @@ class VdvTranscription:
         # IPOPT early, so the solve is repeated from its result, rescaled, until the objective
         # stops falling by more than a factor 2 (a log objective would do this in one solve but
         # makes the Hessian dense).
-        maps = _filter_maps(h)  # the matrix exponentials once per solve, not twice per round
         for _ in range(_RESCALE_ROUNDS):
             raw = float(self._measure(x0, self._params(h, 1.0, maps)))
             scale = 1.0 / max(raw, 1e-300)
             args = {"x0": x0, "p": self._params(h, scale, maps), **bounds}
-            solver = self._solvers[lam is not None]
+            solver = self._ipopt(lam is not None)
             if lam is not None:
                 args.update(lam_x0=lam[0], lam_g0=lam[1])
             t0 = time.perf_counter()
@@ -553,15 +656,10 @@ class VdvTranscription:
             lam = (np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
             if status not in ACCEPTED_STATUSES or float(res["f"]) > 0.5:
                 break
-        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale}
+        extra = {"lam_x": lam[0], "lam_g": lam[1], "scale": scale, "solver": "ipopt"}
         if status in ACCEPTED_STATUSES:  # IPOPT's word is not trusted either (profiles.qp notes)
-            from .qp import check, residuals
-
-            grad, jac = self._kkt(x0, args["p"])
-            kkt = residuals(None, np.asarray(grad).ravel(), _dense(jac), bounds["lbg"], bounds["ubg"], x0, lam[1],
-                            lam[0], bounds["lbx"], bounds["ubx"])
-            check(kkt, _label(float(np.sum(h))), "IPOPT", gap_tol=IPOPT_GAP_TOL)
-            extra["residuals"] = kkt
+            extra["residuals"] = self._verify(x0, args["p"], bounds, lam[1], lam[0], _label(float(np.sum(h))),
+                                              "IPOPT", IPOPT_GAP_TOL)
         x, v, a, u, z1, z2 = np.split(x0, np.cumsum(self._sizes)[:-1])
         extra["z"] = (z1, z2)
         return MeshSolution(h.copy(), x, v, a, u, status, iters, wall, float(res["f"]) / scale, extra)

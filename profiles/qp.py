@@ -155,6 +155,15 @@ class SparseRows:
         self.rows, self.cols = np.nonzero(A)  # row-major order
         self.vals = A[self.rows, self.cols]
 
+    @classmethod
+    def from_triplets(cls, shape: tuple[int, int], rows: Any, cols: Any, vals: Any) -> "SparseRows":
+        """The matrix of the given nonzeros (e.g. a CasADi sparse matrix's triplets), never dense."""
+        out = object.__new__(cls)
+        out.shape = (int(shape[0]), int(shape[1]))
+        out.rows, out.cols = np.asarray(rows, dtype=np.intp), np.asarray(cols, dtype=np.intp)
+        out.vals = np.asarray(vals, dtype=float)
+        return out
+
     def dot(self, x: np.ndarray) -> np.ndarray:
         """A x."""
         return np.bincount(self.rows, self.vals * x[self.cols], minlength=self.shape[0])
