@@ -24,13 +24,13 @@ import math
 import os
 import zipfile
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
 from profiles import VelocityProfile
 from profiles.fileio import atomic_write, atomic_write_text
-from profiles.rest import REST_SPEED, arrival_time
+from profiles.rest import REST_ACCEL, REST_JERK, REST_SPEED, arrival_after, grid_step, last_moving
 
 from .model import Platoon
 
@@ -50,6 +50,133 @@ def string_amplification(first_peak_abs_accel: float, last_peak_abs_accel: float
     return float(last_peak_abs_accel / first_peak_abs_accel)
 
 
+def finish_steps(xi, x0, px, length, v, a, a_next, jump, rest_speed, rest_accel, x, gap):
+    """One pass over a finished vehicle's samples for its position, its gap and the sums and
+    extremes of its summary (numba kernel of `finish_pass`).
+
+    xi [m] displacement from the start x0 [m] (empty: no position wanted) gives x = xi + x0 [m],
+    written into x at every sample of xi. v [m/s], a [m/s^2]: the k >= 1 finite samples
+    simulated, a_next [m/s^2] the acceleration one step past the last. px [m], the predecessor's
+    absolute position (empty: none, a cruise lead or a summary without position), gives the gap
+    (px - x) - length [m] over those k samples (the order of `ConvoyResponse.gap`'s operations),
+    written into gap when it is not empty.
+
+    Returns (dmax, dmin, sj, amax, amin, vmax, vmin, last, low): the largest and smallest
+    a[j+1] - a[j] (-inf, inf for one sample) and the sum of their squares in sample order
+    [m^2/s^4]; max and min of a and of v; the last sample that is not at rest
+    (`profiles.rest.last_moving` with ``a_next``: |v| > rest_speed, |a| > rest_accel or
+    |a[j+1] - a[j]| > jump), -1 if none; and min(px - x) over the k samples [m] (inf without px).
+    """
+    n = xi.shape[0]
+    k = a.shape[0]
+    has_x = n > 0
+    has_gap = px.shape[0] > 0
+    write_gap = gap.shape[0] > 0
+    dmax = -math.inf
+    dmin = math.inf
+    sj = 0.0
+    amax = amin = a[0]
+    vmax = vmin = v[0]
+    last = -1
+    low = math.inf
+    for j in range(k):
+        ak = a[j]
+        vk = v[j]
+        if j + 1 < k:
+            d = a[j + 1] - ak
+            if d > dmax:
+                dmax = d
+            if d < dmin:
+                dmin = d
+            sj += d * d
+        else:
+            d = a_next - ak
+        if ak > amax:
+            amax = ak
+        if ak < amin:
+            amin = ak
+        if vk > vmax:
+            vmax = vk
+        if vk < vmin:
+            vmin = vk
+        if abs(vk) > rest_speed or abs(ak) > rest_accel or abs(d) > jump:
+            last = j
+        if has_x:
+            xj = xi[j] + x0
+            x[j] = xj
+            if has_gap:
+                g = px[j] - xj
+                if g < low:
+                    low = g
+                if write_gap:
+                    gap[j] = g - length
+    if has_x:
+        for j in range(k, n):
+            x[j] = xi[j] + x0
+    return dmax, dmin, sj, amax, amin, vmax, vmin, last, low
+
+
+@lru_cache(maxsize=1)
+def _finish_kernel():
+    """`finish_steps` compiled by numba (`profiles._jit.jit_kernel`), or None: `finish_pass`
+    then takes the same numbers from NumPy."""
+    from profiles._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        read = types.Array(f8, 1, "A", readonly=True)
+        write = types.Array(f8, 1, "C")
+        return types.Tuple((f8, f8, f8, f8, f8, f8, f8, types.int64, f8))(read, f8, read, f8, read, read, f8, f8, f8,
+                                                                          f8, write, write)
+
+    return jit_kernel(finish_steps, signature)[0]
+
+
+_EMPTY = np.empty(0)
+_EMPTY.flags.writeable = False
+_NONE = np.empty(0)  # an empty output: nothing to write
+
+
+def finish_pass(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float, position: tuple | None = None,
+                scratch: np.ndarray | None = None) -> tuple[tuple, float]:
+    """(`finish_steps`' summary numbers, min(px - x) [m] or inf) of a vehicle's k >= 1 finite
+    samples t [s], v [m/s], a [m/s^2] and a_next [m/s^2], compiled or, where numba is missing,
+    from NumPy: the same numbers bit for bit (the squares summed in sample order by
+    ``np.cumsum``; the last moving sample by `profiles.rest.last_moving`, the definition the
+    compiled scan is tested against).
+
+    position, optional: (xi, x0, px, length, x, gap) as `finish_steps` takes them (px and gap
+    None: none), x written over all of xi. scratch: at least k - 1 floats, used without numba.
+    """
+    jump = REST_JERK * grid_step(t)
+    kernel = _finish_kernel()
+    if position is None:
+        xi, x0, px, length, x, gap = _EMPTY, 0.0, _EMPTY, 0.0, _NONE, None
+    else:
+        xi, x0, px, length, x, gap = position
+    if kernel is not None:
+        *stats, low = kernel(xi, float(x0), _EMPTY if px is None else px, float(length), v, a, float(a_next), jump,
+                             REST_SPEED, REST_ACCEL, x, _NONE if gap is None else gap)
+        return tuple(stats), float(low)
+    low = math.inf
+    k = a.size
+    if position is not None:
+        np.add(xi, x0, out=x)
+        if px is not None:
+            diff = np.subtract(px[:k], x[:k], out=gap)  # gap - length, for now
+            low = float(diff.min())
+            if gap is not None:
+                np.subtract(diff, length, out=gap)  # (px - x) - length, as ConvoyResponse.gap computes it
+    da = np.subtract(a[1:], a[:-1], out=None if scratch is None else scratch[:k - 1])
+    if da.size:
+        dmax, dmin = float(da.max()), float(da.min())
+        sj = float(np.cumsum(np.square(da))[-1])  # an accumulation: the kernel's order
+    else:
+        dmax, dmin, sj = -math.inf, math.inf, 0.0
+    return (dmax, dmin, sj, float(a.max()), float(a.min()), float(v.max()), float(v.min()),
+            last_moving(v, a, grid_step(t), a_next)), low
+
+
 def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float,
                     min_gap: float | None, dt: float, scratch: np.ndarray | None = None,
                     diverged_at: float | None = None) -> dict:
@@ -57,41 +184,51 @@ def vehicle_summary(index: int, t: np.ndarray, v: np.ndarray, a: np.ndarray, a_n
 
     ``peak_accel_mps2`` / ``peak_decel_mps2``: largest acceleration / deceleration (positive
     numbers, 0 if there is none); ``peak_abs_accel_mps2`` = max |a|; ``peak_jerk_mps3`` = max |j|
-    and ``peak_jerk_mps2_per_ms`` the same times 1 ms (the paper's convention); ``rms_jerk_mps3``;
-    ``peak_speed_mps`` and ``min_speed_mps``; ``reversed``, the vehicle drove backwards (its speed
-    fell below -1 cm/s, `profiles.rest.REST_SPEED`); ``min_gap_m`` the smallest bumper-to-bumper
-    gap (None without a predecessor: a cruise lead); ``collided`` gap <= 0 at some sample;
-    ``arrival_time_s`` (`profiles.rest.arrival_time`; None if still moving at the end);
-    ``diverged`` and ``diverged_at_s``: the vehicle left the physical bound (`platoon.simulate`)
-    at that time, and the measures describe the samples before it.
+    and ``peak_jerk_mps2_per_ms`` the same times 1 ms (the paper's convention); ``rms_jerk_mps3``
+    (the squares summed in sample order); ``peak_speed_mps`` and ``min_speed_mps``; ``reversed``,
+    the vehicle drove backwards (its speed fell below -1 cm/s, `profiles.rest.REST_SPEED`);
+    ``min_gap_m`` the smallest bumper-to-bumper gap (None without a predecessor: a cruise lead);
+    ``collided`` gap <= 0 at some sample; ``arrival_time_s`` (`profiles.rest.arrival_time`; None
+    if still moving at the end); ``diverged`` and ``diverged_at_s``: the vehicle left the
+    physical bound (`platoon.simulate`) at that time, and the measures describe the samples
+    before it.
 
-    t [s], v [m/s], a [m/s^2] the samples simulated; a_next [m/s^2] the acceleration one step
-    after the last; ``scratch``, optional, a float array of at least ``a.size - 1`` elements.
+    t [s], v [m/s], a [m/s^2] the samples simulated (finite); a_next [m/s^2] the acceleration one
+    step after the last; ``scratch``, optional, a float array of at least ``a.size - 1`` elements
+    (used only without numba). One pass over the samples (`finish_pass`).
     """
+    stats = finish_pass(t, v, a, a_next, scratch=scratch)[0] if a.size else None
+    return summary_of_stats(index, t, stats, a_next, a[-1] if a.size else 0.0, min_gap, dt, diverged_at)
+
+
+def summary_of_stats(index: int, t: np.ndarray, stats: tuple | None, a_next: float, a_last: float,
+                     min_gap: float | None, dt: float, diverged_at: float | None = None) -> dict:
+    """`vehicle_summary` from `finish_pass`'s numbers of the samples (None: no sample), the acceleration of
+    the last sample a_last and one step after it a_next [m/s^2]: the dict both the function and
+    the simulator's finish (which takes the stats in its own pass) return."""
     out = {"vehicle": int(index)}
-    if a.size == 0:  # diverged at the first sample: nothing to measure
+    if stats is None:  # diverged at the first sample: nothing to measure
         out.update({key: None for key in _MEASURES})
     else:
-        da = np.subtract(a[1:], a[:-1], out=None if scratch is None else scratch[:a.size - 1])
-        last = float(a_next - a[-1])
-        pj = max(float(da.max()), -float(da.min()), abs(last)) / dt if da.size else abs(last) / dt
-        amax, amin = float(a.max()), float(a.min())
-        vmin = float(v.min())
+        dmax, dmin, sj, amax, amin, vmax, vmin, _ = stats
+        n = t.size
+        last = float(a_next - a_last)
+        pj = max(float(dmax), -float(dmin), abs(last)) / dt
         out.update({
-            "peak_accel_mps2": max(amax, 0.0),
-            "peak_decel_mps2": max(-amin, 0.0),
-            "peak_abs_accel_mps2": max(amax, -amin),
+            "peak_accel_mps2": max(float(amax), 0.0),
+            "peak_decel_mps2": max(-float(amin), 0.0),
+            "peak_abs_accel_mps2": max(float(amax), -float(amin)),
             "peak_jerk_mps3": pj,
             "peak_jerk_mps2_per_ms": pj * 1e-3,
-            "rms_jerk_mps3": math.sqrt((float(np.einsum("i,i->", da, da)) + last * last) / a.size) / dt,
-            "peak_speed_mps": float(v.max()),
-            "min_speed_mps": vmin,
+            "rms_jerk_mps3": math.sqrt((float(sj) + last * last) / n) / dt,
+            "peak_speed_mps": float(vmax),
+            "min_speed_mps": float(vmin),
         })
     out.update({
-        "reversed": bool(a.size and out["min_speed_mps"] < -REST_SPEED),
+        "reversed": bool(stats is not None and out["min_speed_mps"] < -REST_SPEED),
         "min_gap_m": min_gap,
         "collided": bool(min_gap is not None and min_gap <= 0.0),
-        "arrival_time_s": arrival_time(t, v, a, a_next) if diverged_at is None and a.size else None,
+        "arrival_time_s": arrival_after(t, int(stats[7])) if diverged_at is None and stats is not None else None,
         "diverged": diverged_at is not None,
         "diverged_at_s": diverged_at,
     })
@@ -259,4 +396,4 @@ class ConvoyResponse:
         atomic_write(path, write)
 
 
-__all__ = ["ConvoyResponse", "VehicleTrace", "vehicle_summary", "string_amplification"]
+__all__ = ["ConvoyResponse", "VehicleTrace", "vehicle_summary", "finish_pass", "summary_of_stats", "string_amplification"]

@@ -60,7 +60,7 @@ from profiles.profile import MAX_SAMPLES
 
 from .model import Platoon, PlatoonError
 from .recursion import stepper
-from .response import ConvoyResponse, vehicle_summary
+from .response import ConvoyResponse, finish_pass, summary_of_stats
 from .threads import Inline, completed, finisher, thread_scratch
 from .zoh import Zoh, cruise_coefficients, delay_samples, feedback_coefficients, input_coefficients
 
@@ -190,25 +190,31 @@ class VehicleSamples:
     gap: np.ndarray | None
 
 
-def _finish_position(job: _FinishJob) -> tuple[float | None, Any]:
+def _finish_position(job: _FinishJob) -> tuple[float | None, Any, tuple | None]:
     """x in time order (job.outs[0], absolute [m]), the min gap to the predecessor [m] (None
-    without one), and the result of ``on_vehicle`` (None without one), which runs here, on the
-    thread that holds the gap."""
-    x = job.outs[0]
-    np.add(job.xi, job.x0, out=x)
-    gap_min = gap = None
+    without one), the result of ``on_vehicle`` (None without one), which runs here, on the thread
+    that holds the gap, and the numbers of the summary (`finish_pass`: the same pass; None for a
+    vehicle that diverged at its first sample)."""
+    x, v, a, _ = job.outs
     k = job.valid
-    if job.prev_x is not None and k > 0:
-        # gap = x_{i-1} - x_i - L_{i-1}, over the samples simulated
-        diff = thread_scratch().get("gap", (k,))
-        gap_min = float(np.subtract(job.prev_x[:k], x[:k], out=diff).min()) - job.prev_length
-        if job.on_vehicle is not None:
-            gap = np.subtract(diff, job.prev_length, out=diff)  # as ConvoyResponse.gap computes it
+    gap_min = gap = None
+    if k > 0:
+        pred = job.prev_x is not None
+        if pred and job.on_vehicle is not None:
+            gap = thread_scratch().get("gap", (k,))
+        a_next = job.a_next if k == a.size else a[k - 1]  # diverged: the summary of what came before
+        scratch = thread_scratch().get("da", (a.size,))
+        stats, low = finish_pass(job.t[:k], v[:k], a[:k], a_next,
+                                 (job.xi, job.x0, job.prev_x if pred else None, job.prev_length, x, gap), scratch)
+        if pred:
+            gap_min = low - job.prev_length
+    else:
+        np.add(job.xi, job.x0, out=x)
+        stats = None
     if job.on_vehicle is None:
-        return gap_min, None
-    _, v, a, _ = job.outs
+        return gap_min, None, stats
     return gap_min, job.on_vehicle(VehicleSamples(index=job.index, t=job.t, dt=job.dt, lead=job.lead, valid=k,
-                                                  v=v, a=a, gap=gap))
+                                                  v=v, a=a, gap=gap)), stats
 
 
 def _finish_motion(job: _FinishJob, position: "tuple | Future") -> tuple[dict, float | None, float, Any]:
@@ -218,14 +224,14 @@ def _finish_motion(job: _FinishJob, position: "tuple | Future") -> tuple[dict, f
     _, v, a, _ = job.outs
     if isinstance(position, Future):
         position = position.result()
-    gap_min, extra = position
+    gap_min, extra, stats = position
     k = job.valid
-    scratch = thread_scratch().get("da", (a.size,))
     if k == a.size:
-        summary = vehicle_summary(job.index, job.t, v, a, job.a_next, gap_min, job.dt, scratch)
+        summary = summary_of_stats(job.index, job.t, stats, job.a_next, a[-1], gap_min, job.dt)
     else:  # diverged at sample k: the summary of what came before, flagged
-        summary = vehicle_summary(job.index, job.t[:k], v[:k], a[:k], a[k - 1] if k else 0.0, gap_min, job.dt,
-                                  scratch, diverged_at=float(job.t[k]))
+        a_last = a[k - 1] if k else 0.0
+        summary = summary_of_stats(job.index, job.t[:k], stats, a_last, a_last, gap_min, job.dt,
+                                   diverged_at=float(job.t[k]))
     return summary, gap_min, job.a_next, extra
 
 

@@ -74,11 +74,23 @@ def arrival_time(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float | No
     t, v, a = np.asarray(t), np.asarray(v), np.asarray(a)
     if t.size == 0:
         return None
-    dt = float(t[-1] - t[0]) / (t.size - 1) if t.size > 1 else 1.0
-    last = last_moving(v, a, dt, a_next)
-    if last == v.size - 1:
+    return arrival_after(t, last_moving(v, a, grid_step(t), a_next))
+
+
+def grid_step(t: np.ndarray) -> float:
+    """The step [s] of a uniform grid t [s] as `arrival_time` takes it ((t[-1] - t[0]) / (n - 1);
+    1 s for a single sample): a compiled scan that finds the last moving sample itself
+    (`platoon.response`) uses the same jerk threshold, REST_JERK times this step, to the bit."""
+    return float(t[-1] - t[0]) / (t.size - 1) if t.size > 1 else 1.0
+
+
+def arrival_after(t: np.ndarray, last: int) -> float | None:
+    """The arrival time [s] on the grid t [s] of a trace whose last sample not at rest is `last`
+    (`last_moving`): None when that is the last sample, 0.0 when there is none (-1), else the
+    next sample's time, rounded to 1e-9 s (module notes)."""
+    if last == t.size - 1:
         return None
     return 0.0 if last < 0 else round(float(t[last + 1]), 9)
 
 
-__all__ = ["REST_SPEED", "REST_ACCEL", "REST_JERK", "last_moving", "arrival_time"]
+__all__ = ["REST_SPEED", "REST_ACCEL", "REST_JERK", "last_moving", "arrival_time", "arrival_after", "grid_step"]
