@@ -55,16 +55,22 @@ def _int(typingctx: Any, address: Any) -> Any:
     return types.int64(address), codegen
 
 
-@intrinsic
-def _doubles(typingctx: Any, address: Any) -> Any:
-    """An integer address as a float64 pointer."""
-    if not isinstance(address, types.Integer):
-        return None
+def _pointer(dtype: Any) -> Any:
+    """An intrinsic making an integer address a pointer to `dtype`."""
+    @intrinsic
+    def pointer(typingctx: Any, address: Any) -> Any:
+        if not isinstance(address, types.Integer):
+            return None
 
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+            return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
 
-    return types.CPointer(types.float64)(address), codegen
+        return types.CPointer(dtype)(address), codegen
+
+    return pointer
+
+
+_doubles, _longs = _pointer(types.float64), _pointer(types.int64)
 
 
 def entry_source(sig: Signature) -> str:
@@ -85,7 +91,7 @@ def entry_source(sig: Signature) -> str:
             lines.append(f"    if _int({obj} + {NDIM}) != {arg.ndim} or _int({obj} + {FLAGS}) & {arg.flags} != {arg.flags}:")
             lines.append("        return 3")
             dims = [f"_word(_word({obj} + {DIMENSIONS}) + {8 * j})" for j in range(arg.ndim)]
-            data = f"_doubles(_word({obj} + {DATA}))"
+            data = f"{'_doubles' if arg.dtype.name == 'float64' else '_longs'}(_word({obj} + {DATA}))"
             if arg.layout == "C":
                 expr = f"carray({data}, ({', '.join(dims)},))"
             else:
@@ -145,7 +151,7 @@ def object_code(kernel: Callable, sig: Signature) -> tuple[bytes, str]:
         outside the process that compiled it.
     """
     namespace: dict[str, Any] = {"carray": carray, "as_strided": as_strided, "float64": np.float64,
-                                 "_word": _word, "_int": _int, "_doubles": _doubles, "kernel": kernel,
+                                 "_word": _word, "_int": _int, "_doubles": _doubles, "_longs": _longs, "kernel": kernel,
                                  "__name__": __name__}
     exec(compile(entry_source(sig), f"<{kernel.__name__} entry>", "exec"), namespace)
     sig_entry = types.int64(types.CPointer(types.int64))

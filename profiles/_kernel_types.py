@@ -53,7 +53,7 @@ class Scalar:
 
 @dataclass(frozen=True)
 class Array:
-    """A float64 array of 1 or 2 dimensions, layout "C" (C-contiguous) or "A" (any strides)."""
+    """A float64 or int64 array of 1 or 2 dimensions, layout "C" (C-contiguous) or "A" (any strides)."""
 
     dtype: Scalar
     ndim: int
@@ -61,7 +61,7 @@ class Array:
     readonly: bool = False
 
     def __post_init__(self) -> None:
-        if self.dtype.name != "float64" or self.ndim not in (1, 2) or self.layout not in ("C", "A"):
+        if self.dtype.name not in ("float64", "int64") or self.ndim not in (1, 2) or self.layout not in ("C", "A"):
             raise TypeError(f"no machine-code slots for {self}")
 
     @property

@@ -271,7 +271,8 @@ def caller(entry: Callable[[Any], int], sig: Signature, fallback: Callable[..., 
     checks, values = [], []
     for p, arg in zip(params, sig.args):
         if isinstance(arg, Array):  # the entry checks dimensions and flags (`profiles._kernel_object`)
-            checks.append(f"type({p}) is ndarray and {p}.dtype is F8")
+            dtype = "F8" if arg.dtype.name == "float64" else "I8"  # int64 is two NumPy types, 'l' and 'q'
+            checks.append(f"type({p}) is ndarray and ({p}.dtype is {dtype} or {p}.dtype == {dtype})")
             values.append(f"id({p})")
         elif isinstance(arg, Tuple):
             checks.append(f"type({p}) is tuple and len({p}) == {len(arg.items)}")
@@ -303,7 +304,7 @@ def caller(entry: Callable[[Any], int], sig: Signature, fallback: Callable[..., 
     import numpy as np
 
     namespace: dict[str, Any] = {
-        "ndarray": np.ndarray, "F8": np.dtype(np.float64), "BOOLS": (bool, np.bool_), "struct": struct,
+        "ndarray": np.ndarray, "F8": np.dtype(np.float64), "I8": np.dtype(np.int64), "BOOLS": (bool, np.bool_), "struct": struct,
         "Slots": ctypes.c_int64 * max(n, len(sig.result_slots), 1), "pack": struct.Struct("<" + sig.arg_slots).pack_into,
         "unpack": struct.Struct("<" + sig.result_slots).unpack_from, "entry": entry, "fallback": fallback,
     }
