@@ -121,11 +121,12 @@ def _loaders():
 @pytest.fixture(scope="module")
 def recorded():
     """{kernel: (signature, callees, [arguments of its first calls])} for the kernels behind a small
-    convoy simulation, the comfort filters and the driveability measures, run on numba's dispatcher."""
+    convoy simulation, the comfort filters, the driveability measures and an acceleration grid (int64
+    run counts), run on numba's dispatcher."""
     import evaluation.driveability as driveability
     import platoon
     import profiles
-    from profiles import comfort
+    from profiles import comfort, kinematics
 
     real = _jit.jit_kernel
     calls: dict = {}
@@ -159,6 +160,7 @@ def recorded():
         comfort.weighted(a, 1e-3, "wd")
         comfort.filter_trusted(np.stack([a, -a]), 1e-3, "wk")  # rows at once: the 2-D filter
         driveability.driveability_measures(t, a)
+        kinematics.accel_grid(np.array([0.5, 1.0, 0.5]), np.array([2.0, 0.0, -2.0]), 1e-3, np.array([0.0, 1.0, 1.0]))
         driveability.min_time_gap(np.linspace(5.0, 1.0, 400), np.linspace(0.0, 12.0, 400))
         assert res.summaries
     finally:
