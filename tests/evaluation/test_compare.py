@@ -145,10 +145,11 @@ def test_unstored_response_is_an_error():
 def test_rows_without_trajectories_equal_the_stored_rows_bit_for_bit(monkeypatch):
     """run_scenario(store=False): each vehicle measured as the simulator finishes it, on one
     thread or two, gives the stored path's rows and summary exactly (fig16 at 1 ms; fig09 at
-    2 ms, where Wd is not taken; a divergent and a colliding convoy)."""
+    2 ms, where Wd is not taken, and at 5 ms, where neither Wd nor the VDV's band is; a divergent
+    and a colliding convoy)."""
     import platoon
 
-    cases = [("fig16", []), ("fig09", ["simulation.dt=0.002"]),
+    cases = [("fig16", []), ("fig09", ["simulation.dt=0.002"]), ("fig09", ["simulation.dt=0.005"]),
              ("fig07", ["platoon.controller.kp=40", "platoon.controller.kd=0.01", "platoon.vehicles=3"]),
              ("fig07", ["platoon.vehicle.standstill_gap=0.5", "platoon.controller.headway=0.1"])]
     for name, overrides in cases:
@@ -202,13 +203,18 @@ def test_evaluate_validates_each_trace_with_the_measures_messages():
 def test_rows_without_numba_kernels_are_the_same(monkeypatch):
     """Where numba is missing, the measures run as NumPy/scipy code: the same rows bit for bit."""
     import platoon
-    from evaluation import driveability
+    from evaluation import scans
+    from platoon import response
     from profiles import comfort
 
-    sc = platoon.load_scenario("fig07", overrides=["platoon.vehicles=2"])
-    compiled = c.run_scenario(sc, store=False)
-    for module, name in ((comfort, "_sos_kernel"), (comfort, "_pair_kernel"), (driveability, "_scan_kernel"),
-                         (driveability, "_gap_kernel")):
-        monkeypatch.setattr(module, name, lambda: None)
-    assert _bits(c.run_scenario(sc, store=False).rows) == _bits(compiled.rows)
-    assert _bits(c.run_scenario(sc).rows) == _bits(compiled.rows)
+    for overrides in (["platoon.vehicles=2"], ["platoon.vehicles=2", "simulation.dt=0.005"],
+                      ["platoon.controller.kp=40", "platoon.controller.kd=0.01", "platoon.vehicles=3"]):
+        sc = platoon.load_scenario("fig07", overrides=overrides)
+        compiled = c.run_scenario(sc, store=False)
+        with monkeypatch.context() as m:
+            for module, name in ((comfort, "_sos_kernel"), (comfort, "_pair_kernel"), (comfort, "_pass_kernel"),
+                                 (comfort, "_sums_kernel"), (scans, "_scan_kernel"), (scans, "_gap_kernel"),
+                                 (response, "_finish_kernel")):
+                m.setattr(module, name, lambda: None)
+            assert _bits(c.run_scenario(sc, store=False).rows) == _bits(compiled.rows), overrides
+            assert _bits(c.run_scenario(sc).rows) == _bits(compiled.rows), overrides

@@ -122,3 +122,73 @@ def test_summary_is_a_copy_and_vehicle_index_checks():
     with pytest.raises(ValueError, match="every: must be an integer >= 1, got 0"):
         res.columns(every=0)
     assert res.columns(every=10)["time_s"].size == -(-res.t.size // 10)
+
+
+def _motion_cases():
+    """(t, v, a, a_next) traces for `finish_pass`: moving to the end, a rest tail, never moving,
+    one sample, jerk-only motion at the end, and a reversing vehicle."""
+    rng = np.random.default_rng(11)
+    n = 3000
+    t = np.arange(n) * 1e-3
+    a = np.cumsum(rng.standard_normal(n)) * 0.01
+    v = np.cumsum(a) * 1e-3
+    yield t, v, a, float(a[-1] + 0.001)
+    rest = np.where(t < 2.0, 1.0, 0.0)
+    yield t, v * rest, a * rest, 0.0
+    yield t, np.zeros(n), np.zeros(n), 0.0
+    yield t[:1], np.array([0.5]), np.array([0.2]), 0.1
+    yield t, np.zeros(n), np.zeros(n), 0.5                      # only a_next's jerk moves it
+    yield t, -np.abs(v) - 0.02, a, float(a[-1])
+
+
+def test_finish_pass_compiled_numpy_and_python_agree_bit_for_bit(monkeypatch):
+    """`finish_pass` (the finished vehicle's one pass) against its NumPy path and against the
+    kernel's own Python source, and its last moving sample against `profiles.rest.last_moving`."""
+    from platoon import response
+    from profiles import rest
+
+    rng = np.random.default_rng(2)
+    got = []
+    for t, v, a, a_next in _motion_cases():
+        n = t.size
+        xi, px = np.cumsum(np.abs(v)) * 1e-3, 50.0 + np.cumsum(np.abs(v) + 0.1) * 1e-3 + rng.uniform(0, 1e-3, n)
+        x, gap = np.empty(n), np.empty(n)
+        stats, low = response.finish_pass(t, v, a, a_next, (xi, 3.0, px, 4.5, x, gap))
+        assert stats[7] == rest.last_moving(v, a, rest.grid_step(t), a_next)
+        assert np.array_equal(x, xi + 3.0) and np.array_equal(gap, (px - x) - 4.5) and low == (px - x).min()
+        assert response.finish_pass(t, v, a, a_next)[0] == stats  # no position: the same summary numbers
+        if response._finish_kernel() is not None:
+            args = (xi, 3.0, px, 4.5, v, a, a_next, rest.REST_JERK * rest.grid_step(t), rest.REST_SPEED,
+                    rest.REST_ACCEL, np.empty(n), np.empty(n))
+            assert response.finish_steps(*args) == (*stats, low)
+        got.append((stats, low, x.copy(), gap.copy()))
+    monkeypatch.setattr(response, "_finish_kernel", lambda: None)
+    for (t, v, a, a_next), (stats, low, x, gap) in zip(_motion_cases(), got):
+        n = t.size
+        xi, px = x - 3.0, gap + 4.5 + x
+        x2, gap2 = np.empty(n), np.empty(n)
+        s2, l2 = response.finish_pass(t, v, a, a_next, (x - 3.0, 3.0, (gap + 4.5) + x, 4.5, x2, gap2), np.empty(n))
+        assert s2 == stats
+        assert np.array_equal(x2, xi + 3.0)
+        assert np.array_equal(gap2, (px - x2) - 4.5) and l2 == (px - x2).min()
+
+
+def test_vehicle_summary_against_numpy_definitions():
+    """The summary's one pass against the definitions: jerk extremes and r.m.s. (the squares in
+    sample order differ from NumPy's pairwise mean in the last bits only), extremes of a and v,
+    the arrival of `profiles.rest.arrival_time`, the reversal flag."""
+    from platoon.response import vehicle_summary
+    from profiles import rest
+
+    for t, v, a, a_next in _motion_cases():
+        if t.size < 2:
+            continue
+        s = vehicle_summary(4, t, v, a, a_next, 1.5, 1e-3)
+        j = np.diff(np.r_[a, a_next]) / 1e-3
+        assert s["peak_jerk_mps3"] == np.abs(j).max()
+        assert s["rms_jerk_mps3"] == pytest.approx(np.sqrt(np.mean(j ** 2)), rel=1e-13)
+        assert s["peak_accel_mps2"] == max(a.max(), 0.0) and s["peak_decel_mps2"] == max(-a.min(), 0.0)
+        assert s["peak_speed_mps"] == v.max() and s["min_speed_mps"] == v.min()
+        assert s["arrival_time_s"] == rest.arrival_time(t, v, a, a_next)
+        assert s["reversed"] == bool(v.min() < -rest.REST_SPEED)
+        assert s["min_gap_m"] == 1.5 and not s["collided"]

@@ -163,3 +163,50 @@ def test_on_vehicle_sees_each_finished_vehicle_in_order():
             assert np.array_equal(gap, stored.gap[i])
     assert seen == [1, 2, 3, 1, 2, 3]
     assert simulate(RAMP, plat, dt=0.01).vehicle_results is None
+
+
+def _edge_cases():
+    """Convoys at the edges of the finish pass: a divergence (valid < n), a collision, a
+    reversing overshoot, a brake hold, a cruise lead without predecessor, a moving start (a
+    drive-cycle window), a coarse grid."""
+    import platoon
+
+    yield platoon.load_scenario("fig05", ["platoon.vehicles=7"]).profile, \
+        platoon.load_scenario("fig05", ["platoon.vehicles=7"]).platoon, 1e-3
+    yield profiles.ramp(accel=3.0), Platoon.uniform(4, controller=Controller.new(0.6, "none")), 1e-3
+    yield SHORT_RAMP, Platoon.uniform(3, controller=Controller(kp=4.0, kd=0.4, headway=0.3)), 1e-3
+    yield SHORT_RAMP, Platoon.uniform(3, vehicle=Vehicle(standstill="hold"),
+                                      controller=Controller(kp=4.0, kd=0.4, headway=0.3)), 1e-3
+    yield SHORT_RAMP, Platoon.uniform(3, lead="cruise"), 1e-3
+    yield profiles.cycles.load("us06", 0.01).window(20, 60), Platoon.uniform(3), 0.01
+    yield RAMP, Platoon.uniform(3, controller=Controller.new(0.6)), 0.02
+
+
+@pytest.mark.parametrize("threads", ["1", "2"])
+def test_summaries_stored_unstored_and_of_the_trajectories_agree_bit_for_bit(monkeypatch, threads):
+    """The simulator's finish pass, with trajectories kept or not, on one thread or two, is
+    `vehicle_summary` of the stored trajectories to the bit, and its min gap the stored gap's."""
+    from platoon.response import vehicle_summary
+
+    monkeypatch.setenv("PLATOON_THREADS", threads)
+    seen = set()
+    for profile, plat, dt in _edge_cases():
+        full = simulate(profile, plat, dt=dt)
+        lean = simulate(profile, plat, dt=dt, store=False)
+        assert [_hex(s) for s in full.summary()] == [_hex(s) for s in lean.summary()]
+        assert np.array_equal(full.min_gap, lean.min_gap)
+        for i, s in enumerate(full.summary()):
+            k = full.t.size if not s["diverged"] else int(np.searchsorted(full.t, s["diverged_at_s"] - 1e-12))
+            a, v = full.a[i, :k], full.v[i, :k]
+            gap = full.gap[i, :k]
+            min_gap = None if np.isnan(gap).all() else float(gap.min())
+            a_next = full.a_next[i] if k == full.t.size else (a[-1] if k else 0.0)
+            ref = vehicle_summary(i + 1, full.t[:k], v, a, a_next, min_gap, dt,
+                                  diverged_at=s["diverged_at_s"])
+            assert _hex(ref) == _hex(s), (i, s)
+            seen |= {key for key in ("diverged", "collided", "reversed") if s[key]}
+    assert seen == {"diverged", "collided", "reversed"}
+
+
+def _hex(d):
+    return {k: v.hex() if isinstance(v, float) else v for k, v in d.items()}

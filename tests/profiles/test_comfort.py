@@ -135,3 +135,83 @@ def test_vdv_on_the_default_grid_needs_no_scipy_signal():
             "comfort.vdv(np.sin(np.arange(3000) * 0.01), 1e-3); print('scipy.signal' in sys.modules)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and proc.stdout.strip() == "False"
+
+
+def _sign_changes_loop(a, dead_band):
+    """An independent count: walk the trace, remember the last side beyond the dead band."""
+    side, changes = 0, 0
+    for x in a:
+        s = 1 if x > dead_band else -1 if x < -dead_band else 0
+        if s and side and s != side:
+            changes += 1
+        side = s or side
+    return changes
+
+
+def _traces():
+    rng = np.random.default_rng(5)
+    t = np.arange(4000) * 1e-3
+    yield np.sin(2 * np.pi * 1.3 * t) * 3.0                       # crosses the comfort band
+    yield np.cumsum(rng.standard_normal(4000)) * 0.05              # a random walk
+    yield rng.standard_normal(4000) * 1e-150                       # tiny values
+    yield np.where(rng.random(4000) < 0.5, 0.0, rng.choice([0.1, -0.1, 2.5, -2.5, 0.2], 4000))  # on the thresholds
+    yield np.r_[np.zeros(10), 1.0, np.zeros(10)]                   # an impulse, short
+
+
+def test_trace_pass_is_sosfilt_summed_in_order_and_independent_counts():
+    """`trace_pass`'s one compiled pass against scipy.signal.sosfilt of each weighting, the sums
+    taken in sample order (np.cumsum), and counts by other code."""
+    from scipy import signal
+
+    for fs in (1000.0, 2000.0):
+        for a in _traces():
+            tp = comfort.trace_pass(a, 1 / fs, "band", "wd", 2.5, 0.1)
+            band = signal.sosfilt(comfort.digital_weighting("band", fs), a)
+            wd = signal.sosfilt(comfort.digital_weighting("wd", fs), a)
+            assert tp.dose_sum == float(np.cumsum(np.square(np.square(band)))[-1])
+            assert tp.square_sum == float(np.cumsum(np.square(wd))[-1])
+            assert tp.peak == a.max() and tp.outside == int(np.sum(np.abs(a) > 2.5))
+            assert tp.sign_changes == _sign_changes_loop(a, 0.1) == comfort.sign_changes(a, 0.1)
+            # and the public measures of the same trace, which share the sums
+            assert comfort.dose_of_sum(tp.dose_sum, 1 / fs) == comfort.vdv(a, 1 / fs)
+            assert comfort.rms_of_sum(tp.square_sum, a.size) == comfort.rms(comfort.weighted(a, 1 / fs, "wd"))
+
+
+def test_trace_pass_without_a_weighting_and_without_numba(monkeypatch):
+    """A weighting left out (a grid too coarse for it) is None; the NumPy path (no kernels) gives
+    the compiled pass's numbers bit for bit."""
+    a = next(_traces())
+    compiled = comfort.trace_pass(a, 1e-3, "band", "wd", 2.5, 0.1)
+    only_band = comfort.trace_pass(a, 1e-3, "band", None, 2.5, 0.1)
+    assert only_band.square_sum is None and only_band.dose_sum == compiled.dose_sum
+    assert only_band[2:] == compiled[2:]
+    neither = comfort.trace_pass(a, 1e-3, None, None, 2.5, 0.1)
+    assert neither.dose_sum is None and neither.square_sum is None and neither[2:] == compiled[2:]
+    want = [(comfort.trace_pass(a, 1e-3, "band", "wd", 2.5, 0.1), comfort.power_sums(a)) for a in _traces()]
+    for name in ("_pass_kernel", "_sums_kernel", "_sos_kernel", "_pair_kernel"):
+        monkeypatch.setattr(comfort, name, lambda: None)
+    got = [(comfort.trace_pass(a, 1e-3, "band", "wd", 2.5, 0.1), comfort.power_sums(a)) for a in _traces()]
+    assert got == want
+
+
+def test_compiled_pass_and_sums_are_their_python_source_bit_for_bit():
+    """The kernels run as Python (what NUMBA_DISABLE_JIT runs) give the machine code's numbers."""
+    if comfort._pass_kernel() is None:
+        pytest.skip("numba not available")
+    sa, sb = comfort._sections("band", 1000.0), comfort._sections("wd", 1000.0)
+    for a in _traces():
+        a = a[:1500]
+        assert comfort._pass_kernel()(sa, sb, a, 2.5, 0.1) == comfort.trace_pass_steps(sa, sb, a, 2.5, 0.1)
+        assert comfort._sums_kernel()(a) == comfort.power_sums_steps(a)
+
+
+def test_power_sums_dose_and_rms_of_closed_forms():
+    """Sums in sample order against exact sums (math.fsum) and closed forms: a sine of amplitude
+    A over whole periods has mean square A^2 / 2 and mean fourth power 3 A^4 / 8."""
+    t = np.arange(100_000) * 1e-3
+    a = 2.0 * np.sin(2 * np.pi * 0.5 * t)
+    s4, s2 = comfort.power_sums(a)
+    assert s2 == pytest.approx(math.fsum(a * a), rel=1e-13) and s4 == pytest.approx(math.fsum(a**4), rel=1e-13)
+    assert comfort.rms(a) == pytest.approx(2.0 / math.sqrt(2), rel=1e-12)
+    assert comfort.dose(a, 1e-3) == pytest.approx((3 * 2.0**4 / 8 * 100.0) ** 0.25, rel=1e-12)
+    assert comfort.power_sums(np.zeros(0)) == (0.0, 0.0)
