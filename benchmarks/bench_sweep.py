@@ -12,8 +12,10 @@
    LocalCluster, in alternating rounds: the difference per case against the case's own cost
    (target <= 10 %); 10 000 cases (``--quick``: 1000).
 3. Study: a gains x headway x profile sweep at 1 ms behind the paper's five-vehicle convoy on a
-   LocalCluster of 2 workers, start-up included (target 10 000 cases in <= 2 min on 2 cores);
-   ``--quick`` runs 500 of its cases and extrapolates.
+   LocalCluster of 2 workers (target 10 000 cases in <= 2 min on 2 cores, start-up included):
+   the cluster's start-up (worker processes, imports, a warm-up sweep) timed on its own, then
+   the cases, in wall time and in the workers' CPU time (a shared machine's other load left
+   out); ``--quick`` runs 500 of its cases and extrapolates their per-case time.
 4. Memory: the driver's peak resident memory (VmHWM, a fresh process) generating every case and
    its id for a 10^6-case spec (``evaluation.sweep.engine.count_ids``: the driver's own work of a
    run, lazily chunk by chunk), against 10^4 cases: O(chunks in flight) means the same memory
@@ -128,6 +130,11 @@ def overhead() -> None:
           f"cluster {', '.join(f'{1e3 * x:.2f}' for x in t_dask)}")
 
 
+def _worker_cpu(client) -> float:
+    """CPU time [s] the workers of `client` have used so far, summed (time.process_time on each)."""
+    return sum(client.run(time.process_time).values())
+
+
 def study() -> None:
     from evaluation import sweep
 
@@ -137,16 +144,32 @@ def study() -> None:
                                       "profile.kind": ["ramp", "smooth"]}, "stability": "fast"}
     n_full = 25 * 20 * 10 * 2
     spec = full
-    if QUICK:  # a 500-case slice of the same study: 25 x 10 gains at two headways, both profiles
+    if QUICK:  # a 500-case slice of the same study: 25 x 10 gains at one headway, both profiles
         spec = {**full, "axes": {**full["axes"], "platoon.controller.kd": {"logspace": [0.2, 3.2, 10]},
                                  "platoon.controller.headway": [0.6], "profile.kind": ["ramp", "smooth"]}}
+    # the cluster `evaluation sweep` starts (engine.WORKER_CONFIG, one thread a worker), started and
+    # warmed here so that start-up (imports, the kernels' machine code loaded) is timed on its own:
+    # a slice's per-case time extrapolates, its start-up does not
     t0 = time.perf_counter()
-    df = sweep.run(spec, scheduler="local", workers=2)
-    t = time.perf_counter() - t0
+    cluster, client = _cluster(2)
+    try:
+        _warm(cluster.scheduler_address)
+        t_start = time.perf_counter() - t0
+        cpu0 = _worker_cpu(client)
+        t0 = time.perf_counter()
+        df = sweep.run(spec, scheduler=cluster.scheduler_address)
+        t = time.perf_counter() - t0
+        cpu = _worker_cpu(client) - cpu0
+    finally:
+        client.close()
+        cluster.close()
     n = len(df)
-    print(f"  {n} cases (5 vehicles, 1 ms, gains x headway x profile) on 2 workers: {t:.1f} s, start-up included "
-          f"({1e3 * t / n:.1f} ms a case)" + (f"; {n_full} cases extrapolated: {t * n_full / n:.0f} s"
-                                             if n != n_full else "") + " (target <= 120 s)")
+    print(f"  start-up (2 worker processes, imports, a warm-up sweep): {t_start:.1f} s")
+    print(f"  {n} cases (5 vehicles, 1 ms, gains x headway x profile) on 2 workers: {t:.1f} s "
+          f"({1e3 * t / n:.1f} ms a case; worker CPU {1e3 * cpu / n:.1f} ms a case, summed over both)")
+    total = t_start + t * n_full / n
+    print(f"  {n_full} cases" + (" extrapolated" if n != n_full else "") + f": {total:.0f} s with start-up "
+          f"(target <= 120 s); by CPU time alone, {cpu * n_full / n / 2:.0f} s on 2 cores")
     print(f"  failed cases: {int(df['error'].notna().sum())}; collided: {int(df['collided'].fillna(False).sum())}")
 
 
