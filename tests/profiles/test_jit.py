@@ -57,6 +57,26 @@ def scale_signature(types):
                       types.Array(types.float64, 2, "C"))
 
 
+def _inner(x, k):
+    """A callee, found by its global name."""
+    return x[k] * x[k] - 0.5
+
+
+def outer(x):
+    """A kernel calling `_inner`."""
+    s = 0.0
+    for k in range(x.shape[0]):
+        s += _inner(x, k)
+    return s
+
+
+def _vector(types):
+    return types.Array(types.float64, 1, "C", readonly=True)
+
+
+CALLEES = ((_inner, lambda types: types.float64(_vector(types), types.int64)),)
+
+
 def _mixed_args(rng, rows=3, cols=5, flag=True, b=None):
     a = rng.normal(size=(rows, cols))
     a.setflags(write=False)
@@ -235,6 +255,21 @@ def test_a_miss_compiles_with_numba_and_the_next_call_loads_the_object(cache):
     assert loaded(x, 1.5, outs[0]) is None and not hasattr(loaded, "overloads")
     scale(x, 1.5, outs[1])
     assert _same(outs[0], outs[1])
+
+
+def test_a_kernel_with_callees_is_cached_with_them(cache):
+    """`callees` are compiled first and seen by their global names: the object holds them, and
+    the key names them (a callee of another signature is another key)."""
+    signature = lambda types: types.float64(_vector(types))  # noqa: E731
+    first = _jit.jit_kernel(outer, signature, callees=CALLEES)[0]
+    loaded = _jit.jit_kernel(outer, signature, callees=CALLEES)[0]
+    assert hasattr(first, "overloads") and not hasattr(loaded, "overloads")
+    x = np.random.default_rng(8).normal(size=1001)
+    assert _same(loaded(x), first(x)) and _same(loaded(x), outer(x))
+    sig = _machine_code.mirror(signature)
+    other = ((_inner, lambda types: types.float64(types.Array(types.float64, 1, "A", readonly=True), types.int64)),)
+    assert (_machine_code.key(outer, sig, [(c, _machine_code.mirror(s)) for c, s in CALLEES])
+            != _machine_code.key(outer, sig, [(c, _machine_code.mirror(s)) for c, s in other]))
 
 
 def test_arguments_the_entry_does_not_take_get_numbas_answer(cache):
