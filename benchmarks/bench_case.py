@@ -1,38 +1,49 @@
-"""Benchmark of one sweep case, simulate + every driveability measure and score (issue 14, item 6).
+"""Benchmark of one sweep case, simulate + every driveability measure and score (issue 14, items 6 and 14).
 
-    python benchmarks/bench_case.py [--repeat N] [--scenarios fig16 fig09 ...]
+    python benchmarks/bench_case.py [--repeat N] [--scenarios fig16 fig09 ...] [--rev REV | --no-rev]
 
 A case is what a sweep runs for each point of its design space: `platoon.simulate` of a packaged
 scenario at its dt, `evaluation.compare.evaluate` (every measure and score of every vehicle) and
-`convoy_summary`. Two ways, timed in alternation in the same run (`_timing.paired_times`), on
-one core (PLATOON_THREADS=1, as the sweep's workers run):
+`convoy_summary`. Three ways, timed in alternation in the same run (round by round: old, rev,
+new), on one core (PLATOON_THREADS=1, as the sweep's workers run):
 
 old
-    the per-case path as it was before this change, rebuilt here: trajectories stored, the
-    limits file read and parsed for every case, every measure validating its trace again
-    (the public `evaluation.driveability` functions one by one), the VDV's filters designed for
-    every trace, filtered by `scipy.signal.sosfilt` and raised to the fourth power by NumPy's
-    ``aw**4``;
+    the per-case path before issue 14's work, rebuilt here: trajectories stored, the limits file
+    read and parsed for every case, every measure validating its trace again (the public
+    `evaluation.driveability` functions one by one), the VDV's filters designed for every trace,
+    filtered by `scipy.signal.sosfilt` and raised to the fourth power by NumPy's ``aw**4``;
+rev
+    `evaluation.compare.run_scenario(..., store=False)` of a former revision (``--rev``, default
+    cef88f4: each vehicle measured as it finishes, band and Wd filtered into arrays by one
+    compiled pass, then a dozen NumPy passes for the summary and the sums), its packages
+    extracted from git and run in a child process that times each call itself (wall and CPU)
+    and sends its rows back;
 new
-    `evaluation.compare.run_scenario(..., store=False)`: no trajectories, each vehicle measured as
-    the simulator finishes it (`compare.VehicleMeasurer`), each trace validated once, the limits
-    parsed once per process, filters designed once per sample rate, band and Wd filtered in one
-    compiled pass, the index scans compiled.
+    `run_scenario(..., store=False)` of this tree: per vehicle, the recursion, one compiled pass
+    for its position, gap and summary numbers (`platoon.response.finish_pass`), one for the
+    filters' sums, the comfort band and the sign reversals without storing the filtered traces
+    (`profiles.comfort.trace_pass`), and the short early-stopping scans.
 
-Prints, per scenario, the median [ms] of each, the ratio of the medians, the fastest round of
-each [ms] (on a shared machine, the least disturbed), the median CPU time of each (the same
-rounds again, timed by time.process_time: without the waits for a busy core), and whether the rows and the convoy
-summary are the same to the bit; where they are not, the keys that differ and the largest
-relative difference (the VDV's a^4 is now (a^2)^2, exact IEEE products, where NumPy's ``aw**4``
-calls a pow() whose last bit depends on the CPU: a VDV may differ in its last bit).
+Prints, per scenario, the median wall time [ms] of each, the ratios to new, the fastest round of
+each (on a shared machine, the least disturbed), the median CPU time of each (time.process_time
+of the process that ran it: without the waits for a busy core), and whether the rows and the
+convoy summary are the same to the bit as new's; where they are not, the keys that differ and
+the largest relative difference. Expected differences: the VDV's a^4 is (a^2)^2, exact IEEE
+products, where old's ``aw**4`` calls a pow() whose last bit depends on the CPU; and new sums
+eq. (4)'s a^4, Wd's squares and the jerk's squares in sample order where old and rev used
+NumPy's pairwise sums (relative 1e-14, `profiles.comfort` module notes).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
+import subprocess
 import sys
+import tarfile
+import tempfile
 from importlib import resources
 from pathlib import Path
 import time
@@ -50,7 +61,6 @@ from evaluation import compare  # noqa: E402
 from evaluation import driveability as d  # noqa: E402
 from evaluation import scoring  # noqa: E402
 from profiles import comfort  # noqa: E402
-from _timing import paired_times  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 
 # ------------------------------------------------------------------------------- the old path
@@ -150,41 +160,131 @@ def differences(old: tuple[list, dict], new: tuple[list, dict]) -> dict[str, flo
     return out
 
 
-def cpu_times(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, list[float]]:
-    """As `_timing.paired_times`, in CPU time of this process [s] (time.process_time): on a shared
-    machine it leaves out the time the process waited for a core."""
-    times: dict[str, list[float]] = {name: [] for name in fns}
-    for _ in range(repeat):
-        for name, fn in fns.items():
-            t0 = time.process_time()
-            fn()
-            times[name].append(time.process_time() - t0)
-    return {name: sorted(ts) for name, ts in times.items()}
+ROOT = Path(__file__).resolve().parents[1]
+#: The revision before the fused passes (the brief's 34-42 ms a fig16 case).
+DEFAULT_REV = "cef88f4"
+
+_SERVER = r"""
+import json, os, sys, time
+os.environ["PLATOON_THREADS"] = "1"
+import platoon
+from evaluation import compare
+
+def bits(x):
+    if isinstance(x, float):
+        return {"f": x.hex()}
+    if isinstance(x, dict):
+        return {k: bits(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [bits(v) for v in x]
+    return x
+
+scenarios = {}
+for line in sys.stdin:
+    name = line.strip()
+    sc = scenarios.get(name) or scenarios.setdefault(name, platoon.load_scenario(name))
+    w0, c0 = time.perf_counter(), time.process_time()
+    res = compare.run_scenario(sc, store=False)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    print(json.dumps({"wall": wall, "cpu": cpu, "rows": bits([list(res.rows), res.summary])}), flush=True)
+"""
+
+
+class Former:
+    """A former revision's `run_scenario(store=False)` in a child process: `case(name)` runs one
+    case there and returns (wall [s], CPU [s], (rows, summary))."""
+
+    def __init__(self, rev: str, folder: Path) -> None:
+        archive = folder / "rev.tar"
+        with open(archive, "wb") as f:
+            subprocess.run(["git", "-C", str(ROOT), "archive", rev, "profiles", "platoon", "evaluation", "scenarios"],
+                           stdout=f, check=True)
+        with tarfile.open(archive) as tar:
+            tar.extractall(folder, filter="data")
+        env = {**os.environ, "PYTHONPATH": str(folder), "PLATOON_THREADS": "1"}
+        self.proc = subprocess.Popen([sys.executable, "-c", _SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     text=True, cwd=str(folder), env=env)
+
+    def case(self, name: str) -> tuple[float, float, tuple[list, dict]]:
+        self.proc.stdin.write(name + "\n")
+        self.proc.stdin.flush()
+        got = json.loads(self.proc.stdout.readline())
+        rows, summary = _unbits(got["rows"])
+        return got["wall"], got["cpu"], (rows, summary)
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait(timeout=30)
+
+
+def _unbits(x: Any) -> Any:
+    if isinstance(x, dict) and set(x) == {"f"}:
+        return float.fromhex(x["f"])
+    if isinstance(x, dict):
+        return {k: _unbits(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_unbits(v) for v in x]
+    return x
+
+
+def timed(fn: Callable[[], Any]) -> tuple[float, float, Any]:
+    """(wall [s], CPU time of this process [s], fn's result) of one call."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return time.perf_counter() - w0, time.process_time() - c0, out
+
+
+def _agreement(ref: tuple[list, dict], new: tuple[list, dict]) -> str:
+    diff = differences(ref, new)
+    return "yes" if not diff else "no: " + ", ".join(f"{k} (rel {v:.1e})" for k, v in sorted(diff.items()))
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=9, help="rounds (median reported)")
     ap.add_argument("--scenarios", nargs="+", default=["fig16", "fig09"])
+    ap.add_argument("--rev", default=DEFAULT_REV, help="former revision timed as 'rev' (git)")
+    ap.add_argument("--no-rev", action="store_true", help="time old and new only")
     args = ap.parse_args(argv)
-    print(f"one case: simulate + evaluate + convoy_summary, PLATOON_THREADS=1, median of {args.repeat} paired rounds")
-    print("wall: median and fastest round [ms]; cpu: median CPU time of the process [ms]")
-    print(f"{'scenario':>9} {'samples':>8} {'old [ms]':>9} {'new [ms]':>9} {'ratio':>6} {'old min':>8} {'new min':>8}"
-          f" {'old cpu':>8} {'new cpu':>8} {'ratio':>6}  identical")
+    with tempfile.TemporaryDirectory() as tmp:
+        former = None if args.no_rev else Former(args.rev, Path(tmp))
+        try:
+            _run(args, former)
+        finally:
+            if former is not None:
+                former.close()
+
+
+def _run(args: argparse.Namespace, former: "Former | None") -> None:
+    ways = ("old", "rev", "new") if former is not None else ("old", "new")
+    print(f"one case: simulate + evaluate + convoy_summary, PLATOON_THREADS=1, {args.repeat} rounds "
+          f"({', '.join(ways)} in turn){f'; rev = {args.rev}' if former else ''}")
+    print("wall: median and fastest round [ms]; cpu: median CPU time of the process that ran it [ms]; "
+          "x: ratio to new")
     for name in args.scenarios:
         sc = platoon.load_scenario(name)
-        old, new = old_case(sc), new_case(sc)  # also warms numba's caches and the limits
-        diff = differences(old, new)
-        fns = {"old": lambda sc=sc: old_case(sc), "new": lambda sc=sc: new_case(sc)}
-        times = paired_times(fns, repeat=args.repeat)
-        cpu = {k: v[len(v) // 2] * 1e3 for k, v in cpu_times(fns, args.repeat).items()}
-        med = {k: v[len(v) // 2] * 1e3 for k, v in times.items()}
-        low = {k: v[0] * 1e3 for k, v in times.items()}  # the least disturbed round of a shared machine
-        same = "yes" if not diff else "no: " + ", ".join(f"{k} (rel {v:.1e})" for k, v in sorted(diff.items()))
+        fns: dict[str, Callable[[], tuple[float, float, Any]]] = {
+            "old": lambda sc=sc: timed(lambda: old_case(sc)), "new": lambda sc=sc: timed(lambda: new_case(sc))}
+        if former is not None:
+            fns["rev"] = lambda name=name: former.case(name)
+        results = {way: fns[way]()[2] for way in ways}  # warms numba's caches, the limits, the child's kernels
+        wall: dict[str, list[float]] = {way: [] for way in ways}
+        cpu: dict[str, list[float]] = {way: [] for way in ways}
+        for _ in range(args.repeat):
+            for way in ways:
+                w, c, _ = fns[way]()
+                wall[way].append(w)
+                cpu[way].append(c)
+        med = {w: sorted(v)[len(v) // 2] * 1e3 for w, v in wall.items()}
+        low = {w: min(v) * 1e3 for w, v in wall.items()}
+        cmed = {w: sorted(v)[len(v) // 2] * 1e3 for w, v in cpu.items()}
         n = round(sc.duration / sc.dt) + 1
-        print(f"{name:>9} {n:>8} {med['old']:9.1f} {med['new']:9.1f} {med['old'] / med['new']:6.1f} "
-              f"{low['old']:8.1f} {low['new']:8.1f} {cpu['old']:8.1f} {cpu['new']:8.1f} {cpu['old'] / cpu['new']:6.1f}"
-              f"  {same}")
+        print(f"{name} ({n} samples x {sc.platoon.n} vehicles)")
+        print(f"  {'':4} {'wall [ms]':>10} {'x':>6} {'fastest':>8} {'x':>6} {'cpu [ms]':>9} {'x':>6}  rows as new's")
+        for way in ways:
+            same = "" if way == "new" else _agreement(results[way], results["new"])
+            print(f"  {way:4} {med[way]:10.1f} {med[way] / med['new']:6.2f} {low[way]:8.1f} {low[way] / low['new']:6.2f} "
+                  f"{cmed[way]:9.1f} {cmed[way] / cmed['new']:6.2f}  {same}")
 
 
 if __name__ == "__main__":
