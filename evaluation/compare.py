@@ -63,8 +63,22 @@ def _request_time(t: np.ndarray, lead: Any) -> float:
     """`request_time` from the grid t [s] and the lead profile on it (None: the first sample)."""
     if lead is None or np.shape(lead.v) != t.shape:
         return float(t[0])
-    moving = np.flatnonzero((np.asarray(lead.v) != 0.0) | (np.asarray(lead.a) != 0.0))
-    return float(t[max(int(moving[0]) - 1, 0)]) if moving.size else float(t[0])
+    first = _first_departure(np.asarray(lead.v), np.asarray(lead.a))
+    return float(t[max(first - 1, 0)]) if first >= 0 else float(t[0])
+
+
+def _first_departure(v: np.ndarray, a: np.ndarray) -> int:
+    """The first sample where v [m/s] or a [m/s^2] is not exactly zero, -1 if none: searched in
+    growing chunks from the start, since a lead departs within its first samples or after an idle
+    of seconds, not after a whole trace (a sweep asks once a case)."""
+    lo, step = 0, 256
+    while lo < v.size:
+        hi = min(v.size, lo + step)
+        idx = np.flatnonzero((v[lo:hi] != 0.0) | (a[lo:hi] != 0.0))
+        if idx.size:
+            return lo + int(idx[0])
+        lo, step = hi, 4 * step
+    return -1
 
 
 class VehicleMeasures(NamedTuple):

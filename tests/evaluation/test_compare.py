@@ -218,3 +218,13 @@ def test_rows_without_numba_kernels_are_the_same(monkeypatch):
                 m.setattr(module, name, lambda: None)
             assert _bits(c.run_scenario(sc, store=False).rows) == _bits(compiled.rows), overrides
             assert _bits(c.run_scenario(sc).rows) == _bits(compiled.rows), overrides
+
+
+@pytest.mark.parametrize("n, k", [(10, -1), (1000, 0), (1000, 999), (100_000, 256), (100_000, 5000), (5, 3)])
+def test_first_departure_in_chunks_is_the_first_nonzero_sample(n, k):
+    """`request_time`'s chunked search finds what one pass over the whole lead finds."""
+    v, a = np.zeros(n), np.zeros(n)
+    if k >= 0:
+        (a if k % 2 else v)[k] = 1e-300
+    ref = np.flatnonzero((v != 0.0) | (a != 0.0))
+    assert c._first_departure(v, a) == (int(ref[0]) if ref.size else -1)
