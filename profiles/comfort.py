@@ -405,16 +405,22 @@ def trace_pass_steps(sa, sb, x, limit, dead_band):
     kernel of `trace_pass`): x filtered by the sections sa (2 of them, the band) and sb (3, Wd) as
     `sos_pair_steps` does, operation for operation, but summed instead of stored.
 
+    The sections whose numerator is 1 - 2 z^-1 + z^-2 (the band's second, Wd's third: the
+    high-pass double zero at z = 1) or starts with 1 (Wd's second) are stepped without those
+    multiplications by 1 and -2, which are exact: the same bits in fewer operations (the loop is
+    bound by its floating-point operations, not by the filters' latency). `trace_pass` checks
+    that the sections have that form (`_unit_numerators`) before it calls this kernel.
+
     Returns (s4, s2, peak, outside, changes): the sum of (yb^2)^2 of the first filter's output
     and the sum of yw^2 of the second's, in sample order (`power_sums_steps`' order); max x; the
     samples with |x| > limit; the changes of sign between x > dead_band and x < -dead_band
     (`sign_changes`).
     """
     p00, p01, p02, q01, q02 = sa[0, 0], sa[0, 1], sa[0, 2], sa[0, 4], sa[0, 5]
-    p10, p11, p12, q11, q12 = sa[1, 0], sa[1, 1], sa[1, 2], sa[1, 4], sa[1, 5]
+    q11, q12 = sa[1, 4], sa[1, 5]  # numerator (1, -2, 1)
     b00, b01, b02, a01, a02 = sb[0, 0], sb[0, 1], sb[0, 2], sb[0, 4], sb[0, 5]
-    b10, b11, b12, a11, a12 = sb[1, 0], sb[1, 1], sb[1, 2], sb[1, 4], sb[1, 5]
-    b20, b21, b22, a21, a22 = sb[2, 0], sb[2, 1], sb[2, 2], sb[2, 4], sb[2, 5]
+    b11, b12, a11, a12 = sb[1, 1], sb[1, 2], sb[1, 4], sb[1, 5]  # numerator (1, b11, b12)
+    a21, a22 = sb[2, 4], sb[2, 5]  # numerator (1, -2, 1)
     u00 = u01 = u10 = u11 = 0.0
     z00 = z01 = z10 = z11 = z20 = z21 = 0.0
     s4 = 0.0
@@ -430,9 +436,9 @@ def trace_pass_steps(sa, sb, x, limit, dead_band):
         u00 = p01 * x_cur - q01 * x_new + u01
         u01 = p02 * x_cur - q02 * x_new
         x_cur = x_new
-        x_new = p10 * x_cur + u10
-        u10 = p11 * x_cur - q11 * x_new + u11
-        u11 = p12 * x_cur - q12 * x_new
+        x_new = x_cur + u10
+        u10 = -2.0 * x_cur - q11 * x_new + u11
+        u11 = x_cur - q12 * x_new
         sq = x_new * x_new
         s4 += sq * sq
         x_cur = x0
@@ -440,13 +446,13 @@ def trace_pass_steps(sa, sb, x, limit, dead_band):
         z00 = b01 * x_cur - a01 * x_new + z01
         z01 = b02 * x_cur - a02 * x_new
         x_cur = x_new
-        x_new = b10 * x_cur + z10
+        x_new = x_cur + z10
         z10 = b11 * x_cur - a11 * x_new + z11
         z11 = b12 * x_cur - a12 * x_new
         x_cur = x_new
-        x_new = b20 * x_cur + z20
-        z20 = b21 * x_cur - a21 * x_new + z21
-        z21 = b22 * x_cur - a22 * x_new
+        x_new = x_cur + z20
+        z20 = -2.0 * x_cur - a21 * x_new + z21
+        z21 = x_cur - a22 * x_new
         s2 += x_new * x_new
         if x0 > peak:
             peak = x0
@@ -472,6 +478,18 @@ def _pass_kernel():
         return types.Tuple((f8, f8, f8, i8, i8))(sec, sec, types.Array(f8, 1, "A", readonly=True), f8, f8)
 
     return jit_kernel(trace_pass_steps, signature)[0]
+
+
+@lru_cache(maxsize=32)
+def _unit_numerators(first: str, second: str, fs: float) -> bool:
+    """Whether the sections of `first` and `second` at fs [Hz] have the form `trace_pass_steps`
+    takes: 2 and 3 sections, the second numerator of `first` and the third of `second` (1, -2, 1),
+    the second of `second` starting with 1 (the bilinear band and Wd at every rate tried, 320 Hz
+    to 2.5 kHz: the gain goes into the first section, the high-pass double zero at z = 1 into the
+    last); checked once per rate."""
+    sa, sb = _sections(first, fs), _sections(second, fs)
+    return (sa.shape[0] == 2 and sb.shape[0] == 3 and tuple(sa[1, :3]) == (1.0, -2.0, 1.0)
+            and sb[1, 0] == 1.0 and tuple(sb[2, :3]) == (1.0, -2.0, 1.0))
 
 
 class TracePass(NamedTuple):
@@ -502,7 +520,7 @@ def trace_pass(a: np.ndarray, dt: float, first: str | None, second: str | None, 
     sa = None if first is None else _sections(first, 1.0 / dt)
     sb = None if second is None else _sections(second, 1.0 / dt)
     kernel = None
-    if sa is not None and sb is not None and sa.shape[0] == 2 and sb.shape[0] == 3 and a.ndim == 1:
+    if sa is not None and sb is not None and a.ndim == 1 and _unit_numerators(first, second, 1.0 / dt):
         kernel = _pass_kernel()
     if kernel is not None:
         s4, s2, peak, outside, changes = kernel(sa, sb, np.asarray(a, dtype=np.float64), float(limit),
