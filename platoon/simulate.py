@@ -9,13 +9,18 @@ its discretisation (exact ZOH of the lag, the delay an exact shift of m = phi / 
 feedforward filter) are described in `platoon.zoh`; the result is exactly the discrete system that
 ``tests/platoon/test_crosscheck.py`` simulates with `scipy.signal.dlsim` and python-control.
 
-While vehicle i + 1 is stepped, vehicle i's absolute position, its gap to its predecessor and its
-summary (`platoon.response.vehicle_summary`) are computed on a worker thread
-(`platoon.threads`): the compiled code releases the GIL, and scratch arrays alternate between
-even and odd vehicles, vehicle i waiting for the finish of vehicle i - 2 before reusing them, so
-the threads never share an array that either writes. Results are bit for bit those of one thread.
+While vehicle i + 1 is stepped, vehicle i's absolute position, its gap to its predecessor and the
+numbers of its summary are computed on a worker thread (`platoon.threads`), in one compiled pass
+over its samples (`platoon.response.finish_pass`, the pass behind `vehicle_summary` too; one
+pass instead of a NumPy pass per quantity, which cost as much as the recursion itself): the
+compiled code releases the GIL, and scratch arrays alternate between even and odd vehicles,
+vehicle i waiting for the finish of vehicle i - 2 before reusing them, so the threads never
+share an array that either writes. Results are bit for bit those of one thread.
 ``on_vehicle`` runs there too, as each vehicle finishes, on its samples while they are still in
-cache: a sweep measures every vehicle that way without storing any trajectory.
+cache: a sweep measures every vehicle that way without storing any trajectory. Stepping two
+vehicles in lockstep in one loop (vehicle i at sample k needs only vehicle i - 1's state at k)
+or fusing the finish pass into the recursion's loop was measured and gains nothing: each loop is
+bound by its floating-point operations, not by the latency of its dependency chain.
 
 Why not one `lfilter` over the closed-loop transfer function U = D / (D + z^-m S) R (D the
 plant's denominator (1 - 1/z)^2 (1 - p/z)): its coefficients sum to O(kP dt^3) while their
