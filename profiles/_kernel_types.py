@@ -16,7 +16,6 @@ machine code reads the data pointer, shape and strides from it); a float64 as it
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 from typing import Any
 
 #: Offsets [bytes] in NumPy's array object (PyArrayObject_fields, after the 16-byte object
@@ -29,11 +28,32 @@ DATA, NDIM, DIMENSIONS, STRIDES, FLAGS = 16, 24, 32, 40, 64
 C_CONTIGUOUS, ALIGNED, WRITEABLE = 0x1, 0x100, 0x400
 
 
-@dataclass(frozen=True)
-class Scalar:
+class _Value:
+    """Equality and hashing by the fields (plain classes: a dataclass costs a command's start-up
+    ~3 ms apiece)."""
+
+    __slots__ = ()
+
+    def _fields(self) -> tuple:
+        return tuple(getattr(self, n) for n in self.__slots__)
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other._fields() == self._fields()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, self._fields()))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}{self._fields()!r}"
+
+
+class Scalar(_Value):
     """float64, int64/intp or boolean."""
 
-    name: str
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
 
     @property
     def slots(self) -> str:
@@ -51,17 +71,14 @@ class Scalar:
         return Signature(self, tuple(_check(a) for a in args))
 
 
-@dataclass(frozen=True)
-class Array:
+class Array(_Value):
     """A float64 or int64 array of 1 or 2 dimensions, layout "C" (C-contiguous) or "A" (any strides)."""
 
-    dtype: Scalar
-    ndim: int
-    layout: str = "A"
-    readonly: bool = False
+    __slots__ = ("dtype", "ndim", "layout", "readonly")
 
-    def __post_init__(self) -> None:
-        if self.dtype.name not in ("float64", "int64") or self.ndim not in (1, 2) or self.layout not in ("C", "A"):
+    def __init__(self, dtype: Scalar, ndim: int, layout: str = "A", readonly: bool = False):
+        self.dtype, self.ndim, self.layout, self.readonly = dtype, ndim, layout, readonly
+        if not isinstance(dtype, Scalar) or self.dtype.name not in ("float64", "int64") or self.ndim not in (1, 2) or self.layout not in ("C", "A"):
             raise TypeError(f"no machine-code slots for {self}")
 
     @property
@@ -80,14 +97,13 @@ class Array:
         return types.Array(self.dtype.numba(types), self.ndim, self.layout, readonly=self.readonly)
 
 
-@dataclass(frozen=True)
-class Tuple:
+class Tuple(_Value):
     """A tuple of scalars (UniTuple: all of one type)."""
 
-    items: tuple[Scalar, ...]
-    uniform: bool = False
+    __slots__ = ("items", "uniform")
 
-    def __post_init__(self) -> None:
+    def __init__(self, items: tuple[Scalar, ...], uniform: bool = False):
+        self.items, self.uniform = items, uniform
         if not all(isinstance(t, Scalar) for t in self.items):
             raise TypeError("tuples of scalars only")
 
@@ -107,10 +123,10 @@ class Tuple:
         return Signature(self, tuple(_check(a) for a in args))
 
 
-@dataclass(frozen=True)
-class Void:
+class Void(_Value):
     """No result."""
 
+    __slots__ = ()
     slots = ""
 
     def __str__(self) -> str:
@@ -123,12 +139,13 @@ class Void:
         return Signature(self, tuple(_check(a) for a in args))
 
 
-@dataclass(frozen=True)
-class Signature:
+class Signature(_Value):
     """result(args): what a kernel takes and returns."""
 
-    result: Scalar | Tuple | Void
-    args: tuple[Scalar | Array | Tuple, ...]
+    __slots__ = ("result", "args")
+
+    def __init__(self, result: Scalar | Tuple | Void, args: tuple[Scalar | Array | Tuple, ...]):
+        self.result, self.args = result, args
 
     def __str__(self) -> str:
         return f"{self.result}({', '.join(map(str, self.args))})"
