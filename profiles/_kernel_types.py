@@ -198,5 +198,5 @@ TYPES = _Types()
 
 
 def usable() -> bool:
-    """Whether the slot layout holds on this interpreter: 64-bit pointers and integers."""
-    return sys.maxsize == 2**63 - 1
+    """Whether the slot layout holds on this interpreter: 64-bit pointers and integers, little-endian."""
+    return sys.maxsize == 2**63 - 1 and sys.byteorder == "little"
