@@ -371,29 +371,51 @@ class PeakJerkLP:
         return m.solution(ocp, T, lp.x[3 * n:4 * n], lp.status, lp.iterations, lp.solve_time_s, value, {"lp": lp})
 
 
+def _expm_stack(a: np.ndarray) -> np.ndarray:
+    """exp of each matrix of a stack (K, m, m) of small matrices, by scaling and squaring.
+
+    Each matrix is scaled by a power of two to an infinity norm <= 1/4, its exponential summed
+    as the Taylor polynomial of degree 16 (Horner form; the remainder is below 0.25^17 / 17!
+    ~ 5e-25 relative) and squared back (Higham, "Functions of Matrices", SIAM 2008, sec. 10.3).
+    Written out rather than `scipy.linalg.expm` because that call cost 6-12 ms apiece on the
+    shared benchmark machine (its BLAS threads woken for a 4 x 4 product; 0.1 ms with one
+    thread), against ~0.1 ms here for a whole mesh's matrices in one batch.
+    """
+    a = np.asarray(a, dtype=float)
+    norm = np.abs(a).sum(axis=2).max(axis=1)
+    with np.errstate(divide="ignore"):
+        s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.25))).astype(int)
+    x = a * np.ldexp(1.0, -s)[:, None, None]  # exact: a power of two
+    eye = np.broadcast_to(np.eye(a.shape[1]), a.shape)
+    e = eye.copy()
+    for k in range(16, 0, -1):
+        e = eye + (x @ e) / k
+    for r in range(int(s.max(initial=0))):
+        more = s > r
+        e[more] = e[more] @ e[more]
+    return e
+
+
 def _filter_maps(h: np.ndarray) -> np.ndarray:
     """Exact discrete maps of the 1 Hz high-pass driven by a(t) = a_k + u_k tau, per interval.
 
     The filter z' = F z + e2 a (controllable form of s^2 / (s^2 + 2 zeta w s + w^2), output
     a - w^2 z1 - 2 zeta w z2) is augmented with a' = u, u' = 0, and the 4x4 matrix exponential
-    gives z(tau) = P_zz z_k + P_za a_k + P_zu u_k. Returns shape (N, 2, 2, 4): for each interval
-    the rows of z at tau = h/2 and tau = h ([P_zz | P_za | P_zu]).
+    (`_expm_stack`) gives z(tau) = P_zz z_k + P_za a_k + P_zu u_k. Returns shape (N, 2, 2, 4):
+    for each interval the rows of z at tau = h/2 and tau = h ([P_zz | P_za | P_zu]).
     """
-    from scipy.linalg import expm
-
     w, zeta = _HP_OMEGA, _HP_ZETA
     m = np.zeros((4, 4))
     m[0, 1] = 1.0
     m[1, 0], m[1, 1], m[1, 2] = -w * w, -2 * zeta * w, 1.0
     m[2, 3] = 1.0
-    out = np.empty((h.size, 2, 2, 4))
-    cache: dict[float, np.ndarray] = {}
-    for k, hk in enumerate(h):
-        key = round(float(hk), 15)
-        if key not in cache:
-            cache[key] = np.stack([expm(m * hk / 2)[:2], expm(m * hk)[:2]])
-        out[k] = cache[key]
-    return out
+    h = np.asarray(h, dtype=float)
+    # one exponential per distinct length (a mesh has a few), as 15 decimals of a second tell them apart
+    keys, first, inverse = np.unique(np.round(h, 15), return_index=True, return_inverse=True)
+    hs = h[first]
+    e = _expm_stack(np.concatenate([m[None] * (hs / 2)[:, None, None], m[None] * hs[:, None, None]]))
+    u = keys.size
+    return np.stack([e[:u, :2], e[u:, :2]], axis=1)[inverse.ravel()]
 
 
 def _stats(solver: Any, t0: float) -> tuple[str, int, float]:
@@ -564,11 +586,16 @@ class VdvTranscription:
         if z is not None:
             w0[:, 3], w0[:, 4] = z
             return w0
-        full = maps[:, 1]  # z at the end of each interval: [P_zz | P_za | P_zu]
-        zk = np.zeros(2)
-        for k in range(n):
-            zk = full[k, :, :2] @ zk + full[k, :, 2] * guess.a[k] + full[k, :, 3] * guess.u[k]
-            w0[k + 1, 3:5] = zk
+        full = maps[:, 1].reshape(n, 8).tolist()  # z at the end of each interval: rows [P_zz | P_za | P_zu]
+        a, u = guess.a.tolist(), guess.u.tolist()
+        z1 = z2 = 0.0
+        out = [(0.0, 0.0)]
+        for k in range(n):  # a recursion of scalars: numpy's per-call cost would be most of it
+            p = full[k]
+            z1, z2 = (p[0] * z1 + p[1] * z2 + p[2] * a[k] + p[3] * u[k],
+                      p[4] * z1 + p[5] * z2 + p[6] * a[k] + p[7] * u[k])
+            out.append((z1, z2))
+        w0[:, 3:5] = out
         return w0
 
     def _solve_ipm(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, maps: np.ndarray,

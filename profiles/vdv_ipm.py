@@ -81,11 +81,17 @@ class IPMResult:
 
 
 class _Structure:
-    """Index maps of the KKT matrix's band storage on N intervals (built once per N)."""
+    """Index maps of the KKT matrix's band storage on N intervals (built once per N).
+
+    The unknowns, in order: the rest multipliers of stage 0 (5), then for each stage k = 0..N
+    a slot of 11: w_k (6) and the multipliers of its dynamics rows (5; for k = N the end rows
+    x_N, v_N, a_N, u_N and one dummy unknown with a unit diagonal), so that the unknown vector
+    past its first 5 entries is an (N + 1, 11) array.
+    """
 
     def __init__(self, n: int):
         self.n = n
-        self.size = ND + (NV + ND) * n + NV + 4  # lam_init, (w_k, lam_k) k < N, w_N, lam_end (x, v, a, u)
+        self.size = ND + (NV + ND) * (n + 1)
         self.off = ND + (NV + ND) * np.arange(n + 1)  # first index of w_k
         ldab = 2 * KL + KU + 1
         self.ldab = ldab
@@ -97,28 +103,20 @@ class _Structure:
             return cols * ldab + d
 
         i6 = np.arange(NV)
-        # stage blocks (w_k, w_k), (N + 1) x 36
-        r = self.off[:, None, None] + i6[None, :, None]
-        c = self.off[:, None, None] + i6[None, None, :]
-        self.block = flat(np.broadcast_to(r, (n + 1, NV, NV)).ravel(), np.broadcast_to(c, (n + 1, NV, NV)).ravel())
-        # dynamics: rows lam_k (off_k + 6 + i), columns w_k (-Phi_k) and w_{k+1}[:5] (identity)
-        lam = self.off[:-1, None] + NV + np.arange(ND)[None, :]  # (N, 5)
-        self.lam = lam
+        r = np.broadcast_to(self.off[:, None, None] + i6[None, :, None], (n + 1, NV, NV))
+        c = np.broadcast_to(self.off[:, None, None] + i6[None, None, :], (n + 1, NV, NV))
+        self.block = flat(r.ravel(), c.ravel())  # stage blocks (w_k, w_k)
+        lam = self.off[:-1, None] + NV + np.arange(ND)[None, :]  # (N, 5) dynamics multipliers
         rr = np.broadcast_to(lam[:, :, None], (n, ND, NV))
         cc = np.broadcast_to(self.off[:-1, None, None] + i6[None, None, :], (n, ND, NV))
-        self.phi = flat(rr.ravel(), cc.ravel())
-        self.phi_t = flat(cc.ravel(), rr.ravel())
+        self.phi, self.phi_t = flat(rr.ravel(), cc.ravel()), flat(cc.ravel(), rr.ravel())
         nxt = self.off[1:, None] + np.arange(ND)[None, :]
-        self.eye_dyn = np.concatenate([flat(lam.ravel(), nxt.ravel()), flat(nxt.ravel(), lam.ravel())])
-        # rest conditions: lam_init (0..4) on w_0[:5]; lam_end on w_N[0, 1, 2, 5]
-        self.lam_init = np.arange(ND)
-        self.lam_end = self.off[-1] + NV + np.arange(4)
         w0 = self.off[0] + np.arange(ND)
+        lam_end = self.off[-1] + NV + np.arange(4)
         wn = self.off[-1] + np.array([0, 1, 2, 5])
-        self.eye_rest = np.concatenate([flat(self.lam_init, w0), flat(w0, self.lam_init),
-                                        flat(self.lam_end, wn), flat(wn, self.lam_end)])
-        self.multipliers = np.concatenate([self.lam_init, lam.ravel(), self.lam_end])
-        self.w_index = (self.off[:, None] + i6[None, :]).ravel()
+        ones = [(lam.ravel(), nxt.ravel()), (np.arange(ND), w0), (lam_end, wn)]
+        self.ones = np.concatenate([flat(a, b) for a, b in ones] + [flat(b, a) for a, b in ones]
+                                   + [flat(np.array([self.size - 1]), np.array([self.size - 1]))])
 
 
 def band_lu(ab, kl, ku, ipiv):
@@ -179,6 +177,217 @@ def band_solve(ab, kl, ku, ipiv, b):
             b[i] -= ab[j, kv + i - j] * bj
 
 
+def riccati_steps(B, phi, rhs, out, P, pb, Pi, K, kb, kp, sb, sg):
+    """Solve the KKT system of `_Structure` by the Riccati recursion of its stages (numba kernel).
+
+    The system is the optimality condition of min sum 1/2 dw_k' B_k dw_k - r_k' dw_k under the
+    linearised rest and dynamics rows, with state s_k = dw_k[:5] and scalar control dw_k[5]:
+    a backward pass builds the cost-to-go (P_k, p_k) with its linear dependence on the multiplier
+    nu of the end rows x_N, v_N, a_N (Pi_k), a forward pass rolls the states out, nu solves a
+    3 x 3 system, and the multipliers follow: lambda_k = -(P_{k+1} s_{k+1} + p_{k+1})
+    (Rao, Wright & Rawlings, "Application of interior-point methods to model predictive
+    control", JOTA 99 (1998)). ``rhs`` and ``out`` are laid out as the unknowns of
+    `_Structure`; the rest are work arrays. Returns 0, or 1 when a control's curvature
+    R + b' P b is not positive and finite (the caller then factors the whole matrix).
+    """
+    n = phi.shape[0]
+    nd = 5
+    nv = 6
+    stride = nd + nv
+    # terminal stage: u_N fixed by its row; nu enters p_N through C' (the first three states)
+    cN = rhs[nd + stride * n + nv + 3]
+    for i in range(nd):
+        for j in range(nd):
+            P[n, i, j] = B[n, i, j]
+        pb[n, i] = -rhs[nd + stride * n + i] + B[n, i, 5] * cN
+        for j in range(3):
+            Pi[n, i, j] = 1.0 if i == j else 0.0
+    PA = np.empty((nd, nd))
+    Pb = np.empty(nd)
+    t = np.empty(nd)
+    hsc = np.empty(nd)
+    bPi = np.empty(3)
+    for k in range(n - 1, -1, -1):
+        o = nd + stride * k
+        # e = -r_dyn_k, stored as rhs's multiplier slots (rhs there is -r_dyn)
+        for i in range(nd):
+            acc = 0.0
+            for m in range(nd):
+                acc += P[k + 1, i, m] * phi[k, m, 5]
+            Pb[i] = acc
+            acc = 0.0
+            for m in range(nd):
+                acc += P[k + 1, i, m] * rhs[o + nv + m]
+            t[i] = acc + pb[k + 1, i]
+            for j in range(nd):
+                acc = 0.0
+                for m in range(nd):
+                    acc += P[k + 1, i, m] * phi[k, m, j]
+                PA[i, j] = acc
+        hcc = B[k, 5, 5]
+        gc = -rhs[o + 5]
+        for m in range(nd):
+            hcc += phi[k, m, 5] * Pb[m]
+            gc += phi[k, m, 5] * t[m]
+        if not (hcc > 0.0) or hcc == np.inf:
+            return 1
+        for j in range(3):
+            acc = 0.0
+            for m in range(nd):
+                acc += phi[k, m, 5] * Pi[k + 1, m, j]
+            bPi[j] = acc
+        for i in range(nd):
+            acc = B[k, i, 5]
+            for m in range(nd):
+                acc += phi[k, m, i] * Pb[m]
+            hsc[i] = acc
+        for i in range(nd):
+            K[k, i] = -hsc[i] / hcc
+            gs = -rhs[o + i]
+            for m in range(nd):
+                gs += phi[k, m, i] * t[m]
+            pb[k, i] = gs - hsc[i] * gc / hcc
+            for j in range(nd):
+                acc = B[k, i, j]
+                for m in range(nd):
+                    acc += phi[k, m, i] * PA[m, j]
+                P[k, i, j] = acc - hsc[i] * hsc[j] / hcc
+            for j in range(3):
+                acc = 0.0
+                for m in range(nd):
+                    acc += phi[k, m, i] * Pi[k + 1, m, j]
+                Pi[k, i, j] = acc - hsc[i] * bPi[j] / hcc
+        kb[k] = -gc / hcc
+        for j in range(3):
+            kp[k, j] = -bPi[j] / hcc
+        for i in range(nd):  # symmetrise P_k against rounding drift
+            for j in range(i):
+                v = 0.5 * (P[k, i, j] + P[k, j, i])
+                P[k, i, j] = v
+                P[k, j, i] = v
+    # forward: s_0 = -r_init (rhs[:5]); states affine in nu: s = sb + sg nu
+    for i in range(nd):
+        sb[0, i] = rhs[i]
+        for j in range(3):
+            sg[0, i, j] = 0.0
+    for k in range(n):
+        o = nd + stride * k
+        cb = kb[k]
+        cg0, cg1, cg2 = kp[k, 0], kp[k, 1], kp[k, 2]
+        for m in range(nd):
+            cb += K[k, m] * sb[k, m]
+            cg0 += K[k, m] * sg[k, m, 0]
+            cg1 += K[k, m] * sg[k, m, 1]
+            cg2 += K[k, m] * sg[k, m, 2]
+        out[o + 5] = cb  # the control's nu-free part; nu's added below
+        for i in range(nd):
+            acc = phi[k, i, 5] * cb + rhs[o + nv + i]
+            g0 = phi[k, i, 5] * cg0
+            g1 = phi[k, i, 5] * cg1
+            g2 = phi[k, i, 5] * cg2
+            for m in range(nd):
+                acc += phi[k, i, m] * sb[k, m]
+                g0 += phi[k, i, m] * sg[k, m, 0]
+                g1 += phi[k, i, m] * sg[k, m, 1]
+                g2 += phi[k, i, m] * sg[k, m, 2]
+            sb[k + 1, i] = acc
+            sg[k + 1, i, 0] = g0
+            sg[k + 1, i, 1] = g1
+            sg[k + 1, i, 2] = g2
+        kp[k, 0], kp[k, 1], kp[k, 2] = cg0, cg1, cg2  # now the control's nu-gradient
+    # nu from the end rows: sb_N[:3] + sg_N[:3] nu = -r_end[:3] (rhs's end slots hold -r_end)
+    oe = nd + stride * n + nv
+    a = np.empty((3, 4))
+    for i in range(3):
+        for j in range(3):
+            a[i, j] = sg[n, i, j]
+        a[i, 3] = rhs[oe + i] - sb[n, i]
+    for c in range(3):  # Gaussian elimination with partial pivoting on the 3 x 3 system
+        p = c
+        for r in range(c + 1, 3):
+            if abs(a[r, c]) > abs(a[p, c]):
+                p = r
+        if a[p, c] == 0.0:
+            return 1
+        if p != c:
+            for j in range(4):
+                tmp = a[c, j]
+                a[c, j] = a[p, j]
+                a[p, j] = tmp
+        for r in range(c + 1, 3):
+            f = a[r, c] / a[c, c]
+            for j in range(c, 4):
+                a[r, j] -= f * a[c, j]
+    nu = np.empty(3)
+    for c in range(2, -1, -1):
+        acc = a[c, 3]
+        for j in range(c + 1, 3):
+            acc -= a[c, j] * nu[j]
+        nu[c] = acc / a[c, c]
+    # the unknowns: states, controls, multipliers
+    for k in range(n + 1):
+        o = nd + stride * k
+        for i in range(nd):
+            out[o + i] = sb[k, i] + sg[k, i, 0] * nu[0] + sg[k, i, 1] * nu[1] + sg[k, i, 2] * nu[2]
+        if k < n:
+            out[o + 5] += kp[k, 0] * nu[0] + kp[k, 1] * nu[1] + kp[k, 2] * nu[2]
+    out[nd + stride * n + 5] = cN
+    for k in range(n):
+        o1 = nd + stride * (k + 1)
+        for i in range(nd):
+            acc = pb[k + 1, i] + Pi[k + 1, i, 0] * nu[0] + Pi[k + 1, i, 1] * nu[1] + Pi[k + 1, i, 2] * nu[2]
+            for m in range(nd):
+                acc += P[k + 1, i, m] * out[o1 + m]
+            out[nd + stride * k + nv + i] = -acc
+    for i in range(3):
+        out[oe + i] = nu[i]
+    acc = rhs[nd + stride * n + 5]
+    for m in range(nv):
+        acc -= B[n, 5, m] * out[nd + stride * n + m]
+    out[oe + 3] = acc
+    out[oe + 4] = rhs[oe + 4]  # the dummy unknown (unit diagonal)
+    for i in range(nd):  # lambda_init from the rows of s_0
+        acc = rhs[nd + i]
+        for m in range(nv):
+            acc -= B[0, i, m] * out[nd + m]
+        for m in range(nd):
+            acc += phi[0, m, i] * out[nd + nv + m]
+        out[i] = acc
+    return 0
+
+
+@functools.lru_cache(maxsize=1)
+def _riccati_kernel():
+    """`riccati_steps` compiled by numba (`profiles._jit.jit_kernel`), or None: the banded LU then."""
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        ro = lambda nd: types.Array(f8, nd, "C", readonly=True)  # noqa: E731
+        rw = lambda nd: types.Array(f8, nd, "C")  # noqa: E731
+        return types.int64(ro(3), ro(3), ro(1), rw(1), rw(3), rw(2), rw(3), rw(2), rw(1), rw(2), rw(2), rw(3))
+
+    return jit_kernel(riccati_steps, signature)[0]
+
+
+class _Riccati:
+    """`riccati_steps` with its work arrays for N intervals."""
+
+    def __init__(self, n: int):
+        self.work = (np.empty((n + 1, ND, ND)), np.empty((n + 1, ND)), np.empty((n + 1, ND, 3)), np.empty((n, ND)),
+                     np.empty(n), np.empty((n, 3)), np.empty((n + 1, ND)), np.empty((n + 1, ND, 3)))
+        self.kernel = _riccati_kernel()
+
+    def solve(self, blocks: np.ndarray, phi: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+        """The KKT system's solution, or None (no kernel, or a control without positive curvature)."""
+        if self.kernel is None:
+            return None
+        out = np.empty(rhs.size)
+        if self.kernel(blocks, phi, rhs, out, *self.work) != 0 or not np.all(np.isfinite(out)):
+            return None
+        return out
+
+
 @functools.lru_cache(maxsize=1)
 def _band_kernels():
     """(`band_lu`, `band_solve`) compiled by numba (`profiles._jit.jit_kernel`), or None: LAPACK then."""
@@ -222,6 +431,11 @@ class _BandLU:
 
 
 _STRUCTURES: dict[int, _Structure] = {}
+
+
+@functools.lru_cache(maxsize=8)
+def _riccati(n: int) -> _Riccati:
+    return _Riccati(n)
 
 
 def _structure(n: int) -> _Structure:
@@ -318,145 +532,155 @@ class VdvProblem:
     # ---------------------------------------------------------------- pieces of the equations
     def outputs(self, w: np.ndarray) -> np.ndarray:
         """(N + 1, 2) filter outputs at the Simpson points [m/s^2]."""
-        return np.einsum("kqi,ki->kq", self.rows, w)
+        return (self.rows * w[:, None, :]).sum(axis=2)
 
     def objective(self, w: np.ndarray) -> float:
         """The unscaled surrogate sum c y^4 [m^4/s^7] at scaled stage variables w (N + 1, 6)."""
         y2 = np.square(self.outputs(w))
         return float(np.sum(self.weights * y2 * y2))
 
-    def _eq_residual(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        dyn = w[1:, :ND] - np.einsum("kij,kj->ki", self.phi, w[:-1])
-        return w[0, :ND].copy(), dyn, w[-1, [0, 1, 2, 5]] - self.end
-
-    def _et_lambda(self, li: np.ndarray, ld: np.ndarray, le: np.ndarray) -> np.ndarray:
-        """E' lambda as (N + 1, 6)."""
+    def _et_lambda(self, U: np.ndarray, li: np.ndarray) -> np.ndarray:
+        """E' lambda as (N + 1, 6), the multipliers read from the unknowns' slots (`_Structure`)."""
+        ld = U[:-1, NV:]
         out = np.zeros((self.n + 1, NV))
-        out[0, :ND] += li
+        out[0, :ND] = li
         out[1:, :ND] += ld
-        out[:-1] -= np.einsum("kij,ki->kj", self.phi, ld)
-        out[-1, [0, 1, 2, 5]] += le
+        out[:-1] -= (self.phi * ld[:, :, None]).sum(axis=1)
+        out[-1, [0, 1, 2, 5]] += U[-1, NV:NV + 4]
+        return out
+
+    def _eq_residual(self, U: np.ndarray) -> np.ndarray:
+        """Residuals of the rest and dynamics rows, laid out as the unknowns' multiplier slots (`_Structure`)."""
+        w = U[:, :NV]
+        out = np.zeros(self.st.size)
+        V = out[ND:].reshape(self.n + 1, NV + ND)
+        out[:ND] = w[0, :ND]
+        V[:-1, NV:] = w[1:, :ND] - (self.phi * w[:-1, None, :]).sum(axis=2)
+        V[-1, NV:NV + 4] = w[-1, [0, 1, 2, 5]] - self.end
         return out
 
     def solve(self, w0: np.ndarray, scale: float, max_iter: int = 200) -> IPMResult:
         """Minimise scale x surrogate from the physical stage variables w0 (N + 1, 6)."""
         st, n = self.st, self.n
-        on = self.on
-        w = np.asarray(w0, dtype=float) / self.sc[None, :]
+        sgn = np.array([1.0, -1.0])[:, None, None]  # lower side: g - lo >= 0; upper: hi - g >= 0
+        bnd = np.stack([self.lo, -self.hi])
+        M = np.stack([self.on, self.on]).astype(float)
         c = self.weights * scale
-        gv = np.einsum("kri,ki->kr", self.g, w)
+        u = np.zeros(st.size)  # the unknowns: multipliers and stage variables (`_Structure`)
+        U = u[ND:].reshape(n + 1, NV + ND)  # views
+        w = U[:, :NV]
+        w[...] = np.asarray(w0, dtype=float) / self.sc[None, :]
+        g = (self.g * w[:, None, :]).sum(axis=2)
         # slacks from the start, kept off zero (the start may sit on a bound: the jerk QP's optimum)
-        floor = START_FLOOR
-        sl = np.where(on, np.maximum(gv - self.lo, floor), 1.0)
-        su = np.where(on, np.maximum(self.hi - gv, floor), 1.0)
+        S = np.where(M > 0, np.maximum(sgn * g - bnd, START_FLOOR), 1.0)
         y = self.outputs(w)
         grad_scale = max(float(np.max(np.abs(4 * c * y**3)[:, :, None] * np.abs(self.rows))), 1e-12)
-        mu0 = max(START_MU * grad_scale, 1e-8)
-        zl = np.where(on, mu0 / sl, 0.0)
-        zu = np.where(on, mu0 / su, 0.0)
-        li, ld, le = np.zeros(ND), np.zeros((n, ND)), np.zeros(4)
-        onf = on.astype(float)
+        Z = M * (max(START_MU * grad_scale, 1e-8) / S)
         base = np.zeros((st.size, st.ldab))
-        flat_base = base.ravel()
-        flat_base[st.eye_dyn] = 1.0
-        flat_base[st.eye_rest] = 1.0
-        flat_base[st.phi] = -self.phi.ravel()
-        flat_base[st.phi_t] = -self.phi.ravel()
-        reg = 1e-12  # primal regularisation (x and z have no curvature of their own)
+        fb = base.ravel()
+        fb[st.ones] = 1.0
+        fb[st.phi] = -self.phi.ravel()
+        fb[st.phi_t] = -self.phi.ravel()
+        diag = np.arange(NV)
+        riccati = _riccati(n)
         it, converged = 0, False
 
-        def residuals(w, li, ld, le, sl, su, zl, zu):
+        def residuals(u, S, Z):
+            U = u[ND:].reshape(n + 1, NV + ND)
+            w = U[:, :NV]
             y = self.outputs(w)
-            gradq = 4 * c * y**3  # d f / d y
-            grad = np.einsum("kq,kqi->ki", gradq, self.rows)
-            gv = np.einsum("kri,ki->kr", self.g, w)
-            rd = grad + self._et_lambda(li, ld, le) - np.einsum("kr,kri->ki", zl - zu, self.g)
-            ri, rdyn, rend = self._eq_residual(w)
-            rl = np.where(on, gv - self.lo - sl, 0.0)
-            ru = np.where(on, self.hi - gv - su, 0.0)
-            return y, grad, rd, ri, rdyn, rend, rl, ru
+            grad = ((4 * c * y**3)[:, :, None] * self.rows).sum(axis=1)
+            g = (self.g * w[:, None, :]).sum(axis=2)
+            rd = grad + self._et_lambda(U, u[:ND]) - ((Z[0] - Z[1])[:, :, None] * self.g).sum(axis=1)
+            re = self._eq_residual(U)
+            rs = M * (sgn * g - bnd - S)
+            return y, grad, rd, re, rs
 
-        def norm(*parts) -> float:
-            return max(float(np.max(np.abs(p), initial=0.0)) for p in parts)
+        def step_to_boundary(v, dv):
+            neg = dv < 0
+            return min(1.0, float(np.min(-v[neg] / dv[neg], initial=np.inf)))
 
-        y, grad, rd, ri, rdyn, rend, rl, ru = residuals(w, li, ld, le, sl, su, zl, zu)
+        y, grad, rd, re, rs = residuals(u, S, Z)
         for it in range(1, max_iter + 1):
-            gap = float(np.sum(sl * zl * onf + su * zu * onf))
+            gap = float(np.sum(S * Z * M))
             f = float(np.sum(c * np.square(np.square(y))))
-            pres = norm(ri, rdyn, rend, rl, ru)
-            dres = norm(rd) / (1.0 + norm(grad))
+            pres = max(float(np.max(np.abs(re))), float(np.max(np.abs(rs))))
+            dmax = float(np.max(np.abs(rd)))
+            dres = dmax / (1.0 + float(np.max(np.abs(grad))))
+            if DEBUG:
+                print(it, f"f={f:.6e} pres={pres:.2e} dres={dres:.2e} gap={gap:.2e}")
             if pres <= PRIMAL_TOL and dres <= DUAL_TOL and gap <= GAP_REL_TOL * max(f, 1e-300):
                 converged = True
                 it -= 1
                 break
             mu = gap / self.m
-            if DEBUG:
-                print(it, f"f={f:.6e} pres={pres:.2e} dres={dres:.2e} gap={gap:.2e}")
-            # KKT matrix: stage blocks H_k + G_k' W_k G_k (+ reg), the constant rows in `base`
-            hq = 12 * c * y**2
-            W = (zl / sl + zu / su) * onf
-            blocks = (self._rows_t * hq[:, None, :]) @ self.rows + (self._g_t * W[:, None, :]) @ self.g
-            blocks[:, np.arange(NV), np.arange(NV)] += reg
-            ab = base.copy()
-            ab.ravel()[st.block] = blocks.ravel()
-            lu = _BandLU(ab)
-            if lu.info != 0:
+            # KKT matrix: stage blocks H_k + G_k' W_k G_k (+ a tiny primal regularisation: x and
+            # the filter states have no curvature of their own), the constant rows in `base`
+            W = (Z / S * M).sum(axis=0)
+            blocks = (self._rows_t * (12 * c * y**2)[:, None, :]) @ self.rows + (self._g_t * W[:, None, :]) @ self.g
+            blocks[:, diag, diag] += 1e-12
+            lu: list[_BandLU] = []
+
+            def kkt_solve(rhs: np.ndarray) -> np.ndarray | None:
+                # the Riccati recursion (O(N), ~0.2 ms), else the banded LU of the whole matrix
+                # (~1 ms; it pivots, so it also takes a control without positive curvature)
+                du = riccati.solve(blocks, self.phi, rhs) if not lu else None
+                if du is not None:
+                    return du
+                if not lu:
+                    ab = base.copy()
+                    ab.ravel()[st.block] = blocks.ravel()
+                    lu.append(_BandLU(ab))
+                return lu[0].solve(rhs) if lu[0].info == 0 else None
+
+            def direction(rc):
+                rhs = -re
+                R = rhs[ND:].reshape(n + 1, NV + ND)
+                R[:, :NV] = -rd - ((sgn * (rc + Z * rs) / S * M).sum(axis=0)[:, :, None] * self.g).sum(axis=1)
+                du = kkt_solve(rhs)
+                if du is None:
+                    return None
+                dg = (self.g * du[ND:].reshape(n + 1, NV + ND)[:, None, :NV]).sum(axis=2)
+                dS = M * (sgn * dg + rs)
+                dZ = -M * (rc + Z * dS) / S
+                return du, dS, dZ
+
+            # predictor (affine scaling), then the corrector with centring; the centring target
+            # is kept above a tenth of the complementarity the stopping test asks for: beyond it
+            # the multipliers over slacks only grow, and with them the KKT matrix's condition,
+            # without bringing the optimum nearer
+            d_aff = direction(S * Z * M)
+            if d_aff is None:
                 break
-
-            def direction(rcl, rcu):
-                rhs_w = -rd - np.einsum("kr,kri->ki", ((rcl + zl * rl) / sl - (rcu + zu * ru) / su) * onf, self.g)
-                rhs = np.empty(st.size)
-                rhs[st.w_index] = rhs_w.ravel()
-                rhs[st.multipliers] = -np.concatenate([ri, rdyn.ravel(), rend])
-                sol = lu.solve(rhs)
-                dw = sol[st.w_index].reshape(n + 1, NV)
-                dli, dld, dle = sol[st.lam_init], sol[st.lam.ravel()].reshape(n, ND), sol[st.lam_end]
-                dg = np.einsum("kri,ki->kr", self.g, dw)
-                dsl = (dg + rl) * onf
-                dsu = (-dg + ru) * onf
-                dzl = -(rcl + zl * dsl) / sl * onf
-                dzu = -(rcu + zu * dsu) / su * onf
-                return dw, dli, dld, dle, dsl, dsu, dzl, dzu
-
-            def max_step(v, dv):
-                neg = dv < 0
-                return min(1.0, float(np.min(-v[neg] / dv[neg], initial=np.inf)))
-
-            # predictor (affine scaling)
-            d_aff = direction(sl * zl * onf, su * zu * onf)
-            a_p = min(max_step(sl, d_aff[4]), max_step(su, d_aff[5]))
-            a_d = min(max_step(zl, d_aff[6]), max_step(zu, d_aff[7]))
-            gap_aff = float(np.sum(((sl + a_p * d_aff[4]) * (zl + a_d * d_aff[6])
-                                    + (su + a_p * d_aff[5]) * (zu + a_d * d_aff[7])) * onf))
+            du, dS, dZ = d_aff
+            a_p, a_d = step_to_boundary(S, dS), step_to_boundary(Z, dZ)
+            gap_aff = float(np.sum((S + a_p * dS) * (Z + a_d * dZ) * M))
             sigma = min(1.0, (gap_aff / max(gap, 1e-300)) ** 3)
-            # corrector with centring; the target kept above a tenth of the complementarity the
-            # stopping test asks for: beyond it the multipliers over slacks only grow, and with
-            # them the KKT matrix's condition, without bringing the optimum nearer
             target = max(sigma * mu, 0.1 * GAP_REL_TOL * f / self.m)
-            rcl = (sl * zl + d_aff[4] * d_aff[6] - target) * onf
-            rcu = (su * zu + d_aff[5] * d_aff[7] - target) * onf
-            dw, dli, dld, dle, dsl, dsu, dzl, dzu = direction(rcl, rcu)
-            alpha = TAU * min(max_step(sl, dsl), max_step(su, dsu), max_step(zl, dzl), max_step(zu, dzu))
-            alpha = min(alpha, 1.0)
-            old = max(pres, norm(rd))
+            d_cc = direction(M * (S * Z + dS * dZ - target))
+            if d_cc is None:
+                break
+            du, dS, dZ = d_cc
+            alpha = TAU * min(step_to_boundary(S, dS), step_to_boundary(Z, dZ))
+            old = max(pres, dmax)
             for _ in range(8):  # backtrack when the quartic makes the step worse
-                cand = (w + alpha * dw, li + alpha * dli, ld + alpha * dld, le + alpha * dle, sl + alpha * dsl,
-                        su + alpha * dsu, zl + alpha * dzl, zu + alpha * dzu)
+                cand = (u + alpha * du, S + alpha * dS, Z + alpha * dZ)
                 res = residuals(*cand)
-                if max(norm(*res[3:]), norm(res[2])) <= (1 - 1e-4 * alpha) * old or old == 0.0:
-                    break
-                if max(norm(*res[3:]), norm(res[2])) <= old * 10 and alpha < 1e-3:
+                new = max(float(np.max(np.abs(res[3]))), float(np.max(np.abs(res[4]))),
+                          float(np.max(np.abs(res[2]))))
+                if new <= (1 - 1e-4 * alpha) * old or old == 0.0 or (new <= 10 * old and alpha < 1e-3):
                     break
                 alpha *= 0.5
-            w, li, ld, le, sl, su, zl, zu = cand
-            sl, su = np.where(on, sl, 1.0), np.where(on, su, 1.0)
-            y, grad, rd, ri, rdyn, rend, rl, ru = res
-        # physical units: multipliers of rows scaled by 1/rowscale are lambda / rowscale
-        wp = w * self.sc[None, :]
-        mult = (zu - zl) * onf / self.gscale[None, :]
-        # the bound rows are scaled by 1/range and the variables by sc: a row's multiplier in
-        # physical units is (zu - zl) / range; dynamics and rest rows are divided by sc of their state
-        return IPMResult(wp, ld / self.sc[None, :ND], li / self.sc[:ND], le[:3] / self.sc[:3], mult, it, converged,
+            u, S, Z = cand
+            S = np.where(M > 0, S, 1.0)
+            y, grad, rd, re, rs = res
+        U = u[ND:].reshape(n + 1, NV + ND)
+        w = U[:, :NV]
+        # physical units: a row scaled by 1 / rowscale has the multiplier lambda / rowscale (the
+        # bound rows by their range, the rest and dynamics rows by their state's scale)
+        mult = (Z[1] - Z[0]) * M[0] / self.gscale[None, :]
+        return IPMResult(w * self.sc[None, :], U[:-1, NV:] / self.sc[None, :ND], u[:ND] / self.sc[:ND],
+                         U[-1, NV:NV + 3] / self.sc[:3], mult, it, converged,
                          float(np.sum(c * np.square(np.square(self.outputs(w))))))
 
 
