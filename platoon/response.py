@@ -30,7 +30,7 @@ import numpy as np
 
 from profiles import VelocityProfile
 from profiles.fileio import atomic_write, atomic_write_text
-from profiles.rest import REST_ACCEL, REST_JERK, REST_SPEED, arrival_after, grid_step, last_moving
+from profiles.rest import REST_SPEED, arrival_after, grid_step, last_moving
 
 from .model import Platoon
 
@@ -50,22 +50,22 @@ def string_amplification(first_peak_abs_accel: float, last_peak_abs_accel: float
     return float(last_peak_abs_accel / first_peak_abs_accel)
 
 
-def finish_steps(xi, x0, px, length, v, a, a_next, jump, rest_speed, rest_accel, x, gap):
+def finish_steps(xi, x0, px, length, v, a, x, gap):
     """One pass over a finished vehicle's samples for its position, its gap and the sums and
     extremes of its summary (numba kernel of `finish_pass`).
 
     xi [m] displacement from the start x0 [m] (empty: no position wanted) gives x = xi + x0 [m],
     written into x at every sample of xi. v [m/s], a [m/s^2]: the k >= 1 finite samples
-    simulated, a_next [m/s^2] the acceleration one step past the last. px [m], the predecessor's
+    simulated. px [m], the predecessor's
     absolute position (empty: none, a cruise lead or a summary without position), gives the gap
     (px - x) - length [m] over those k samples (the order of `ConvoyResponse.gap`'s operations),
     written into gap when it is not empty.
 
-    Returns (dmax, dmin, sj, amax, amin, vmax, vmin, last, low): the largest and smallest
+    Returns (dmax, dmin, sj, amax, amin, vmax, vmin, low): the largest and smallest
     a[j+1] - a[j] (-inf, inf for one sample) and the sum of their squares in sample order
-    [m^2/s^4]; max and min of a and of v; the last sample that is not at rest
-    (`profiles.rest.last_moving` with ``a_next``: |v| > rest_speed, |a| > rest_accel or
-    |a[j+1] - a[j]| > jump), -1 if none; and min(px - x) over the k samples [m] (inf without px).
+    [m^2/s^4]; max and min of a and of v; and min(px - x) over the k samples [m] (inf without
+    px). The last moving sample is not taken here: `profiles.rest.last_moving` scans back from
+    the end and stops at it, a few thousand samples where this pass would test every one.
     """
     n = xi.shape[0]
     k = a.shape[0]
@@ -77,7 +77,6 @@ def finish_steps(xi, x0, px, length, v, a, a_next, jump, rest_speed, rest_accel,
     sj = 0.0
     amax = amin = a[0]
     vmax = vmin = v[0]
-    last = -1
     low = math.inf
     for j in range(k):
         ak = a[j]
@@ -89,8 +88,6 @@ def finish_steps(xi, x0, px, length, v, a, a_next, jump, rest_speed, rest_accel,
             if d < dmin:
                 dmin = d
             sj += d * d
-        else:
-            d = a_next - ak
         if ak > amax:
             amax = ak
         if ak < amin:
@@ -99,8 +96,6 @@ def finish_steps(xi, x0, px, length, v, a, a_next, jump, rest_speed, rest_accel,
             vmax = vk
         if vk < vmin:
             vmin = vk
-        if abs(vk) > rest_speed or abs(ak) > rest_accel or abs(d) > jump:
-            last = j
         if has_x:
             xj = xi[j] + x0
             x[j] = xj
@@ -113,7 +108,7 @@ def finish_steps(xi, x0, px, length, v, a, a_next, jump, rest_speed, rest_accel,
     if has_x:
         for j in range(k, n):
             x[j] = xi[j] + x0
-    return dmax, dmin, sj, amax, amin, vmax, vmin, last, low
+    return dmax, dmin, sj, amax, amin, vmax, vmin, low
 
 
 @lru_cache(maxsize=1)
@@ -126,8 +121,7 @@ def _finish_kernel():
         f8 = types.float64
         read = types.Array(f8, 1, "A", readonly=True)
         write = types.Array(f8, 1, "C")
-        return types.Tuple((f8, f8, f8, f8, f8, f8, f8, types.int64, f8))(read, f8, read, f8, read, read, f8, f8, f8,
-                                                                          f8, write, write)
+        return types.UniTuple(f8, 8)(read, f8, read, f8, read, read, write, write)
 
     return jit_kernel(finish_steps, signature)[0]
 
@@ -139,25 +133,24 @@ _NONE = np.empty(0)  # an empty output: nothing to write
 
 def finish_pass(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float, position: tuple | None = None,
                 scratch: np.ndarray | None = None) -> tuple[tuple, float]:
-    """(`finish_steps`' summary numbers, min(px - x) [m] or inf) of a vehicle's k >= 1 finite
-    samples t [s], v [m/s], a [m/s^2] and a_next [m/s^2], compiled or, where numba is missing,
-    from NumPy: the same numbers bit for bit (the squares summed in sample order by
-    ``np.cumsum``; the last moving sample by `profiles.rest.last_moving`, the definition the
-    compiled scan is tested against).
+    """((dmax, dmin, sj, amax, amin, vmax, vmin, last), min(px - x) [m] or inf) of a vehicle's
+    k >= 1 finite samples t [s], v [m/s], a [m/s^2]: `finish_steps`' numbers, compiled or, where
+    numba is missing, from NumPy, the same bit for bit (the squares summed in sample order by
+    ``np.cumsum``), and the last moving sample by `profiles.rest.last_moving` with a_next [m/s^2],
+    the acceleration one step past the last sample.
 
     position, optional: (xi, x0, px, length, x, gap) as `finish_steps` takes them (px and gap
     None: none), x written over all of xi. scratch: at least k - 1 floats, used without numba.
     """
-    jump = REST_JERK * grid_step(t)
     kernel = _finish_kernel()
     if position is None:
         xi, x0, px, length, x, gap = _EMPTY, 0.0, _EMPTY, 0.0, _NONE, None
     else:
         xi, x0, px, length, x, gap = position
     if kernel is not None:
-        *stats, low = kernel(xi, float(x0), _EMPTY if px is None else px, float(length), v, a, float(a_next), jump,
-                             REST_SPEED, REST_ACCEL, x, _NONE if gap is None else gap)
-        return tuple(stats), float(low)
+        *stats, low = kernel(xi, float(x0), _EMPTY if px is None else px, float(length), v, a, x,
+                             _NONE if gap is None else gap)
+        return (*stats, last_moving(v, a, grid_step(t), a_next)), float(low)
     low = math.inf
     k = a.size
     if position is not None:

@@ -26,6 +26,8 @@ Arrival times are rounded to 1e-9 s, so that a grid time k dt prints as it reads
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 #: Largest |speed| [m/s] of a vehicle at rest.
@@ -44,8 +46,19 @@ def last_moving(v: np.ndarray, a: np.ndarray, dt: float, a_next: float | None = 
 
     v [m/s] and a [m/s^2] on a uniform grid of step dt [s]; ``a_next`` [m/s^2], the acceleration
     one step past the last sample, gives the last sample's jerk (without it, that sample's jerk
-    is taken as 0).
+    is taken as 0). Scanned backwards from the end, stopping at the first moving sample: compiled
+    (`last_moving_steps`) where numba is available, else NumPy in chunks; the same index.
     """
+    kernel = _rest_kernel()
+    v, a = np.asarray(v, dtype=np.float64), np.asarray(a, dtype=np.float64)
+    if kernel is not None and v.ndim == 1 and a.shape == v.shape:
+        return int(kernel(v, a, REST_JERK * dt, 0.0 if a_next is None else float(a_next), a_next is not None,
+                          REST_SPEED, REST_ACCEL))
+    return _last_moving_numpy(v, a, dt, a_next)
+
+
+def _last_moving_numpy(v: np.ndarray, a: np.ndarray, dt: float, a_next: float | None) -> int:
+    """`last_moving` in NumPy, chunk by chunk from the end (a stopped convoy rests over a long tail)."""
     n = v.size
     jump = REST_JERK * dt  # |a[k+1] - a[k]| of a vehicle at rest
     if a_next is not None and n and (abs(v[-1]) > REST_SPEED or abs(a[-1]) > REST_ACCEL
@@ -62,6 +75,36 @@ def last_moving(v: np.ndarray, a: np.ndarray, dt: float, a_next: float | None = 
             return lo + int(idx[-1])
         hi = lo
     return -1
+
+
+def last_moving_steps(v, a, jump, a_next, has_next, rest_speed, rest_accel):
+    """`last_moving` as one backward loop that stops at the first moving sample (numba kernel):
+    |v| > rest_speed [m/s], |a| > rest_accel [m/s^2] or |a[k+1] - a[k]| > jump [m/s^2 a step],
+    the last sample's jerk from a_next [m/s^2] when has_next (else taken as 0)."""
+    n = v.shape[0]
+    if n == 0:
+        return -1
+    k = n - 1
+    if abs(v[k]) > rest_speed or abs(a[k]) > rest_accel or (has_next and abs(a_next - a[k]) > jump):
+        return k
+    for k in range(n - 2, -1, -1):
+        if abs(v[k]) > rest_speed or abs(a[k]) > rest_accel or abs(a[k + 1] - a[k]) > jump:
+            return k
+    return -1
+
+
+@lru_cache(maxsize=1)
+def _rest_kernel():
+    """`last_moving_steps` compiled by numba (`profiles._jit.jit_kernel`), or None: `last_moving`
+    then scans in NumPy."""
+    from ._jit import jit_kernel
+
+    def signature(types):
+        f8 = types.float64
+        arr = types.Array(f8, 1, "A", readonly=True)
+        return types.int64(arr, arr, f8, f8, types.boolean, f8, f8)
+
+    return jit_kernel(last_moving_steps, signature)[0]
 
 
 def arrival_time(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float | None = None) -> float | None:

@@ -158,9 +158,8 @@ def test_finish_pass_compiled_numpy_and_python_agree_bit_for_bit(monkeypatch):
         assert np.array_equal(x, xi + 3.0) and np.array_equal(gap, (px - x) - 4.5) and low == (px - x).min()
         assert response.finish_pass(t, v, a, a_next)[0] == stats  # no position: the same summary numbers
         if response._finish_kernel() is not None:
-            args = (xi, 3.0, px, 4.5, v, a, a_next, rest.REST_JERK * rest.grid_step(t), rest.REST_SPEED,
-                    rest.REST_ACCEL, np.empty(n), np.empty(n))
-            assert response.finish_steps(*args) == (*stats, low)
+            args = (xi, 3.0, px, 4.5, v, a, np.empty(n), np.empty(n))
+            assert response.finish_steps(*args) == (*stats[:7], low)
         got.append((stats, low, x.copy(), gap.copy()))
     monkeypatch.setattr(response, "_finish_kernel", lambda: None)
     for (t, v, a, a_next), (stats, low, x, gap) in zip(_motion_cases(), got):

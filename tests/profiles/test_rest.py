@@ -57,3 +57,33 @@ def test_arrival_none_when_moving_at_the_end_and_zero_when_never_moving():
     t = np.arange(100) * 0.1
     assert rest.arrival_time(t, np.ones(100), np.zeros(100)) is None
     assert rest.arrival_time(t, np.zeros(100), np.zeros(100)) == 0.0
+
+
+def test_compiled_backward_scan_is_the_numpy_chunks_and_its_python_source(monkeypatch):
+    """`last_moving`'s compiled scan (stopping at the first moving sample from the end) against
+    the chunked NumPy scan and against its own Python source, with and without a_next, on traces
+    that settle at random places, and at the thresholds themselves."""
+    rng = np.random.default_rng(4)
+    dt = 1e-3
+    cases = []
+    for _ in range(60):
+        n = int(rng.integers(1, 3 * CHUNK))
+        k = int(rng.integers(-1, n))
+        v, a = np.zeros(n), np.zeros(n)
+        if k >= 0:
+            which = rng.integers(3)
+            (v, a, a)[which][k] = (0.02, 0.02, 0.0)[which] * rng.choice([-1, 1])
+            if which == 2:  # jerk only: a step of 2e-5 m/s^2 in one sample
+                a[k + 1:] = 2e-5
+        v += rng.uniform(-rest.REST_SPEED, rest.REST_SPEED, n) * (rng.random() < 0.5)  # on the rest side
+        cases.append((v, a, None if rng.random() < 0.3 else float(rng.choice([0.0, 0.5, a[-1]]))))
+    cases.append((np.full(5, rest.REST_SPEED), np.full(5, rest.REST_ACCEL), rest.REST_ACCEL))  # exactly at rest
+    for v, a, a_next in cases:
+        want = rest._last_moving_numpy(v, a, dt, a_next)
+        assert rest.last_moving(v, a, dt, a_next) == want
+        if a.size < 2000:
+            assert rest.last_moving_steps(v, a, rest.REST_JERK * dt, 0.0 if a_next is None else a_next,
+                                          a_next is not None, rest.REST_SPEED, rest.REST_ACCEL) == want
+    monkeypatch.setattr(rest, "_rest_kernel", lambda: None)
+    assert [rest.last_moving(v, a, dt, a_next) for v, a, a_next in cases] == \
+        [rest._last_moving_numpy(v, a, dt, a_next) for v, a, a_next in cases]
