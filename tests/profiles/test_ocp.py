@@ -216,3 +216,126 @@ def test_hot_started_jerk_qps_equal_cold_ones_and_a_failure_sets_the_workspace_u
     monkeypatch.setattr(qp.QPModel, "_run", real_run)
     again = model.solve(lo, hi, -jn * f, jn * f)
     assert again.objective == pytest.approx(JerkQP(mesh).solve(ocp, 61.0).extra["qp"].objective, rel=1e-10)
+
+
+def _vdv_case(n: int = 60, T: float = 62.0, jerk: float | None = None):
+    """The paper's trip (720 m, 15.4 m/s, +-2.5 m/s^2) on the stretched time-optimal mesh of N
+    intervals at T, with the jerk QP's optimum there (the VDV solve's start)."""
+    from profiles import optimal
+
+    lim = ProfileLimits(15.4, 2.5, 2.5, jerk)
+    ocp = build_ocp(720, lim, "vdv")
+    opt = optimal._time_optimal(720.0, lim)
+    mesh = ConvexMesh(optimal._mesh(opt.breakpoints(optimal._PHASE_REL), n))
+    return ocp, JerkQP(mesh).solve(ocp, T)
+
+
+@pytest.mark.parametrize("jerk", [None, 2.0])
+def test_vdv_interior_point_reaches_ipopts_optimum_and_passes_verification(jerk):
+    """The banded interior point (`profiles.vdv_ipm`) and IPOPT on the same transcription, from
+    the same start: the same optimum (the interior point's no higher than IPOPT's by more than
+    1e-9 relative), both verified against CasADi's derivatives of the declaration."""
+    from profiles.ocp import vdv_transcription
+
+    ocp, start = _vdv_case(jerk=jerk)
+    tr = vdv_transcription(60, 3000)
+    ipm = tr.solve(ocp, start.h, start)
+    assert ipm.extra["solver"] == "ipm" and ipm.success and 5 < ipm.iterations < 60
+    maps = __import__("profiles.ocp", fromlist=["_filter_maps"])._filter_maps(start.h)
+    ref = tr._solve_ipopt(ocp, start.h, start, None, maps, tr._bounds(ocp))
+    assert ref.extra["solver"] == "ipopt" and ref.success
+    assert ipm.objective_value <= ref.objective_value * (1 + 1e-9)
+    assert ipm.objective_value == pytest.approx(ref.objective_value, rel=1e-6)
+    r = ipm.extra["residuals"]
+    assert max(r.primal, r.dual) < qp.PRIMAL_TOL and r.gap < qp.GAP_TOL
+    # a true motion: the node states follow the exact flow of the returned jerks, rest to rest
+    x, v, a = node_states(ipm.u, ipm.h)
+    np.testing.assert_allclose(np.stack([ipm.x, ipm.v, ipm.a]), np.stack([x, v, a]), atol=1e-7)
+    assert ipm.x[-1] == pytest.approx(720.0, abs=1e-7) and abs(ipm.v[-1]) < 1e-8
+
+
+def test_a_wrong_interior_point_answer_is_refused_and_ipopt_takes_over(monkeypatch):
+    """The interior point made to return its optimum with the jerks nudged by 1e-6 (relative)
+    and still 'converged': verification refuses it (naming the travel time), and the solve falls
+    back to IPOPT, whose verified answer is the optimum."""
+    from profiles import vdv_ipm
+    from profiles.ocp import vdv_transcription
+
+    ocp, start = _vdv_case()
+    tr = vdv_transcription(60, 3000)
+    good = tr.solve(ocp, start.h, start)
+    real = vdv_ipm.VdvProblem.solve
+
+    def nudged(self, *args, **kwargs):
+        r = real(self, *args, **kwargs)
+        w = r.w.copy()
+        w[:, 5] *= 1 + 1e-6
+        return vdv_ipm.IPMResult(w, r.lam_dyn, r.lam_init, r.lam_end, r.mult, r.iterations, True, r.objective)
+
+    monkeypatch.setattr(vdv_ipm.VdvProblem, "solve", nudged)
+    calls = []
+    verify = tr._verify
+    monkeypatch.setattr(tr, "_verify", lambda *a, **k: calls.append(a[6]) or verify(*a, **k))
+    rescued = tr.solve(ocp, start.h, start)
+    assert calls == ["interior point", "IPOPT"]  # refused first, then IPOPT's answer checked
+    assert rescued.extra["solver"] == "ipopt"
+    assert rescued.objective_value == pytest.approx(good.objective_value, rel=1e-6)
+    monkeypatch.setattr(tr, "_verify", verify)
+    z1, z2 = good.extra["z"]
+    x0 = np.concatenate([good.x, good.v, good.a, good.u * (1 + 1e-6), z1, z2])
+    p = tr._params(good.h, good.extra["scale"])
+    with pytest.raises(OptimisationError, match=r"^travel time 62\.0000 s: interior point returned a point that "
+                                                r"fails verification: primal violation"):
+        tr._verify(x0, p, tr._bounds(ocp), good.extra["lam_g"], good.extra["lam_x"], "travel time 62.0000 s",
+                   "interior point", 1e-8)
+
+
+def test_riccati_recursion_and_banded_lu_solve_the_same_kkt_system():
+    """One KKT system of the interior point solved three ways: the Riccati recursion over the
+    stages, the compiled banded LU and LAPACK's dgbtrf/dgbtrs: the same solution, and it
+    satisfies the system."""
+    from scipy.linalg import lapack
+
+    from profiles import vdv_ipm
+    from profiles.ocp import _filter_maps
+
+    ocp, start = _vdv_case(n=30)
+    h = start.h
+    prob = vdv_ipm.VdvProblem(h, _filter_maps(h), 720.0, 15.4, 2.5, 2.5, None, 2 * math.pi, math.sqrt(0.5))
+    st = prob.st
+    rng = np.random.default_rng(3)
+    blocks = rng.normal(size=(31, 6, 6))
+    blocks = blocks @ blocks.transpose(0, 2, 1) + 0.1 * np.eye(6)  # stage blocks: positive definite
+    base = np.zeros((st.size, st.ldab))
+    base.ravel()[st.ones] = 1.0
+    base.ravel()[st.phi] = base.ravel()[st.phi_t] = -prob.phi.ravel()
+    base.ravel()[st.block] = blocks.ravel()
+    rhs = rng.normal(size=st.size)
+    rhs[-1] = 0.0  # the dummy unknown's row
+    ric = vdv_ipm._Riccati(30).solve(blocks, prob.phi, rhs)
+    lu = vdv_ipm._BandLU(base.copy())
+    x_lu = lu.solve(rhs)
+    L, piv, info = lapack.dgbtrf(base.T.copy(order="F"), vdv_ipm.KL, vdv_ipm.KU)
+    x_lapack = lapack.dgbtrs(L, vdv_ipm.KL, vdv_ipm.KU, rhs[:, None], piv)[0][:, 0]
+    assert info == 0 and lu.info == 0 and ric is not None
+    np.testing.assert_allclose(x_lu, x_lapack, rtol=0, atol=1e-10 * np.abs(x_lapack).max())
+    np.testing.assert_allclose(ric, x_lapack, rtol=0, atol=1e-9 * np.abs(x_lapack).max())
+    K = np.zeros((st.size, st.size))  # the dense matrix back from its band
+    for j in range(st.size):
+        for d in range(vdv_ipm.KL, st.ldab):
+            i = j + d - vdv_ipm.KL - vdv_ipm.KU
+            if 0 <= i < st.size:
+                K[i, j] = base[j, d]
+    assert np.max(np.abs(K @ ric - rhs)) < 1e-9 * np.abs(rhs).max() * np.abs(K).max()
+
+
+def test_filter_maps_equal_scipys_matrix_exponential():
+    from scipy.linalg import expm
+
+    from profiles.ocp import _HP_OMEGA, _HP_ZETA, _filter_maps
+
+    h = np.array([0.0, 0.0026, 0.31, 0.31, 1.7, 6.2, 40.0])
+    m = np.zeros((4, 4))
+    m[0, 1], m[1, 0], m[1, 1], m[1, 2], m[2, 3] = 1.0, -_HP_OMEGA**2, -2 * _HP_ZETA * _HP_OMEGA, 1.0, 1.0
+    want = np.stack([np.stack([expm(m * x / 2)[:2], expm(m * x)[:2]]) for x in h])
+    np.testing.assert_allclose(_filter_maps(h), want, rtol=0, atol=1e-13)
