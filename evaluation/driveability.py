@@ -25,9 +25,9 @@ once and takes all its measures from the same arrays (`measures_trusted`, also b
 and by Wd without storing it, sums what the VDV and the weighted r.m.s. need, and counts the
 samples outside the comfort band and the sign reversals (`profiles.comfort.trace_pass`); the
 index scans that stop early (crossings, first peak, troughs, event end) run in another compiled
-function (`evaluation.scans.trace_scan`). Both are tested equal to the NumPy code of the functions
+function (`evaluation._scans.trace_scan`). Both are tested equal to the NumPy code of the functions
 below bit for bit; without numba that NumPy code runs. The comfort and convoy measures live in
-`evaluation.comfort_measures`, the validation and crossings in `evaluation.traces`, all
+`evaluation._comfort_measures`, the validation and crossings in `evaluation._traces`, all
 importable from here.
 
 Glossary of parameters
@@ -119,12 +119,12 @@ import numpy as np
 from profiles import comfort
 from profiles.limits import COMFORT_ACCEL  # the paper's comfortable band, +-2.5 m/s^2
 
-from . import scans
-from .comfort_measures import (_min_time_gap, _time_outside, min_gap, min_time_gap, peak_abs_accel, peak_jerk,  # noqa: F401
+from . import _scans as scans
+from ._comfort_measures import (_min_time_gap, _time_outside, min_gap, min_time_gap, peak_abs_accel, peak_jerk,  # noqa: F401
                                rms_jerk, rms_weighted_accel, time_outside, vdv)
 from .errors import EvaluationError
-from .scans import _gap_kernel, _scan_kernel, time_gap_scan, trace_scan  # noqa: F401  (their home: evaluation.scans)
-from .traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
+from ._scans import _gap_kernel, _scan_kernel, time_gap_scan, trace_scan  # noqa: F401  (their home: evaluation._scans)
+from ._traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
                      RESPONSE_THRESHOLD, _check_band, _crossing_at, _crossing_time, _plateau_start, _request_index,
                      check_trace)
 

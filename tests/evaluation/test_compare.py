@@ -203,7 +203,7 @@ def test_evaluate_validates_each_trace_with_the_measures_messages():
 def test_rows_without_numba_kernels_are_the_same(monkeypatch):
     """Where numba is missing, the measures run as NumPy/scipy code: the same rows bit for bit."""
     import platoon
-    from evaluation import scans
+    from evaluation import _scans as scans
     from platoon import response
     from profiles import comfort
 

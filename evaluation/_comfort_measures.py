@@ -1,7 +1,7 @@
 """Comfort and convoy measures of `evaluation.driveability`: jerk, VDV (eq. 4 of the paper),
 ISO 2631-1 weighted r.m.s., peak |a|, time outside the comfort band, min gap and min time gap.
 
-Each validates its trace (`evaluation.traces.check_trace`) and defers to `profiles.comfort`
+Each validates its trace (`evaluation._traces.check_trace`) and defers to `profiles.comfort`
 for the signal processing, so that a measure here and the same number in a table row
 (`driveability.measures_trusted`) are one implementation.
 """
@@ -16,9 +16,9 @@ import numpy as np
 from profiles import comfort
 from profiles.limits import COMFORT_ACCEL  # the paper's comfortable band, +-2.5 m/s^2
 
-from . import scans
+from . import _scans as scans
 from .errors import EvaluationError
-from .traces import MOVING_SPEED, check_trace
+from ._traces import MOVING_SPEED, check_trace
 
 
 # ---------------------------------------------------------------------------------------- comfort
