@@ -36,20 +36,25 @@ and re-solved along a front by changing bounds, warm started:
 
 ``"jerk"`` (`JerkQP`)
     min sum f_k w_k^2 subject to the condensed rows: a dense QP solved by DAQP
-    (`profiles.qp.solve_qp`, in the well-scaled variables d_k = w_k f_k), warm started from the
-    previous point's working set; PIQP if DAQP fails.
+    (`profiles.qp.solve_qp`, in the well-scaled variables d_k = w_k f_k); along a front one DAQP
+    workspace is kept (`profiles.qp.QPModel`) and only its bounds change, so each point starts
+    from the previous one's working set and factorisation; PIQP if DAQP fails.
 ``"peak-jerk"`` (`PeakJerkLP`)
-    min s subject to -s <= w_k <= s and the rows: an LP, one HiGHS model (dual simplex, in the
-    sparse multiple-shooting form) re-solved with changed bounds from the previous basis
-    (`profiles.qp.LPModel`). Where several profiles share the least peak |j| the simplex returns a
-    vertex; a second stage picking the least integral of j^2 among them (as the former IPOPT
-    objective's 1e-6 tie-break did) changed that integral by < 1e-7 relative on the paper's trip
-    (measured along a 20-point front) and doubled the cost, so it is not done.
+    min s subject to -s <= w_k <= s and the rows: an LP, one HiGHS model (dual simplex, in a
+    sparse form with the node speeds, accelerations and jerks as variables, the limits as their
+    bounds) re-solved with changed bounds from the previous basis (`profiles.qp.LPModel`). Where
+    several profiles share the least peak |j| the simplex returns a vertex; a second stage
+    picking the least integral of j^2 among them (as the former IPOPT objective's 1e-6
+    tie-break did) changed that integral by < 1e-7 relative on the paper's trip (measured along
+    a 20-point front) and doubled the cost, so it is not done.
 ``"vdv"`` (`VdvTranscription`)
     integral of a_hp^4 dt, a_hp the acceleration through the 1 Hz two-pole Butterworth
     high-pass of the paper's band limiting, integrated by Simpson's rule between nodes and
-    mid-intervals: IPOPT on the multiple-shooting form, started from the jerk QP's optimum on the
-    same mesh, its answer verified by its KKT residuals (why IPOPT: see the class).
+    mid-intervals, on the multiple-shooting form (filter states as variables): a primal-dual
+    interior point on its banded KKT systems (`profiles.vdv_ipm`, Riccati recursion over the
+    stages), started from the jerk QP's optimum on the same mesh; IPOPT on the same
+    transcription if it does not converge or its answer fails verification. Either answer is
+    verified against CasADi's derivatives of the declaration (why not IPOPT first: see the class).
 
 The mesh used by `profiles.optimal` is the time-optimal mesh (`profiles.mintime`) stretched to
 T: the time-optimal motion slowed by T_min / T then lies on it and satisfies every limit, so the
@@ -342,33 +347,87 @@ class JerkQP:
 
 
 class PeakJerkLP:
-    """Minimum peak |j| at a travel time T on a `ConvexMesh`: an LP for HiGHS (module notes)."""
+    """Minimum peak |j| at a travel time T on a `ConvexMesh`: an LP for HiGHS (module notes).
+
+    HiGHS is a sparse simplex, so the LP keeps the dynamics as rows (the dense condensed rows
+    made each solve ~5x slower, measured) but in the smallest such form, in the T-normalised
+    variables of the module notes: the node speeds and accelerations v_1..v_N, a_1..a_N (start at
+    rest, so node 0 has no variables), the jerks w_0..w_{N-1} and the peak s, with
+
+    * dynamics rows a_{k+1} = a_k + f_k w_k and v_{k+1} = v_k + f_k a_k + f_k^2 w_k / 2;
+    * one row for the position, sum_k f_k v_k + f_k^2 a_k / 2 + f_k^3 w_k / 6 = 1 (the
+      position's own dynamics summed: it enters nowhere else);
+    * the node speed and acceleration limits (and v_N = a_N = 0) as bounds of the variables;
+    * Bernstein mid-interval speeds v_k + f_k a_k / 2 in [0, max_speed T / D] (k >= 1; the
+      first is identically 0), and -s <= w_k <= s.
+
+    601 variables and 1000 rows for N = 200, against 801 and 1601 for the multiple-shooting form
+    with every bound a row: the cold first solve took 30 % fewer simplex iterations and each
+    warm re-solve less time (measured, `benchmarks/bench_optimise.py`). The answer's jerks are
+    mapped back through `ConvexMesh.solution` (states from the exact condensed map).
+    """
 
     def __init__(self, mesh: ConvexMesh):
-        n = mesh.n
+        n = self.n = mesh.n
         self.mesh = mesh
-        # HiGHS is a sparse simplex: the LP keeps the multiple-shooting form (states as variables,
-        # a few nonzeros a row) rather than the dense condensed rows, which made each solve ~5x
-        # slower (measured). Variables: states (3N), w (N), s.
-        d_s, d_u, p_s, e_s = mesh.sparse_rows
-        eye, one, z3 = np.eye(n), np.ones((n, 1)), np.zeros((3 * n, 1))
-        zs = np.zeros((n, 3 * n))
-        A = np.block([[d_s, d_u, z3], [e_s, np.zeros((3, n + 1))], [p_s, np.zeros((p_s.shape[0], n + 1))],
-                      [zs, eye, -one], [zs, eye, one]])
+        f = mesh.fractions
+        iv, ia, iw, js = np.arange(n), n + np.arange(n), 2 * n + np.arange(n), 3 * n  # v_{k+1}, a_{k+1}, w_k, s
+        rows, cols, vals = [], [], []
+
+        def put(r, c, v):
+            rows.append(np.broadcast_to(r, np.shape(c)).ravel())
+            cols.append(np.asarray(c).ravel())
+            vals.append(np.broadcast_to(v, np.shape(c)).astype(float).ravel())
+
+        k = np.arange(n)
+        # a_{k+1} - a_k - f_k w_k = 0 (rows 0..N-1); a_0 = 0 has no variable
+        put(k, ia[k], 1.0)
+        put(k[1:], ia[k[1:] - 1], -1.0)
+        put(k, iw[k], -f)
+        # v_{k+1} - v_k - f_k a_k - f_k^2 / 2 w_k = 0 (rows N..2N-1)
+        put(n + k, iv[k], 1.0)
+        put(n + k[1:], iv[k[1:] - 1], -1.0)
+        put(n + k[1:], ia[k[1:] - 1], -f[1:])
+        put(n + k, iw[k], -f**2 / 2)
+        # position: sum f_k v_k + f_k^2 / 2 a_k + f_k^3 / 6 w_k = 1 (row 2N)
+        put(2 * n, iv[k[1:] - 1], f[1:])
+        put(2 * n, ia[k[1:] - 1], f[1:] ** 2 / 2)
+        put(2 * n, iw[k], f**3 / 6)
+        # Bernstein speeds of intervals 1..N-1 (rows 2N+1..3N-1)
+        kb = k[1:]
+        put(2 * n + kb, iv[kb - 1], 1.0)
+        put(2 * n + kb, ia[kb - 1], f[kb] / 2)
+        # w_k - s <= 0 (rows 3N..4N-1), w_k + s >= 0 (rows 4N..5N-1)
+        put(3 * n + k, iw[k], 1.0)
+        put(3 * n + k, np.full(n, js), -1.0)
+        put(4 * n + k, iw[k], 1.0)
+        put(4 * n + k, np.full(n, js), 1.0)
+        r, c, v = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+        A = np.zeros((5 * n, 3 * n + 1))
+        np.add.at(A, (r, c), v)
         self._lp = LPModel(A)
-        self._c = np.concatenate([np.zeros(4 * n), [1.0]])
+        self._c = np.zeros(3 * n + 1)
+        self._c[js] = 1.0
+
+    def bounds(self, ocp: OCP, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(l, u) of the LP's rows and (lb, ub) of its variables at travel time T [s] (class notes)."""
+        n, lim, D = self.n, ocp.limits, ocp.distance
+        vn, an, dn = lim.max_speed * T / D, lim.max_accel * T * T / D, lim.max_decel * T * T / D
+        jn = _INF if lim.max_jerk is None else lim.max_jerk * T**3 / D
+        l = np.concatenate([np.zeros(2 * n), [1.0], np.zeros(n - 1), np.full(n, -_INF), np.zeros(n)])
+        u = np.concatenate([np.zeros(2 * n), [1.0], np.full(n - 1, vn), np.zeros(n), np.full(n, _INF)])
+        lb = np.concatenate([np.zeros(n), np.full(n, -dn), np.full(n, -jn), [0.0]])
+        ub = np.concatenate([np.full(n, vn), np.full(n, an), np.full(n, jn), [_INF]])
+        lb[n - 1] = ub[n - 1] = lb[2 * n - 1] = ub[2 * n - 1] = 0.0  # v_N = a_N = 0
+        return l, u, lb, ub
 
     def solve(self, ocp: OCP, T: float, max_iter: int = 100_000, warm: bool = True) -> MeshSolution:
         """Least peak |j| at T [s]; HiGHS starts from the previous solve's basis (``warm``) or cold."""
-        m, n = self.mesh, self.mesh.n
-        lo, hi, jn = m.bounds(ocp, T)
-        l = np.concatenate([np.zeros(3 * n), lo, np.full(n, -_INF), np.zeros(n)])
-        u = np.concatenate([np.zeros(3 * n), hi, np.zeros(n), np.full(n, _INF)])
-        lb = np.concatenate([np.full(3 * n, -_INF), -jn, [0.0]])
-        ub = np.concatenate([np.full(3 * n, _INF), jn, [_INF]])
+        m, n = self.mesh, self.n
+        l, u, lb, ub = self.bounds(ocp, T)
         lp = self._lp.solve(self._c, l, u, lb, ub, label=_label(T), max_iter=max_iter, cold=not warm)
         value = ocp.distance / T**3 * lp.x[-1]
-        return m.solution(ocp, T, lp.x[3 * n:4 * n], lp.status, lp.iterations, lp.solve_time_s, value, {"lp": lp})
+        return m.solution(ocp, T, lp.x[2 * n:3 * n], lp.status, lp.iterations, lp.solve_time_s, value, {"lp": lp})
 
 
 def _expm_stack(a: np.ndarray) -> np.ndarray:
@@ -494,6 +553,12 @@ class VdvTranscription:
     degenerate working set and needed 160-211 changes (dropping every negative multiplier at
     once) or did not settle (one at a time). The cost that remains in IPOPT's solve is its
     iterations (97-164 over the rescaling rounds); the filter maps are computed once per solve.
+
+    Hence the interior point of `profiles.vdv_ipm` (measured 2026-12-16, same start): 12-35
+    iterations where IPOPT took 97-164, each a Riccati recursion over the 200 stages (~0.2 ms
+    compiled) and a few dozen numpy operations, where IPOPT spent ~9 ms an iteration; its optimum
+    7e-9 below IPOPT's at T = 62 s (IPOPT stops at a looser gap), its residuals checked by the same
+    test as IPOPT's (`_verify`) with the gap tolerance of the QPs.
     """
 
     def __init__(self, objective: str = "vdv", n_intervals: int = 200, max_iter: int = 3000):

@@ -164,12 +164,13 @@ def test_lp_verification_and_peak_jerk_against_the_bang_bang_bound():
     assert max(r.residuals.primal, r.residuals.dual, r.residuals.gap) < 1e-8
     x = r.x.copy()
     x[-1] *= 1 - 1e-4
-    n = 40
-    lo, hi, jn = lp.mesh.bounds(ocp, 30.0)
-    l = np.concatenate([np.zeros(3 * n), lo, np.full(n, -np.inf), np.zeros(n)])
-    u = np.concatenate([np.zeros(3 * n), hi, np.zeros(n), np.full(n, np.inf)])
-    res = qp.residuals(None, lp._c, lp._lp.A, l, u, x, r.y, r.z)
+    l, u, lb, ub = lp.bounds(ocp, 30.0)
+    res = qp.residuals(None, lp._c, lp._lp.A, l, u, x, r.y, r.z, lb, ub)
     assert res.failures() and "primal violation" in res.failures()[0]
+    # the LP's rows are the problem's: its jerks give a rest-to-rest motion of 100 m within the limits
+    x_, v_, a_ = node_states(sol.u, sol.h)
+    assert x_[-1] == pytest.approx(100.0, rel=1e-9) and abs(v_[-1]) < 1e-9 and abs(a_[-1]) < 1e-9
+    assert v_.min() > -1e-9 and v_.max() < 15.0 + 1e-9 and np.abs(a_).max() < 2.0 + 1e-9
 
 
 def test_bad_solver_name_and_unsolvable_problem():

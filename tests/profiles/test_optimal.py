@@ -182,6 +182,18 @@ def test_front_without_jerk_limit_and_other_objectives():
     assert len(optimise(720, lim, "time").points) == 1
 
 
+def test_jerk_limited_peak_jerk_front_of_the_papers_trip_is_solved():
+    """The paper's trip with a 2 m/s^3 jerk limit, 20 points: the multiple-shooting LP (every
+    bound a row) had HiGHS return a point 1.7e-8 outside its rows at 81.2449 s, which
+    verification refused; the smaller LP of `profiles.ocp.PeakJerkLP` solves the whole front, each
+    point verified, the peak |j| falling with the travel time and within the limit."""
+    lim = ProfileLimits(15.4, 2.5, 2.5, 2.0)
+    f = optimise(720, lim, "peak-jerk", points=20)
+    peaks = f.measure()
+    assert len(f.points) == 20 and np.all(np.diff(peaks) < 0) and peaks[0] <= 2.0 * (1 + 1e-9)
+    assert all(p.status in ("Solve_Succeeded", "analytic") for p in f.points)
+
+
 def test_vdv_objective_lowers_the_reported_vdv():
     lim = ProfileLimits(15.4, 2.5, 2.5)
     by_vdv = solve_profile(720, lim, "vdv", 62.0, n_intervals=120)
