@@ -100,7 +100,7 @@ def main() -> None:
                 for i in range(args.cold_repeat):
                     empty = {**env, "PROFILES_KERNEL_CACHE": str(Path(tmp) / f"empty-{label.split()[1]}-{i}")}
                     cold.append(run(ROOT, module, argv, empty))
-                print(_row(f"  (cold: empty machine-code cache)", before, cold))
+                print(_row("  (cold: empty machine-code cache)", before, cold))
 
 
 if __name__ == "__main__":

@@ -119,7 +119,7 @@ def entry_source(sig: Signature) -> str:
 # meminfo), so the destructor is unreachable, and the object is made self-contained by a body
 # that traps instead of the runtime's function (which lives in numba's extension, not loadable
 # without numba).
-_DTOR = re.compile(r"^declare void @NRT_MemInfo_call_dtor\((\w+)\)[^\n]*$", re.M)
+_DTOR = re.compile(r"^declare void @NRT_MemInfo_call_dtor\((\w+)\)[^\n]*$", re.MULTILINE)
 _FOREIGN = ("Py", "_Py", "NRT_", "numba_")
 
 

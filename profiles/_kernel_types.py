@@ -67,7 +67,7 @@ class Scalar(_Value):
         """The numba type."""
         return getattr(types, self.name)
 
-    def __call__(self, *args: Any) -> "Signature":
+    def __call__(self, *args: Any) -> Signature:
         return Signature(self, tuple(_check(a) for a in args))
 
 
@@ -119,7 +119,7 @@ class Tuple(_Value):
             return types.UniTuple(self.items[0].numba(types), len(self.items))
         return types.Tuple(tuple(t.numba(types) for t in self.items))
 
-    def __call__(self, *args: Any) -> "Signature":
+    def __call__(self, *args: Any) -> Signature:
         return Signature(self, tuple(_check(a) for a in args))
 
 
@@ -135,7 +135,7 @@ class Void(_Value):
     def numba(self, types: Any) -> Any:
         return types.void
 
-    def __call__(self, *args: Any) -> "Signature":
+    def __call__(self, *args: Any) -> Signature:
         return Signature(self, tuple(_check(a) for a in args))
 
 

@@ -11,13 +11,15 @@ file, then ``os.replace``) to the first writable of: ``$PROFILES_KERNEL_CACHE``;
 through ctypes with its arguments packed into one buffer (`profiles._kernel_types`).
 
 A file serves only the key it was written for, which it holds next to a SHA-256 of the object:
-the kernel's module and name, the source of its module and its callees' and the global
-constants they read, the signatures, the numba, llvmlite, NumPy and Python versions, numba's
-environment variables, and the CPU's name and features. A file that does not match, damaged or
-foreign, is rebuilt. A process that has imported numba already uses numba's
-dispatcher (and fills the cache). Anything unusual (another platform, NUMBA_DISABLE_JIT or a .numba_config.yaml, which numba alone interprets,
-``PROFILES_KERNEL_CACHE=off``) leaves the kernel to numba, as does any failure: this cache may make a start faster, never an answer
-different (the object code is numba's own).
+the kernel's module and name, the code of the kernel and its callees as loaded in this process
+with the globals numba freezes into it (constants, arrays, the functions it calls), the
+signatures, the code building the entry, the numba, llvmlite, NumPy
+and Python versions, numba's environment variables, and the CPU's name and features. A file
+that does not match, damaged or foreign, is rebuilt. A process that has imported numba already
+uses numba's dispatcher (and fills the cache). Anything unusual (another platform,
+NUMBA_DISABLE_JIT or a .numba_config.yaml, which numba alone interprets,
+``PROFILES_KERNEL_CACHE=off``) leaves the kernel to numba, as does any failure: this cache may
+make a start faster, never an answer different (the object code is numba's own).
 """
 
 from __future__ import annotations
@@ -25,17 +27,19 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import json
+import marshal
 import os
 import struct
 import sys
 import threading
 from importlib.util import find_spec
 from pathlib import Path
-from types import FunctionType
+from types import CodeType, FunctionType
 from typing import Any, Callable, Iterable, Sequence
 
 from ._elf import undefined_symbols
-from ._kernel_types import ALIGNED, C_CONTIGUOUS, DATA, DIMENSIONS, FLAGS, NDIM, STRIDES, TYPES, WRITEABLE, Array, Scalar, Signature, Tuple, usable
+from ._kernel_types import (ALIGNED, C_CONTIGUOUS, DATA, DIMENSIONS, FLAGS, NDIM, STRIDES, TYPES, WRITEABLE, Array,
+                            Scalar, Signature, Tuple, usable)
 
 FORMAT = 1
 MAGIC = b"profiles kernel object\n"
@@ -63,25 +67,51 @@ def mirror(signature: Callable[[Any], Any]) -> Signature | None:
     """The signature function applied to the stand-in types, or None when it asks for more."""
     try:
         sig = signature(TYPES)
-    except (AttributeError, TypeError):
+    except Exception:  # anything beyond the stand-in: numba reads it
         return None
     return sig if isinstance(sig, Signature) else None
 
 
 # ---------------------------------------------------------------------------------------- the key
-def _source_digest(fn: Callable) -> str:
-    module = sys.modules.get(fn.__module__)
-    path = getattr(module, "__file__", None)
-    if not path:
-        raise LookupError(f"no source file for {fn.__module__}")
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def _names(code: CodeType) -> set[str]:
+    """The global names a code object and its nested ones read."""
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, CodeType):
+            names |= _names(const)
+    return names
 
 
-def _constants(fn: Callable) -> dict[str, str]:
-    """The global constants fn reads: numba freezes them into the code."""
-    g = fn.__globals__
-    return {n: repr(g[n]) for n in fn.__code__.co_names
-            if n in g and isinstance(g[n], (bool, int, float, str, type(None)))}
+def _digest(fn: Callable, h: Any, seen: set[int]) -> None:
+    """Feed `h` with what numba compiles of fn: its code (as it is in this process, whatever its
+    file on disk now says), its defaults, and the globals it reads that numba freezes into the
+    machine code: constants, arrays, and the functions it calls, followed likewise."""
+    if id(fn) in seen:
+        return
+    seen.add(id(fn))
+    h.update(marshal.dumps(fn.__code__))
+    h.update(repr(fn.__defaults__).encode())
+    for name in sorted(_names(fn.__code__)):
+        if name not in fn.__globals__:
+            continue
+        value = fn.__globals__[name]
+        target = getattr(value, "py_func", value)  # a numba dispatcher: the function it compiles
+        if isinstance(target, FunctionType):
+            h.update(f"\0function {name}\0".encode())
+            _digest(target, h, seen)
+        elif isinstance(value, (bool, int, float, complex, str, bytes, tuple, type(None))):
+            h.update(f"\0{name}={value!r}\0".encode())
+        elif type(value).__module__ == "numpy" and hasattr(value, "tobytes"):  # arrays and NumPy scalars
+            h.update(f"\0{name}={value.dtype}{getattr(value, 'shape', ())}\0".encode() + value.tobytes())
+        # modules and classes: their versions are in the key
+
+
+def _code_digest(functions: Iterable[Callable]) -> str:
+    h = hashlib.sha256()
+    seen: set[int] = set()
+    for fn in functions:
+        _digest(fn, h, seen)
+    return h.hexdigest()
 
 
 def _numba_version() -> str:
@@ -105,8 +135,7 @@ def key(fn: Callable, sig: Signature, callees: Sequence[tuple[Callable, Signatur
         "builder": [hashlib.sha256((here / m).read_bytes()).hexdigest() for m in _BUILDER],
         "kernel": f"{fn.__module__}.{fn.__qualname__}{sig}",
         "callees": [f"{c.__module__}.{c.__qualname__}{s}" for c, s in callees],
-        "sources": sorted({_source_digest(f) for f in (fn, *(c for c, _ in callees))}),
-        "constants": [_constants(f) for f in (fn, *(c for c, _ in callees))],
+        "code": _code_digest((fn, *(c for c, _ in callees))),
         "numba": _numba_version(), "llvmlite": llvmlite.__version__, "numpy": numpy.__version__,
         "python": sys.version, "machine": os.uname().machine,
         "env": sorted((k, v) for k, v in os.environ.items() if k.startswith("NUMBA_") and k not in _SKIPPED_ENV),
@@ -291,14 +320,14 @@ def caller(entry: Callable[[Any], int], sig: Signature, fallback: Callable[..., 
         f"def {name}({args}):",
         f"    if not ({' and '.join(checks) or 'True'}):",
         f"        return fallback({args})",
-        f"    slots = Slots()",
+        "    slots = Slots()",
         "    try:",
         f"        pack(slots, 0, {', '.join(values)})" if values else "        pass",
         "    except (struct.error, TypeError):",
         f"        return fallback({args})",
         "    if entry(slots):",
         f"        return fallback({args})",
-        f"    r = unpack(slots, 0)" if results else "    pass",
+        "    r = unpack(slots, 0)" if results else "    pass",
         f"    return {returned}",
     ]) + "\n"
     import numpy as np
@@ -323,7 +352,7 @@ def lookup(fn: Callable, sig: Signature, callees: Sequence[tuple[Callable, Signa
             found = read(d / name, want)
             if found is not None:
                 return caller(load(*found), sig, fallback, fn.__name__)
-    except Exception:  # noqa: BLE001 - any failure leaves the kernel to numba
+    except Exception:  # any failure leaves the kernel to numba
         return None
     return None
 
@@ -344,7 +373,7 @@ def store(fn: Callable, sig: Signature, callees: Sequence[tuple[Callable, Signat
         obj, symbol = object_code(kernel, sig)
         undefined_symbols(obj)  # an object this platform's loader cannot read is not stored
         return write(dirs, name, want, obj, symbol)
-    except Exception:  # noqa: BLE001 - the kernel still runs, compiled by numba
+    except Exception:  # the kernel still runs, compiled by numba
         return None
 
 

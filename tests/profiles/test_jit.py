@@ -18,6 +18,7 @@ import pytest
 
 from profiles import _jit, _machine_code
 from profiles._elf import undefined_symbols
+from profiles._kernel_object import object_code
 
 numba = pytest.importorskip("numba")
 pytestmark = pytest.mark.skipif(not _machine_code.enabled(), reason="the machine-code cache serves 64-bit Linux")
@@ -57,9 +58,12 @@ def scale_signature(types):
                       types.Array(types.float64, 2, "C"))
 
 
+_HALF = 0.5
+
+
 def _inner(x, k):
     """A callee, found by its global name."""
-    return x[k] * x[k] - 0.5
+    return x[k] * x[k] - _HALF
 
 
 def outer(x):
@@ -143,9 +147,9 @@ def recorded():
     """{kernel: (signature, callees, [arguments of its first calls])} for the kernels behind a small
     convoy simulation, the comfort filters, the driveability measures and an acceleration grid (int64
     run counts), run on numba's dispatcher."""
-    import evaluation.driveability as driveability
     import platoon
     import profiles
+    from evaluation import driveability
     from profiles import comfort, kinematics
 
     real = _jit.jit_kernel
@@ -213,7 +217,9 @@ def test_object_code_is_numbas_and_pythons_bit_for_bit(recorded, cache):
         sig = _machine_code.mirror(signature)
         callee_sigs = [(c, _machine_code.mirror(s)) for c, s in callees]
         dispatcher = _jit.numba_kernel(fn, signature, callees)[0]
-        assert _machine_code.store(fn, sig, callee_sigs, dispatcher) is not None, fn.__name__
+        obj, symbol = object_code(dispatcher, sig)  # what `_machine_code.store` writes, its errors raised here
+        assert _machine_code.write([cache], _machine_code.file_name(fn, sig), _machine_code.key(fn, sig, callee_sigs),
+                                   obj, symbol) is not None
         asked = []
 
         def fallback(*args, asked=asked, dispatcher=dispatcher):
@@ -260,7 +266,7 @@ def test_a_miss_compiles_with_numba_and_the_next_call_loads_the_object(cache):
 def test_a_kernel_with_callees_is_cached_with_them(cache):
     """`callees` are compiled first and seen by their global names: the object holds them, and
     the key names them (a callee of another signature is another key)."""
-    signature = lambda types: types.float64(_vector(types))  # noqa: E731
+    signature = lambda types: types.float64(_vector(types))
     first = _jit.jit_kernel(outer, signature, callees=CALLEES)[0]
     loaded = _jit.jit_kernel(outer, signature, callees=CALLEES)[0]
     assert hasattr(first, "overloads") and not hasattr(loaded, "overloads")
@@ -270,6 +276,22 @@ def test_a_kernel_with_callees_is_cached_with_them(cache):
     other = ((_inner, lambda types: types.float64(types.Array(types.float64, 1, "A", readonly=True), types.int64)),)
     assert (_machine_code.key(outer, sig, [(c, _machine_code.mirror(s)) for c, s in CALLEES])
             != _machine_code.key(outer, sig, [(c, _machine_code.mirror(s)) for c, s in other]))
+
+
+def test_the_key_follows_what_numba_compiles(monkeypatch):
+    """The key changes with a constant a callee reads and with the code of a function the kernel
+    calls (numba freezes both into the machine code), and not otherwise."""
+    signature = _machine_code.mirror(lambda types: types.float64(_vector(types)))
+    callees = [(c, _machine_code.mirror(s)) for c, s in CALLEES]
+    base = _machine_code.key(outer, signature, callees)
+    assert _machine_code.key(outer, signature, callees) == base
+    monkeypatch.setitem(globals(), "_HALF", 0.25)
+    assert _machine_code.key(outer, signature, callees) != base
+    monkeypatch.setitem(globals(), "_HALF", 0.5)
+    assert _machine_code.key(outer, signature, []) != _machine_code.key(outer, signature, callees)
+    base = _machine_code.key(outer, signature, [])
+    monkeypatch.setitem(globals(), "_inner", lambda x, k: x[k])
+    assert _machine_code.key(outer, signature, []) != base
 
 
 def test_arguments_the_entry_does_not_take_get_numbas_answer(cache):
@@ -379,7 +401,7 @@ _PROBE = textwrap.dedent("""
 
 
 def _probe(env: dict) -> dict:
-    proc = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=600,
+    proc = subprocess.run([sys.executable, "-c", _PROBE], check=False, capture_output=True, text=True, timeout=600,
                           env={**os.environ, **env}, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout.strip().splitlines()[-1])
