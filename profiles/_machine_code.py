@@ -27,7 +27,6 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import json
-import marshal
 import os
 import struct
 import sys
@@ -82,6 +81,22 @@ def _names(code: CodeType) -> set[str]:
     return names
 
 
+def _code_text(code: CodeType) -> str:
+    """A code object as text that is the same in every process (marshal's bytes depend on
+    reference counts; a frozenset's order on string hashing)."""
+    def const(c: Any) -> str:
+        if isinstance(c, CodeType):
+            return _code_text(c)
+        if isinstance(c, frozenset):
+            return "frozenset(" + repr(sorted(map(const, c))) + ")"
+        if isinstance(c, tuple):
+            return "(" + ", ".join(map(const, c)) + ",)"
+        return repr(c)
+
+    return repr((code.co_code, [const(c) for c in code.co_consts], code.co_names, code.co_varnames,
+                 code.co_argcount, code.co_kwonlyargcount, code.co_flags, code.co_freevars, code.co_cellvars))
+
+
 def _digest(fn: Callable, h: Any, seen: set[int]) -> None:
     """Feed `h` with what numba compiles of fn: its code (as it is in this process, whatever its
     file on disk now says), its defaults, and the globals it reads that numba freezes into the
@@ -89,7 +104,7 @@ def _digest(fn: Callable, h: Any, seen: set[int]) -> None:
     if id(fn) in seen:
         return
     seen.add(id(fn))
-    h.update(marshal.dumps(fn.__code__))
+    h.update(_code_text(fn.__code__).encode())
     h.update(repr(fn.__defaults__).encode())
     for name in sorted(_names(fn.__code__)):
         if name not in fn.__globals__:
