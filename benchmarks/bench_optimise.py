@@ -5,8 +5,9 @@ Cases (720 m, 15.4 m/s, +-2.5 m/s^2, N = 200 intervals; medians of interleaved r
 
 * 20-point ``jerk`` front, end to end with its measures (no jerk limit, the command's default);
 * the post-processing of one front point: the former eager 1 ms profile and its VDV (issue 13's
-  first version) against `FrontPoint.from_motion` (profile sampled on first access, travel time
-  and VDV from the grid's acceleration alone), their numbers compared bit for bit;
+  first version) against `FrontPoint.from_motions` (profile sampled on first access, travel time
+  and VDV from the grid's acceleration alone, a front's points through shared buffers), per
+  point, their numbers compared bit for bit;
 * 20-point ``peak-jerk`` front;
 * jerk-limited minimum time (2 m/s^3), against ruckig too;
 * one ``vdv`` point (T = 62 s);
@@ -602,10 +603,10 @@ def old_post(motion) -> tuple[float, float]:
     return float(prof.travel_time), comfort.vdv(prof.a, prof.duration / (prof.n_samples - 1))
 
 
-def new_post(motion) -> tuple[float, float]:
-    """`FrontPoint.from_motion`: the same numbers from the grid's acceleration alone, the profile left lazy."""
-    p = FrontPoint.from_motion(motion)
-    return p.travel_time_s, p.vdv_mps175
+def new_post(motions) -> list[tuple[float, float]]:
+    """`FrontPoint.from_motions` (what `optimise` calls once its solves are done): the same numbers
+    from the grid's acceleration alone, through buffers shared by the points, the profiles left lazy."""
+    return [(p.travel_time_s, p.vdv_mps175) for p in FrontPoint.from_motions(motions, [""] * len(motions))]
 
 
 def new_vdv_point(T: float) -> float:
@@ -732,12 +733,12 @@ def main() -> None:
     # per-point cost of the new path: solve and measures apart
     f = optimal.optimise(D, LIM, "jerk", points, n_intervals=N)
     solve = med(p.solve_time_s for p in f.points)
-    print(f"    new jerk front: median solver time {1e3 * solve:.2f} ms a point (DAQP); the rest is the measures "
-          "(next row) and the mesh's matrices, built once")
+    print(f"    new jerk front: median solver time {1e3 * solve:.2f} ms a point (DAQP, hot started); the rest is the "
+          "measures (next row), the verification and the mesh's matrices, built once")
 
     motions = [p.motion for p in f.points]
     t = paired_times({"old": lambda: res.__setitem__("post_old", [old_post(m) for m in motions]),
-                      "new": lambda: res.__setitem__("post_new", [new_post(m) for m in motions])}, rounds)
+                      "new": lambda: res.__setitem__("post_new", new_post(motions))}, rounds)
     t = {k: ([w / len(motions) for w in ws], [c / len(motions) for c in cs]) for k, (ws, cs) in t.items()}
     same = all(o[0] == n[0] and o[1] == n[1] for o, n in zip(res["post_old"], res["post_new"]))
     row("post-processing of one point", t, "2 ms",
@@ -755,7 +756,8 @@ def main() -> None:
     t = paired_times({"old": lambda: res.__setitem__("vdv_old", old_vdv_point(T)),
                       "new": lambda: res.__setitem__("vdv_new", new_vdv_point(T))}, max(3, rounds - 2))
     row(f"one vdv point (T = {T:g} s)", t, "100 ms",
-        f"{abs(res['vdv_new'] / res['vdv_old'] - 1):.1e} relative (surrogate; IPOPT in both)")
+        f"{abs(res['vdv_new'] / res['vdv_old'] - 1):.1e} relative (surrogate; new - old {res['vdv_new'] / res['vdv_old'] - 1:+.1e}: "
+        f"new is the banded interior point, old IPOPT)")
 
     cmd = command_times(3 if args.quick else 5)
     row("profiles optimise --distance 720 --vmax 15.4", cmd, "1500 ms",

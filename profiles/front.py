@@ -264,8 +264,9 @@ class FrontPoint:
         h, j, a_nodes = (np.asarray(q, dtype=float) for q in (motion.h, motion.u, motion.a))
         if scratch is None:
             scratch = Scratch()
-        n = kinematics.grid_runs(h, motion.dt)[0]
-        acc_buf, out_buf = scratch.buffers(n)
+        from .profile import grid_size
+
+        acc_buf, out_buf = scratch.buffers(grid_size(float(np.sum(h)), motion.dt))  # the grid's n, as `grid_runs` counts it
         n, acc = kinematics.accel_grid(h, j, motion.dt, a_nodes, out=acc_buf)
         # `from_profile`'s step (the grid is uniform: its last time over n - 1)
         dt = float((n - 1) * motion.dt) / (n - 1)

@@ -177,7 +177,7 @@ def band_solve(ab, kl, ku, ipiv, b):
             b[i] -= ab[j, kv + i - j] * bj
 
 
-def riccati_steps(B, phi, rhs, out, P, pb, Pi, K, kb, kp, sb, sg):
+def riccati_steps(B, phi, rhs, out, P, pb, Pi, K, kb, kp, sb, sg, PA, small):
     """Solve the KKT system of `_Structure` by the Riccati recursion of its stages (numba kernel).
 
     The system is the optimality condition of min sum 1/2 dw_k' B_k dw_k - r_k' dw_k under the
@@ -187,8 +187,9 @@ def riccati_steps(B, phi, rhs, out, P, pb, Pi, K, kb, kp, sb, sg):
     3 x 3 system, and the multipliers follow: lambda_k = -(P_{k+1} s_{k+1} + p_{k+1})
     (Rao, Wright & Rawlings, "Application of interior-point methods to model predictive
     control", JOTA 99 (1998)). ``rhs`` and ``out`` are laid out as the unknowns of
-    `_Structure`; the rest are work arrays. Returns 0, or 1 when a control's curvature
-    R + b' P b is not positive and finite (the caller then factors the whole matrix).
+    `_Structure`; the rest are work arrays (``PA`` 5 x 5, ``small`` >= 36: nothing is allocated
+    here). Returns 0, or 1 when a control's curvature R + b' P b is not positive and finite, or
+    the end rows' 3 x 3 system is singular (the caller then factors the whole matrix).
     """
     n = phi.shape[0]
     nd = 5
@@ -202,11 +203,12 @@ def riccati_steps(B, phi, rhs, out, P, pb, Pi, K, kb, kp, sb, sg):
         pb[n, i] = -rhs[nd + stride * n + i] + B[n, i, 5] * cN
         for j in range(3):
             Pi[n, i, j] = 1.0 if i == j else 0.0
-    PA = np.empty((nd, nd))
-    Pb = np.empty(nd)
-    t = np.empty(nd)
-    hsc = np.empty(nd)
-    bPi = np.empty(3)
+    Pb = small[0:5]
+    t = small[5:10]
+    hsc = small[10:15]
+    bPi = small[15:18]
+    nu = small[18:21]
+    a = small[21:33]  # the 3 x 4 system of the end rows, row-major
     for k in range(n - 1, -1, -1):
         o = nd + stride * k
         # e = -r_dyn_k, stored as rhs's multiplier slots (rhs there is -r_dyn)
@@ -297,33 +299,31 @@ def riccati_steps(B, phi, rhs, out, P, pb, Pi, K, kb, kp, sb, sg):
         kp[k, 0], kp[k, 1], kp[k, 2] = cg0, cg1, cg2  # now the control's nu-gradient
     # nu from the end rows: sb_N[:3] + sg_N[:3] nu = -r_end[:3] (rhs's end slots hold -r_end)
     oe = nd + stride * n + nv
-    a = np.empty((3, 4))
     for i in range(3):
         for j in range(3):
-            a[i, j] = sg[n, i, j]
-        a[i, 3] = rhs[oe + i] - sb[n, i]
+            a[4 * i + j] = sg[n, i, j]
+        a[4 * i + 3] = rhs[oe + i] - sb[n, i]
     for c in range(3):  # Gaussian elimination with partial pivoting on the 3 x 3 system
         p = c
         for r in range(c + 1, 3):
-            if abs(a[r, c]) > abs(a[p, c]):
+            if abs(a[4 * r + c]) > abs(a[4 * p + c]):
                 p = r
-        if a[p, c] == 0.0:
+        if a[4 * p + c] == 0.0:
             return 1
         if p != c:
             for j in range(4):
-                tmp = a[c, j]
-                a[c, j] = a[p, j]
-                a[p, j] = tmp
+                tmp = a[4 * c + j]
+                a[4 * c + j] = a[4 * p + j]
+                a[4 * p + j] = tmp
         for r in range(c + 1, 3):
-            f = a[r, c] / a[c, c]
+            f = a[4 * r + c] / a[4 * c + c]
             for j in range(c, 4):
-                a[r, j] -= f * a[c, j]
-    nu = np.empty(3)
+                a[4 * r + j] -= f * a[4 * c + j]
     for c in range(2, -1, -1):
-        acc = a[c, 3]
+        acc = a[4 * c + 3]
         for j in range(c + 1, 3):
-            acc -= a[c, j] * nu[j]
-        nu[c] = acc / a[c, c]
+            acc -= a[4 * c + j] * nu[j]
+        nu[c] = acc / a[4 * c + c]
     # the unknowns: states, controls, multipliers
     for k in range(n + 1):
         o = nd + stride * k
@@ -365,9 +365,13 @@ def _riccati_kernel():
         f8 = types.float64
         ro = lambda nd: types.Array(f8, nd, "C", readonly=True)  # noqa: E731
         rw = lambda nd: types.Array(f8, nd, "C")  # noqa: E731
-        return types.int64(ro(3), ro(3), ro(1), rw(1), rw(3), rw(2), rw(3), rw(2), rw(1), rw(2), rw(2), rw(3))
+        return types.int64(ro(3), ro(3), ro(1), rw(1), rw(3), rw(2), rw(3), rw(2), rw(1), rw(2), rw(2), rw(3), rw(2),
+                           rw(1))
 
-    return jit_kernel(riccati_steps, signature)[0]
+    kernel, why = jit_kernel(riccati_steps, signature)
+    # NUMBA_DISABLE_JIT (why empty) asks for the Python function: the same algorithm, slowly;
+    # without numba at all, None: the banded LU through LAPACK instead
+    return kernel if kernel is not None or why else riccati_steps
 
 
 class _Riccati:
@@ -375,7 +379,8 @@ class _Riccati:
 
     def __init__(self, n: int):
         self.work = (np.empty((n + 1, ND, ND)), np.empty((n + 1, ND)), np.empty((n + 1, ND, 3)), np.empty((n, ND)),
-                     np.empty(n), np.empty((n, 3)), np.empty((n + 1, ND)), np.empty((n + 1, ND, 3)))
+                     np.empty(n), np.empty((n, 3)), np.empty((n + 1, ND)), np.empty((n + 1, ND, 3)), np.empty((ND, ND)),
+                     np.empty(36))
         self.kernel = _riccati_kernel()
 
     def solve(self, blocks: np.ndarray, phi: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
@@ -386,6 +391,138 @@ class _Riccati:
         if self.kernel(blocks, phi, rhs, out, *self.work) != 0 or not np.all(np.isfinite(out)):
             return None
         return out
+
+
+def kkt_residuals(u, S, Z, rows, c, G, phi, end, bnd, M, y, grad, rd, re, rs):
+    """The residuals of the interior point's equations at (u, S, Z) (numba kernel of `_numpy_residuals`,
+    the same quantities): filter outputs y, the gradient, the dual residual rd, the rest and
+    dynamics rows' residual re (laid out as the unknowns, `_Structure`) and the bound rows' rs."""
+    n1 = rows.shape[0]
+    n = n1 - 1
+    for k in range(n1):
+        o = 5 + 11 * k
+        for q in range(2):
+            acc = 0.0
+            for i in range(6):
+                acc += rows[k, q, i] * u[o + i]
+            y[k, q] = acc
+        for i in range(6):
+            gr = 0.0
+            for q in range(2):
+                yk = y[k, q]
+                gr += 4.0 * c[k, q] * (yk * yk * yk) * rows[k, q, i]
+            grad[k, i] = gr
+            rd[k, i] = gr
+        for r in range(4):
+            gv = 0.0
+            for i in range(6):
+                gv += G[k, r, i] * u[o + i]
+            zz = Z[0, k, r] - Z[1, k, r]
+            for i in range(6):
+                rd[k, i] -= G[k, r, i] * zz
+            rs[0, k, r] = M[0, k, r] * (gv - bnd[0, k, r] - S[0, k, r])
+            rs[1, k, r] = M[1, k, r] * (-gv - bnd[1, k, r] - S[1, k, r])
+    for i in range(re.shape[0]):
+        re[i] = 0.0
+    for i in range(5):
+        rd[0, i] += u[i]
+        re[i] = u[5 + i]
+    for k in range(n):
+        o = 5 + 11 * k
+        for i in range(5):
+            lk = u[o + 6 + i]
+            rd[k + 1, i] += lk
+            acc = u[o + 11 + i]
+            for j in range(6):
+                rd[k, j] -= phi[k, i, j] * lk
+                acc -= phi[k, i, j] * u[o + j]
+            re[o + 6 + i] = acc
+    o = 5 + 11 * n
+    rd[n, 0] += u[o + 6]
+    rd[n, 1] += u[o + 7]
+    rd[n, 2] += u[o + 8]
+    rd[n, 5] += u[o + 9]
+    re[o + 6] = u[o] - end[0]
+    re[o + 7] = u[o + 1] - end[1]
+    re[o + 8] = u[o + 2] - end[2]
+    re[o + 9] = u[o + 5] - end[3]
+
+
+def kkt_blocks(y, c, rows, W, G, reg, blocks):
+    """Stage blocks 12 c y^2 r r' + G' W G + reg I of the KKT matrix (numba kernel)."""
+    for k in range(rows.shape[0]):
+        for i in range(6):
+            for j in range(6):
+                acc = reg if i == j else 0.0
+                for q in range(2):
+                    yk = y[k, q]
+                    acc += 12.0 * c[k, q] * (yk * yk) * rows[k, q, i] * rows[k, q, j]
+                for r in range(4):
+                    acc += W[k, r] * G[k, r, i] * G[k, r, j]
+                blocks[k, i, j] = acc
+
+
+def kkt_rhs(rd, rc, Z, rs, S, M, G, re, rhs):
+    """The Newton system's right-hand side for the complementarity target rc (numba kernel):
+    -re in the multipliers' slots, -rd - G' (sum of the sides' (rc + Z rs) / S, signed) in the
+    stage variables'."""
+    for i in range(re.shape[0]):
+        rhs[i] = -re[i]
+    for k in range(rd.shape[0]):
+        o = 5 + 11 * k
+        for i in range(6):
+            rhs[o + i] = -rd[k, i]
+        for r in range(4):
+            t = 0.0
+            if M[0, k, r] > 0.0:
+                t += (rc[0, k, r] + Z[0, k, r] * rs[0, k, r]) / S[0, k, r]
+            if M[1, k, r] > 0.0:
+                t -= (rc[1, k, r] + Z[1, k, r] * rs[1, k, r]) / S[1, k, r]
+            for i in range(6):
+                rhs[o + i] -= G[k, r, i] * t
+
+
+def kkt_back(du, G, rs, rc, Z, S, M, dS, dZ):
+    """The slacks' and bound multipliers' steps from the stage variables' (numba kernel)."""
+    for k in range(G.shape[0]):
+        o = 5 + 11 * k
+        for r in range(4):
+            dg = 0.0
+            for i in range(6):
+                dg += G[k, r, i] * du[o + i]
+            for side in range(2):
+                if M[side, k, r] > 0.0:
+                    ds = (dg if side == 0 else -dg) + rs[side, k, r]
+                    dS[side, k, r] = ds
+                    dZ[side, k, r] = -(rc[side, k, r] + Z[side, k, r] * ds) / S[side, k, r]
+                else:
+                    dS[side, k, r] = 0.0
+                    dZ[side, k, r] = 0.0
+
+
+@functools.lru_cache(maxsize=1)
+def _step_kernels():
+    """(`kkt_residuals`, `kkt_blocks`, `kkt_rhs`, `kkt_back`) compiled by numba, or None: their
+    numpy forms in `VdvProblem.solve` then (no numba, or NUMBA_DISABLE_JIT: the same quantities,
+    ~3x the time of an iteration)."""
+    from ._jit import jit_kernel
+
+    def arr(types, nd, ro=True):
+        return types.Array(types.float64, nd, "C", readonly=ro)
+
+    sigs = {
+        kkt_residuals: lambda t: t.void(arr(t, 1), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 2), arr(t, 3), arr(t, 3),
+                                        arr(t, 1), arr(t, 3), arr(t, 3), arr(t, 2, False), arr(t, 2, False),
+                                        arr(t, 2, False), arr(t, 1, False), arr(t, 3, False)),
+        kkt_blocks: lambda t: t.void(arr(t, 2), arr(t, 2), arr(t, 3), arr(t, 2), arr(t, 3), t.float64,
+                                     arr(t, 3, False)),
+        kkt_rhs: lambda t: t.void(arr(t, 2), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 3),
+                                  arr(t, 1), arr(t, 1, False)),
+        kkt_back: lambda t: t.void(arr(t, 1), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 3), arr(t, 3),
+                                   arr(t, 3, False), arr(t, 3, False)),
+    }
+    out = tuple(jit_kernel(fn, sig)[0] for fn, sig in sigs.items())
+    return None if any(x is None for x in out) else out
 
 
 @functools.lru_cache(maxsize=1)
@@ -401,8 +538,10 @@ def _band_kernels():
         return types.void(types.Array(types.float64, 2, "C", readonly=True), types.int64, types.int64,
                           types.Array(types.int64, 1, "C", readonly=True), types.Array(types.float64, 1, "C"))
 
-    lu, solve = jit_kernel(band_lu, sig_lu)[0], jit_kernel(band_solve, sig_solve)[0]
-    return None if lu is None or solve is None else (lu, solve)
+    (lu, why_lu), (solve, why_solve) = jit_kernel(band_lu, sig_lu), jit_kernel(band_solve, sig_solve)
+    if lu is None or solve is None:  # NUMBA_DISABLE_JIT: the Python functions; no numba: LAPACK
+        return None if (why_lu or why_solve) else (band_lu, band_solve)
+    return lu, solve
 
 
 class _BandLU:
@@ -585,7 +724,19 @@ class VdvProblem:
         riccati = _riccati(n)
         it, converged = 0, False
 
+        kern = _step_kernels()
+        L = st.size
+        bnd_c, M_c = np.ascontiguousarray(bnd), np.ascontiguousarray(M)
+
         def residuals(u, S, Z):
+            if kern is not None:
+                y, grad, rd = np.empty((n + 1, 2)), np.empty((n + 1, NV)), np.empty((n + 1, NV))
+                re, rs = np.empty(L), np.empty((2, n + 1, 4))
+                kern[0](u, S, Z, self.rows, c, self.g, self.phi, self.end, bnd_c, M_c, y, grad, rd, re, rs)
+                return y, grad, rd, re, rs
+            return numpy_residuals(u, S, Z)
+
+        def numpy_residuals(u, S, Z):
             U = u[ND:].reshape(n + 1, NV + ND)
             w = U[:, :NV]
             y = self.outputs(w)
@@ -617,8 +768,12 @@ class VdvProblem:
             # KKT matrix: stage blocks H_k + G_k' W_k G_k (+ a tiny primal regularisation: x and
             # the filter states have no curvature of their own), the constant rows in `base`
             W = (Z / S * M).sum(axis=0)
-            blocks = (self._rows_t * (12 * c * y**2)[:, None, :]) @ self.rows + (self._g_t * W[:, None, :]) @ self.g
-            blocks[:, diag, diag] += 1e-12
+            if kern is not None:
+                blocks = np.empty((n + 1, NV, NV))
+                kern[1](y, c, self.rows, W, self.g, 1e-12, blocks)
+            else:
+                blocks = (self._rows_t * (12 * c * y**2)[:, None, :]) @ self.rows + (self._g_t * W[:, None, :]) @ self.g
+                blocks[:, diag, diag] += 1e-12
             lu: list[_BandLU] = []
 
             def kkt_solve(rhs: np.ndarray) -> np.ndarray | None:
@@ -634,6 +789,15 @@ class VdvProblem:
                 return lu[0].solve(rhs) if lu[0].info == 0 else None
 
             def direction(rc):
+                if kern is not None:
+                    rhs = np.empty(L)
+                    kern[2](rd, rc, Z, rs, S, M_c, self.g, re, rhs)
+                    du = kkt_solve(rhs)
+                    if du is None:
+                        return None
+                    dS, dZ = np.empty((2, n + 1, 4)), np.empty((2, n + 1, 4))
+                    kern[3](du, self.g, rs, rc, Z, S, M_c, dS, dZ)
+                    return du, dS, dZ
                 rhs = -re
                 R = rhs[ND:].reshape(n + 1, NV + ND)
                 R[:, :NV] = -rd - ((sgn * (rc + Z * rs) / S * M).sum(axis=0)[:, :, None] * self.g).sum(axis=1)

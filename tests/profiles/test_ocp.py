@@ -340,3 +340,21 @@ def test_filter_maps_equal_scipys_matrix_exponential():
     m[0, 1], m[1, 0], m[1, 1], m[1, 2], m[2, 3] = 1.0, -_HP_OMEGA**2, -2 * _HP_ZETA * _HP_OMEGA, 1.0, 1.0
     want = np.stack([np.stack([expm(m * x / 2)[:2], expm(m * x)[:2]]) for x in h])
     np.testing.assert_allclose(_filter_maps(h), want, rtol=0, atol=1e-13)
+
+
+def test_vdv_interior_point_compiled_steps_equal_their_numpy_forms(monkeypatch):
+    """The interior point's residuals, KKT blocks and step pieces compiled (`profiles.vdv_ipm`
+    kernels) and in numpy: the same iterations to the same optimum (rounding aside)."""
+    from profiles import vdv_ipm
+    from profiles.ocp import vdv_transcription
+
+    ocp, start = _vdv_case(jerk=2.0)
+    tr = vdv_transcription(60, 3000)
+    fast = tr.solve(ocp, start.h, start)
+    assert vdv_ipm._step_kernels() is not None
+    monkeypatch.setattr(vdv_ipm, "_step_kernels", lambda: None)
+    slow = tr.solve(ocp, start.h, start)
+    assert fast.extra["solver"] == slow.extra["solver"] == "ipm"
+    assert abs(fast.iterations - slow.iterations) <= 1
+    assert fast.objective_value == pytest.approx(slow.objective_value, rel=1e-9)
+    np.testing.assert_allclose(fast.u, slow.u, rtol=0, atol=1e-6 * np.abs(slow.u).max())
