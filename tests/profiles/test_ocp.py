@@ -348,10 +348,11 @@ def test_vdv_interior_point_compiled_steps_equal_their_numpy_forms(monkeypatch):
     from profiles import vdv_ipm
     from profiles.ocp import vdv_transcription
 
+    if vdv_ipm._step_kernels() is None:
+        pytest.skip("no compiled kernels (numba missing or NUMBA_DISABLE_JIT)")
     ocp, start = _vdv_case(jerk=2.0)
     tr = vdv_transcription(60, 3000)
     fast = tr.solve(ocp, start.h, start)
-    assert vdv_ipm._step_kernels() is not None
     monkeypatch.setattr(vdv_ipm, "_step_kernels", lambda: None)
     slow = tr.solve(ocp, start.h, start)
     assert fast.extra["solver"] == slow.extra["solver"] == "ipm"
