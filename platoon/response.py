@@ -143,6 +143,7 @@ def finish_pass(t: np.ndarray, v: np.ndarray, a: np.ndarray, a_next: float, posi
     None: none), x written over all of xi. scratch: at least k - 1 floats, used without numba.
     """
     kernel = _finish_kernel()
+    v, a = np.asarray(v, dtype=np.float64), np.asarray(a, dtype=np.float64)  # the simulator's: no copy
     if position is None:
         xi, x0, px, length, x, gap = _EMPTY, 0.0, _EMPTY, 0.0, _NONE, None
     else:
