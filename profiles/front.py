@@ -186,7 +186,7 @@ class FrontPoint:
     status : str
         The solver's status ("Solve_Succeeded" when verified, "analytic" for closed-form motions).
     iterations : int
-        Solver iterations (DAQP, HiGHS simplex or IPOPT).
+        Solver iterations (DAQP, HiGHS simplex, the VDV's interior point or IPOPT).
     solve_time_s : float [s]
         Wall time of the solve(s) behind this point.
     label : str

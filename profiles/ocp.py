@@ -51,7 +51,7 @@ and re-solved along a front by changing bounds, warm started:
     integral of a_hp^4 dt, a_hp the acceleration through the 1 Hz two-pole Butterworth
     high-pass of the paper's band limiting, integrated by Simpson's rule between nodes and
     mid-intervals, on the multiple-shooting form (filter states as variables): a primal-dual
-    interior point on its banded KKT systems (`profiles.vdv_ipm`, Riccati recursion over the
+    interior point on its banded KKT systems (`profiles._vdv_ipm`, Riccati recursion over the
     stages), started from the jerk QP's optimum on the same mesh; IPOPT on the same
     transcription if it does not converge or its answer fails verification. Either answer is
     verified against CasADi's derivatives of the declaration (why not IPOPT first: see the class).
@@ -110,11 +110,11 @@ _INF = math.inf
 _IPOPT_QUIET = {"print_level": 0, "sb": "yes", "print_timing_statistics": "no"}
 #: Most solves of the VDV problem with the objective rescaled (see `VdvTranscription.solve`).
 _RESCALE_ROUNDS = 4
-#: Iteration cap of the VDV problem's banded interior point (`profiles.vdv_ipm`); it took 12-35 on
+#: Iteration cap of the VDV problem's banded interior point (`profiles._vdv_ipm`); it took 12-35 on
 #: the paper's trip (T = 54.5-80 s, with and without a jerk limit), IPOPT is tried past it.
 IPM_MAX_ITER = 100
 #: Largest accepted complementarity gap of the interior point's VDV answer (as `IPOPT_GAP_TOL`):
-#: it stops at a gap of 1e-10 of the scaled surrogate (`profiles.vdv_ipm.GAP_REL_TOL`), so the
+#: it stops at a gap of 1e-10 of the scaled surrogate (`profiles._vdv_ipm.GAP_REL_TOL`), so the
 #: test of `profiles.qp` applies unchanged.
 IPM_GAP_TOL = 1e-8
 
@@ -554,7 +554,7 @@ class VdvTranscription:
     once) or did not settle (one at a time). The cost that remains in IPOPT's solve is its
     iterations (97-164 over the rescaling rounds); the filter maps are computed once per solve.
 
-    Hence the interior point of `profiles.vdv_ipm` (measured 2026-12-16, same start): 12-35
+    Hence the interior point of `profiles._vdv_ipm` (measured 2026-12-16, same start): 12-35
     iterations where IPOPT took 97-164, each a Riccati recursion over the 200 stages (~0.2 ms
     compiled) and a few dozen numpy operations, where IPOPT spent ~9 ms an iteration; its optimum
     7e-9 below IPOPT's at T = 62 s (IPOPT stops at a looser gap), its residuals checked by the same
@@ -665,9 +665,9 @@ class VdvTranscription:
 
     def _solve_ipm(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, maps: np.ndarray,
                    bounds: dict) -> MeshSolution | None:
-        """The banded interior point (`profiles.vdv_ipm`), verified; None when it does not converge
+        """The banded interior point (`profiles._vdv_ipm`), verified; None when it does not converge
         or its answer fails verification (IPOPT is tried then)."""
-        from .vdv_ipm import VdvProblem
+        from ._vdv_ipm import VdvProblem
 
         n, lim = self.n, ocp.limits
         t0 = time.perf_counter()
@@ -703,7 +703,7 @@ class VdvTranscription:
     def solve(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None = None) -> MeshSolution:
         """Minimise the surrogate on the mesh ``h`` [s] (N lengths) from ``guess`` (a motion on that mesh).
 
-        The banded interior point of `profiles.vdv_ipm` first; IPOPT (from ``guess``, with ``warm``'s
+        The banded interior point of `profiles._vdv_ipm` first; IPOPT (from ``guess``, with ``warm``'s
         multipliers) only if it does not converge or its answer fails verification. Either answer
         is verified against CasADi's derivatives of this declaration (`profiles.qp.residuals`).
         """

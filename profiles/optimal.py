@@ -14,7 +14,8 @@ Method
    intervals and stretched by T / T_min, so the slowed time-optimal motion is feasible on it
    (the problem is feasible for every T >= T_min). There the problem is convex and is solved as
    what it is: integral j^2 as a QP (DAQP), peak |j| as an LP (HiGHS), the VDV surrogate by
-   IPOPT started from the jerk QP's optimum on the same mesh. Without a jerk limit the ramp's
+   a banded primal-dual interior point (`profiles._vdv_ipm`; IPOPT its fallback) started from
+   the jerk QP's optimum on the same mesh. Without a jerk limit the ramp's
    mesh is infeasible just above T_min (its corners need acceleration jumps); when the solver
    proves it infeasible the mesh of a jerk-limited time-optimal motion arriving by T is used
    instead (`_finite_jerk_time_optimal`).
@@ -37,7 +38,9 @@ the paper) of the profile sampled exactly (not interpolated) at 1 ms, also for t
 objective, which optimises a surrogate. A front point holds its motion (`profiles.front.JerkMotion`)
 and samples the 1 ms profile on first access of ``.profile`` (the same arrays as sampling it at
 once): the travel time and VDV need only the grid's acceleration and its last samples' speed, so
-the measures cost ~2 ms a point instead of ~17 ms (`benchmarks/bench_optimise.py`). The fronts
+the measures cost ~1.4 ms a point instead of ~17 ms (`benchmarks/bench_optimise.py`): a
+front measures its points after its solves (`FrontPoint.from_motions`), through one pair of
+buffers, the grid's acceleration in one compiled pass (`profiles.kinematics.accel_grid`). The fronts
 themselves (`Front`, `FrontPoint`) and the comparison with the paper's profiles live in
 `profiles.front`.
 """
@@ -68,7 +71,8 @@ _FALLBACK_DOUBLINGS = 16
 DEFAULT_SLACK = 1.5
 #: Grid of the resampled profiles [s].
 DEFAULT_DT = 1e-3
-#: Iteration cap of each comfort solve (DAQP, HiGHS simplex or IPOPT iterations).
+#: Iteration cap of each comfort solve (DAQP, HiGHS simplex or IPOPT iterations; the VDV's
+#: interior point has its own, `profiles.ocp.IPM_MAX_ITER`, past which IPOPT gets this one).
 DEFAULT_MAX_ITER = 3000
 #: Phases shorter than this fraction of the minimum time are merged into their neighbours when
 #: the mesh is laid out (a phase of 1e-12 T would get an interval of its own).
@@ -212,7 +216,7 @@ def _comfort_attempt(ocp: OCP, bps: np.ndarray, T: float, n: int, prev: MeshSolu
     else:
         qp_warm = prev.extra.get("qp") if (warm and same) else None
         sol = problem.solve(ocp, T, warm=qp_warm, max_iter=max_iter)
-    if ocp.objective == "vdv":  # IPOPT from the jerk optimum on the same mesh (profiles.ocp notes)
+    if ocp.objective == "vdv":  # from the jerk optimum on the same mesh (profiles.ocp notes)
         from .ocp import vdv_transcription
 
         w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and same and prev.extra.get("lam_x")
@@ -265,7 +269,7 @@ def _comfort_solve(ocp: OCP, opt: mintime.TimeOptimal, T: float, n: int, prev: M
             raise
         fallback = _finite_jerk_time_optimal(ocp.distance, ocp.limits, T)
         sol = _comfort_attempt(ocp, fallback.breakpoints(_PHASE_REL), T, n, None, False, max_iter)
-    if not sol.success:  # IPOPT (vdv) reports its failures by status
+    if not sol.success:  # IPOPT (the vdv fallback) reports its failures by status
         raise OptimisationError(f"optimise: IPOPT failed at travel time {T:.4f} s: {sol.status}", sol.status)
     return sol
 
@@ -304,7 +308,8 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
     dt : float [s]
         Step of the returned profile's grid, in (0, 10].
     max_iter : int
-        Iteration cap of the comfort solve (DAQP, HiGHS simplex or IPOPT iterations), in [1, 100000].
+        Iteration cap of the comfort solve (DAQP, HiGHS simplex or IPOPT iterations; the VDV's
+        interior point stops at `profiles.ocp.IPM_MAX_ITER` and hands over to IPOPT), in [1, 100000].
 
     Returns
     -------
@@ -369,7 +374,8 @@ def optimise(distance: float, limits: ProfileLimits, objective: str = "jerk", po
     n_intervals : int
         Intervals of the comfort transcription, in [10, 5000] (budget: `profiles.ranges.MAX_INTERVALS`).
     warm_start : bool
-        Start each solve from the previous one (default: DAQP's working set, IPOPT's multipliers;
+        Start each solve from the previous one (default: DAQP's working set and factorisation,
+        IPOPT's multipliers when it is the VDV's fallback;
         HiGHS always keeps its basis); ``False`` solves each point cold.
     dt : float [s]
         Step of the returned profiles' grid.

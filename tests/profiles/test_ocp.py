@@ -233,7 +233,7 @@ def _vdv_case(n: int = 60, T: float = 62.0, jerk: float | None = None):
 
 @pytest.mark.parametrize("jerk", [None, 2.0])
 def test_vdv_interior_point_reaches_ipopts_optimum_and_passes_verification(jerk):
-    """The banded interior point (`profiles.vdv_ipm`) and IPOPT on the same transcription, from
+    """The banded interior point (`profiles._vdv_ipm`) and IPOPT on the same transcription, from
     the same start: the same optimum (the interior point's no higher than IPOPT's by more than
     1e-9 relative), both verified against CasADi's derivatives of the declaration."""
     from profiles.ocp import vdv_transcription
@@ -259,7 +259,7 @@ def test_a_wrong_interior_point_answer_is_refused_and_ipopt_takes_over(monkeypat
     """The interior point made to return its optimum with the jerks nudged by 1e-6 (relative)
     and still 'converged': verification refuses it (naming the travel time), and the solve falls
     back to IPOPT, whose verified answer is the optimum."""
-    from profiles import vdv_ipm
+    from profiles import _vdv_ipm as vdv_ipm
     from profiles.ocp import vdv_transcription
 
     ocp, start = _vdv_case()
@@ -297,7 +297,7 @@ def test_riccati_recursion_and_banded_lu_solve_the_same_kkt_system():
     satisfies the system."""
     from scipy.linalg import lapack
 
-    from profiles import vdv_ipm
+    from profiles import _vdv_ipm as vdv_ipm
     from profiles.ocp import _filter_maps
 
     ocp, start = _vdv_case(n=30)
@@ -343,9 +343,9 @@ def test_filter_maps_equal_scipys_matrix_exponential():
 
 
 def test_vdv_interior_point_compiled_steps_equal_their_numpy_forms(monkeypatch):
-    """The interior point's residuals, KKT blocks and step pieces compiled (`profiles.vdv_ipm`
+    """The interior point's residuals, KKT blocks and step pieces compiled (`profiles._vdv_ipm`
     kernels) and in numpy: the same iterations to the same optimum (rounding aside)."""
-    from profiles import vdv_ipm
+    from profiles import _vdv_ipm as vdv_ipm
     from profiles.ocp import vdv_transcription
 
     if vdv_ipm._step_kernels() is None:

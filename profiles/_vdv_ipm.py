@@ -16,19 +16,22 @@ fixed at 0), with
   (h_{k-1} + h_k) / 6, and mid-intervals, 4 h_k / 6), r_k the filter's output row.
 
 Every row touches one stage, every dynamics row two neighbours, and the objective is separable
-by stage, so with the unknowns ordered stage by stage (the multipliers of stage k's dynamics
-between w_k and w_{k+1}) the Newton (KKT) matrix of the interior point is banded with 10
-sub- and super-diagonals: LAPACK's banded LU (dgbtrf, partial pivoting: the matrix is
-indefinite) factors it in O(N), ~0.3 ms for N = 200, once per iteration for both of Mehrotra's
-solves. Per iteration the work is that factorisation and a few dozen vectorised numpy operations
-on arrays of ~2000 numbers; IPOPT spends ~9 ms an iteration on the same problem (measured), most
-of it outside the linear algebra.
+by stage: the Newton (KKT) system of the interior point is that of a linear-quadratic control
+problem with state (x, v, a, z1, z2) and the scalar control u. It is solved by the Riccati
+recursion over the stages (`riccati_steps`; Rao, Wright & Rawlings, "Application of
+interior-point methods to model predictive control", JOTA 99 (1998)), O(N) with 5 x 5 blocks
+and no matrix factorisation at all (the control is scalar): ~0.2 ms for N = 200, compiled. Should
+a control's curvature not be positive, the whole matrix, with the unknowns ordered stage by stage
+(10 sub- and super-diagonals), is factored by a banded LU with partial pivoting instead
+(`band_lu`, LAPACK's dgbtf2; ~1 ms). The residuals and the pieces of each step are compiled
+kernels too (`kkt_residuals` ...; numpy forms without numba), so an iteration costs ~1 ms where
+IPOPT spent ~9 ms on the same problem (measured), most of it outside the linear algebra.
 
 Method: Mehrotra's predictor-corrector on the primal-dual equations of the barrier problem
 (Nocedal & Wright, "Numerical Optimization", 2nd ed., 2006, sec. 14.2 and 19.3), infeasible
 start (the slacks of the bounds are variables), one step length for primal and dual (the
 objective's gradient changes with the primal step), a fraction-to-boundary rule of 0.995 and a
-backtracking on the norm of the residuals when the quartic makes a full step worse. Variables
+backtracking on the largest residual when the quartic makes a full step worse. Variables
 and rows are scaled to order one. The answer is not trusted here: `profiles.ocp` verifies it
 against CasADi's derivatives of the declared problem (`profiles.qp.residuals`).
 """
@@ -54,10 +57,12 @@ DUAL_TOL = 1e-9
 GAP_REL_TOL = 1e-10
 #: Fraction to the boundary.
 TAU = 0.995
-#: Least slack of the start, and its complementarity relative to the gradient's size.
+#: Least slack of the start (scaled rows: a thousandth of the limit), and its complementarity
+#: relative to the gradient's size. Measured on the paper's trip from the jerk QP's optimum
+#: (T = 54.5, 62, 80 s without a jerk limit, 60, 62, 80 s with 2 m/s^3): 15-30 iterations; a
+#: floor of 1e-2 took 37-50, 1e-5 up to 34; a complementarity of 1e-3 up to 33.
 START_FLOOR = 1e-3
 START_MU = 1e-4
-DEBUG = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -758,8 +763,6 @@ class VdvProblem:
             pres = max(float(np.max(np.abs(re))), float(np.max(np.abs(rs))))
             dmax = float(np.max(np.abs(rd)))
             dres = dmax / (1.0 + float(np.max(np.abs(grad))))
-            if DEBUG:
-                print(it, f"f={f:.6e} pres={pres:.2e} dres={dres:.2e} gap={gap:.2e}")
             if pres <= PRIMAL_TOL and dres <= DUAL_TOL and gap <= GAP_REL_TOL * max(f, 1e-300):
                 converged = True
                 it -= 1
