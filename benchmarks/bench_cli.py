@@ -10,8 +10,8 @@ the medians of wall time and CPU time (user + system, of the command's process) 
 with their ratios. The commands that run compiled kernels are also timed on this tree with an
 empty machine-code cache ("cold": numba loads its own cache, and the kernels' machine code is
 written again), against the former version's warm start. Bytecode is written and used as by an
-installed package unless ``--no-bytecode`` (PYTHONDONTWRITEBYTECODE=1: every module compiled from
-source, each run). Run by hand: ``python benchmarks/bench_cli.py [--rev REV] [--repeat N]``.
+installed package unless ``--no-bytecode`` (PYTHONDONTWRITEBYTECODE=1 and an empty
+PYTHONPYCACHEPREFIX: every module, the standard library's too, compiled from source each run). Run by hand: ``python benchmarks/bench_cli.py [--rev REV] [--repeat N]``.
 """
 
 from __future__ import annotations
@@ -81,8 +81,8 @@ def main() -> None:
         (Path(tmp) / "old").mkdir()
         old = extract(args.rev, Path(tmp) / "old")
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        if args.no_bytecode:
-            env["PYTHONDONTWRITEBYTECODE"] = "1"
+        if args.no_bytecode:  # bytecode already written elsewhere would be read: look for it in an empty folder
+            env.update(PYTHONDONTWRITEBYTECODE="1", PYTHONPYCACHEPREFIX=str(Path(tmp) / "no-bytecode"))
         warm = {**env, "PROFILES_KERNEL_CACHE": str(Path(tmp) / "kernels")}
         print(f"command start-up, {args.rev} against this tree, medians of {args.repeat} alternating runs "
               f"(bytecode {'off' if args.no_bytecode else 'on'}); load average {os.getloadavg()[0]:.1f}")
