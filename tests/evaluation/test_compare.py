@@ -228,3 +228,26 @@ def test_first_departure_in_chunks_is_the_first_nonzero_sample(n, k):
         (a if k % 2 else v)[k] = 1e-300
     ref = np.flatnonzero((v != 0.0) | (a != 0.0))
     assert c._first_departure(v, a) == (int(ref[0]) if ref.size else -1)
+
+
+def test_rows_under_numba_disable_jit_are_the_compiled_rows():
+    """NUMBA_DISABLE_JIT=1 (every kernel its Python source or the NumPy path): the same rows, bit
+    for bit, as the compiled kernels give in this process (a small case: the recursion then
+    runs as Python)."""
+    import os
+    import subprocess
+    import sys
+
+    import platoon
+
+    overrides = ["platoon.vehicles=2", "simulation.dt=0.001", "profile.distance=60", "profile.vmax=8"]
+    code = ("import json, platoon; from evaluation import compare as c; "
+            f"sc = platoon.load_scenario('fig07', overrides={overrides!r}); "
+            "rows = c.run_scenario(sc, store=False).rows; "
+            "print(json.dumps([{k: v.hex() if isinstance(v, float) else v for k, v in r.items()} for r in rows]))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = c.run_scenario(platoon.load_scenario("fig07", overrides=overrides), store=False).rows
+    want = [{k: v.hex() if isinstance(v, float) else v for k, v in r.items()} for r in rows]
+    assert json.loads(proc.stdout.strip().splitlines()[-1]) == want
