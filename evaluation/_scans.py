@@ -132,13 +132,24 @@ def _trough(t, a, kp, dead_band, rest_band, tol):
 
 def time_gap_scan(g, s, moving_speed):
     """min of g / s over the samples with s > moving_speed, inf if none (numba kernel of
-    `_min_time_gap`: the same quotients, so the same minimum)."""
+    `_min_time_gap`: the same quotients, so the same minimum).
+
+    A division costs several times the rest of a sample's work, and once the minimum has
+    settled almost no sample can lower it: the quotient is formed only where g <= low s, widened
+    by 1e-15 relative and 1e-300 absolute (a rounded g / s < low implies g < low s (1 + 2.3e-16)
+    for s > 0, and the widening covers that and the rounding of low s, or its underflow). Every
+    sample that could set the minimum is divided as before, so the result is the same number.
+    """
     low = math.inf
     for k in range(g.shape[0]):
-        if s[k] > moving_speed:
-            q = g[k] / s[k]
-            if q < low:
-                low = q
+        sk = s[k]
+        if sk > moving_speed:
+            gk = g[k]
+            bound = low * sk
+            if gk <= bound + abs(bound) * 1e-15 + 1e-300:
+                q = gk / sk
+                if q < low:
+                    low = q
     return low
 
 

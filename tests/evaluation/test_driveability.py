@@ -405,3 +405,26 @@ def test_min_time_gap_compiled_equals_numpy():
         moving = v > d.MOVING_SPEED
         assert d.min_time_gap(g, v) == ((g[moving] / v[moving]).min() if moving.any() else math.inf)
     assert d.min_time_gap(np.ones(3), np.zeros(3)) == math.inf
+
+
+def test_time_gap_scan_divides_only_candidates_and_finds_the_same_minimum():
+    """`time_gap_scan` skips the division where g > low s (widened): against the masked quotient
+    on traces built to sit on that bound (quotients equal or one ulp apart, negative gaps,
+    tiny gaps and speeds just above the moving threshold), compiled and as its Python source."""
+    from evaluation import _scans
+
+    rng = np.random.default_rng(8)
+    kernel = _scans._gap_kernel()
+    for trial in range(400):
+        n = int(rng.integers(1, 300))
+        v = rng.uniform(0.5, 30.0, n)
+        v[rng.random(n) < 0.1] = np.nextafter(d.MOVING_SPEED, 2.0)
+        q0 = rng.choice([rng.uniform(-2, 5), 1e-310, 0.0, -1e-300])
+        q = q0 * (1 + rng.integers(-3, 4, n) * 2.0 ** -52)  # quotients within a few ulps of q0
+        g = q * v
+        g[rng.random(n) < 0.2] = rng.uniform(-5, 50, int(np.sum(rng.random(n) < 0.2)) or 1)[0]
+        moving = v > d.MOVING_SPEED
+        want = float((g[moving] / v[moving]).min()) if moving.any() else math.inf
+        assert _scans.time_gap_scan(g, v, d.MOVING_SPEED) == want
+        if kernel is not None:
+            assert kernel(g, v, d.MOVING_SPEED) == want
