@@ -78,34 +78,40 @@ def finish_steps(xi, x0, px, length, v, a, x, gap):
     amax = amin = a[0]
     vmax = vmin = v[0]
     low = math.inf
-    for j in range(k):
+    # max and min, not branches, and the last sample after the loop, not a test in it: a quarter
+    # faster (measured); the flags are the same every sample (predicted, measured free)
+    for j in range(k - 1):
         ak = a[j]
         vk = v[j]
-        if j + 1 < k:
-            d = a[j + 1] - ak
-            if d > dmax:
-                dmax = d
-            if d < dmin:
-                dmin = d
-            sj += d * d
-        if ak > amax:
-            amax = ak
-        if ak < amin:
-            amin = ak
-        if vk > vmax:
-            vmax = vk
-        if vk < vmin:
-            vmin = vk
+        d = a[j + 1] - ak
+        dmax = max(dmax, d)
+        dmin = min(dmin, d)
+        sj += d * d
+        amax = max(amax, ak)
+        amin = min(amin, ak)
+        vmax = max(vmax, vk)
+        vmin = min(vmin, vk)
         if has_x:
             xj = xi[j] + x0
             x[j] = xj
             if has_gap:
                 g = px[j] - xj
-                if g < low:
-                    low = g
+                low = min(low, g)
                 if write_gap:
                     gap[j] = g - length
+    j = k - 1
+    amax = max(amax, a[j])
+    amin = min(amin, a[j])
+    vmax = max(vmax, v[j])
+    vmin = min(vmin, v[j])
     if has_x:
+        xj = xi[j] + x0
+        x[j] = xj
+        if has_gap:
+            g = px[j] - xj
+            low = min(low, g)
+            if write_gap:
+                gap[j] = g - length
         for j in range(k, n):
             x[j] = xi[j] + x0
     return dmax, dmin, sj, amax, amin, vmax, vmin, low
@@ -208,10 +214,11 @@ def summary_of_stats(index: int, t: np.ndarray, stats: tuple | None, a_next: flo
         n = t.size
         last = float(a_next - a_last)
         pj = max(float(dmax), -float(dmin), abs(last)) / dt
-        out.update({
-            "peak_accel_mps2": max(float(amax), 0.0),
-            "peak_decel_mps2": max(-float(amin), 0.0),
-            "peak_abs_accel_mps2": max(float(amax), -float(amin)),
+        amax, amin = float(amax), float(amin)
+        out.update({  # +0.0 whatever the sign of a zero extreme (max and min may keep either zero)
+            "peak_accel_mps2": amax if amax > 0.0 else 0.0,
+            "peak_decel_mps2": -amin if amin < 0.0 else 0.0,
+            "peak_abs_accel_mps2": max(abs(amax), abs(amin)),
             "peak_jerk_mps3": pj,
             "peak_jerk_mps2_per_ms": pj * 1e-3,
             "rms_jerk_mps3": math.sqrt((float(sj) + last * last) / n) / dt,
