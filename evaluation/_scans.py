@@ -8,15 +8,13 @@ tested equal, bit for bit, to the NumPy code of the measure it serves (`trace_sc
 100 000-sample trace; the passes over every sample (filters, comfort band, sign reversals) are
 one compiled loop of `profiles.comfort.trace_pass`.
 
-`_scan_kernel` compiles its callees first and hands them to the caller under their global names
-(`_with_globals`): numba resolves a callee by the name it finds when it compiles the caller.
+`_scan_kernel` compiles the callees with it (`profiles._jit.jit_kernel`'s ``callees``): numba
+resolves a callee by the global name it finds when it compiles the caller.
 """
 
 from __future__ import annotations
 
-import functools
 import math
-import types as types_
 from functools import lru_cache
 
 
@@ -167,38 +165,32 @@ def _gap_kernel():
 
 @lru_cache(maxsize=1)
 def _scan_kernel():
-    """`trace_scan` compiled by numba (machine code cached on disk), or None when numba is
-    missing, disabled or fails: `measures_trusted` then runs the NumPy functions."""
-    try:
-        import numba
-        from numba import types
-    except Exception:
-        return None
-    if numba.config.DISABLE_JIT:
-        return None
-    f8, i8 = types.float64, types.int64
-    anyarr = types.Array(f8, 1, "A", readonly=True)
-    try:
-        jit = functools.partial(numba.njit, cache=True, nogil=True)
-        try:
-            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
-        except RuntimeError:  # no writable cache location: compile for this process only
-            jit = functools.partial(numba.njit, nogil=True)
-            helpers = {"_first_near": jit(types.intp(anyarr, i8, i8, f8, f8))(_first_near)}
-        g = dict(globals(), **helpers)
-        rise = jit(types.intp(anyarr, i8, f8, f8))(_with_globals(_rise_peak, g))
-        g["_rise_peak"] = rise
-        g["_trough"] = jit(types.intp(anyarr, anyarr, i8, f8, f8, f8))(_with_globals(_trough, g))
-        sig = types.UniTuple(types.intp, 6)(anyarr, anyarr, i8, f8, f8, f8, f8, f8, f8)
-        return jit(sig)(_with_globals(trace_scan, g))
-    except Exception:
-        return None
+    """`trace_scan` compiled by numba with its callees (`profiles._jit.jit_kernel`: machine code
+    cached on disk), or None when numba is missing, disabled or fails:
+    `driveability.measures_trusted` then runs the NumPy functions."""
+    from profiles._jit import jit_kernel
 
+    def arr(types):
+        return types.Array(types.float64, 1, "A", readonly=True)
 
-def _with_globals(fn, g):
-    """fn with its global names looked up in g (numba resolves a callee by its global name when
-    it compiles the caller, so the compiled helpers are put there, not into this module)."""
-    return types_.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+    def first_near(types):
+        f8, i8 = types.float64, types.int64
+        return types.intp(arr(types), i8, i8, f8, f8)
+
+    def rise_peak(types):
+        f8, i8 = types.float64, types.int64
+        return types.intp(arr(types), i8, f8, f8)
+
+    def trough(types):
+        f8, i8 = types.float64, types.int64
+        return types.intp(arr(types), arr(types), i8, f8, f8, f8)
+
+    def signature(types):
+        f8, i8 = types.float64, types.int64
+        return types.UniTuple(types.intp, 6)(arr(types), arr(types), i8, f8, f8, f8, f8, f8, f8)
+
+    return jit_kernel(trace_scan, signature,
+                      callees=((_first_near, first_near), (_rise_peak, rise_peak), (_trough, trough)))[0]
 
 
 __all__ = ["trace_scan", "time_gap_scan"]
