@@ -38,6 +38,7 @@ naming the caller's label (e.g. "travel time 61.2345 s") and which residual fail
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -296,6 +297,7 @@ class QPModel:
         self.equality = np.asarray(equality, dtype=bool).copy()
         self._sense[n:][self.equality] = 5  # DAQP keeps equalities in the working set
         self._model: Any = None
+        self._lock = threading.Lock()
         #: The last verified answer the workspace holds (a hot start continues from it).
         self.last: QPResult | None = None
 
@@ -309,6 +311,10 @@ class QPModel:
 
         Returns a verified `QPResult`; raises `OptimisationError` as `solve_qp` does.
         """
+        with self._lock:  # one workspace: a solve is its bounds, its run and its answer, together
+            return self._solve(l, u, lb, ub, cold, label, max_iter)
+
+    def _solve(self, l: Any, u: Any, lb: Any, ub: Any, cold: bool, label: str, max_iter: int) -> QPResult:
         import daqp
 
         n = self.q.size
