@@ -196,6 +196,12 @@ def _check_max_iter(max_iter: int) -> int:
     return check_budget("max_iter", max_iter)
 
 
+@functools.lru_cache(maxsize=64)
+def _mesh_key(bps: bytes, n: int) -> bytes:
+    """`_mesh` of the breakpoints (as bytes) as bytes, computed once per front, not per point."""
+    return _mesh(np.frombuffer(bps), n).tobytes()
+
+
 @functools.lru_cache(maxsize=16)
 def _mesh_problem(objective: str, fractions: bytes):
     """The convex problem of `objective` on a mesh (fractions as bytes: hashable), built once."""
@@ -207,8 +213,7 @@ def _mesh_problem(objective: str, fractions: bytes):
 
 def _comfort_attempt(ocp: OCP, bps: np.ndarray, T: float, n: int, prev: MeshSolution | None, warm: bool,
                      max_iter: int) -> MeshSolution:
-    f = _mesh(bps, n)
-    key = f.tobytes()
+    key = _mesh_key(np.asarray(bps, dtype=float).tobytes(), n)
     problem = _mesh_problem(ocp.objective, key)
     same = prev is not None and prev.extra.get("mesh") == key
     if ocp.objective == "peak-jerk":  # a front's first solve starts cold: same input, same output
