@@ -703,8 +703,9 @@ class VdvProblem:
         V[-1, NV:NV + 4] = w[-1, [0, 1, 2, 5]] - self.end
         return out
 
-    def solve(self, w0: np.ndarray, scale: float, max_iter: int = 200) -> IPMResult:
-        """Minimise scale x surrogate from the physical stage variables w0 (N + 1, 6)."""
+    def solve(self, w0: np.ndarray, scale: float, max_iter: int = 200, dual_tol: float = DUAL_TOL) -> IPMResult:
+        """Minimise scale x surrogate from the physical stage variables w0 (N + 1, 6), to a dual
+        residual of ``dual_tol`` (scaled, relative to 1 + the gradient's largest entry)."""
         st, n = self.st, self.n
         sgn = np.array([1.0, -1.0])[:, None, None]  # lower side: g - lo >= 0; upper: hi - g >= 0
         bnd = np.stack([self.lo, -self.hi])
@@ -763,7 +764,7 @@ class VdvProblem:
             pres = max(float(np.max(np.abs(re))), float(np.max(np.abs(rs))))
             dmax = float(np.max(np.abs(rd)))
             dres = dmax / (1.0 + float(np.max(np.abs(grad))))
-            if pres <= PRIMAL_TOL and dres <= DUAL_TOL and gap <= GAP_REL_TOL * max(f, 1e-300):
+            if pres <= PRIMAL_TOL and dres <= dual_tol and gap <= GAP_REL_TOL * max(f, 1e-300):
                 converged = True
                 it -= 1
                 break

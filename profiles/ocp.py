@@ -113,6 +113,11 @@ _RESCALE_ROUNDS = 4
 #: Iteration cap of the VDV problem's banded interior point (`profiles._vdv_ipm`); it took 12-35 on
 #: the paper's trip (T = 54.5-80 s, with and without a jerk limit), IPOPT is tried past it.
 IPM_MAX_ITER = 100
+#: Dual tolerances of the interior point's stopping test (`profiles._vdv_ipm.VdvProblem.solve`), tried
+#: in turn while its answer fails verification: its test is in scaled variables, the check in
+#: physical ones, so a converged answer can still miss the check's 1e-8 (measured once in 64
+#: random trips: 2.3e-8 at 362 m, 69.2 s); 100 times tighter it passes, then IPOPT.
+IPM_DUAL_TOLS = (1e-9, 1e-11)
 #: Largest accepted complementarity gap of the interior point's VDV answer (as `IPOPT_GAP_TOL`):
 #: it stops at a gap of 1e-10 of the scaled surrogate (`profiles._vdv_ipm.GAP_REL_TOL`), so the
 #: test of `profiles.qp` applies unchanged.
@@ -676,10 +681,21 @@ class VdvTranscription:
                           _HP_OMEGA, _HP_ZETA)
         raw = prob.objective(w0 / prob.sc[None, :])
         scale = 1.0 / max(raw, 1e-300)
-        r = prob.solve(w0, scale, max_iter=IPM_MAX_ITER)
-        wall = time.perf_counter() - t0
-        if not r.converged:
-            return None
+        iterations = 0
+        for dual_tol in IPM_DUAL_TOLS:
+            r = prob.solve(w0, scale, max_iter=IPM_MAX_ITER, dual_tol=dual_tol)
+            iterations += r.iterations
+            if not r.converged:
+                return None
+            sol = self._ipm_solution(h, r, scale, maps, bounds, iterations, time.perf_counter() - t0)
+            if sol is not None:
+                return sol
+        return None
+
+    def _ipm_solution(self, h: np.ndarray, r: Any, scale: float, maps: np.ndarray, bounds: dict,
+                      iterations: int, wall: float) -> MeshSolution | None:
+        """The interior point's answer `r` in the transcription's layout, verified; None if it fails."""
+        n = self.n
         w = r.w
         x0 = np.concatenate([w[:, 0], w[:, 1], w[:, 2], w[:n, 5], w[:, 3], w[:, 4]])
         ld, mult = r.lam_dyn, r.mult
@@ -697,7 +713,7 @@ class VdvTranscription:
             return None
         extra = {"lam_x": lam_x, "lam_g": lam_g, "scale": scale, "residuals": kkt, "z": (w[:, 3], w[:, 4]),
                  "solver": "ipm"}
-        return MeshSolution(h.copy(), w[:, 0], w[:, 1], w[:, 2], w[:n, 5], SOLVED, r.iterations, wall,
+        return MeshSolution(h.copy(), w[:, 0], w[:, 1], w[:, 2], w[:n, 5], SOLVED, iterations, wall,
                             r.objective / scale, extra)
 
     def solve(self, ocp: OCP, h: np.ndarray, guess: MeshSolution, warm: dict | None = None) -> MeshSolution:

@@ -236,13 +236,13 @@ def test_vdv_interior_point_reaches_ipopts_optimum_and_passes_verification(jerk)
     """The banded interior point (`profiles._vdv_ipm`) and IPOPT on the same transcription, from
     the same start: the same optimum (the interior point's no higher than IPOPT's by more than
     1e-9 relative), both verified against CasADi's derivatives of the declaration."""
-    from profiles.ocp import vdv_transcription
+    from profiles.ocp import _filter_maps, vdv_transcription
 
     ocp, start = _vdv_case(jerk=jerk)
     tr = vdv_transcription(60, 3000)
     ipm = tr.solve(ocp, start.h, start)
     assert ipm.extra["solver"] == "ipm" and ipm.success and 5 < ipm.iterations < 60
-    maps = __import__("profiles.ocp", fromlist=["_filter_maps"])._filter_maps(start.h)
+    maps = _filter_maps(start.h)
     ref = tr._solve_ipopt(ocp, start.h, start, None, maps, tr._bounds(ocp))
     assert ref.extra["solver"] == "ipopt" and ref.success
     assert ipm.objective_value <= ref.objective_value * (1 + 1e-9)
@@ -260,7 +260,7 @@ def test_a_wrong_interior_point_answer_is_refused_and_ipopt_takes_over(monkeypat
     and still 'converged': verification refuses it (naming the travel time), and the solve falls
     back to IPOPT, whose verified answer is the optimum."""
     from profiles import _vdv_ipm as vdv_ipm
-    from profiles.ocp import vdv_transcription
+    from profiles.ocp import IPM_DUAL_TOLS, vdv_transcription
 
     ocp, start = _vdv_case()
     tr = vdv_transcription(60, 3000)
@@ -278,7 +278,8 @@ def test_a_wrong_interior_point_answer_is_refused_and_ipopt_takes_over(monkeypat
     verify = tr._verify
     monkeypatch.setattr(tr, "_verify", lambda *a, **k: calls.append(a[6]) or verify(*a, **k))
     rescued = tr.solve(ocp, start.h, start)
-    assert calls == ["interior point", "IPOPT"]  # refused first, then IPOPT's answer checked
+    # refused at both of the interior point's tolerances, then IPOPT's answer checked
+    assert calls == ["interior point"] * len(IPM_DUAL_TOLS) + ["IPOPT"]
     assert rescued.extra["solver"] == "ipopt"
     assert rescued.objective_value == pytest.approx(good.objective_value, rel=1e-6)
     monkeypatch.setattr(tr, "_verify", verify)
