@@ -11,7 +11,8 @@ old
     the per-case path before issue 14's work, rebuilt here: trajectories stored, the limits file
     read and parsed for every case, every measure validating its trace again (the public
     `evaluation.driveability` functions one by one), the VDV's filters designed for every trace,
-    filtered by `scipy.signal.sosfilt` and raised to the fourth power by NumPy's ``aw**4``;
+    filtered by `scipy.signal.sosfilt` and raised to the fourth power by NumPy's ``aw**4`` (its
+    simulation and so its summaries are this tree's ``platoon.simulate``, with trajectories);
 rev
     `evaluation.compare.run_scenario(..., store=False)` of a former revision (``--rev``, default
     cef88f4: each vehicle measured as it finishes, band and Wd filtered into arrays by one

@@ -15,7 +15,8 @@ simulator finishes it (`vehicle_measures`: one validated pass, `driveability.mea
 and `evaluate` turns those measures into the same rows, bit for bit, as from stored trajectories.
 The kinematic numbers come from the simulator's summary (`SUMMARY_KEYS`), never computed twice;
 the limits are parsed once per process (`scoring.default_limits`, `scoring.load_limits`).
-`benchmarks/bench_case.py` times a case both ways.
+`benchmarks/bench_case.py` times a case this way, as a former revision ran it and as it ran before
+issue 14, in the same run.
 """
 
 from __future__ import annotations
