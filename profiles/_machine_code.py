@@ -206,6 +206,7 @@ def write(dirs: Iterable[Path], name: str, want: str, obj: bytes, symbol: str) -
     for d in dirs:
         try:
             d.mkdir(parents=True, exist_ok=True)
+            _drop_stale(d, name)
             fd, tmp = tempfile.mkstemp(dir=d, prefix=name + ".", suffix=".tmp")
         except OSError:
             continue
@@ -220,6 +221,30 @@ def write(dirs: Iterable[Path], name: str, want: str, obj: bytes, symbol: str) -
             except OSError:
                 pass
     return None
+
+
+#: Age [s] after which a kernel's temporary file is a writer's that was killed mid-write (a
+#: write takes milliseconds; a live writer's file is never this old).
+STALE_SECONDS = 600.0
+
+
+def _drop_stale(d: Path, name: str) -> None:
+    """Remove the temporary files of `name` in `d` older than `STALE_SECONDS`, left by writers
+    killed between creating and renaming them; best effort (another process may do the same)."""
+    import time
+
+    now = time.time()
+    for tmp in d.glob(f"{glob_escape(name)}.*.tmp"):
+        try:
+            if now - tmp.stat().st_mtime > STALE_SECONDS:
+                tmp.unlink()
+        except OSError:
+            pass
+
+
+def glob_escape(text: str) -> str:
+    """`text` with the characters glob treats specially made literal."""
+    return "".join(f"[{c}]" if c in "*?[" else c for c in text)
 
 
 # ---------------------------------------------------------------------------------------- loading

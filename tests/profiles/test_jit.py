@@ -367,6 +367,23 @@ def test_an_unwritable_cache_leaves_the_kernel_to_numba(tmp_path, monkeypatch):
     assert _same(kernel(*runs[0]), mixed(*runs[1]))
 
 
+def test_a_killed_writers_temporary_file_is_removed_and_a_live_ones_kept(tmp_path):
+    """A writer killed between creating its temporary file and renaming it leaves the file
+    behind; the next write of that kernel removes it once it is older than STALE_SECONDS, and
+    leaves a fresh one (another process writing now) and other kernels' files alone."""
+    name = "pkg.kernel[1].abc.kernel"  # glob metacharacters in the name are taken literally
+    stale, live = tmp_path / f"{name}.x1.tmp", tmp_path / f"{name}.x2.tmp"
+    other = tmp_path / "pkg.other.abc.kernel.x3.tmp"
+    for f in (stale, live, other):
+        f.write_bytes(b"part")
+    old = os.path.getmtime(stale) - _machine_code.STALE_SECONDS - 5
+    os.utime(stale, (old, old))
+    os.utime(other, (old, old))
+    path = _machine_code.write([tmp_path], name, "key", b"\x7fELF", "entry")
+    assert path == tmp_path / name and _machine_code.read(path, "key") == (b"\x7fELF", "entry")
+    assert not stale.exists() and live.exists() and other.exists()
+
+
 def test_an_object_needing_a_symbol_this_process_lacks_is_refused():
     """LLVM's loader would abort the process on an unresolved symbol: `load` raises instead."""
     import llvmlite.binding as ll
