@@ -55,7 +55,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "optimise", help="Pareto front of optimal profiles: travel time against jerk or VDV (convex programs declared in CasADi)",
         description="Optimal rest-to-rest lead profiles (declared in CasADi; integral j^2 a QP for DAQP, peak jerk an "
-                    "LP for HiGHS, VDV by IPOPT; every answer verified) and the Pareto front of travel time "
+                    "LP for HiGHS, VDV by an interior point with IPOPT as its fallback; every answer verified) and the Pareto front of travel time "
                     "against a comfort objective, beside the step, ramp and smooth profiles.")
     p.add_argument("--distance", type=ranged("distance"), default=defaults.PAPER_DISTANCE,
                    help="distance between the stops [m] (default 720)")
@@ -74,7 +74,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="front ends at SLACK x the minimum travel time, > 1 (default 1.5)")
     p.add_argument("--time", type=ranged("travel_time"), default=None, help="one profile with this travel time [s] instead of a front")
     p.add_argument("--intervals", type=budget("n_intervals"), default=200, help="intervals of the transcription (default 200)")
-    p.add_argument("--max-iter", type=budget("max_iter"), default=3000, help="solver iteration cap per solve (DAQP, simplex or IPOPT iterations; default 3000)")
+    p.add_argument("--max-iter", type=budget("max_iter"), default=3000, help="solver iteration cap per solve (DAQP, simplex or IPOPT-fallback iterations; the VDV interior point has its own cap of 100; default 3000)")
     p.add_argument("--out", default=None, metavar="DIR", help="write front.csv, references.csv, one CSV per profile "
                                                               "and pareto.png into DIR (atomically)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
