@@ -11,6 +11,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+#: Lanes of `trace_pass_lanes_steps` (written out as the literal 4 there: a constant the loop's
+#: vectorisation needs).
+LANES = 4
+
 
 def sos_steps(sos, x, y):
     """y[r] = the cascade of second-order sections `sos` (1 to 4 of them) applied to x[r] from
@@ -166,6 +172,213 @@ def trace_pass_steps(sa, sb, x, limit, dead_band):
     return s4, s2, peak, outside, changes
 
 
+def trace_pass_lanes_steps(sa, sb, x, limit, dead_band, out):
+    """`trace_pass_steps` of each of the 4 (`LANES`) rows of x (numba kernel of
+    `trace_pass_lanes`): x shaped (LANES, samples), one trace a row and a lane, all of one length
+    (a lane without a trace: any finite numbers, e.g. zeros); out[l] receives lane l's (s4, s2,
+    peak, outside, changes), the counts as floats (exact).
+
+    Per lane the operations of `trace_pass_steps` in the same order, the same multiplications by 1
+    and -2 skipped, so that each lane's numbers are that kernel's bit for bit (tested); the inner
+    loops run over the lanes, whose recurrences are independent, and LLVM steps them in one SIMD
+    register (4 doubles: one vehicle a lane). What makes it vectorise (measured, numba 0.68): the
+    lane count a constant; every state in one small array at constant offsets (state j of lane l
+    at st[4 j + l]), the samples copied into it (st[64 + 4 m + l], sample m of a block of 4)
+    before the lanes are stepped, so that those loops touch no other array and need no run-time
+    alias checks, which LLVM does not emit for a loop of 4 iterations (reading x there does not
+    vectorise); the counts selects, not branches. Hence the 4 samples of a block written out one
+    by one (constant offsets), and the copy of a whole block before them: copied sample by
+    sample, its 4 scalar stores feed one vector load that store forwarding cannot serve, and the
+    pass costs 1.6 times as much. The samples after the last whole block are stepped one by one.
+    """
+    p00, p01, p02, q01, q02 = sa[0, 0], sa[0, 1], sa[0, 2], sa[0, 4], sa[0, 5]
+    q11, q12 = sa[1, 4], sa[1, 5]  # numerator (1, -2, 1)
+    b00, b01, b02, a01, a02 = sb[0, 0], sb[0, 1], sb[0, 2], sb[0, 4], sb[0, 5]
+    b11, b12, a11, a12 = sb[1, 1], sb[1, 2], sb[1, 4], sb[1, 5]  # numerator (1, b11, b12)
+    a21, a22 = sb[2, 4], sb[2, 5]  # numerator (1, -2, 1)
+    # u00 u01 u10 u11 (band), z00 z01 z10 z11 z20 z21 (Wd), s4 s2 peak outside changes side,
+    # then 4 samples of the 4 lanes, sample-major
+    st = np.zeros(80)
+    for l in range(4):
+        st[48 + l] = -math.inf
+    nb = x.shape[1] // 4
+    for q in range(nb):
+        for l in range(4):
+            for m in range(4):
+                st[64 + 4 * m + l] = x[l, 4 * q + m]
+        for l in range(4):
+            x0 = st[64 + l]  # sample 4 q
+            x_cur = x0
+            x_new = p00 * x_cur + st[l]
+            st[l] = p01 * x_cur - q01 * x_new + st[4 + l]
+            st[4 + l] = p02 * x_cur - q02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[8 + l]
+            st[8 + l] = -2.0 * x_cur - q11 * x_new + st[12 + l]
+            st[12 + l] = x_cur - q12 * x_new
+            sq = x_new * x_new
+            st[40 + l] += sq * sq
+            x_cur = x0
+            x_new = b00 * x_cur + st[16 + l]
+            st[16 + l] = b01 * x_cur - a01 * x_new + st[20 + l]
+            st[20 + l] = b02 * x_cur - a02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[24 + l]
+            st[24 + l] = b11 * x_cur - a11 * x_new + st[28 + l]
+            st[28 + l] = b12 * x_cur - a12 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[32 + l]
+            st[32 + l] = -2.0 * x_cur - a21 * x_new + st[36 + l]
+            st[36 + l] = x_cur - a22 * x_new
+            st[44 + l] += x_new * x_new
+            pk = st[48 + l]
+            st[48 + l] = x0 if x0 > pk else pk
+            st[52 + l] += abs(x0) > limit
+            sd = st[60 + l]
+            up = x0 > dead_band
+            down = x0 < -dead_band
+            st[56 + l] += (up & (sd < 0.0)) | (down & (sd > 0.0))
+            st[60 + l] = 1.0 if up else (-1.0 if down else sd)
+        for l in range(4):
+            x0 = st[68 + l]  # 4 q + 1
+            x_cur = x0
+            x_new = p00 * x_cur + st[l]
+            st[l] = p01 * x_cur - q01 * x_new + st[4 + l]
+            st[4 + l] = p02 * x_cur - q02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[8 + l]
+            st[8 + l] = -2.0 * x_cur - q11 * x_new + st[12 + l]
+            st[12 + l] = x_cur - q12 * x_new
+            sq = x_new * x_new
+            st[40 + l] += sq * sq
+            x_cur = x0
+            x_new = b00 * x_cur + st[16 + l]
+            st[16 + l] = b01 * x_cur - a01 * x_new + st[20 + l]
+            st[20 + l] = b02 * x_cur - a02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[24 + l]
+            st[24 + l] = b11 * x_cur - a11 * x_new + st[28 + l]
+            st[28 + l] = b12 * x_cur - a12 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[32 + l]
+            st[32 + l] = -2.0 * x_cur - a21 * x_new + st[36 + l]
+            st[36 + l] = x_cur - a22 * x_new
+            st[44 + l] += x_new * x_new
+            pk = st[48 + l]
+            st[48 + l] = x0 if x0 > pk else pk
+            st[52 + l] += abs(x0) > limit
+            sd = st[60 + l]
+            up = x0 > dead_band
+            down = x0 < -dead_band
+            st[56 + l] += (up & (sd < 0.0)) | (down & (sd > 0.0))
+            st[60 + l] = 1.0 if up else (-1.0 if down else sd)
+        for l in range(4):
+            x0 = st[72 + l]  # 4 q + 2
+            x_cur = x0
+            x_new = p00 * x_cur + st[l]
+            st[l] = p01 * x_cur - q01 * x_new + st[4 + l]
+            st[4 + l] = p02 * x_cur - q02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[8 + l]
+            st[8 + l] = -2.0 * x_cur - q11 * x_new + st[12 + l]
+            st[12 + l] = x_cur - q12 * x_new
+            sq = x_new * x_new
+            st[40 + l] += sq * sq
+            x_cur = x0
+            x_new = b00 * x_cur + st[16 + l]
+            st[16 + l] = b01 * x_cur - a01 * x_new + st[20 + l]
+            st[20 + l] = b02 * x_cur - a02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[24 + l]
+            st[24 + l] = b11 * x_cur - a11 * x_new + st[28 + l]
+            st[28 + l] = b12 * x_cur - a12 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[32 + l]
+            st[32 + l] = -2.0 * x_cur - a21 * x_new + st[36 + l]
+            st[36 + l] = x_cur - a22 * x_new
+            st[44 + l] += x_new * x_new
+            pk = st[48 + l]
+            st[48 + l] = x0 if x0 > pk else pk
+            st[52 + l] += abs(x0) > limit
+            sd = st[60 + l]
+            up = x0 > dead_band
+            down = x0 < -dead_band
+            st[56 + l] += (up & (sd < 0.0)) | (down & (sd > 0.0))
+            st[60 + l] = 1.0 if up else (-1.0 if down else sd)
+        for l in range(4):
+            x0 = st[76 + l]  # 4 q + 3
+            x_cur = x0
+            x_new = p00 * x_cur + st[l]
+            st[l] = p01 * x_cur - q01 * x_new + st[4 + l]
+            st[4 + l] = p02 * x_cur - q02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[8 + l]
+            st[8 + l] = -2.0 * x_cur - q11 * x_new + st[12 + l]
+            st[12 + l] = x_cur - q12 * x_new
+            sq = x_new * x_new
+            st[40 + l] += sq * sq
+            x_cur = x0
+            x_new = b00 * x_cur + st[16 + l]
+            st[16 + l] = b01 * x_cur - a01 * x_new + st[20 + l]
+            st[20 + l] = b02 * x_cur - a02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[24 + l]
+            st[24 + l] = b11 * x_cur - a11 * x_new + st[28 + l]
+            st[28 + l] = b12 * x_cur - a12 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[32 + l]
+            st[32 + l] = -2.0 * x_cur - a21 * x_new + st[36 + l]
+            st[36 + l] = x_cur - a22 * x_new
+            st[44 + l] += x_new * x_new
+            pk = st[48 + l]
+            st[48 + l] = x0 if x0 > pk else pk
+            st[52 + l] += abs(x0) > limit
+            sd = st[60 + l]
+            up = x0 > dead_band
+            down = x0 < -dead_band
+            st[56 + l] += (up & (sd < 0.0)) | (down & (sd > 0.0))
+            st[60 + l] = 1.0 if up else (-1.0 if down else sd)
+    for n in range(4 * nb, x.shape[1]):
+        for l in range(4):
+            st[64 + l] = x[l, n]
+        for l in range(4):
+            x0 = st[64 + l]
+            x_cur = x0
+            x_new = p00 * x_cur + st[l]
+            st[l] = p01 * x_cur - q01 * x_new + st[4 + l]
+            st[4 + l] = p02 * x_cur - q02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[8 + l]
+            st[8 + l] = -2.0 * x_cur - q11 * x_new + st[12 + l]
+            st[12 + l] = x_cur - q12 * x_new
+            sq = x_new * x_new
+            st[40 + l] += sq * sq
+            x_cur = x0
+            x_new = b00 * x_cur + st[16 + l]
+            st[16 + l] = b01 * x_cur - a01 * x_new + st[20 + l]
+            st[20 + l] = b02 * x_cur - a02 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[24 + l]
+            st[24 + l] = b11 * x_cur - a11 * x_new + st[28 + l]
+            st[28 + l] = b12 * x_cur - a12 * x_new
+            x_cur = x_new
+            x_new = x_cur + st[32 + l]
+            st[32 + l] = -2.0 * x_cur - a21 * x_new + st[36 + l]
+            st[36 + l] = x_cur - a22 * x_new
+            st[44 + l] += x_new * x_new
+            pk = st[48 + l]
+            st[48 + l] = x0 if x0 > pk else pk
+            st[52 + l] += abs(x0) > limit
+            sd = st[60 + l]
+            up = x0 > dead_band
+            down = x0 < -dead_band
+            st[56 + l] += (up & (sd < 0.0)) | (down & (sd > 0.0))
+            st[60 + l] = 1.0 if up else (-1.0 if down else sd)
+    for l in range(4):
+        for j in range(5):
+            out[l, j] = st[40 + 4 * j + l]
+
+
 def power_sums_steps(x):
     """(sum of (x^2)^2, sum of x^2) over x, added in sample order (numba kernel of `power_sums`)."""
     s4 = 0.0
@@ -177,4 +390,4 @@ def power_sums_steps(x):
     return s4, s2
 
 
-__all__ = ["sos_steps", "sos_pair_steps", "trace_pass_steps", "power_sums_steps"]
+__all__ = ["sos_steps", "sos_pair_steps", "trace_pass_steps", "trace_pass_lanes_steps", "power_sums_steps"]

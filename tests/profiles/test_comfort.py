@@ -215,3 +215,79 @@ def test_power_sums_dose_and_rms_of_closed_forms():
     assert comfort.rms(a) == pytest.approx(2.0 / math.sqrt(2), rel=1e-12)
     assert comfort.dose(a, 1e-3) == pytest.approx((3 * 2.0**4 / 8 * 100.0) ** 0.25, rel=1e-12)
     assert comfort.power_sums(np.zeros(0)) == (0.0, 0.0)
+
+
+def _pass_bits(tp):
+    """A `TracePass` with each float as its bit pattern (-0.0 and the last bit count)."""
+    return tuple(v.hex() if isinstance(v, float) else v for v in tp)
+
+
+def _lane_batches():
+    """Batches of LANES traces of one length: the `_traces` of that length, random traces of
+    every scale, a lane that stays in the dead band, -0.0 and 0.0 first samples; and lengths
+    around the kernel's blocks of 4 samples."""
+    rng = np.random.default_rng(11)
+    long = [a for a in _traces() if a.size == 4000]
+    yield np.array(long[:comfort.LANES])
+    yield np.array([rng.standard_normal(4000) * s for s in (3.0, 0.05, 1e-3, 30.0)][:comfort.LANES])
+    zeros = np.zeros((comfort.LANES, 1001))
+    zeros[0, 0], zeros[1, 500] = -0.0, 2.6
+    yield zeros
+    for n in (1, 2, 3, 4, 5, 6, 7, 8, 9, 13):
+        yield rng.standard_normal((comfort.LANES, n)) * 2.0
+
+
+def test_trace_pass_lanes_is_trace_pass_of_each_lane_bit_for_bit():
+    """The SIMD pass of LANES traces at once gives each trace's `trace_pass` to the bit (packaged
+    lead profiles, random traces, lengths around the kernel's blocks, 1 kHz and 2 kHz), also with
+    fewer traces than lanes (the rest zeros, their numbers dropped)."""
+    import platoon
+
+    batches = list(_lane_batches())
+
+    for name in ("fig16", "fig09"):
+        sc = platoon.load_scenario(name)
+        lead = platoon.simulate(sc.profile, sc.platoon, dt=0.001, store=False).lead
+        a = np.asarray(lead.a, dtype=float)
+        batches.append(np.array([a * s for s in (1.0, -0.5, 2.0, 0.25)][:comfort.LANES]))
+    for fs in (1000.0, 2000.0):
+        for x in batches:
+            x = np.ascontiguousarray(x)
+            want = [_pass_bits(comfort.trace_pass(x[l], 1 / fs, "band", "wd", 2.5, 0.1)) for l in range(comfort.LANES)]
+            assert [_pass_bits(p) for p in comfort.trace_pass_lanes(x, 1 / fs, "band", "wd", 2.5, 0.1)] == want
+            for used in range(1, comfort.LANES):
+                part = x.copy()
+                part[used:] = 0.0
+                got = comfort.trace_pass_lanes(part, 1 / fs, "band", "wd", 2.5, 0.1, lanes=used)
+                assert [_pass_bits(p) for p in got] == want[:used]
+
+
+def test_trace_pass_lanes_without_its_kernel_or_a_weighting(monkeypatch):
+    """Without the compiled lanes kernel, or with a weighting left out, `trace_pass_lanes` is
+    `trace_pass` row by row: the same numbers."""
+    x = np.ascontiguousarray(next(_lane_batches()))
+    want = comfort.trace_pass_lanes(x, 1e-3, "band", "wd", 2.5, 0.1)
+    assert comfort.trace_pass_lanes(x, 1e-3, "band", None, 2.5, 0.1) == [
+        comfort.trace_pass(a, 1e-3, "band", None, 2.5, 0.1) for a in x]
+    monkeypatch.setattr(comfort, "_lanes_kernel", lambda: None)
+    assert not comfort.lanes_apply(1e-3, "band", "wd")
+    assert [_pass_bits(p) for p in comfort.trace_pass_lanes(x, 1e-3, "band", "wd", 2.5, 0.1)] == [
+        _pass_bits(p) for p in want]
+
+
+def test_compiled_lanes_pass_is_its_python_source_bit_for_bit():
+    """The lanes kernel as Python (what NUMBA_DISABLE_JIT runs) gives the machine code's numbers,
+    and each lane is the scalar kernel's Python source."""
+    kernel = comfort._lanes_kernel()
+    if kernel is None:
+        pytest.skip("numba not available")
+    sa, sb = comfort._sections("band", 1000.0), comfort._sections("wd", 1000.0)
+    for x in _lane_batches():
+        x = np.ascontiguousarray(x[:, :600])
+        compiled, python = np.empty((comfort.LANES, 5)), np.empty((comfort.LANES, 5))
+        kernel(sa, sb, x, 2.5, 0.1, compiled)
+        comfort.trace_pass_lanes_steps(sa, sb, x, 2.5, 0.1, python)
+        assert [v.hex() for v in compiled.ravel()] == [v.hex() for v in python.ravel()]
+        for lane in range(comfort.LANES):
+            s4, s2, peak, outside, changes = comfort.trace_pass_steps(sa, sb, x[lane], 2.5, 0.1)
+            assert [v.hex() for v in python[lane]] == [float(v).hex() for v in (s4, s2, peak, outside, changes)]
