@@ -23,9 +23,7 @@ new
     `run_scenario(..., store=False)` of this tree: per vehicle, the recursion, one compiled pass
     for its position, gap and summary numbers (`platoon.response.finish_pass`), one for the
     filters' sums, the comfort band and the sign reversals without storing the filtered traces
-    (`profiles.comfort.trace_pass_lanes`: up to 4 vehicles at once, one a SIMD lane, batched by
-    `evaluation.compare.VehicleMeasurer`; a vehicle left alone, `trace_pass`), and the short
-    early-stopping scans.
+    (`profiles.comfort.trace_pass`), and the short early-stopping scans.
 
 Prints, per scenario, the median wall time [ms] of each, the ratios to new, the fastest round of
 each (on a shared machine, the least disturbed), the median CPU time of each (time.process_time

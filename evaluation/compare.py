@@ -23,13 +23,12 @@ from __future__ import annotations
 
 import csv
 import io
-import threading
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from profiles import atomic_write_text, comfort
+from profiles import atomic_write_text
 from profiles.output import format_value
 
 from . import driveability as d
@@ -118,123 +117,15 @@ class VehicleMeasurer:
 
     The request time (`request_time`) is found from the lead at the first vehicle; one instance
     serves one simulation.
-
-    The comfort filter pass (`profiles.comfort.trace_pass`: band and Wd, their sums, the counts)
-    is taken of up to `profiles.comfort.LANES` vehicles at once, one vehicle a SIMD lane
-    (`comfort.trace_pass_lanes`, the same numbers bit for bit): each vehicle that it applies to
-    (both weightings at this step, numba available, the batch's valid length) has its time gap
-    taken at once and its acceleration copied (the simulator's arrays are scratch that a later
-    vehicle reuses); its measures are taken when the batch is full or at `finish`, which
-    `evaluate` calls, and fill the dict of the `VehicleMeasures` returned for it. Other vehicles
-    (e.g. one that diverged: a shorter valid length) are measured at once, one by one. At most
-    one batch is held: a convoy of any length keeps at most LANES traces.
     """
 
     def __init__(self) -> None:
         self.t_request: float | None = None
-        self._lock = threading.Lock()  # on_vehicle runs on the simulator's threads
-        self._batch: list[tuple[_PendingMeasures, np.ndarray, np.ndarray, float, float, int]] = []
-        self._buffers = np.empty((comfort.LANES, 0))
 
     def __call__(self, samples: Any) -> VehicleMeasures:
-        with self._lock:
-            if self.t_request is None:
-                self.t_request = _request_time(samples.t, samples.lead)
-        t, k, a, v, gap = samples.t, samples.valid, samples.a, samples.v, samples.gap
-        if k >= 2:
-            tk = t[:k]
-            dt = float((tk[-1] - tk[0]) / (k - 1))
-            band_ok, wd_ok = d.weightings_needed(dt)
-            if band_ok and wd_ok and comfort.lanes_apply(dt, "band", "wd"):
-                tgap = None if gap is None else d._min_time_gap(gap[:k], v[:k], d.MOVING_SPEED)
-                m = _PendingMeasures(self)
-                t0, k0 = d._request_index(tk, min(self.t_request, float(tk[-1])))
-                full = None
-                with self._lock:
-                    batch = self._batch
-                    if not batch or batch[0][1].size == k:
-                        if not batch:
-                            self._buffers = _take_buffers(k)
-                        x = self._buffers
-                        lane = len(batch)
-                        x[lane] = a[:k]  # the simulator's arrays are scratch: copied
-                        batch.append((m, tk, x[lane], dt, t0, k0))
-                        if len(batch) == comfort.LANES:
-                            full, self._batch = (batch, self._buffers), []
-                    else:
-                        m = None
-                if m is not None:
-                    if full is not None:
-                        _measure_batch(*full)
-                    return VehicleMeasures(m, tgap)
-        return vehicle_measures(t, k, a, v, gap, self.t_request)
-
-    def finish(self) -> None:
-        """Measure the vehicles still waiting in the batch (`evaluate` calls this)."""
-        with self._lock:
-            batch, self._batch, buffers = self._batch, [], self._buffers
-        if batch:
-            _measure_batch(batch, buffers)
-
-
-class _PendingMeasures(dict):
-    """The measures of a vehicle in a `VehicleMeasurer`'s batch: empty until the batch is measured."""
-
-    def __init__(self, owner: VehicleMeasurer) -> None:
-        super().__init__()
-        self.owner = owner
-
-
-#: Batch buffers of `VehicleMeasurer` no batch uses (kept: fresh ones of a few MB would each
-#: cost their page faults again), with the lock that guards them.
-_FREE_BUFFERS: list[np.ndarray] = []
-_FREE_LOCK = threading.Lock()
-
-
-def _take_buffers(k: int) -> np.ndarray:
-    """A batch's buffer for traces of k samples: (LANES, k), one trace a row (the pass's input,
-    and each vehicle's trace for its own scans)."""
-    size = k * comfort.LANES
-    with _FREE_LOCK:
-        fits = [i for i, b in enumerate(_FREE_BUFFERS) if b.size >= size]
-        buf = _FREE_BUFFERS.pop(min(fits, key=lambda i: _FREE_BUFFERS[i].size)) if fits else None
-    if buf is None:
-        buf = np.empty(size)
-    return buf[:size].reshape(comfort.LANES, k)
-
-
-def _give_buffers(x: np.ndarray) -> None:
-    base = x.base
-    while base is not None and base.base is not None:
-        base = base.base
-    with _FREE_LOCK:
-        if base is not None and len(_FREE_BUFFERS) < 4:
-            _FREE_BUFFERS.append(base)
-
-
-def _measure_batch(batch: list, x: np.ndarray) -> None:
-    """Fill the measures of a `VehicleMeasurer` batch: one filter pass of its traces in SIMD lanes
-    (`comfort.trace_pass_lanes`; a single trace alone, `comfort.trace_pass`), then each vehicle's
-    own scans (`driveability.measures_trusted`)."""
-    try:
-        if len(batch) == 1:
-            passes: list = [None]
-        else:
-            if len(batch) < comfort.LANES:
-                x[len(batch):] = 0.0  # lanes without a trace: finite numbers, their results dropped
-            passes = comfort.trace_pass_lanes(x, batch[0][3], "band", "wd", d.COMFORT_ACCEL,
-                                              d.DEFAULT_SIGN_DEAD_BAND, lanes=len(batch))
-        for (m, tk, ak, dt, t0, k0), tp in zip(batch, passes):
-            m.update(d.measures_trusted(tk, ak, dt, t0, k0, passed=tp))
-    finally:
-        _give_buffers(x)
-
-
-def _complete(measured: Sequence[Any]) -> None:
-    """Measure what `VehicleMeasurer` batches still hold for these results."""
-    for r in measured:
-        if isinstance(r.measures, _PendingMeasures) and not r.measures:
-            r.measures.owner.finish()
+        if self.t_request is None:
+            self.t_request = _request_time(samples.t, samples.lead)
+        return vehicle_measures(samples.t, samples.valid, samples.a, samples.v, samples.gap, self.t_request)
 
 
 def _row(i: int, summary: dict[str, Any], measured: VehicleMeasures, limits: Limits,
@@ -300,7 +191,6 @@ def evaluate(response: Any, limits: Limits | None = None, *, scenario: str = "",
         if t_request is not None:
             raise EvaluationError(f"{scenario or 'response'}: t_request: the measures were taken at the lead's "
                                   "request when simulated; simulate with store=True to measure from another time")
-        _complete(measured)
         return [_row(i, s, measured[i], limits, scenario) for i, s in enumerate(response.summaries)]
     t = np.asarray(response.t, dtype=float)
     if t_request is None:

@@ -409,8 +409,7 @@ def weightings_needed(dt: float) -> tuple[bool, bool]:
 
 
 def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int,
-                     weighted: tuple[np.ndarray | None, np.ndarray | None] | None = None,
-                     passed: comfort.TracePass | None = None) -> dict[str, float | None]:
+                     weighted: tuple[np.ndarray | None, np.ndarray | None] | None = None) -> dict[str, float | None]:
     """`driveability_measures` of a trace already validated (`check_trace`: float arrays, uniform
     grid of step dt [s]) with its request at t0 [s], sample k0 (`_request_index`).
 
@@ -420,15 +419,11 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
     None where the grid is too coarse), e.g. for several vehicles in one call. Otherwise
     `profiles.comfort.trace_pass` filters, sums and counts in one pass; the VDV and the weighted
     r.m.s. are then eq. (4) and ISO 2631-1 eq. (1) of sums taken in sample order (the last bits
-    of `comfort.dose` and `comfort.rms`, which sum in that order too). `passed`, optional: that
-    pass already taken (`comfort.trace_pass_lanes` of several vehicles at once,
-    `evaluation.compare.VehicleMeasurer`).
+    of `comfort.dose` and `comfort.rms`, which sum in that order too).
     """
     band_ok, wd_ok = weightings_needed(dt)
     first, second = ("band" if band_ok else None), ("wd" if wd_ok else None)
-    if passed is not None:
-        tp = passed
-    elif weighted is None:  # filtered, summed and counted in one pass, the filtered traces never stored
+    if weighted is None:  # filtered, summed and counted in one pass, the filtered traces never stored
         tp = comfort.trace_pass(a, dt, first, second, COMFORT_ACCEL, DEFAULT_SIGN_DEAD_BAND)
     else:
         tp = comfort.trace_pass(a, dt, None, None, COMFORT_ACCEL, DEFAULT_SIGN_DEAD_BAND)._replace(

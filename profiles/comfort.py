@@ -69,8 +69,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._comfort_steps import (LANES, power_sums_steps, sos_pair_steps, sos_steps, trace_pass_lanes_steps,  # noqa: F401
-                             trace_pass_steps)
+from ._comfort_steps import power_sums_steps, sos_pair_steps, sos_steps, trace_pass_steps  # noqa: F401
 from .errors import ProfileError
 
 
@@ -383,47 +382,6 @@ def trace_pass(a: np.ndarray, dt: float, first: str | None, second: str | None, 
         yb = filter_trusted(a, dt, second)
     return TracePass(None if ya is None else power_sums(ya)[0], None if yb is None else power_sums(yb)[1],
                      float(np.max(a)), int(np.count_nonzero(np.abs(a) > limit)), sign_changes(a, dead_band))
-
-
-@lru_cache(maxsize=1)
-def _lanes_kernel():
-    """`trace_pass_lanes_steps` compiled by numba, or None (see `_sos_kernel`)."""
-    from ._jit import jit_kernel
-
-    def signature(types):
-        f8 = types.float64
-        sec = types.Array(f8, 2, "C", readonly=True)
-        return types.void(sec, sec, types.Array(f8, 2, "C", readonly=True), f8, f8, types.Array(f8, 2, "C"))
-
-    return jit_kernel(trace_pass_lanes_steps, signature)[0]
-
-
-def lanes_apply(dt: float, first: str | None, second: str | None) -> bool:
-    """Whether `trace_pass_lanes` runs its SIMD pass at step dt [s] for these weightings (band
-    and Wd with the numerators `trace_pass_steps` takes, numba available); otherwise it runs
-    `trace_pass` lane by lane, the same numbers."""
-    return (first is not None and second is not None and _unit_numerators(first, second, 1.0 / dt)
-            and _lanes_kernel() is not None)
-
-
-def trace_pass_lanes(x: np.ndarray, dt: float, first: str | None, second: str | None, limit: float,
-                     dead_band: float, lanes: int | None = None) -> list[TracePass]:
-    """`trace_pass` of each row of x, validated traces of one length (shape (LANES, samples), C
-    order; step dt [s]): one `TracePass` for each of the first `lanes` rows (default all), each
-    bit for bit `trace_pass` of that row alone.
-
-    With the band and Wd and numba: one compiled pass that steps the LANES traces in the lanes of
-    SIMD registers (`trace_pass_lanes_steps`), the rows past `lanes` padding (their numbers
-    dropped). Otherwise `trace_pass` of each row.
-    """
-    lanes = x.shape[0] if lanes is None else lanes
-    if x.ndim == 2 and x.shape[0] == LANES and x.shape[1] > 0 and lanes_apply(dt, first, second):
-        out = np.empty((LANES, 5))
-        _lanes_kernel()(_sections(first, 1.0 / dt), _sections(second, 1.0 / dt),
-                        np.ascontiguousarray(x, dtype=np.float64), float(limit), float(dead_band), out)
-        return [TracePass(float(out[l, 0]), float(out[l, 1]), float(out[l, 2]), int(out[l, 3]), int(out[l, 4]))
-                for l in range(lanes)]
-    return [trace_pass(x[l], dt, first, second, limit, dead_band) for l in range(lanes)]
 
 
 def sign_changes(a: np.ndarray, dead_band: float) -> int:

@@ -163,40 +163,6 @@ def test_rows_without_trajectories_equal_the_stored_rows_bit_for_bit(monkeypatch
             assert _bits(fast.summary) == _bits(stored.summary)
 
 
-def test_measurer_batches_lanes_of_vehicles_and_holds_at_most_one_batch(monkeypatch):
-    """`VehicleMeasurer` filters up to LANES vehicles at once (one a SIMD lane): a convoy of 9
-    (two full batches and one vehicle left for `evaluate`'s `finish`), and convoys whose vehicles
-    diverge (valid lengths that differ: measured one by one) give the stored rows bit for bit, on
-    one thread or two; the measurer never holds more than one batch (LANES traces)."""
-    import platoon
-    from profiles import comfort
-
-    held = []
-
-    class Watched(c.VehicleMeasurer):
-        def __call__(self, samples):
-            out = super().__call__(samples)
-            held.append(len(self._batch))
-            return out
-
-    cases = [("fig16", ["platoon.vehicles=9"]),
-             ("fig07", ["platoon.controller.kp=40", "platoon.controller.kd=0.01", "platoon.vehicles=6"]),
-             ("fig07", ["platoon.vehicles=6", "simulation.dt=0.002"])]
-    for name, overrides in cases:
-        sc = platoon.load_scenario(name, overrides=overrides)
-        stored = c.run_scenario(sc)
-        for threads in ("1", "2"):
-            monkeypatch.setenv("PLATOON_THREADS", threads)
-            held.clear()
-            resp = platoon.simulate(sc.profile, sc.platoon, dt=sc.dt, duration=sc.duration, store=False,
-                                    on_vehicle=Watched())
-            assert held and max(held) < comfort.LANES
-            assert _bits(c.evaluate(resp, scenario=stored.rows[0]["scenario"])) == _bits(stored.rows), (name, threads)
-    monkeypatch.setattr(comfort, "lanes_apply", lambda *args: False)  # every vehicle one by one
-    sc = platoon.load_scenario("fig16", overrides=["platoon.vehicles=9"])
-    assert _bits(c.run_scenario(sc, store=False).rows) == _bits(c.run_scenario(sc).rows)
-
-
 def _bits(x):
     """x with every float as its exact bit pattern (so that -0.0, nan and the last bit count)."""
     if isinstance(x, float):
@@ -247,7 +213,6 @@ def test_rows_without_numba_kernels_are_the_same(monkeypatch):
         compiled = c.run_scenario(sc, store=False)
         with monkeypatch.context() as m:
             for module, name in ((comfort, "_sos_kernel"), (comfort, "_pair_kernel"), (comfort, "_pass_kernel"),
-                                 (comfort, "_lanes_kernel"),
                                  (comfort, "_sums_kernel"), (scans, "_scan_kernel"), (scans, "_gap_kernel"),
                                  (response, "_finish_kernel")):
                 m.setattr(module, name, lambda: None)
