@@ -72,7 +72,7 @@ DEFAULT_SLACK = 1.5
 #: Grid of the resampled profiles [s].
 DEFAULT_DT = 1e-3
 #: Iteration cap of each comfort solve (DAQP, HiGHS simplex or IPOPT iterations; the VDV's
-#: interior point has its own, `profiles.ocp.IPM_MAX_ITER`, past which IPOPT gets this one).
+#: interior point has its own, `profiles.vdv_ocp.IPM_MAX_ITER`, past which IPOPT gets this one).
 DEFAULT_MAX_ITER = 3000
 #: Phases shorter than this fraction of the minimum time are merged into their neighbours when
 #: the mesh is laid out (a phase of 1e-12 T would get an interval of its own).
@@ -222,7 +222,7 @@ def _comfort_attempt(ocp: OCP, bps: np.ndarray, T: float, n: int, prev: MeshSolu
         qp_warm = prev.extra.get("qp") if (warm and same) else None
         sol = problem.solve(ocp, T, warm=qp_warm, max_iter=max_iter)
     if ocp.objective == "vdv":  # from the jerk optimum on the same mesh (profiles.ocp notes)
-        from .ocp import vdv_transcription
+        from .vdv_ocp import vdv_transcription
 
         w = {"lam_x": prev.extra["lam_x"], "lam_g": prev.extra["lam_g"]} if (warm and same and prev.extra.get("lam_x")
                                                                               is not None) else None
@@ -314,7 +314,7 @@ def solve_profile(distance: float, limits: ProfileLimits, objective: str = "jerk
         Step of the returned profile's grid, in (0, 10].
     max_iter : int
         Iteration cap of the comfort solve (DAQP, HiGHS simplex or IPOPT iterations; the VDV's
-        interior point stops at `profiles.ocp.IPM_MAX_ITER` and hands over to IPOPT), in [1, 100000].
+        interior point stops at `profiles.vdv_ocp.IPM_MAX_ITER` and hands over to IPOPT), in [1, 100000].
 
     Returns
     -------

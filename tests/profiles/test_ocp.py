@@ -183,7 +183,7 @@ def test_bad_solver_name_and_unsolvable_problem():
 
 def test_vdv_parameters_with_the_filter_maps_computed_once_are_the_same():
     """`VdvTranscription.solve` computes the filter maps once per solve and hands them to `_params`."""
-    from profiles.ocp import _filter_maps, vdv_transcription
+    from profiles.vdv_ocp import _filter_maps, vdv_transcription
 
     tr = vdv_transcription(12, 50)
     h = np.array([0.5] * 6 + [1.7] * 6)
@@ -236,7 +236,7 @@ def test_vdv_interior_point_reaches_ipopts_optimum_and_passes_verification(jerk)
     """The banded interior point (`profiles._vdv_ipm`) and IPOPT on the same transcription, from
     the same start: the same optimum (the interior point's no higher than IPOPT's by more than
     1e-9 relative), both verified against CasADi's derivatives of the declaration."""
-    from profiles.ocp import _filter_maps, vdv_transcription
+    from profiles.vdv_ocp import _filter_maps, vdv_transcription
 
     ocp, start = _vdv_case(jerk=jerk)
     tr = vdv_transcription(60, 3000)
@@ -260,7 +260,7 @@ def test_a_wrong_interior_point_answer_is_refused_and_ipopt_takes_over(monkeypat
     and still 'converged': verification refuses it (naming the travel time), and the solve falls
     back to IPOPT, whose verified answer is the optimum."""
     from profiles import _vdv_ipm as vdv_ipm
-    from profiles.ocp import IPM_DUAL_TOLS, vdv_transcription
+    from profiles.vdv_ocp import IPM_DUAL_TOLS, vdv_transcription
 
     ocp, start = _vdv_case()
     tr = vdv_transcription(60, 3000)
@@ -299,7 +299,8 @@ def test_riccati_recursion_and_banded_lu_solve_the_same_kkt_system():
     from scipy.linalg import lapack
 
     from profiles import _vdv_ipm as vdv_ipm
-    from profiles.ocp import _filter_maps
+    from profiles import _vdv_kkt as kkt
+    from profiles.vdv_ocp import _filter_maps
 
     ocp, start = _vdv_case(n=30)
     h = start.h
@@ -314,18 +315,18 @@ def test_riccati_recursion_and_banded_lu_solve_the_same_kkt_system():
     base.ravel()[st.block] = blocks.ravel()
     rhs = rng.normal(size=st.size)
     rhs[-1] = 0.0  # the dummy unknown's row
-    ric = vdv_ipm._Riccati(30).solve(blocks, prob.phi, rhs)
-    lu = vdv_ipm._BandLU(base.copy())
+    ric = kkt._Riccati(30).solve(blocks, prob.phi, rhs)
+    lu = kkt._BandLU(base.copy())
     x_lu = lu.solve(rhs)
-    L, piv, info = lapack.dgbtrf(base.T.copy(order="F"), vdv_ipm.KL, vdv_ipm.KU)
-    x_lapack = lapack.dgbtrs(L, vdv_ipm.KL, vdv_ipm.KU, rhs[:, None], piv)[0][:, 0]
+    L, piv, info = lapack.dgbtrf(base.T.copy(order="F"), kkt.KL, kkt.KU)
+    x_lapack = lapack.dgbtrs(L, kkt.KL, kkt.KU, rhs[:, None], piv)[0][:, 0]
     assert info == 0 and lu.info == 0 and ric is not None
     np.testing.assert_allclose(x_lu, x_lapack, rtol=0, atol=1e-10 * np.abs(x_lapack).max())
     np.testing.assert_allclose(ric, x_lapack, rtol=0, atol=1e-9 * np.abs(x_lapack).max())
     K = np.zeros((st.size, st.size))  # the dense matrix back from its band
     for j in range(st.size):
-        for d in range(vdv_ipm.KL, st.ldab):
-            i = j + d - vdv_ipm.KL - vdv_ipm.KU
+        for d in range(kkt.KL, st.ldab):
+            i = j + d - kkt.KL - kkt.KU
             if 0 <= i < st.size:
                 K[i, j] = base[j, d]
     assert np.max(np.abs(K @ ric - rhs)) < 1e-9 * np.abs(rhs).max() * np.abs(K).max()
@@ -334,7 +335,7 @@ def test_riccati_recursion_and_banded_lu_solve_the_same_kkt_system():
 def test_filter_maps_equal_scipys_matrix_exponential():
     from scipy.linalg import expm
 
-    from profiles.ocp import _HP_OMEGA, _HP_ZETA, _filter_maps
+    from profiles.vdv_ocp import _HP_OMEGA, _HP_ZETA, _filter_maps
 
     h = np.array([0.0, 0.0026, 0.31, 0.31, 1.7, 6.2, 40.0])
     m = np.zeros((4, 4))
@@ -347,7 +348,7 @@ def test_vdv_interior_point_compiled_steps_equal_their_numpy_forms(monkeypatch):
     """The interior point's residuals, KKT blocks and step pieces compiled (`profiles._vdv_ipm`
     kernels) and in numpy: the same iterations to the same optimum (rounding aside)."""
     from profiles import _vdv_ipm as vdv_ipm
-    from profiles.ocp import vdv_transcription
+    from profiles.vdv_ocp import vdv_transcription
 
     if vdv_ipm._step_kernels() is None:
         pytest.skip("no compiled kernels (numba missing or NUMBA_DISABLE_JIT)")
