@@ -43,7 +43,6 @@ import math
 import os
 import subprocess
 import sys
-import tarfile
 import tempfile
 from importlib import resources
 from pathlib import Path
@@ -62,6 +61,7 @@ from evaluation import compare  # noqa: E402
 from evaluation import driveability as d  # noqa: E402
 from evaluation import scoring  # noqa: E402
 from profiles import comfort  # noqa: E402
+from _timing import extract_revision  # noqa: E402  (benchmarks/ is sys.path[0] when run as a script)
 
 
 # ------------------------------------------------------------------------------- the old path
@@ -161,7 +161,6 @@ def differences(old: tuple[list, dict], new: tuple[list, dict]) -> dict[str, flo
     return out
 
 
-ROOT = Path(__file__).resolve().parents[1]
 #: The revision before the fused passes (the brief's 34-42 ms a fig16 case).
 DEFAULT_REV = "cef88f4"
 
@@ -196,12 +195,7 @@ class Former:
     case there and returns (wall [s], CPU [s], (rows, summary))."""
 
     def __init__(self, rev: str, folder: Path) -> None:
-        archive = folder / "rev.tar"
-        with open(archive, "wb") as f:
-            subprocess.run(["git", "-C", str(ROOT), "archive", rev, "profiles", "platoon", "evaluation", "scenarios"],
-                           stdout=f, check=True)
-        with tarfile.open(archive) as tar:
-            tar.extractall(folder, filter="data")
+        extract_revision(rev, folder)
         env = {**os.environ, "PYTHONPATH": str(folder), "PLATOON_THREADS": "1"}
         self.proc = subprocess.Popen([sys.executable, "-c", _SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      text=True, cwd=str(folder), env=env)

@@ -21,10 +21,11 @@ import os
 import statistics
 import subprocess
 import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
+
+from _timing import extract_revision  # benchmarks/ is sys.path[0] when run as a script
 
 ROOT = Path(__file__).resolve().parent.parent
 SIMULATE = ["simulate", "fig16", "--json"]
@@ -37,17 +38,6 @@ CASES = (("profiles --help", "profiles", ["--help"], False), ("platoon --help", 
          ("evaluation --version", "evaluation", ["--version"], False),
          ("platoon simulate fig16 --json", "platoon", SIMULATE, True),
          ("profiles optimise --distance 720 --vmax 15.4", "profiles", OPTIMISE, True))
-
-
-def extract(rev: str, into: Path) -> Path:
-    """The packages (and scenarios) of `rev`, unpacked into `into`."""
-    archive = into / "old.tar"
-    with open(archive, "wb") as f:
-        subprocess.run(["git", "-C", str(ROOT), "archive", rev, "profiles", "platoon", "evaluation", "scenarios"],
-                       stdout=f, check=True)
-    with tarfile.open(archive) as tar:
-        tar.extractall(into, filter="data")
-    return into
 
 
 def run(root: Path, module: str, args: list[str], env: dict[str, str]) -> tuple[float, float]:
@@ -79,7 +69,7 @@ def main() -> None:
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "old").mkdir()
-        old = extract(args.rev, Path(tmp) / "old")
+        old = extract_revision(args.rev, Path(tmp) / "old")
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
         if args.no_bytecode:  # bytecode already written elsewhere would be read: look for it in an empty folder
             env.update(PYTHONDONTWRITEBYTECODE="1", PYTHONPYCACHEPREFIX=str(Path(tmp) / "no-bytecode"))

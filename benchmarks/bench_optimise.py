@@ -642,14 +642,12 @@ BASELINE_COMMIT = "a40d72c"
 
 def _baseline_package(tmp: Path) -> Path | None:
     """The former `profiles` package extracted from git into tmp (None outside the repository)."""
-    repo = Path(__file__).resolve().parents[1]
+    from _timing import extract_revision  # benchmarks/ is sys.path[0] when run as a script
+
     try:
-        tar = subprocess.run(["git", "-C", str(repo), "archive", BASELINE_COMMIT, "profiles"], check=True,
-                             capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(tmp)], input=tar, check=True, capture_output=True)
+        return extract_revision(BASELINE_COMMIT, tmp, ("profiles",))
     except (OSError, subprocess.CalledProcessError):
         return None
-    return tmp
 
 
 def command_times(repeat: int) -> dict[str, list[float]]:
