@@ -34,6 +34,12 @@ def jit_kernel(fn: Callable, signature: SignatureFn, *,
     compiled in turn and seen, by name, by the later ones and by fn (their machine code is linked
     into fn's). The compiled fn takes the same arguments as fn and returns the same results,
     whichever way it was obtained.
+
+    A kernel and its callees read functions and constants of their own module only (or of
+    math and NumPy): numba's own disk cache, which a miss may load from, notices an edit of
+    the kernel's file but not of another module's, and the machine code then stored would be
+    that stale code under the current key. A kernel must also not raise after writing into its
+    arrays: a kernel that raises is run again by numba's dispatcher on the same arrays.
     """
     sig, callee_sigs = None, None
     if _machine_code.enabled():

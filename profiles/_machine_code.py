@@ -44,7 +44,9 @@ FORMAT = 1
 MAGIC = b"profiles kernel object\n"
 OFF = "off"
 _SKIPPED_ENV = ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")  # where numba caches does not change code
-_BUILDER = ("_kernel_object.py", "_kernel_types.py")
+#: The toolkit's files that decide the machine code besides the kernel: the entry builder, the
+#: stand-in types, and numba's options (`profiles._jit`: nogil, error model, no fastmath).
+_BUILDER = ("_kernel_object.py", "_kernel_types.py", "_jit.py")
 _lock = threading.Lock()
 _engines: list[Any] = []  # the loaded code lives as long as its execution engine
 
@@ -363,7 +365,7 @@ def caller(entry: Callable[[Any], int], sig: Signature, fallback: Callable[..., 
         "    slots = Slots()",
         "    try:",
         f"        pack(slots, 0, {', '.join(values)})" if values else "        pass",
-        "    except (struct.error, TypeError):",
+        "    except (struct.error, TypeError, OverflowError):",
         f"        return fallback({args})",
         "    if entry(slots):",
         f"        return fallback({args})",

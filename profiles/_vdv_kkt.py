@@ -384,8 +384,9 @@ class _BandLU:
 _STRUCTURES: dict[int, _Structure] = {}
 
 
-@functools.lru_cache(maxsize=8)
 def _riccati(n: int) -> _Riccati:
+    """The recursion with work arrays of its own: one per solve, since the compiled recursion
+    releases the GIL and two solves on one mesh may run at once (the arrays cost microseconds)."""
     return _Riccati(n)
 
 

@@ -361,3 +361,12 @@ def test_vdv_interior_point_compiled_steps_equal_their_numpy_forms(monkeypatch):
     assert abs(fast.iterations - slow.iterations) <= 1
     assert fast.objective_value == pytest.approx(slow.objective_value, rel=1e-9)
     np.testing.assert_allclose(fast.u, slow.u, rtol=0, atol=1e-6 * np.abs(slow.u).max())
+
+
+def test_each_vdv_solve_has_riccati_work_arrays_of_its_own():
+    """The compiled Riccati recursion releases the GIL, so two VDV solves on one mesh may run at
+    once: they must not share its work arrays (a shared cache of them once did)."""
+    from profiles import _vdv_kkt as kkt
+
+    a, b = kkt._riccati(30), kkt._riccati(30)
+    assert all(x is not y and not np.shares_memory(x, y) for x, y in zip(a.work, b.work))
