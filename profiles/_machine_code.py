@@ -233,20 +233,16 @@ STALE_SECONDS = 600.0
 def _drop_stale(d: Path, name: str) -> None:
     """Remove the temporary files of `name` in `d` older than `STALE_SECONDS`, left by writers
     killed between creating and renaming them; best effort (another process may do the same)."""
+    import glob
     import time
 
     now = time.time()
-    for tmp in d.glob(f"{glob_escape(name)}.*.tmp"):
+    for tmp in d.glob(f"{glob.escape(name)}.*.tmp"):
         try:
             if now - tmp.stat().st_mtime > STALE_SECONDS:
                 tmp.unlink()
         except OSError:
             pass
-
-
-def glob_escape(text: str) -> str:
-    """`text` with the characters glob treats specially made literal."""
-    return "".join(f"[{c}]" if c in "*?[" else c for c in text)
 
 
 # ---------------------------------------------------------------------------------------- loading
