@@ -181,8 +181,10 @@ def design_sections(name: str | None, fs: float) -> np.ndarray:
 
 #: `design_sections` at the sample rates the toolkit's grids use (1 kHz is the default 1 ms grid),
 #: written out: importing scipy.signal costs 0.3-2 s (it pulls in scipy.stats), more than most
-#: commands' own work. tests/profiles/test_comfort.py checks every entry against
-#: `design_sections`, bit for bit; other rates are designed when first asked for.
+#: commands' own work. They are also the same on every machine, where scipy's design is not to the
+#: last bit (its roots come from LAPACK, whose last bits depend on the CPU):
+#: tests/profiles/test_comfort.py checks every entry against `design_sections` to 1e-14
+#: relative; other rates are designed when first asked for.
 _DESIGNED: dict[tuple[str, float], tuple[tuple[float, ...], ...]] = {
     ('band', 500.0): (
         (0.030245452497719767, 0.060490904995439534, 0.030245452497719767, 1.0, -1.4486647570299502, 0.5707263592301185),

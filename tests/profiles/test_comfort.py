@@ -114,16 +114,22 @@ def test_vdv_fourth_power_is_two_exact_squares():
     assert comfort.vdv(a, 1e-3) == pytest.approx(float((np.sum(aw**4) * 1e-3) ** 0.25), rel=1e-14)
 
 
-def test_written_out_designs_are_scipys_bit_for_bit():
+def test_written_out_designs_are_scipys_to_the_last_bits():
     """The sections kept in the source (so that a command need not import scipy.signal) are the
-    bilinear design scipy gives, every bit; another rate is designed when asked for."""
+    bilinear design scipy gives; another rate is designed when asked for.
+
+    To the last bits, not every bit: scipy's design finds polynomial roots through LAPACK, whose
+    last bits depend on the CPU (Wk's sections differ by up to 8e-16 relative on an AMD EPYC
+    from those designed on the Intel Xeon that wrote them). The written-out numbers are the
+    design, the same on every machine, which is why they are kept."""
     import numpy as np
 
     from profiles import comfort
 
     assert {name for name, _ in comfort._DESIGNED} == set(comfort.WEIGHTINGS)
     for (name, fs), rows in comfort._DESIGNED.items():
-        assert np.array_equal(np.array(rows), comfort.design_sections(name, fs)), (name, fs)
+        np.testing.assert_allclose(np.array(rows), comfort.design_sections(name, fs), rtol=1e-14, atol=0,
+                                   err_msg=f"{name} at {fs} Hz")
     np.testing.assert_array_equal(comfort.digital_weighting("band", 800.0), comfort.design_sections("band", 800.0))
 
 
