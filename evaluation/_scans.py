@@ -18,7 +18,7 @@ import math
 from functools import lru_cache
 
 
-def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction):
+def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, max_rest, tol, fraction):
     """The sample indices behind the measures of one trace, in a few loops that stop where the
     definitions stop (numba kernel of `driveability.measures_trusted`; tested equal to the NumPy
     functions of `evaluation.driveability` on every packaged trace and on random ones).
@@ -28,7 +28,8 @@ def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction):
     a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`), kb the first
     sample at or after k0 reaching fraction * a[kp] (the bump's level), km the global maximum's
     plateau start (`kick`), kt_max and kt_peak the first troughs after km and kp
-    (`_trough_index`, whose event ends at the rest band rest_band [m/s^2]; -1 where kp is -1).
+    (`_trough_index`, whose event ends at rest in the band rest_band [m/s^2] for as long as the
+    rise, at most max_rest [s]; -1 where kp is -1).
     The full passes (comfort-band count, sign reversals, filters) are `trace_pass`'s.
     """
     n = a.shape[0]
@@ -47,11 +48,11 @@ def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, tol, fraction):
                 kb = k
                 break
     km = _first_near(a, 0, n, amax, tol)  # amax = a.max(), NumPy's (vectorised) pass
-    kt_max = _trough(t, a, km, dead_band, rest_band, tol)
+    kt_max = _trough(t, a, km, dead_band, rest_band, max_rest, tol)
     if kp == km:  # a single-peaked rise: one trough serves both
         kt_peak = kt_max
     else:
-        kt_peak = _trough(t, a, kp, dead_band, rest_band, tol) if kp >= 0 else -1
+        kt_peak = _trough(t, a, kp, dead_band, rest_band, max_rest, tol) if kp >= 0 else -1
     return kr, kp, kb, km, kt_max, kt_peak
 
 
@@ -83,7 +84,7 @@ def _rise_peak(a, kr, dead_band, tol):
     return _first_near(a, kr, end, top, tol)
 
 
-def _trough(t, a, kp, dead_band, rest_band, tol):
+def _trough(t, a, kp, dead_band, rest_band, max_rest, tol):
     """`_trough_index`: the first trough after sample kp, within the event (`_event_end`)."""
     n = a.shape[0]
     last_rest = 0
@@ -91,17 +92,17 @@ def _trough(t, a, kp, dead_band, rest_band, tol):
         if abs(a[k]) <= rest_band:
             last_rest = k
             break
-    rise = t[kp] - t[last_rest]
-    eps = 1e-9 * max(rise, 1.0)
+    need = min(t[kp] - t[last_rest], max_rest)
+    eps = 1e-9 * max(need, 1.0)
     end = n
     k = kp
-    while k < n:  # stretches at rest [start, stop) from kp on: the first one as long as the rise
+    while k < n:  # stretches at rest [start, stop) from kp on: the first one as long as `need`
         if abs(a[k]) <= rest_band:
             start = k
             while k < n and abs(a[k]) <= rest_band:
                 k += 1
-            if t[k - 1] - t[start] >= rise - eps:
-                target = t[start] + rise - eps
+            if t[k - 1] - t[start] >= need - eps:
+                target = t[start] + need - eps
                 lo, hi = 0, n  # np.searchsorted(t, target) (side "left") over the whole grid
                 while lo < hi:
                     mid = (lo + hi) // 2
@@ -183,11 +184,11 @@ def _scan_kernel():
 
     def trough(types):
         f8, i8 = types.float64, types.int64
-        return types.intp(arr(types), arr(types), i8, f8, f8, f8)
+        return types.intp(arr(types), arr(types), i8, f8, f8, f8, f8)
 
     def signature(types):
         f8, i8 = types.float64, types.int64
-        return types.UniTuple(types.intp, 6)(arr(types), arr(types), i8, f8, f8, f8, f8, f8, f8)
+        return types.UniTuple(types.intp, 6)(arr(types), arr(types), i8, f8, f8, f8, f8, f8, f8, f8)
 
     return jit_kernel(trace_scan, signature,
                       callees=((_first_near, first_near), (_rise_peak, rise_peak), (_trough, trough)))[0]

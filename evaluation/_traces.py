@@ -18,6 +18,10 @@ from .errors import EvaluationError
 RESPONSE_THRESHOLD = 0.5
 DEFAULT_PEAK_DEAD_BAND = 0.05
 DEFAULT_SIGN_DEAD_BAND = 0.1
+#: The longest stay at rest [s] that ends a kick or stumble event: the event ends once the
+#: acceleration has stayed in the rest band for as long as its rise took, but at most this long
+#: (`evaluation.driveability` module notes, "Kick and stumble").
+EVENT_REST_MAX = 5.0
 #: Two accelerations closer than this [m/s^2] are equal: a plateau's samples (first peak, trough).
 PLATEAU_TOLERANCE = 1e-6
 #: Speed [m/s] above which a vehicle counts as moving for the time gap.

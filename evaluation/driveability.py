@@ -86,11 +86,19 @@ fig09 vehicle 1) would carry the scan through the cruise into the planned brakin
 stop sign and only find its trough there (fig09 vehicle 1: stumble 3.41 m/s^2 = its peak plus
 the braking). So the scan also ends at the end of the acceleration event: when a has stayed at
 rest (|a| <= rest_band) for as long as the event's rise took, from the last sample at rest
-before the peak to the peak (measured: 0.8-7.0 s). An oscillation passes through the rest band
-in a fraction of that (at most 0.20 of it in the table), while the cruise before the stop-sign
-braking lasts tens of seconds (fig09 vehicle 1: the event ends at 20.4 s, the lead brakes at
-46.75 s; its stumble is 1.71 m/s^2, the drop to the cruise). Limits of the rule: a trip that
-brakes without cruising (no stretch at rest) has its braking counted; in a drive cycle (US06)
+before the peak to the peak (measured: 0.8-7.0 s), but at most `EVENT_REST_MAX` = 5 s. An
+oscillation passes through the rest band in a fraction of that (at most 0.20 of it in the
+table, 0.74 s at most; the longest stay at rest before a trough is fig09 vehicle 1's 3.9 s,
+on its way down to the cruise), while the cruise before the stop-sign braking lasts tens of
+seconds (fig09 vehicle 1: the event ends at 20.4 s, the lead brakes at 46.75 s; its stumble is
+1.71 m/s^2, the drop to the cruise). The cap is for slow leads, whose rise outlasts their
+cruise: behind fig16's convoy the jerk-optimal lead of 79.4 s rises for 12.3 s and cruises for
+11.2 s, and without the cap the first three vehicles' kicks jumped from 0.74-0.78 m/s^2
+(77.85 s) to 1.34 m/s^2 (the far stop's braking counted, their kick scores 8.5 -> 7.3); with
+it they fall smoothly with the travel time (vehicle 1: 0.70 at 77.85 s, 0.67 at 79.4 s, 0.56
+at 90 s; the slow leads' stays at rest before a trough, up to 1.3 s, stay below it). Limits
+of the rule: a trip that brakes without cruising (no stretch at rest as long as the cap) has
+its braking counted; in a drive cycle (US06)
 the cycle's own decelerations count wherever they follow a peak without a stretch at rest,
 since no rule on the trace alone can tell a planned deceleration from a shuffle. And the drop
 ends at the first trough even when a larger one follows in the same event: with the original
@@ -124,7 +132,7 @@ from ._comfort_measures import (_min_time_gap, _time_outside, min_gap, min_time_
                                rms_jerk, rms_weighted_accel, time_outside, vdv)
 from .errors import EvaluationError
 from ._scans import _gap_kernel, _scan_kernel, time_gap_scan, trace_scan  # noqa: F401  (their home: evaluation._scans)
-from ._traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
+from ._traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, EVENT_REST_MAX, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
                      RESPONSE_THRESHOLD, _check_band, _crossing_at, _crossing_time, _plateau_start, _request_index,
                      check_trace)
 
@@ -239,55 +247,65 @@ def _initial_bump(t: np.ndarray, a: np.ndarray, t0: float, k0: int, kp: int, fra
     return float((level - a0) / (tf - t0))
 
 
-def _event_end(t: np.ndarray, a: np.ndarray, kp: int, rest_band: float) -> int:
+def _event_end(t: np.ndarray, a: np.ndarray, kp: int, rest_band: float, max_rest: float = EVENT_REST_MAX) -> int:
     """End (exclusive sample index) of the acceleration event whose peak is sample kp.
 
     The event ends once a has stayed at rest, |a| <= rest_band [m/s^2], for as long as its rise
-    took (from the last sample at rest before kp, or the first sample, to kp) [s]; or with the trace.
+    took (from the last sample at rest before kp, or the first sample, to kp) but at most
+    max_rest [s]; or with the trace.
     """
     _check_band("rest_band", rest_band, allow_zero=True)
+    _check_max_rest(max_rest)
     at_rest = np.abs(a) <= rest_band
     before = np.flatnonzero(at_rest[:kp + 1])
-    rise = float(t[kp] - t[int(before[-1]) if before.size else 0])
-    eps = 1e-9 * max(rise, 1.0)
+    need = min(float(t[kp] - t[int(before[-1]) if before.size else 0]), max_rest)
+    eps = 1e-9 * max(need, 1.0)
     edges = np.flatnonzero(np.diff(np.concatenate(([0], at_rest[kp:].astype(np.int8), [0]))))
     starts, stops = kp + edges[::2], kp + edges[1::2]          # stretches at rest: [start, stop)
-    long_enough = np.flatnonzero(t[stops - 1] - t[starts] >= rise - eps)
+    long_enough = np.flatnonzero(t[stops - 1] - t[starts] >= need - eps)
     if not long_enough.size:
         return int(a.size)
     ks = int(starts[long_enough[0]])
-    return int(np.searchsorted(t, t[ks] + rise - eps)) + 1
+    return int(np.searchsorted(t, t[ks] + need - eps)) + 1
 
 
-def _trough_index(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float) -> int:
+def _check_max_rest(max_rest: float) -> None:
+    if not (isinstance(max_rest, (int, float)) and not isinstance(max_rest, bool) and max_rest > 0):
+        raise EvaluationError(f"max_rest: must be a number of seconds > 0 (inf: no limit), got {max_rest!r}")
+
+
+def _trough_index(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float,
+                  max_rest: float = EVENT_REST_MAX) -> int:
     """Sample index of the first trough after the peak at sample kp (see `first_trough`)."""
     _check_band("dead_band", dead_band)
-    seg = a[kp:_event_end(t, a, kp, rest_band)]
+    seg = a[kp:_event_end(t, a, kp, rest_band, max_rest)]
     rises = np.flatnonzero(seg - np.minimum.accumulate(seg) > dead_band)
     fall = seg[:int(rises[0]) if rises.size else seg.size]
     return kp + _plateau_start(fall, float(fall.min()))
 
 
 def first_trough(t: Any, a: Any, t_peak: float, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND,
-                 rest_band: float = DEFAULT_SIGN_DEAD_BAND) -> tuple[float, float]:
+                 rest_band: float = DEFAULT_SIGN_DEAD_BAND, max_rest: float = EVENT_REST_MAX) -> tuple[float, float]:
     """The first trough after a peak at `t_peak` [s]: (time [s], value [m/s^2]).
 
     Definition (module notes, "Kick and stumble"): scanning forward from the peak, the trough is
     the lowest a before a first rises more than `dead_band` [m/s^2] above its running minimum.
     The scan also stops at the end of the trace and at the end of the event: once a has stayed at
     rest, |a| <= `rest_band` [m/s^2], for as long as the event's rise took (from the last sample
-    at rest before the peak to the peak). A flat bottom counts as one trough at its start
+    at rest before the peak to the peak), but at most `max_rest` [s] (default `EVENT_REST_MAX`,
+    5 s; ``inf``: as long as the rise). A flat bottom counts as one trough at its start
     (`PLATEAU_TOLERANCE`).
     """
     t, a, _ = check_trace(t, a)
     if not (isinstance(t_peak, (int, float)) and t[0] <= t_peak <= t[-1]):
         raise EvaluationError(f"t_peak: must lie in the trace [{t[0]:g}, {t[-1]:g}] s, got {t_peak!r}")
     kp = min(int(np.searchsorted(t, t_peak - 1e-9 * max(1.0, abs(t_peak)))), t.size - 1)
-    kt = _trough_index(t, a, kp, dead_band, rest_band)
+    kt = _trough_index(t, a, kp, dead_band, rest_band, max_rest)
     return float(t[kt]), float(a[kt])
 
 
-def kick(t: Any, a: Any, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND, rest_band: float = DEFAULT_SIGN_DEAD_BAND) -> float:
+def kick(t: Any, a: Any, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND, rest_band: float = DEFAULT_SIGN_DEAD_BAND,
+         max_rest: float = EVENT_REST_MAX) -> float:
     """Kick: the drop of acceleration from the vehicle's maximum to the first trough after it [m/s^2].
 
     The paper: "the maximum drop in the acceleration after the vehicle attains its maximum
@@ -299,26 +317,27 @@ def kick(t: Any, a: Any, *, dead_band: float = DEFAULT_PEAK_DEAD_BAND, rest_band
     sample within `PLATEAU_TOLERANCE` of it, as in `first_peak`), and a_trough the first trough
     after it (`first_trough`: the lowest a before a rises again by more than `dead_band`
     [m/s^2], before the event ends at rest (|a| <= `rest_band` [m/s^2] for as long as the rise
-    took) or the trace ends). Ending the drop at the first trough keeps the planned braking at
-    the far stop sign, and in a drive cycle the cycle's later decelerations, out of the kick
-    (module notes).
+    took, at most `max_rest` [s]) or the trace ends). Ending the drop at the first trough keeps
+    the planned braking at the far stop sign, and in a drive cycle the cycle's later
+    decelerations, out of the kick (module notes).
 
     Returns
     -------
     float [m/s^2], >= 0.
     """
     t, a, _ = check_trace(t, a)
-    return _kick(t, a, dead_band, rest_band)
+    return _kick(t, a, dead_band, rest_band, max_rest)
 
 
-def _kick(t: np.ndarray, a: np.ndarray, dead_band: float, rest_band: float) -> float:
+def _kick(t: np.ndarray, a: np.ndarray, dead_band: float, rest_band: float, max_rest: float = EVENT_REST_MAX) -> float:
     """`kick` of a validated trace."""
     km = _plateau_start(a, float(a.max()))
-    return float(a[km] - a[_trough_index(t, a, km, dead_band, rest_band)])
+    return float(a[km] - a[_trough_index(t, a, km, dead_band, rest_band, max_rest)])
 
 
 def stumble(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band: float = DEFAULT_PEAK_DEAD_BAND,
-            rest_band: float = DEFAULT_SIGN_DEAD_BAND, t_request: float | None = None) -> float:
+            rest_band: float = DEFAULT_SIGN_DEAD_BAND, max_rest: float = EVENT_REST_MAX,
+            t_request: float | None = None) -> float:
     """Stumble: the drop of acceleration right after torque is first requested [m/s^2].
 
     The paper: "the drop in the acceleration when the torque is requested from the vehicle",
@@ -341,14 +360,15 @@ def stumble(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band:
     """
     t, a, _ = check_trace(t, a)
     _, k0 = _request_index(t, t_request)
-    return _stumble(t, a, _peak_index(t, a, threshold, dead_band, k0), dead_band, rest_band)
+    return _stumble(t, a, _peak_index(t, a, threshold, dead_band, k0), dead_band, rest_band, max_rest)
 
 
-def _stumble(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float) -> float:
+def _stumble(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float,
+             max_rest: float = EVENT_REST_MAX) -> float:
     """`stumble` of a validated trace whose first peak is sample kp (-1: none)."""
     if kp < 0:
         return 0.0
-    return float(a[kp] - a[_trough_index(t, a, kp, dead_band, rest_band)])
+    return float(a[kp] - a[_trough_index(t, a, kp, dead_band, rest_band, max_rest)])
 
 
 def sign_reversals(a: Any, *, dead_band: float = DEFAULT_SIGN_DEAD_BAND) -> int:
@@ -368,7 +388,7 @@ def _sign_reversals(arr: np.ndarray, dead_band: float) -> int:
     return comfort.sign_changes(arr, dead_band)
 
 
-__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "COMFORT_ACCEL", "MOVING_SPEED", "check_trace", "response_time", "first_peak",
+__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "EVENT_REST_MAX", "COMFORT_ACCEL", "MOVING_SPEED", "check_trace", "response_time", "first_peak",
            "initial_bump", "first_trough", "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "vdv", "rms_weighted_accel", "peak_abs_accel",
            "time_outside", "min_gap", "min_time_gap"]
 
@@ -437,7 +457,7 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
             _stumble(t, a, kp, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND)
     else:
         kr, kp, kb, km, kt_max, kt_peak = scan(t, a, k0, tp.peak, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND,
-                                               DEFAULT_SIGN_DEAD_BAND, PLATEAU_TOLERANCE, 0.9)
+                                               DEFAULT_SIGN_DEAD_BAND, EVENT_REST_MAX, PLATEAU_TOLERANCE, 0.9)
         response = max(_crossing_at(t, a, RESPONSE_THRESHOLD, k0, kr)[0] - t0, 0.0)
         if kp < 0:
             bump = stumble_ = 0.0

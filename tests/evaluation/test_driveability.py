@@ -222,6 +222,50 @@ def test_smooth_trip_drop_ends_at_the_cruise_not_at_the_far_stop_sign():
     assert d.stumble(t, a + residual, rest_band=0.0) == pytest.approx(3.4, rel=1e-5)
 
 
+def test_slow_trip_cruising_for_less_than_its_rise_keeps_the_braking_out():
+    """The rest that ends the event is as long as the rise but at most EVENT_REST_MAX (5 s): a slow
+    trip rising for 14 s and cruising for 8 s has its drop end at the cruise, as a fast one does."""
+    t = grid(70.0)
+    a = np.where(t < 28.0, 0.67 * np.sin(np.pi * t / 28.0), 0.0)
+    a = np.where((t >= 36.0) & (t < 64.0), -0.67 * np.sin(np.pi * (t - 36.0) / 28.0), a)
+    assert d.EVENT_REST_MAX == 5.0
+    # to 2e-6 m/s^2: the peak is the first sample of the top within PLATEAU_TOLERANCE
+    assert d.kick(t, a) == pytest.approx(0.67, abs=2e-6)
+    assert d.stumble(t, a) == pytest.approx(0.67, abs=2e-6)
+    assert d.first_trough(t, a, 14.0)[0] == pytest.approx(28.0, abs=2 * DT)
+    # with no cap the rest must last as long as the rise (12.7 s from |a| <= 0.1 m/s^2 to the
+    # peak), longer than the cruise stays in the band (10.7 s): the braking counts
+    assert d.kick(t, a, max_rest=math.inf) == pytest.approx(1.34, abs=2e-6)
+    assert d.kick(t, a, max_rest=10.8) == pytest.approx(1.34, abs=2e-6)
+    assert d.kick(t, a, max_rest=9.0) == pytest.approx(0.67, abs=2e-6)
+    m = d.driveability_measures(t, a)  # the compiled scan applies the same cap
+    assert (m["kick_mps2"], m["stumble_mps2"]) == (d.kick(t, a), d.stumble(t, a))
+    for bad in (0.0, -1.0, math.nan, "5", True):
+        with pytest.raises(EvaluationError, match="max_rest"):
+            d.kick(t, a, max_rest=bad)
+
+
+def test_kick_of_the_jerk_optimum_is_continuous_in_travel_time():
+    """Behind fig16's convoy, the jerk-optimal lead's cruise (11 s at 79.4 s) becomes shorter than
+    its rise (12.3 s) near 79 s: with the rest rule as long as the rise, the first three
+    vehicles' kicks jumped there from 0.76 to 1.34 m/s^2 (the far stop's braking counted). With
+    the 5 s cap they fall smoothly with the travel time."""
+    import platoon
+    from evaluation.compare import evaluate
+    from profiles import optimal
+    from profiles.limits import ProfileLimits
+
+    sc = platoon.load_scenario("fig16")
+    kicks = []
+    for T in (77.0, 79.4, 82.0):
+        lead = optimal.solve_profile(720.0, ProfileLimits(15.4, 1.72, 1.72), "jerk", T)
+        kicks.append([row["kick_mps2"] for row in evaluate(platoon.simulate(lead, sc.platoon, dt=0.002))])
+    kicks = np.array(kicks)
+    assert np.all(np.diff(kicks, axis=0) < 0)                       # a slower lead, a smaller kick
+    assert np.all(np.abs(np.diff(kicks, axis=0)) < 0.1)
+    assert np.all(kicks < 0.8)
+
+
 def test_packaged_scenarios_troughs_lie_before_the_stop_sign_braking():
     """The measurements behind the module notes: new gains fall for 5-9 s, and no trough is the braking."""
     import platoon
