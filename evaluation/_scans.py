@@ -18,14 +18,15 @@ import math
 from functools import lru_cache
 
 
-def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, max_rest, tol, fraction):
+def trace_scan(t, a, k0, amax, threshold, floor, dead_band, rest_band, max_rest, tol, fraction):
     """The sample indices behind the measures of one trace, in a few loops that stop where the
     definitions stop (numba kernel of `driveability.measures_trusted`; tested equal to the NumPy
     functions of `evaluation.driveability` on every packaged trace and on random ones).
 
     amax is the trace's maximum [m/s^2] (`profiles.comfort.trace_pass` takes it in its pass).
     Returns (kr, kp, kb, km, kt_max, kt_peak): kr the first sample at or after k0 with
-    a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`), kb the first
+    a >= threshold (-1: none; `_crossing_time`), kp the first peak (`_peak_index`: of the rise
+    from kr, or where there is none from the first sample reaching floor), kb the first
     sample at or after k0 reaching fraction * a[kp] (the bump's level), km the global maximum's
     plateau start (`kick`), kt_max and kt_peak the first troughs after km and kp
     (`_trough_index`, whose event ends at rest in the band rest_band [m/s^2] for as long as the
@@ -38,10 +39,16 @@ def trace_scan(t, a, k0, amax, threshold, dead_band, rest_band, max_rest, tol, f
         if a[k] >= threshold:
             kr = k
             break
+    ks = kr
+    if ks < 0 and floor < threshold:  # a rise below the threshold
+        for k in range(k0, n):
+            if a[k] >= floor:
+                ks = k
+                break
     kp = -1
     kb = -1
-    if kr >= 0:
-        kp = _rise_peak(a, kr, dead_band, tol)
+    if ks >= 0:
+        kp = _rise_peak(a, ks, dead_band, tol)
         level = fraction * a[kp]
         for k in range(k0, n):
             if a[k] >= level:
@@ -188,7 +195,7 @@ def _scan_kernel():
 
     def signature(types):
         f8, i8 = types.float64, types.int64
-        return types.UniTuple(types.intp, 6)(arr(types), arr(types), i8, f8, f8, f8, f8, f8, f8, f8)
+        return types.UniTuple(types.intp, 6)(arr(types), arr(types), i8, f8, f8, f8, f8, f8, f8, f8, f8)
 
     return jit_kernel(trace_scan, signature,
                       callees=((_first_near, first_near), (_rise_peak, rise_peak), (_trough, trough)))[0]

@@ -22,6 +22,11 @@ DEFAULT_SIGN_DEAD_BAND = 0.1
 #: acceleration has stayed in the rest band for as long as its rise took, but at most this long
 #: (`evaluation.driveability` module notes, "Kick and stumble").
 EVENT_REST_MAX = 5.0
+#: A rise that never reaches the response threshold starts where a first reaches this [m/s^2],
+#: the rest band's edge (`evaluation.driveability.first_peak`): so a gentle lead's followers keep
+#: a first peak, and their bump and stumble do not drop to 0 as the lead's peak acceleration
+#: falls below the threshold (module notes, "A rise below the threshold").
+RISE_FLOOR = 0.1
 #: Two accelerations closer than this [m/s^2] are equal: a plateau's samples (first peak, trough).
 PLATEAU_TOLERANCE = 1e-6
 #: Speed [m/s] above which a vehicle counts as moving for the time gap.
@@ -95,5 +100,6 @@ def _check_band(name: str, value: float, *, allow_zero: bool = False) -> None:
         raise EvaluationError(f"{name}: must be a finite number {'>=' if allow_zero else '>'} 0 m/s^2, got {value!r}")
 
 
-__all__ = ["RESPONSE_THRESHOLD", "DEFAULT_PEAK_DEAD_BAND", "DEFAULT_SIGN_DEAD_BAND", "PLATEAU_TOLERANCE", "MOVING_SPEED",
+__all__ = ["RESPONSE_THRESHOLD", "DEFAULT_PEAK_DEAD_BAND", "DEFAULT_SIGN_DEAD_BAND", "RISE_FLOOR", "EVENT_REST_MAX",
+           "PLATEAU_TOLERANCE", "MOVING_SPEED",
            "check_trace"]

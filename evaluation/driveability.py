@@ -49,6 +49,20 @@ PLATEAU_TOLERANCE [m/s^2]
     counts as one extremum at its first sample. A plateau tilted by 1e-9 m/s^2 per second changes
     by 1e-6 m/s^2 only after 1000 s, so a flat top and a slightly tilted one give the same peak.
 
+A rise below the threshold
+--------------------------
+The first peak (behind the bump and the stumble) is looked for from the first sample that
+reaches the response threshold, 0.5 m/s^2, which keeps ripple before the rise out of it. A lead
+gentle enough never brings a vehicle there: behind fig16's convoy the jerk-optimal lead of
+720 m peaks at 0.51 m/s^2 at 91 s and lower beyond. Such a rise used to have no peak, so its
+stumble fell from 0.54 m/s^2 (91 s) to 0 (92 s) and its bump from 0.034 m/s^3 to 0: the
+worst-vehicle score jumped by 0.16 between the two. The rise of a trace that never reaches the
+threshold now starts where it first reaches `RISE_FLOOR` = 0.1 m/s^2, the rest band's edge
+(stumble 0.53 m/s^2 and bump 0.033 m/s^3 at 92 s; the score changes by 0.01 a second). Its
+response time stays infinite (it never responds in the paper's sense) and scores 0, as
+response times above the limit's worst already do. A trace that never reaches 0.1 m/s^2 has
+no rise: bump and stumble 0.
+
 Kick and stumble: where the drop ends
 -------------------------------------
 Both are the drop from a peak (the first peak of the rise for the stumble, the global maximum
@@ -133,7 +147,7 @@ from ._comfort_measures import (_min_time_gap, _time_outside, min_gap, min_time_
 from .errors import EvaluationError
 from ._scans import _gap_kernel, _scan_kernel, time_gap_scan, trace_scan  # noqa: F401  (their home: evaluation._scans)
 from ._traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, EVENT_REST_MAX, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
-                     RESPONSE_THRESHOLD, _check_band, _crossing_at, _crossing_time, _plateau_start, _request_index,
+                     RESPONSE_THRESHOLD, RISE_FLOOR, _check_band, _crossing_at, _crossing_time, _plateau_start, _request_index,
                      check_trace)
 
 
@@ -174,6 +188,8 @@ def _peak_index(t: np.ndarray, a: np.ndarray, threshold: float, dead_band: float
     """Sample index of the first peak of the rise at or after sample k0, or -1 (see `first_peak`)."""
     _check_band("dead_band", dead_band)
     _, kr = _crossing_time(t, a, threshold, k0)
+    if kr < 0 and RISE_FLOOR < threshold:  # a rise below the threshold (module notes)
+        _, kr = _crossing_time(t, a, RISE_FLOOR, k0)
     if kr < 0:
         return -1
     seg = a[kr:]
@@ -187,14 +203,15 @@ def first_peak(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_ba
     """The first peak of the acceleration rise: (time [s], value [m/s^2]), or None if no rise.
 
     Definition: the rise starts at the first sample at or after the request where a reaches
-    `threshold` [m/s^2] and ends at the first sample where a has fallen more than `dead_band`
-    [m/s^2] below its running maximum (or at the end of the trace). The peak is the first sample
-    of the rise within `PLATEAU_TOLERANCE` (1e-6 m/s^2) of the rise's largest a, so a plateau
-    counts as one peak at its start: a flat top and the same top tilted by 1e-9 m/s^2 per second
-    (either way) have the same peak, at the start of the top, with values equal to 1e-6 m/s^2. A
-    top with ripple below the dead band peaks at its highest crest, within the ripple of the flat
-    top's value. A rise that approaches its level asymptotically peaks where it comes within the
-    tolerance of its largest value.
+    `threshold` [m/s^2] (where it never does, the first where a reaches `RISE_FLOOR`, 0.1
+    m/s^2: a gentle rise still has a peak) and ends at the first sample where a has fallen more
+    than `dead_band` [m/s^2] below its running maximum (or at the end of the trace). The peak is
+    the first sample of the rise within `PLATEAU_TOLERANCE` (1e-6 m/s^2) of the rise's largest
+    a, so a plateau counts as one peak at its start: a flat top and the same top tilted by 1e-9
+    m/s^2 per second (either way) have the same peak, at the start of the top, with values equal
+    to 1e-6 m/s^2. A top with ripple below the dead band peaks at its highest crest, within the
+    ripple of the flat top's value. A rise that approaches its level asymptotically peaks where
+    it comes within the tolerance of its largest value.
     """
     t, a, _ = check_trace(t, a)
     _, k0 = _request_index(t, t_request)
@@ -225,7 +242,7 @@ def initial_bump(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_
     Returns
     -------
     float [m/s^3]
-        0 when the trace never reaches `threshold` (no rise); ``inf`` when the first peak is
+        0 when the trace has no rise (never reaches `RISE_FLOOR`); ``inf`` when the first peak is
         reached at the request itself (an acceleration step).
     """
     t, a, _ = check_trace(t, a)
@@ -356,7 +373,7 @@ def stumble(t: Any, a: Any, *, threshold: float = RESPONSE_THRESHOLD, dead_band:
 
     Returns
     -------
-    float [m/s^2], >= 0; 0 when the trace never reaches `threshold`.
+    float [m/s^2], >= 0; 0 when the trace has no rise (`first_peak`: it never reaches `RISE_FLOOR`).
     """
     t, a, _ = check_trace(t, a)
     _, k0 = _request_index(t, t_request)
@@ -456,7 +473,7 @@ def measures_trusted(t: np.ndarray, a: np.ndarray, dt: float, t0: float, k0: int
         kick_, stumble_ = _kick(t, a, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND), \
             _stumble(t, a, kp, DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND)
     else:
-        kr, kp, kb, km, kt_max, kt_peak = scan(t, a, k0, tp.peak, RESPONSE_THRESHOLD, DEFAULT_PEAK_DEAD_BAND,
+        kr, kp, kb, km, kt_max, kt_peak = scan(t, a, k0, tp.peak, RESPONSE_THRESHOLD, RISE_FLOOR, DEFAULT_PEAK_DEAD_BAND,
                                                DEFAULT_SIGN_DEAD_BAND, EVENT_REST_MAX, PLATEAU_TOLERANCE, 0.9)
         response = max(_crossing_at(t, a, RESPONSE_THRESHOLD, k0, kr)[0] - t0, 0.0)
         if kp < 0:

@@ -92,7 +92,7 @@ class Limit:
         else:
             num, den = self.worst - value, self.worst - self.best
         frac = num / den
-        return 10.0 * min(max(frac, 0.0), 1.0)
+        return 10.0 * min(max(frac, 0.0), 1.0) + 0.0  # + 0.0: a score of -0.0 (value at `worst`) reads 0.0
 
 
 @dataclass(frozen=True)

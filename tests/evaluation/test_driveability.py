@@ -222,6 +222,29 @@ def test_smooth_trip_drop_ends_at_the_cruise_not_at_the_far_stop_sign():
     assert d.stumble(t, a + residual, rest_band=0.0) == pytest.approx(3.4, rel=1e-5)
 
 
+def test_a_rise_below_the_threshold_has_its_peak_bump_and_stumble():
+    """A trace that never reaches 0.5 m/s^2 rises from where it reaches RISE_FLOOR (0.1 m/s^2): its
+    bump and stumble continue those of a rise just above the threshold instead of dropping to 0."""
+    t = grid(80.0)
+
+    def trip(peak):  # rise over 20 s, cruise, braking 50-70 s
+        a = np.where(t < 20.0, peak * np.sin(np.pi * t / 20.0), 0.0)
+        return np.where((t >= 50.0) & (t < 70.0), -peak * np.sin(np.pi * (t - 50.0) / 20.0), a)
+
+    assert d.RISE_FLOOR == 0.1
+    above, below = trip(0.501), trip(0.499)
+    assert d.response_time(t, above) < 10.0 and d.response_time(t, below) == math.inf
+    for f in (d.stumble, d.initial_bump):
+        assert f(t, below) == pytest.approx(f(t, above) * 0.499 / 0.501, rel=1e-3)
+    assert d.stumble(t, below) == pytest.approx(0.499, abs=2e-6)       # the drop to the cruise
+    assert d.first_peak(t, below)[0] == pytest.approx(10.0, abs=0.1)
+    m = d.driveability_measures(t, below)                               # the compiled scan agrees
+    assert (m["stumble_mps2"], m["initial_bump_mps3"]) == (d.stumble(t, below), d.initial_bump(t, below))
+    # below the floor: no rise
+    assert d.first_peak(t, trip(0.09)) is None
+    assert d.stumble(t, trip(0.09)) == 0.0 and d.initial_bump(t, trip(0.09)) == 0.0
+
+
 def test_slow_trip_cruising_for_less_than_its_rise_keeps_the_braking_out():
     """The rest that ends the event is as long as the rise but at most EVENT_REST_MAX (5 s): a slow
     trip rising for 14 s and cruising for 8 s has its drop end at the cruise, as a fast one does."""

@@ -17,6 +17,9 @@ def test_linear_clipped_interpolation():
     assert lim.score(-1.0) == 10.0 and lim.score(9.0) == 0.0
     assert lim.score(math.inf) == 0.0
     assert math.isnan(lim.score(math.nan))
+    # higher is better, the value at `worst`: 0.0, not -0.0 (which a CSV would print as "-0.0")
+    up = scoring.Limit("initial_bump_mps3", best=2.0, worst=0.0, source="x")
+    assert math.copysign(1.0, up.score(0.0)) == 1.0 and up.score(1.0) == pytest.approx(5.0)
 
 
 def test_log_clipped_interpolation():
