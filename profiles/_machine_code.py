@@ -225,24 +225,14 @@ def write(dirs: Iterable[Path], name: str, want: str, obj: bytes, symbol: str) -
     return None
 
 
-#: Age [s] after which a kernel's temporary file is a writer's that was killed mid-write (a
-#: write takes milliseconds; a live writer's file is never this old).
-STALE_SECONDS = 600.0
-
-
 def _drop_stale(d: Path, name: str) -> None:
-    """Remove the temporary files of `name` in `d` older than `STALE_SECONDS`, left by writers
-    killed between creating and renaming them; best effort (another process may do the same)."""
+    """Remove the temporary files of `name` in `d` left by writers killed between creating and
+    renaming them (`profiles.fileio.remove_stale_temporaries`: older than 10 minutes)."""
     import glob
-    import time
 
-    now = time.time()
-    for tmp in d.glob(f"{glob.escape(name)}.*.tmp"):
-        try:
-            if now - tmp.stat().st_mtime > STALE_SECONDS:
-                tmp.unlink()
-        except OSError:
-            pass
+    from .fileio import remove_stale_temporaries
+
+    remove_stale_temporaries(d, f"{glob.escape(name)}.*.tmp")
 
 
 # ---------------------------------------------------------------------------------------- loading

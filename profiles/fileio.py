@@ -65,6 +65,32 @@ def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
             shutil.rmtree(old, ignore_errors=True)
 
 
+#: Age [s] after which a temporary file beside an output belongs to a writer killed between
+#: creating and renaming it (a write takes milliseconds to seconds; a live writer's file is never
+#: this old).
+STALE_SECONDS = 600.0
+
+
+def remove_stale_temporaries(folder: str | os.PathLike, pattern: str = ".*.tmp",
+                             older_than: float = STALE_SECONDS) -> int:
+    """Remove the files of `folder` matching the glob `pattern` (default: the temporary files of
+    `atomic_write`) last modified more than `older_than` seconds ago: what writers killed
+    mid-write (SIGKILL, a power cut) left behind. Best effort: another process may remove them
+    at the same time, and a file that cannot be removed stays. Returns how many were removed."""
+    import time
+
+    now = time.time()
+    removed = 0
+    for tmp in Path(folder).glob(pattern):
+        try:
+            if tmp.is_file() and now - tmp.stat().st_mtime > older_than:
+                tmp.unlink()
+                removed += 1
+        except OSError:
+            pass
+    return removed
+
+
 def read_text_file(path: str | os.PathLike, max_bytes: int, what: str = "file") -> str:
     """The UTF-8 text of a file (a leading BOM dropped), or `ProfileError` naming the file.
 

@@ -24,7 +24,7 @@ import os
 from pathlib import Path
 from typing import Any, Iterable
 
-from profiles.fileio import atomic_write, atomic_write_text
+from profiles.fileio import atomic_write, atomic_write_text, remove_stale_temporaries
 
 from .spec import SweepError, SweepSpec
 from .worker import BOOL_KEYS, MEASURE_KEYS, STRING_KEYS
@@ -137,8 +137,12 @@ class Store:
         return self.chunk_size
 
     def open(self, extra: dict | None = None) -> None:
-        """Create the folder and its manifest (kept as it is on a resume); `extra` adds keys."""
+        """Create the folder and its manifest (kept as it is on a resume); `extra` adds keys. On a
+        resume, the temporary files of writers killed mid-write are removed (those older than
+        `profiles.fileio.STALE_SECONDS`: a fresh one may be another driver's, writing now)."""
         self.parts.mkdir(parents=True, exist_ok=True)
+        for folder in (self.out, self.parts):
+            remove_stale_temporaries(folder)
         man = self.out / MANIFEST
         if not man.is_file():
             import evaluation

@@ -31,3 +31,23 @@ def test_atomic_write_text_gives_an_ordinary_file(tmp_path):
     os.umask(mask)
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
     assert [p.name for p in path.parent.iterdir()] == ["a.txt"]
+
+
+def test_remove_stale_temporaries_takes_only_old_temporary_files(tmp_path):
+    """What a writer killed mid-write leaves (`atomic_write`'s .NAME.*.tmp) goes once older than
+    STALE_SECONDS; a fresh one (a live writer's), other files and folders stay."""
+    import os
+
+    from profiles import fileio
+
+    old_tmp, fresh_tmp = tmp_path / ".results.parquet.a1.tmp", tmp_path / ".results.parquet.a2.tmp"
+    other, folder = tmp_path / "results.parquet", tmp_path / ".out.b1.tmp"
+    for f in (old_tmp, fresh_tmp, other):
+        f.write_bytes(b"x")
+    folder.mkdir()
+    past = os.path.getmtime(old_tmp) - fileio.STALE_SECONDS - 5
+    for p in (old_tmp, other, folder):
+        os.utime(p, (past, past))
+    assert fileio.remove_stale_temporaries(tmp_path) == 1
+    assert not old_tmp.exists() and fresh_tmp.exists() and other.exists() and folder.is_dir()
+    assert fileio.remove_stale_temporaries(tmp_path / "missing") == 0

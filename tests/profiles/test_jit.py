@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from profiles import _jit, _machine_code
+from profiles import _jit, _machine_code, fileio
 from profiles._elf import undefined_symbols
 from profiles._kernel_object import object_code
 
@@ -376,7 +376,7 @@ def test_a_killed_writers_temporary_file_is_removed_and_a_live_ones_kept(tmp_pat
     other = tmp_path / "pkg.other.abc.kernel.x3.tmp"
     for f in (stale, live, other):
         f.write_bytes(b"part")
-    old = os.path.getmtime(stale) - _machine_code.STALE_SECONDS - 5
+    old = os.path.getmtime(stale) - fileio.STALE_SECONDS - 5
     os.utime(stale, (old, old))
     os.utime(other, (old, old))
     path = _machine_code.write([tmp_path], name, "key", b"\x7fELF", "entry")

@@ -114,10 +114,17 @@ def test_resume_after_sigkill_of_the_driver(reference, tmp_path):
         proc.join(10)
     before = {p.name: p.stat().st_mtime_ns for p in (out / "parts").glob("part-*.parquet")}
     assert 3 <= len(before) < 12 and not (out / "results.parquet").exists()
-    assert not [p for p in (out / "parts").iterdir() if not p.name.endswith(".parquet")] or True  # temp files ignored
+    # what a writer killed mid-write leaves (the kill above may or may not have): an old temporary
+    # file is a dead writer's and goes; a fresh one may be a live driver's and stays
+    stale, fresh = out / "parts" / ".part-0000011.parquet.dead.tmp", out / "parts" / ".part-0000011.parquet.live.tmp"
+    for f in (stale, fresh):
+        f.write_bytes(b"PAR1 half")
+    old = time.time() - 3600
+    os.utime(stale, (old, old))
     df = run(spec1, out, scheduler="synchronous")
     pd.testing.assert_frame_equal(df, ref)  # the chunking does not change the table
     assert {p.name: p.stat().st_mtime_ns for p in (out / "parts").glob("part-*.parquet") if p.name in before} == before
+    assert not stale.exists() and fresh.exists()
 
 
 def test_another_sweep_in_the_folder_is_refused(reference, tmp_path):
