@@ -73,7 +73,8 @@ def main(args: argparse.Namespace) -> int:
         return 0
     try:
         df = run(args.spec, args.out, overrides=args.overrides, scheduler=args.scheduler, workers=args.workers,
-                 limits=limits, max_cases=args.max_cases, yes=args.yes, csv=args.csv, progress=say)
+                 limits=limits, max_cases=args.max_cases, yes=args.yes, csv=args.csv, progress=say,
+                 note=reporter.note)
     except KeyboardInterrupt:
         where = f"; the finished chunks are in {args.out}/parts, rerun the same command to resume" if args.out else ""
         print(f"{PROG}: interrupted{where}", file=sys.stderr)

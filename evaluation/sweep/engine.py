@@ -249,7 +249,7 @@ def _engine(scheduler: str | None, workers: int | None) -> Any:
 def run(spec: Any, out: str | os.PathLike | None = None, *, overrides: list[str] | tuple[str, ...] = (),
         scheduler: str | None = None, workers: int | None = None, limits: Any = None, max_cases: int = MAX_CASES,
         yes: bool = False, csv: bool = False, progress: Callable[[str], None] | None = None,
-        dry_run: bool = False) -> Any:
+        note: Callable[[str], None] | None = None, dry_run: bool = False) -> Any:
     """Run a sweep and return its case table (module notes; `evaluation.sweep.spec` for the file).
 
     Parameters
@@ -273,6 +273,9 @@ def run(spec: Any, out: str | os.PathLike | None = None, *, overrides: list[str]
         Also write results.csv.
     progress : callable, optional
         Receives progress lines (cases done, rate, ETA).
+    note : callable, optional
+        Receives what the user should know about the run: on a resume, how many cases an earlier
+        run finished (`evaluation sweep` shows it unless ``--quiet``).
     dry_run : bool
         Generate every case and its id without simulating; returns a DataFrame of ids and
         parameters (``out`` not written).
@@ -313,6 +316,9 @@ def run(spec: Any, out: str | os.PathLike | None = None, *, overrides: list[str]
     # nothing left to compute (a finished sweep rerun): no cluster to start
     engine = _engine(scheduler, workers) if len(done) < total_chunks else _Inline()
     bar = Progress(n, sum(len(r) for k, r in cases.chunks(size) if k in done) if done else 0, progress)
+    if done and note is not None:
+        note(f"resuming in {out}: {bar.done:,} of {n:,} cases already done ({len(done):,} of "
+             f"{total_chunks:,} chunks)")
     rows: list[dict] = []
     try:
         if store is not None:

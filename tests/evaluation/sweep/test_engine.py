@@ -121,8 +121,10 @@ def test_resume_after_sigkill_of_the_driver(reference, tmp_path):
         f.write_bytes(b"PAR1 half")
     old = time.time() - 3600
     os.utime(stale, (old, old))
-    df = run(spec1, out, scheduler="synchronous")
+    said: list[str] = []
+    df = run(spec1, out, scheduler="synchronous", note=said.append)
     pd.testing.assert_frame_equal(df, ref)  # the chunking does not change the table
+    assert said == [f"resuming in {out}: {len(before)} of 12 cases already done ({len(before)} of 12 chunks)"]
     assert {p.name: p.stat().st_mtime_ns for p in (out / "parts").glob("part-*.parquet") if p.name in before} == before
     assert not stale.exists() and fresh.exists()
 
@@ -158,6 +160,9 @@ def test_cli_runs_and_plots(reference, tmp_path, capsys):
     assert "12 cases, 0 failed" in capsys.readouterr().out
     assert (out / "results.csv").is_file()
     pd.testing.assert_frame_equal(read_results(out / "results.parquet"), ref)
+    # the same command again: every chunk is done, and it says so (a note: shown unless --quiet)
+    assert evaluation(["sweep", str(spec), "--out", str(out), "--scheduler", "synchronous"]) == 0
+    assert f"evaluation sweep: resuming in {out}: 12 of 12 cases already done (6 of 6 chunks)" in capsys.readouterr().err
     assert evaluation(["sweep", "plot", str(out / "results.parquet"), "--out", str(tmp_path / "figs")]) == 0
     assert [p.name for p in (tmp_path / "figs").glob("*.png")] == ["gain_plane_worst_driveability_score.png"]
     assert evaluation(["sweep", "plot", str(out / "results.parquet"), "--measure", "nope"]) == 2
