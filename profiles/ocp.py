@@ -303,12 +303,12 @@ class JerkQP:
         lo, hi, jn = m.bounds(ocp, T)
         args = (self._P, np.zeros(m.n), self._A, lo, hi)
         eq = lo == hi
-        if self._model is None or not np.array_equal(self._model.equality, eq):
-            self._model = QPModel(self._P, np.zeros(m.n), self._A, eq)
+        model = self._model  # a local reference: another thread may install another model meanwhile
+        if model is None or not np.array_equal(model.equality, eq):
+            model = self._model = QPModel(self._P, np.zeros(m.n), self._A, eq)
         try:
-            if warm is None or warm is self._model.last:
-                r = self._model.solve(lo, hi, -jn * f, jn * f, cold=warm is None, label=_label(T), max_iter=max_iter)
-            else:
+            r = model.solve_after(warm, lo, hi, -jn * f, jn * f, label=_label(T), max_iter=max_iter)
+            if r is None:  # `warm` is not the workspace's last answer: DAQP started from its multipliers
                 r = solve_qp(*args, lb=-jn * f, ub=jn * f, warm=warm, solver="daqp", label=_label(T),
                              max_iter=max_iter)
         except OptimisationError as exc:

@@ -314,6 +314,19 @@ class QPModel:
         with self._lock:  # one workspace: a solve is its bounds, its run and its answer, together
             return self._solve(l, u, lb, ub, cold, label, max_iter)
 
+    def solve_after(self, prev: QPResult | None, l: np.ndarray, u: np.ndarray, lb: Any = None, ub: Any = None, *,
+                    label: str = "QP", max_iter: int = 10_000) -> QPResult | None:
+        """Solve from `prev`: hot started when `prev` is the workspace's last answer, cold when it
+        is None; None, nothing solved, when it is another answer (the caller then warm-starts a
+        solver of its own from it). Whether `prev` is the last answer is decided under the same
+        lock as the solve, so that two threads sharing the workspace cannot both take it for
+        theirs.
+        """
+        with self._lock:
+            if prev is not None and prev is not self.last:
+                return None
+            return self._solve(l, u, lb, ub, prev is None, label, max_iter)
+
     def _solve(self, l: Any, u: Any, lb: Any, ub: Any, cold: bool, label: str, max_iter: int) -> QPResult:
         import daqp
 

@@ -219,6 +219,47 @@ def test_hot_started_jerk_qps_equal_cold_ones_and_a_failure_sets_the_workspace_u
     assert again.objective == pytest.approx(JerkQP(mesh).solve(ocp, 61.0).extra["qp"].objective, rel=1e-10)
 
 
+def test_a_shared_jerk_qp_hot_starts_only_from_its_own_last_answer():
+    """`QPModel.solve_after` decides hot or not under the workspace's lock: a foreign answer is
+    refused (None, nothing solved), the last one hot-starts; two threads walking fronts through
+    one `JerkQP` each get the cold solve's answers."""
+    import threading
+
+    ocp, mesh = _uniform_case()
+    prob = JerkQP(mesh)
+    first = prob.solve(ocp, 60.0).extra["qp"]
+    model = prob._model
+    lo, hi, jn = mesh.bounds(ocp, 63.0)
+    f = mesh.fractions
+    other = JerkQP(mesh).solve(ocp, 60.0).extra["qp"]
+    assert model.solve_after(other, lo, hi, -jn * f, jn * f) is None and model.last is first
+    hot = model.solve_after(first, lo, hi, -jn * f, jn * f)
+    assert hot is model.last and hot.objective == pytest.approx(JerkQP(mesh).solve(ocp, 63.0).extra["qp"].objective,
+                                                                 rel=1e-10)
+    times = {0: (58.0, 61.0, 64.0, 70.0), 1: (59.0, 62.5, 66.0, 75.0)}
+    cold = {T: JerkQP(mesh).solve(ocp, T).objective_value for ts in times.values() for T in ts}
+    got: dict[float, float] = {}
+    errors: list[BaseException] = []
+
+    def walk(ts):
+        try:
+            prev = None
+            for T in ts:
+                sol = prob.solve(ocp, T, warm=prev)
+                got[T], prev = sol.objective_value, sol.extra["qp"]
+        except BaseException as exc:  # noqa: BLE001  (reported by the main thread)
+            errors.append(exc)
+
+    threads = [threading.Thread(target=walk, args=(ts,)) for ts in times.values()]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join(60)
+    assert not errors and got.keys() == cold.keys()
+    for T, value in got.items():
+        assert value == pytest.approx(cold[T], rel=1e-10), T
+
+
 def _vdv_case(n: int = 60, T: float = 62.0, jerk: float | None = None):
     """The paper's trip (720 m, 15.4 m/s, +-2.5 m/s^2) on the stretched time-optimal mesh of N
     intervals at T, with the jerk QP's optimum there (the VDV solve's start)."""
