@@ -54,9 +54,9 @@ A rise below the threshold
 The first peak (behind the bump and the stumble) is looked for from the first sample that
 reaches the response threshold, 0.5 m/s^2, which keeps ripple before the rise out of it. A lead
 gentle enough never brings a vehicle there: behind fig16's convoy the jerk-optimal lead of
-720 m peaks at 0.51 m/s^2 at 91 s and lower beyond. Such a rise used to have no peak, so its
-stumble fell from 0.54 m/s^2 (91 s) to 0 (92 s) and its bump from 0.034 m/s^3 to 0: the
-worst-vehicle score jumped by 0.16 between the two. The rise of a trace that never reaches the
+720 m (0.51 m/s^2 at its peak at 90 s) takes vehicle 1 past 0.5 m/s^2 at 91 s and not at 92 s.
+Such a rise used to have no peak, so its stumble fell from 0.54 m/s^2 (91 s) to 0 (92 s) and
+its bump from 0.034 m/s^3 to 0: the worst-vehicle score jumped by 0.16 between the two. The rise of a trace that never reaches the
 threshold now starts where it first reaches `RISE_FLOOR` = 0.1 m/s^2, the rest band's edge
 (stumble 0.53 m/s^2 and bump 0.033 m/s^3 at 92 s; the score changes by 0.01 a second). Its
 response time stays infinite (it never responds in the paper's sense) and scores 0, as
@@ -405,7 +405,7 @@ def _sign_reversals(arr: np.ndarray, dead_band: float) -> int:
     return comfort.sign_changes(arr, dead_band)
 
 
-__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "EVENT_REST_MAX", "COMFORT_ACCEL", "MOVING_SPEED", "check_trace", "response_time", "first_peak",
+__all__ = ["RESPONSE_THRESHOLD", "PLATEAU_TOLERANCE", "EVENT_REST_MAX", "RISE_FLOOR", "COMFORT_ACCEL", "MOVING_SPEED", "check_trace", "response_time", "first_peak",
            "initial_bump", "first_trough", "kick", "stumble", "sign_reversals", "peak_jerk", "rms_jerk", "vdv", "rms_weighted_accel", "peak_abs_accel",
            "time_outside", "min_gap", "min_time_gap"]
 
