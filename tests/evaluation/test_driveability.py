@@ -274,7 +274,7 @@ def test_kick_of_the_jerk_optimum_is_continuous_in_travel_time():
     vehicles' kicks jumped there from 0.76 to 1.34 m/s^2 (the far stop's braking counted). With
     the 5 s cap they fall with the travel time (a slower lead is gentler), by far less than that
     jump between these steps, and stay below 0.8 m/s^2: at most the drop from the peak (the
-    lead's is 0.67-0.72 m/s^2 at these times) to the rest band's edge, where the jump gave 1.34."""
+    lead's is 0.62-0.72 m/s^2 at these times) to the rest band's edge, where the jump gave 1.34."""
     import platoon
     from evaluation.compare import evaluate
     from profiles import optimal
