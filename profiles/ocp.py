@@ -398,11 +398,12 @@ class PeakJerkLP:
         lb[n - 1] = ub[n - 1] = lb[2 * n - 1] = ub[2 * n - 1] = 0.0  # v_N = a_N = 0
         return l, u, lb, ub
 
-    def solve(self, ocp: OCP, T: float, max_iter: int = 100_000, warm: bool = True) -> MeshSolution:
-        """Least peak |j| at T [s]; HiGHS starts from the previous solve's basis (``warm``) or cold."""
+    def solve(self, ocp: OCP, T: float, max_iter: int = 100_000, warm: QPResult | None = None) -> MeshSolution:
+        """Least peak |j| at T [s]; HiGHS starts from the basis of ``warm`` (an earlier answer of
+        this problem, ``extra["lp"]``: the previous point of a front) or, without it, cold."""
         m, n = self.mesh, self.n
         l, u, lb, ub = self.bounds(ocp, T)
-        lp = self._lp.solve(self._c, l, u, lb, ub, label=_label(T), max_iter=max_iter, cold=not warm)
+        lp = self._lp.solve_after(warm, self._c, l, u, lb, ub, label=_label(T), max_iter=max_iter)
         value = ocp.distance / T**3 * lp.x[-1]
         return m.solution(ocp, T, lp.x[2 * n:3 * n], lp.status, lp.iterations, lp.solve_time_s, value, {"lp": lp})
 

@@ -217,7 +217,7 @@ def _comfort_attempt(ocp: OCP, bps: np.ndarray, T: float, n: int, prev: MeshSolu
     problem = _mesh_problem(ocp.objective, key)
     same = prev is not None and prev.extra.get("mesh") == key
     if ocp.objective == "peak-jerk":  # a front's first solve starts cold: same input, same output
-        sol = problem.solve(ocp, T, max_iter=max_iter, warm=warm and same)
+        sol = problem.solve(ocp, T, max_iter=max_iter, warm=prev.extra.get("lp") if (warm and same) else None)
     else:
         qp_warm = prev.extra.get("qp") if (warm and same) else None
         sol = problem.solve(ocp, T, warm=qp_warm, max_iter=max_iter)

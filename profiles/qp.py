@@ -107,7 +107,8 @@ class QPResult:
     ``x`` (n) the primal point; ``y`` (m) the row multipliers and ``z`` (n) the bound
     multipliers, signed as in the module notes; ``status`` `SOLVED`; ``iterations`` the solver's
     count; ``solve_time_s`` [s] wall time of the solver call; ``residuals`` its `Residuals`;
-    ``solver`` which solver ran.
+    ``solver`` which solver ran; ``basis`` the simplex basis it ended on (`LPModel`'s answers:
+    a later solve can start from it), else None.
     """
 
     x: np.ndarray
@@ -118,6 +119,7 @@ class QPResult:
     solve_time_s: float
     residuals: Residuals
     solver: str
+    basis: Any = None
 
     @property
     def objective(self) -> float:
@@ -433,7 +435,8 @@ class LPModel:
 
     Between solves only the cost and bounds change (`solve`'s arguments); HiGHS's dual simplex
     then starts from the previous basis, which is the warm start. Every answer is verified as in
-    the module notes (P = 0).
+    the module notes (P = 0). One HiGHS instance: a solve (bounds, run, answer) holds the
+    model's lock, so threads may share it.
     """
 
     def __init__(self, A: np.ndarray, n_vars: int | None = None):
@@ -457,6 +460,9 @@ class LPModel:
         starts = np.searchsorted(r, np.arange(m)).astype(np.int32)
         h.addRows(m, np.full(m, -inf), np.full(m, inf), r.size, starts, c.astype(np.int32), vals)
         self._inf = inf
+        self._lock = threading.Lock()
+        #: The last verified answer; HiGHS holds its basis (a hot start continues from it).
+        self.last: QPResult | None = None
 
     def solve(self, c: np.ndarray, l: np.ndarray, u: np.ndarray, lb: Any = None, ub: Any = None, *,
               label: str = "LP", max_iter: int = 100_000, cold: bool = False) -> QPResult:
@@ -466,11 +472,31 @@ class LPModel:
         one returned depends on the starting basis, so a sequence of solves that starts cold gives
         the same answers whatever the model solved before.
         """
+        with self._lock:
+            if cold:
+                self._h.clearSolver()
+            return self._solve(c, l, u, lb, ub, label, max_iter)
+
+    def solve_after(self, prev: QPResult | None, c: np.ndarray, l: np.ndarray, u: np.ndarray, lb: Any = None,
+                    ub: Any = None, *, label: str = "LP", max_iter: int = 100_000) -> QPResult:
+        """`solve` started from `prev`'s basis (cold when `prev` is None): HiGHS keeps the basis
+        when `prev` is its last answer and is given `prev.basis` otherwise (another thread's
+        solve came between). So a sequence of solves starts each from its own previous vertex
+        however other threads use the model meanwhile: the same answers, to the rounding of a
+        factorisation built afresh (2e-10 in the peak-jerk LP's scaled jerk, measured).
+        """
+        with self._lock:
+            if prev is None or prev.basis is None:
+                self._h.clearSolver()
+            elif prev is not self.last:
+                self._h.setBasis(prev.basis)
+            return self._solve(c, l, u, lb, ub, label, max_iter)
+
+    def _solve(self, c: Any, l: Any, u: Any, lb: Any, ub: Any, label: str, max_iter: int) -> QPResult:
         import highspy
 
         h, n, m = self._h, self.A.shape[1], self.A.shape[0]
-        if cold:
-            h.clearSolver()
+        self.last = None
         c, l, u = (np.asarray(a, dtype=float).ravel() for a in (c, l, u))
         lb, ub = _bounds(n, lb, ub)
         clip = lambda a: np.clip(a, -self._inf, self._inf)  # HiGHS's infinity
@@ -494,7 +520,8 @@ class LPModel:
         y, z = -np.asarray(sol.row_dual, dtype=float), -np.asarray(sol.col_dual, dtype=float)
         res = residuals(None, c, self.A, l, u, x, y, z, lb, ub)
         check(res, label, "HiGHS")
-        return QPResult(x, y, z, SOLVED, iters, wall, res, "highs")
+        self.last = QPResult(x, y, z, SOLVED, iters, wall, res, "highs", h.getBasis())
+        return self.last
 
 
 __all__ = ["solve_qp", "QPModel", "LPModel", "QPResult", "Residuals", "residuals", "SparseRows", "check", "OptimisationError",

@@ -260,6 +260,44 @@ def test_a_shared_jerk_qp_hot_starts_only_from_its_own_last_answer():
         assert value == pytest.approx(cold[T], rel=1e-10), T
 
 
+def test_a_shared_peak_jerk_lp_serves_threads_each_from_its_own_basis():
+    """`LPModel` holds one HiGHS instance: solves take its lock, and `solve_after` restarts from
+    the caller's own previous basis when another solve came between. Two threads walking fronts
+    through one `PeakJerkLP` get the answers of two separate sequential walks."""
+    import threading
+
+    ocp = build_ocp(720.0, ProfileLimits(15.4, 2.5, 2.5), "peak-jerk")
+    mesh = ConvexMesh(np.full(200, 1 / 200))
+    times = ((58.0, 61.0, 64.0, 70.0), (59.0, 62.5, 66.0, 75.0))
+
+    def walk(prob, ts, out):
+        prev = None
+        for T in ts:
+            sol = prob.solve(ocp, T, warm=prev)
+            out[T], prev = sol.extra["lp"], sol.extra["lp"]
+
+    alone: dict = {}
+    for ts in times:
+        walk(PeakJerkLP(mesh), ts, alone)
+    shared, errors, prob = {}, [], PeakJerkLP(mesh)
+
+    def run(ts):
+        try:
+            walk(prob, ts, shared)
+        except BaseException as exc:  # noqa: BLE001  (reported by the main thread)
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run, args=(ts,)) for ts in times]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join(60)
+    assert not errors and shared.keys() == alone.keys()
+    for T, r in shared.items():
+        assert r.objective == pytest.approx(alone[T].objective, rel=1e-12), T
+        np.testing.assert_allclose(r.x, alone[T].x, rtol=0, atol=1e-8)
+
+
 def _vdv_case(n: int = 60, T: float = 62.0, jerk: float | None = None):
     """The paper's trip (720 m, 15.4 m/s, +-2.5 m/s^2) on the stretched time-optimal mesh of N
     intervals at T, with the jerk QP's optimum there (the VDV solve's start)."""
