@@ -53,6 +53,7 @@ before its first sample above 1e-200 m/s^2 (`TINY`).
 from __future__ import annotations
 
 import math
+import threading
 import weakref
 from concurrent.futures import Future, wait
 from dataclasses import dataclass
@@ -97,6 +98,7 @@ def default_duration(profile: VelocityProfile, platoon: Platoon) -> float:
 #: sweeps simulate one profile many times.
 _LEAD_CACHE: dict[tuple[int, float, float], tuple[Any, VelocityProfile]] = {}
 _LEAD_CACHE_SIZE = 8
+_LEAD_CACHE_LOCK = threading.Lock()  # eviction and insertion together: threads may simulate at once
 
 
 def lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> VelocityProfile:
@@ -106,12 +108,14 @@ def lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> Veloci
     if hit is not None and hit[0]() is profile:
         return hit[1]
     lead = _lead_on_grid(profile, dt, duration)
-    if len(_LEAD_CACHE) >= _LEAD_CACHE_SIZE:
-        _LEAD_CACHE.pop(next(iter(_LEAD_CACHE)))
     try:
-        _LEAD_CACHE[key] = (weakref.ref(profile), lead)
+        ref = weakref.ref(profile)
     except TypeError:  # not weakly referenceable: not cached
-        pass
+        return lead
+    with _LEAD_CACHE_LOCK:
+        while len(_LEAD_CACHE) >= _LEAD_CACHE_SIZE:
+            _LEAD_CACHE.pop(next(iter(_LEAD_CACHE)))
+        _LEAD_CACHE[key] = (ref, lead)
     return lead
 
 
