@@ -219,12 +219,44 @@ def test_hot_started_jerk_qps_equal_cold_ones_and_a_failure_sets_the_workspace_u
     assert again.objective == pytest.approx(JerkQP(mesh).solve(ocp, 61.0).extra["qp"].objective, rel=1e-10)
 
 
+#: Two fronts' travel times [s], walked at once through one shared problem.
+_FRONTS = ((58.0, 61.0, 64.0, 70.0), (59.0, 62.5, 66.0, 75.0))
+
+
+def _walk(prob, ocp, ts, out: dict, key: str) -> None:
+    """Solve a front's travel times in turn, each from the previous answer (``extra[key]``)."""
+    prev = None
+    for T in ts:
+        sol = prob.solve(ocp, T, warm=prev)
+        out[T], prev = sol, sol.extra[key]
+
+
+def _walk_in_threads(prob, ocp, key: str) -> dict:
+    """`_walk` of each of `_FRONTS` on its own thread, all through `prob`; every solution by T."""
+    import threading
+
+    got: dict = {}
+    errors: list[BaseException] = []
+
+    def run(ts):
+        try:
+            _walk(prob, ocp, ts, got, key)
+        except BaseException as exc:  # noqa: BLE001  (reported by the main thread)
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run, args=(ts,)) for ts in _FRONTS]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join(60)
+    assert not errors, errors
+    return got
+
+
 def test_a_shared_jerk_qp_hot_starts_only_from_its_own_last_answer():
     """`QPModel.solve_after` decides hot or not under the workspace's lock: a foreign answer is
     refused (None, nothing solved), the last one hot-starts; two threads walking fronts through
     one `JerkQP` each get the cold solve's answers."""
-    import threading
-
     ocp, mesh = _uniform_case()
     prob = JerkQP(mesh)
     first = prob.solve(ocp, 60.0).extra["qp"]
@@ -236,66 +268,28 @@ def test_a_shared_jerk_qp_hot_starts_only_from_its_own_last_answer():
     hot = model.solve_after(first, lo, hi, -jn * f, jn * f)
     assert hot is model.last and hot.objective == pytest.approx(JerkQP(mesh).solve(ocp, 63.0).extra["qp"].objective,
                                                                  rel=1e-10)
-    times = {0: (58.0, 61.0, 64.0, 70.0), 1: (59.0, 62.5, 66.0, 75.0)}
-    cold = {T: JerkQP(mesh).solve(ocp, T).objective_value for ts in times.values() for T in ts}
-    got: dict[float, float] = {}
-    errors: list[BaseException] = []
-
-    def walk(ts):
-        try:
-            prev = None
-            for T in ts:
-                sol = prob.solve(ocp, T, warm=prev)
-                got[T], prev = sol.objective_value, sol.extra["qp"]
-        except BaseException as exc:  # noqa: BLE001  (reported by the main thread)
-            errors.append(exc)
-
-    threads = [threading.Thread(target=walk, args=(ts,)) for ts in times.values()]
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join(60)
-    assert not errors and got.keys() == cold.keys()
-    for T, value in got.items():
-        assert value == pytest.approx(cold[T], rel=1e-10), T
+    cold = {T: JerkQP(mesh).solve(ocp, T).objective_value for ts in _FRONTS for T in ts}
+    got = _walk_in_threads(prob, ocp, "qp")
+    assert got.keys() == cold.keys()
+    for T, sol in got.items():
+        assert sol.objective_value == pytest.approx(cold[T], rel=1e-10), T
 
 
 def test_a_shared_peak_jerk_lp_serves_threads_each_from_its_own_basis():
     """`LPModel` holds one HiGHS instance: solves take its lock, and `solve_after` restarts from
     the caller's own previous basis when another solve came between. Two threads walking fronts
     through one `PeakJerkLP` get the answers of two separate sequential walks."""
-    import threading
-
     ocp = build_ocp(720.0, ProfileLimits(15.4, 2.5, 2.5), "peak-jerk")
     mesh = ConvexMesh(np.full(200, 1 / 200))
-    times = ((58.0, 61.0, 64.0, 70.0), (59.0, 62.5, 66.0, 75.0))
-
-    def walk(prob, ts, out):
-        prev = None
-        for T in ts:
-            sol = prob.solve(ocp, T, warm=prev)
-            out[T], prev = sol.extra["lp"], sol.extra["lp"]
-
     alone: dict = {}
-    for ts in times:
-        walk(PeakJerkLP(mesh), ts, alone)
-    shared, errors, prob = {}, [], PeakJerkLP(mesh)
-
-    def run(ts):
-        try:
-            walk(prob, ts, shared)
-        except BaseException as exc:  # noqa: BLE001  (reported by the main thread)
-            errors.append(exc)
-
-    threads = [threading.Thread(target=run, args=(ts,)) for ts in times]
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join(60)
-    assert not errors and shared.keys() == alone.keys()
-    for T, r in shared.items():
-        assert r.objective == pytest.approx(alone[T].objective, rel=1e-12), T
-        np.testing.assert_allclose(r.x, alone[T].x, rtol=0, atol=1e-8)
+    for ts in _FRONTS:
+        _walk(PeakJerkLP(mesh), ocp, ts, alone, "lp")
+    shared = _walk_in_threads(PeakJerkLP(mesh), ocp, "lp")
+    assert shared.keys() == alone.keys()
+    for T, sol in shared.items():
+        r, ref = sol.extra["lp"], alone[T].extra["lp"]
+        assert r.objective == pytest.approx(ref.objective, rel=1e-12), T
+        np.testing.assert_allclose(r.x, ref.x, rtol=0, atol=1e-8)
 
 
 def _vdv_case(n: int = 60, T: float = 62.0, jerk: float | None = None):
