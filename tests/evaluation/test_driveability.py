@@ -268,27 +268,31 @@ def test_slow_trip_cruising_for_less_than_its_rise_keeps_the_braking_out():
             d.kick(t, a, max_rest=bad)
 
 
-def test_kick_of_the_jerk_optimum_is_continuous_in_travel_time():
-    """Behind fig16's convoy, the jerk-optimal lead's cruise (11 s at 79.4 s) becomes shorter than
-    its rise (12.3 s) near 79 s: with the rest rule as long as the rise, the first three
-    vehicles' kicks jumped there from 0.76 to 1.34 m/s^2 (the far stop's braking counted). With
-    the 5 s cap they fall with the travel time (a slower lead is gentler), by far less than that
-    jump between these steps, and stay below 0.8 m/s^2: at most the drop from the peak (the
-    lead's is 0.62-0.72 m/s^2 at these times) to the rest band's edge, where the jump gave 1.34."""
+def test_a_slower_jerk_optimal_lead_never_scores_worse():
+    """The jerk-optimal lead of the paper's trip from 60 to 130 s, behind fig16's and fig09's
+    convoys: a slower lead is a gentler one, and the worst vehicle's score does not fall with the
+    travel time, nor does fig16's worst kick rise. Two rules used to break this: the rest that
+    ends a kick event was as long as the rise, so near 79 s, where the lead's cruise (11.2 s)
+    became shorter than its rise (12.3 s), the far stop's braking entered the kick (fig16:
+    kicks 0.76 -> 1.34 m/s^2, worst score 6.157 -> 5.789 between 78 and 80 s); and a rise that
+    never reached 0.5 m/s^2 had no peak, so past 91 s stumble and bump dropped to 0 (score
+    5.976 -> 6.308 between 90 and 92 s). Steps of 2 s; 0.02 of slack for rounding-level wiggles,
+    against drops of 0.37-0.40 then."""
     import platoon
     from evaluation.compare import evaluate
     from profiles import optimal
     from profiles.limits import ProfileLimits
 
-    sc = platoon.load_scenario("fig16")
-    kicks = []
-    for T in (77.0, 79.4, 82.0):
-        lead = optimal.solve_profile(720.0, ProfileLimits(15.4, 1.72, 1.72), "jerk", T)
-        kicks.append([row["kick_mps2"] for row in evaluate(platoon.simulate(lead, sc.platoon, dt=0.002))])
-    kicks = np.array(kicks)
-    assert np.all(np.diff(kicks, axis=0) < 0)                       # a slower lead, a smaller kick
-    assert np.all(np.abs(np.diff(kicks, axis=0)) < 0.1)
-    assert np.all(kicks < 0.8)
+    times = np.arange(60.0, 131.0, 2.0)
+    leads = [optimal.solve_profile(720.0, ProfileLimits(15.4, 1.72, 1.72), "jerk", float(T)) for T in times]
+    for base in ("fig16", "fig09"):
+        convoy = platoon.load_scenario(base).platoon
+        rows = [evaluate(platoon.simulate(lead, convoy, dt=0.002)) for lead in leads]
+        worst = np.array([min(r["driveability_score"] for r in rs) for rs in rows])
+        assert np.diff(worst).min() > -0.02, (base, times[np.argmin(np.diff(worst))])
+        if base == "fig16":
+            kick = np.array([max(r["kick_mps2"] for r in rs) for rs in rows])
+            assert np.diff(kick).max() < 0.02, times[np.argmax(np.diff(kick))]
 
 
 def test_packaged_scenarios_troughs_lie_before_the_stop_sign_braking():
