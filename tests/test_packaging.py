@@ -9,16 +9,10 @@ the tree here, and the data globs against the files they must match.
 from __future__ import annotations
 
 import sys
+import tomllib  # the toolkit requires Python >= 3.11
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    tomllib = pytest.importorskip("tomli")
 
 
 def _setuptools() -> dict:
