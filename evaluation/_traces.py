@@ -26,7 +26,7 @@ EVENT_REST_MAX = 5.0
 #: the rest band's edge (`evaluation.driveability.first_peak`): so a gentle lead's followers keep
 #: a first peak, and their bump and stumble do not drop to 0 as the lead's peak acceleration
 #: falls below the threshold (module notes, "A rise below the threshold").
-RISE_FLOOR = 0.1
+RISE_FLOOR = DEFAULT_SIGN_DEAD_BAND
 #: Two accelerations closer than this [m/s^2] are equal: a plateau's samples (first peak, trough).
 PLATEAU_TOLERANCE = 1e-6
 #: Speed [m/s] above which a vehicle counts as moving for the time gap.
@@ -92,6 +92,11 @@ def _request_index(t: np.ndarray, t_request: float | None) -> tuple[float, int]:
 def _plateau_start(seg: np.ndarray, value: float) -> int:
     """Index of the first sample of `seg` within `PLATEAU_TOLERANCE` of `value` (a plateau at its start)."""
     return int(np.flatnonzero(np.abs(seg - value) <= PLATEAU_TOLERANCE)[0])
+
+
+def _check_max_rest(max_rest: float) -> None:
+    if not (isinstance(max_rest, (int, float)) and not isinstance(max_rest, bool) and max_rest > 0):
+        raise EvaluationError(f"max_rest: must be a number of seconds > 0 (inf: no limit), got {max_rest!r}")
 
 
 def _check_band(name: str, value: float, *, allow_zero: bool = False) -> None:

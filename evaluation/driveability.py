@@ -56,12 +56,15 @@ reaches the response threshold, 0.5 m/s^2, which keeps ripple before the rise ou
 gentle enough never brings a vehicle there: behind fig16's convoy the jerk-optimal lead of
 720 m (0.51 m/s^2 at its peak at 90 s) takes vehicle 1 past 0.5 m/s^2 at 91 s and not at 92 s.
 Such a rise used to have no peak, so its stumble fell from 0.54 m/s^2 (91 s) to 0 (92 s) and
-its bump from 0.034 m/s^3 to 0: the worst-vehicle score jumped by 0.16 between the two. The rise of a trace that never reaches the
-threshold now starts where it first reaches `RISE_FLOOR` = 0.1 m/s^2, the rest band's edge
-(stumble 0.53 m/s^2 and bump 0.033 m/s^3 at 92 s; the score changes by 0.01 a second). Its
-response time stays infinite (it never responds in the paper's sense) and scores 0, as
-response times above the limit's worst already do. A trace that never reaches 0.1 m/s^2 has
-no rise: bump and stumble 0.
+its bump from 0.034 m/s^3 to 0: its score jumped from 6.308 to 6.467 (the worst vehicle's from
+6.306 to 6.460). The rise of a trace that never reaches the threshold now starts where it
+first reaches `RISE_FLOOR` = 0.1 m/s^2, the rest band's edge (stumble 0.53 m/s^2, bump 0.033
+m/s^3 and score 6.318 at 92 s; the worst vehicle's 6.297 -> 6.307). That continues the
+threshold's rise where the trace climbs from 0.1 m/s^2 to its peak without dipping by more
+than the dead band on the way; a rise that dips there still has an earlier first peak below
+the threshold than above it. Its response time stays infinite (it never responds in the
+paper's sense) and scores 0, as response times above the limit's worst already do. A trace
+that never reaches 0.1 m/s^2 has no rise: bump and stumble 0.
 
 Kick and stumble: where the drop ends
 -------------------------------------
@@ -147,7 +150,7 @@ from ._comfort_measures import (_min_time_gap, _time_outside, min_gap, min_time_
 from .errors import EvaluationError
 from ._scans import _gap_kernel, _scan_kernel, time_gap_scan, trace_scan  # noqa: F401  (their home: evaluation._scans)
 from ._traces import (DEFAULT_PEAK_DEAD_BAND, DEFAULT_SIGN_DEAD_BAND, EVENT_REST_MAX, MOVING_SPEED, PLATEAU_TOLERANCE,  # noqa: F401
-                     RESPONSE_THRESHOLD, RISE_FLOOR, _check_band, _crossing_at, _crossing_time, _plateau_start, _request_index,
+                     RESPONSE_THRESHOLD, RISE_FLOOR, _check_band, _check_max_rest, _crossing_at, _crossing_time, _plateau_start, _request_index,
                      check_trace)
 
 
@@ -284,11 +287,6 @@ def _event_end(t: np.ndarray, a: np.ndarray, kp: int, rest_band: float, max_rest
         return int(a.size)
     ks = int(starts[long_enough[0]])
     return int(np.searchsorted(t, t[ks] + need - eps)) + 1
-
-
-def _check_max_rest(max_rest: float) -> None:
-    if not (isinstance(max_rest, (int, float)) and not isinstance(max_rest, bool) and max_rest > 0):
-        raise EvaluationError(f"max_rest: must be a number of seconds > 0 (inf: no limit), got {max_rest!r}")
 
 
 def _trough_index(t: np.ndarray, a: np.ndarray, kp: int, dead_band: float, rest_band: float,

@@ -113,7 +113,7 @@ def lead_on_grid(profile: VelocityProfile, dt: float, duration: float) -> Veloci
     except TypeError:  # not weakly referenceable: not cached
         return lead
     with _LEAD_CACHE_LOCK:
-        while len(_LEAD_CACHE) >= _LEAD_CACHE_SIZE:
+        while key not in _LEAD_CACHE and len(_LEAD_CACHE) >= _LEAD_CACHE_SIZE:
             _LEAD_CACHE.pop(next(iter(_LEAD_CACHE)))
         _LEAD_CACHE[key] = (ref, lead)
     return lead

@@ -485,11 +485,13 @@ class LPModel:
         however other threads use the model meanwhile: the same answers, to the rounding of a
         factorisation built afresh (2e-10 in the peak-jerk LP's scaled jerk, measured).
         """
+        import highspy
+
         with self._lock:
             if prev is None or prev.basis is None:
                 self._h.clearSolver()
-            elif prev is not self.last:
-                self._h.setBasis(prev.basis)
+            elif prev is not self.last and self._h.setBasis(prev.basis) != highspy.HighsStatus.kOk:
+                self._h.clearSolver()  # a basis HiGHS refuses: cold, rather than whatever it holds
             return self._solve(c, l, u, lb, ub, label, max_iter)
 
     def _solve(self, c: Any, l: Any, u: Any, lb: Any, ub: Any, label: str, max_iter: int) -> QPResult:

@@ -271,13 +271,14 @@ def test_slow_trip_cruising_for_less_than_its_rise_keeps_the_braking_out():
 def test_a_slower_jerk_optimal_lead_never_scores_worse():
     """The jerk-optimal lead of the paper's trip from 60 to 130 s, behind fig16's and fig09's
     convoys: a slower lead is a gentler one, and the worst vehicle's score does not fall with the
-    travel time, nor does fig16's worst kick rise. Two rules used to break this: the rest that
-    ends a kick event was as long as the rise, so near 79 s, where the lead's cruise (11.2 s)
-    became shorter than its rise (12.3 s), the far stop's braking entered the kick (fig16:
-    kicks 0.76 -> 1.34 m/s^2, worst score 6.157 -> 5.789 between 78 and 80 s); and a rise that
-    never reached 0.5 m/s^2 had no peak, so past 91 s stumble and bump dropped to 0 (score
-    5.976 -> 6.308 between 90 and 92 s). Steps of 2 s; 0.02 of slack for rounding-level wiggles,
-    against drops of 0.37-0.40 then."""
+    travel time, nor does fig16's worst kick rise; past 80 s, where the score has levelled out,
+    it does not jump up either. Two rules used to break this (2 ms grid, 2 s steps): the rest
+    that ends a kick event was as long as the rise, so near 79 s, where the lead's cruise
+    (11.2 s) became shorter than its rise (12.3 s), the far stop's braking entered the kick
+    (fig16: worst score 6.157 -> 5.789 between 78 and 80 s, fig09 -0.40 at 76 s); and a rise
+    that never reached 0.5 m/s^2 had no peak, so past 91 s stumble and bump dropped to 0 and
+    the score jumped up (fig16, with the kick rule fixed: 6.286 -> 6.460 between 90 and 92 s).
+    Now the steps are -0.003 to +0.023 past 80 s: 0.02 of slack below, 0.05 above."""
     import platoon
     from evaluation.compare import evaluate
     from profiles import optimal
@@ -289,7 +290,10 @@ def test_a_slower_jerk_optimal_lead_never_scores_worse():
         convoy = platoon.load_scenario(base).platoon
         rows = [evaluate(platoon.simulate(lead, convoy, dt=0.002)) for lead in leads]
         worst = np.array([min(r["driveability_score"] for r in rs) for rs in rows])
-        assert np.diff(worst).min() > -0.02, (base, times[np.argmin(np.diff(worst))])
+        steps = np.diff(worst)
+        assert steps.min() > -0.02, (base, times[np.argmin(steps)])
+        late = times[1:] > 80.0
+        assert steps[late].max() < 0.05, (base, times[1:][late][np.argmax(steps[late])])
         if base == "fig16":
             kick = np.array([max(r["kick_mps2"] for r in rs) for rs in rows])
             assert np.diff(kick).max() < 0.02, times[np.argmax(np.diff(kick))]

@@ -255,8 +255,10 @@ def _walk_in_threads(prob, ocp, key: str) -> dict:
 
 def test_a_shared_jerk_qp_hot_starts_only_from_its_own_last_answer():
     """`QPModel.solve_after` decides hot or not under the workspace's lock: a foreign answer is
-    refused (None, nothing solved), the last one hot-starts; two threads walking fronts through
-    one `JerkQP` each get the cold solve's answers."""
+    refused (None, nothing solved), the last one hot-starts. Two threads walking fronts through
+    one `JerkQP` each get the cold solve's answers; that part would hold without the lock too
+    (the QP is strictly convex and every answer verified, so a hot start from another front's
+    working set costs iterations, not accuracy): it checks that sharing is safe, not the lock."""
     ocp, mesh = _uniform_case()
     prob = JerkQP(mesh)
     first = prob.solve(ocp, 60.0).extra["qp"]
