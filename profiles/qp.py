@@ -468,14 +468,12 @@ class LPModel:
               label: str = "LP", max_iter: int = 100_000, cold: bool = False) -> QPResult:
         """Minimise c'x under the given bounds; a verified `QPResult` (``y`` row, ``z`` bound duals).
 
-        ``cold``: forget the previous basis first. Where the LP has several optimal vertices the
-        one returned depends on the starting basis, so a sequence of solves that starts cold gives
-        the same answers whatever the model solved before.
+        ``cold``: forget the previous basis first; else start from the last answer's (`last`;
+        cold if there is none). Where the LP has several optimal vertices the one returned depends
+        on the starting basis, so a sequence of solves that starts cold gives the same answers
+        whatever the model solved before.
         """
-        with self._lock:
-            if cold:
-                self._h.clearSolver()
-            return self._solve(c, l, u, lb, ub, label, max_iter)
+        return self.solve_after(None if cold else self.last, c, l, u, lb, ub, label=label, max_iter=max_iter)
 
     def solve_after(self, prev: QPResult | None, c: np.ndarray, l: np.ndarray, u: np.ndarray, lb: Any = None,
                     ub: Any = None, *, label: str = "LP", max_iter: int = 100_000) -> QPResult:

@@ -277,6 +277,21 @@ def test_a_shared_jerk_qp_hot_starts_only_from_its_own_last_answer():
         assert sol.objective_value == pytest.approx(cold[T], rel=1e-10), T
 
 
+def test_lp_model_solve_cold_or_from_its_last_basis():
+    """`LPModel.solve`: ``cold`` forgets the basis, otherwise HiGHS continues from its last answer
+    (fewer iterations to the same optimum), the convention of a front walked in one thread."""
+    ocp = build_ocp(720.0, ProfileLimits(15.4, 2.5, 2.5), "peak-jerk")
+    prob = PeakJerkLP(ConvexMesh(np.full(200, 1 / 200)))
+    lp = prob._lp
+    first = prob.solve(ocp, 60.0).extra["lp"]
+    l, u, lb, ub = prob.bounds(ocp, 61.0)
+    warm = lp.solve(prob._c, l, u, lb, ub)
+    cold = lp.solve(prob._c, l, u, lb, ub, cold=True)
+    assert lp.last is cold and first.basis is not None
+    assert warm.objective == pytest.approx(cold.objective, rel=1e-12)
+    assert warm.iterations < cold.iterations
+
+
 def test_a_shared_peak_jerk_lp_serves_threads_each_from_its_own_basis():
     """`LPModel` holds one HiGHS instance: solves take its lock, and `solve_after` restarts from
     the caller's own previous basis when another solve came between. Two threads walking fronts
